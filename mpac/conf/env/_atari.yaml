@@ -1,0 +1,12 @@
+# ALE: the paper's appendix. 100 epochs x 6250 steps x 16 envs = 10M agent steps = 40M frames.
+kind: atari
+network: cnn
+num_envs: 16
+hparams:
+  lr: 7.0e-4
+  entropy_coef: 0.01
+  entropy_threshold: 1.5
+budgets:
+  paper: {epochs: 100, steps_per_epoch: 6250, eval_episodes: 20, eval_max_steps: 27000}
+  small: {epochs: 10, steps_per_epoch: 800, eval_episodes: 10, eval_max_steps: 4500}
+  smoke: {epochs: 2, steps_per_epoch: 10, eval_episodes: 2, eval_max_steps: 100}

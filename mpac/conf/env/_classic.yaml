@@ -1,0 +1,12 @@
+# Classic control: the paper's appendix ("Acrobot" section; used for Pendulum).
+kind: classic
+network: mlp
+num_envs: 8
+hparams:
+  lr: 1.0e-4
+  entropy_coef: 0.1
+  entropy_threshold: 2.0
+budgets:
+  paper: {epochs: 100, steps_per_epoch: 1000, eval_episodes: 10, eval_max_steps: 1000}
+  small: {epochs: 100, steps_per_epoch: 1000, eval_episodes: 10, eval_max_steps: 1000}
+  smoke: {epochs: 2, steps_per_epoch: 100, eval_episodes: 3, eval_max_steps: 500}

@@ -1,0 +1,5 @@
+defaults:
+  - _atari
+  - _self_
+name: beam_rider
+id: ALE/BeamRider-v5

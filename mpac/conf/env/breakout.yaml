@@ -1,0 +1,5 @@
+defaults:
+  - _atari
+  - _self_
+name: breakout
+id: ALE/Breakout-v5

@@ -1,0 +1,5 @@
+defaults:
+  - _classic
+  - _self_
+name: cartpole
+id: CartPole-v1

@@ -1,0 +1,5 @@
+defaults:
+  - _atari
+  - _self_
+name: ms_pacman
+id: ALE/MsPacman-v5

@@ -1,0 +1,5 @@
+defaults:
+  - _atari
+  - _self_
+name: pong
+id: ALE/Pong-v5

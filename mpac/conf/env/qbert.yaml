@@ -1,0 +1,5 @@
+defaults:
+  - _atari
+  - _self_
+name: qbert
+id: ALE/Qbert-v5

@@ -1,0 +1,5 @@
+defaults:
+  - _atari
+  - _self_
+name: space_invaders
+id: ALE/SpaceInvaders-v5

@@ -1,0 +1,233 @@
+"""The run configuration: composed by Hydra from ``mpac/conf``, then checked against a schema.
+
+Everything is validated here, before a run directory exists: unknown keys, types, the env, the
+preferences and their knobs. A problem raises :class:`ConfigError` with a one-line message.
+"""
+
+from __future__ import annotations
+
+import re
+from dataclasses import dataclass, field
+from enum import Enum
+from pathlib import Path
+from typing import Any
+
+from hydra import compose, initialize_config_module
+from hydra.core.global_hydra import GlobalHydra
+from hydra.errors import HydraException, MissingConfigException
+from omegaconf import MISSING, DictConfig, OmegaConf
+from omegaconf.errors import OmegaConfBaseException
+
+from mpac.envs import ENV_KINDS
+from mpac.preferences import REGISTRY, preference_config
+
+
+class ConfigError(ValueError):
+    """A bad configuration, with a message of one line."""
+
+
+class Scale(str, Enum):
+    smoke = "smoke"
+    small = "small"
+    paper = "paper"
+
+
+@dataclass
+class Budget:
+    epochs: int = MISSING
+    steps_per_epoch: int = MISSING
+    eval_episodes: int = MISSING
+    eval_max_steps: int = MISSING
+
+
+@dataclass
+class Hparams:
+    lr: float = MISSING
+    entropy_coef: float = MISSING
+    entropy_threshold: float = MISSING
+
+
+@dataclass
+class EnvConfig:
+    name: str = MISSING
+    id: str = MISSING
+    kind: str = MISSING
+    network: str = MISSING
+    num_envs: int = MISSING
+    hparams: Hparams = field(default_factory=Hparams)
+    budgets: dict[str, Budget] = field(default_factory=dict)
+    torque_bins: int | None = None
+
+
+@dataclass
+class AlgoConfig:
+    name: str = MISSING
+    n_steps: int = 5
+    gamma: float = 0.99
+    lr: float = MISSING
+    adam_eps: float = 1e-5
+    entropy_coef: float = MISSING
+    value_coef: float = 0.5
+    max_grad_norm: float = 0.5
+    lambda_lr: float = 1e-4
+    lambda_init: float = 0.0
+    default_preferences: list[str] = field(default_factory=list)
+
+
+@dataclass
+class EvalConfig:
+    greedy: bool = False
+
+
+@dataclass
+class TrainConfig:
+    env: EnvConfig = field(default_factory=EnvConfig)
+    algo: AlgoConfig = field(default_factory=AlgoConfig)
+    preferences: dict[str, Any] = field(default_factory=dict)
+    seed: int = 0
+    scale: Scale = Scale.small
+    budget: Budget = field(default_factory=Budget)
+    run_dir: str = MISSING
+    device: str = "auto"
+    threads: int = 1
+    precision: str = "fp32"
+    eval: EvalConfig = field(default_factory=EvalConfig)
+    demos: str | None = None
+    progress: str = "auto"
+
+
+ALGOS = ("a2c", "mpac")
+CHOICES = {"device": ("auto", "cpu", "cuda"), "precision": ("fp32", "bf16"),
+           "progress": ("auto", "bar", "log", "none")}  # fmt: skip
+
+
+def _one_line(exc: BaseException) -> str:
+    """The first line of an exception's message, with the key OmegaConf names, if any."""
+    if isinstance(exc, MissingConfigException):
+        text = str(exc)
+        options = [ln.strip() for ln in text.splitlines() if ln.startswith("\t")]
+        options = [o for o in options if "provider=" not in o]
+        head = text.splitlines()[0].removeprefix("In 'config': ")
+        known = [o for o in options if not o.startswith("_")]
+        return f"{head}; available: {', '.join(known)}" if known else head
+    lines = [ln.strip() for ln in str(exc).splitlines() if ln.strip()]
+    message = lines[0] if lines else type(exc).__name__
+    key = getattr(exc, "full_key", None)
+    if key and key not in message:
+        message += f" (key: {key})"
+    cause = exc.__cause__
+    if cause is not None and not isinstance(exc, OmegaConfBaseException):
+        message += f": {_one_line(cause)}"
+    return message
+
+
+def _compose(overrides: list[str]) -> DictConfig:
+    GlobalHydra.instance().clear()
+    try:
+        with initialize_config_module(config_module="mpac.conf", version_base="1.3"):
+            return compose(config_name="config", overrides=overrides)
+    except (HydraException, OmegaConfBaseException, ValueError) as exc:
+        raise ConfigError(_one_line(exc)) from exc
+    finally:
+        GlobalHydra.instance().clear()
+
+
+def compose_config(overrides: list[str]) -> DictConfig:
+    """Compose the config from command-line overrides and validate it. Raises ConfigError.
+
+    Without a ``preferences=[...]`` override the algo's ``default_preferences`` are used (M-PAC:
+    entropy + conserve, as in Table 1; A2C: none).
+    """
+    overrides = list(overrides)
+    for override in overrides:
+        chosen = re.match(r"^[+~]*preferences=\[?([^\]]*)\]?$", override)
+        unknown = [p for p in (chosen.group(1).split(",") if chosen else []) if p.strip()]
+        unknown = [p.strip() for p in unknown if p.strip() not in REGISTRY]
+        if unknown:
+            known = ", ".join(sorted(REGISTRY))
+            raise ConfigError(f"unknown preference {unknown[0]!r}; known: {known}")
+    if not any(re.match(r"^[+~]*preferences=", o) for o in overrides):
+        algo_choice = [o for o in overrides if re.match(r"^[+~]*algo=", o)]
+        defaults = _compose(algo_choice).algo.get("default_preferences", [])
+        overrides.insert(0, f"preferences=[{','.join(defaults)}]")
+    return validate(_compose(overrides))
+
+
+def validate(cfg: DictConfig) -> DictConfig:
+    """Check a composed config against the schema and the rules no schema can say."""
+    try:
+        scale = str(cfg.scale)
+        if scale not in cfg.env.budgets:
+            known = ", ".join(cfg.env.budgets)
+            raise ConfigError(
+                f"scale {scale!r} has no budget for env {cfg.env.name}; known: {known}"
+            )
+        resolved = OmegaConf.create(OmegaConf.to_container(cfg, resolve=True))
+        checked = OmegaConf.merge(OmegaConf.structured(TrainConfig), resolved)
+    except ConfigError:
+        raise
+    except (OmegaConfBaseException, ValueError) as exc:
+        raise ConfigError(_one_line(exc)) from exc
+
+    def fail(message: str) -> None:
+        raise ConfigError(message)
+
+    if checked.env.kind not in ENV_KINDS:
+        fail(f"env.kind must be one of {', '.join(ENV_KINDS)}, got {checked.env.kind!r}")
+    if checked.algo.name not in ALGOS:
+        fail(f"algo.name must be one of {', '.join(ALGOS)}, got {checked.algo.name!r}")
+    for key, allowed in CHOICES.items():
+        if checked[key] not in allowed:
+            fail(f"{key} must be one of {', '.join(allowed)}, got {checked[key]!r}")
+    if checked.seed < 0:
+        fail(f"seed must be >= 0, got {checked.seed}")
+    positive = {
+        "budget.epochs": checked.budget.epochs,
+        "budget.steps_per_epoch": checked.budget.steps_per_epoch,
+        "budget.eval_episodes": checked.budget.eval_episodes,
+        "budget.eval_max_steps": checked.budget.eval_max_steps,
+        "env.num_envs": checked.env.num_envs,
+        "algo.n_steps": checked.algo.n_steps,
+        "threads": checked.threads,
+    }
+    for key, value in positive.items():
+        if value <= 0:
+            fail(f"{key} must be > 0, got {value}")
+    if checked.budget.steps_per_epoch % checked.algo.n_steps:
+        fail(
+            f"budget.steps_per_epoch ({checked.budget.steps_per_epoch}) must be a multiple of "
+            f"algo.n_steps ({checked.algo.n_steps})"
+        )
+    for key in ("lr", "adam_eps", "lambda_lr"):
+        if not checked.algo[key] > 0:
+            fail(f"algo.{key} must be > 0, got {checked.algo[key]}")
+    for key in ("entropy_coef", "value_coef", "max_grad_norm", "lambda_init"):
+        if not checked.algo[key] >= 0:
+            fail(f"algo.{key} must be >= 0, got {checked.algo[key]}")
+    if not 0 < checked.algo.gamma <= 1:
+        fail(f"algo.gamma must be in (0, 1], got {checked.algo.gamma}")
+    if checked.algo.name == "a2c" and len(checked.preferences):
+        fail(f"algo=a2c takes no preferences (got {', '.join(checked.preferences)}); use algo=mpac")
+    if checked.algo.name == "mpac" and not len(checked.preferences):
+        fail("algo=mpac needs at least one preference, e.g. preferences=[entropy,conserve]")
+    for name, pref_cfg in checked.preferences.items():
+        try:
+            preference_config(name, pref_cfg)
+        except (OmegaConfBaseException, ValueError) as exc:
+            raise ConfigError(f"preferences.{name}: {_one_line(exc)}") from exc
+    run_dir = Path(checked.run_dir)
+    if run_dir.exists() and not run_dir.is_dir():
+        fail(f"run_dir {run_dir} exists and is not a directory")
+    OmegaConf.set_readonly(checked, True)
+    return checked
+
+
+def config_hash(cfg: DictConfig) -> str:
+    """A short hash of what determines a run's result (not where it is written or shown)."""
+    import hashlib
+
+    data = OmegaConf.to_container(cfg, resolve=True)
+    for key in ("run_dir", "progress", "threads", "device"):
+        data.pop(key, None)
+    text = OmegaConf.to_yaml(OmegaConf.create(data))
+    return hashlib.sha256(text.encode()).hexdigest()[:12]

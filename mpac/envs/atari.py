@@ -1,0 +1,97 @@
+"""ALE games through ale-py's native multithreaded vector env.
+
+The protocol (PAPER_NOTES): v5 games with frameskip 1 and no sticky actions, the minimal action
+set, then DeepMind preprocessing done natively by ``ale_py.AtariVectorEnv``: up to 30 no-op starts,
+frame skip 4 with a max over the last two frames, 84x84 grayscale, a stack of 4, FIRE on reset.
+Training envs also signal a life loss as a termination (the game goes on) and the agent learns from
+the reward clipped to its sign; evaluation envs play whole games on the raw reward.
+"""
+
+from __future__ import annotations
+
+import ale_py
+import gymnasium as gym
+import numpy as np
+
+from mpac.envs.base import EnvSpec, StepResult
+
+# Gymnasium id -> ale-py ROM name, for the games of Table 1.
+GAMES = {
+    "ALE/BeamRider-v5": "beam_rider",
+    "ALE/Breakout-v5": "breakout",
+    "ALE/MsPacman-v5": "ms_pacman",
+    "ALE/Pong-v5": "pong",
+    "ALE/Qbert-v5": "qbert",
+    "ALE/Seaquest-v5": "seaquest",
+    "ALE/SpaceInvaders-v5": "space_invaders",
+}
+
+MAX_FRAMES_PER_EPISODE = 108_000  # 30 minutes of play, the usual ALE cap
+
+
+class AtariVectorEnv:
+    """A thin adapter of ``ale_py.AtariVectorEnv`` to :class:`mpac.envs.VectorEnv`."""
+
+    def __init__(
+        self,
+        env_id: str,
+        num_envs: int,
+        *,
+        training: bool,
+        num_threads: int = 0,
+        noop_max: int = 30,
+        max_frames_per_episode: int = MAX_FRAMES_PER_EPISODE,
+    ):
+        if env_id not in GAMES:
+            raise ValueError(f"unknown ALE game {env_id!r}; known: {sorted(GAMES)}")
+        self.training = training
+        self.num_envs = num_envs
+        self.env = ale_py.AtariVectorEnv(
+            GAMES[env_id],
+            num_envs,
+            num_threads=num_threads,
+            repeat_action_probability=0.0,
+            full_action_space=False,
+            frameskip=4,
+            maxpool=True,
+            img_height=84,
+            img_width=84,
+            grayscale=True,
+            stack_num=4,
+            noop_max=noop_max,
+            use_fire_reset=True,
+            episodic_life=False,
+            life_loss_info=training,  # a life loss ends the episode for learning, not the game
+            reward_clipping=False,  # clipped here, so that whole-game returns stay measurable
+            max_num_frames_per_episode=max_frames_per_episode,
+            autoreset_mode=gym.vector.AutoresetMode.SAME_STEP,
+        )
+        shape = tuple(self.env.single_observation_space.shape)
+        self.spec = EnvSpec(env_id, shape, "uint8", int(self.env.single_action_space.n))
+        self._game_returns = np.zeros(num_envs)
+        self._frame_number = np.zeros(num_envs, dtype=np.int64)
+
+    def reset(self, seeds: list[int] | None = None) -> np.ndarray:
+        seed = None if seeds is None else np.asarray(seeds, dtype=np.int64)
+        obs, info = self.env.reset(seed=seed)
+        self._game_returns[:] = 0.0
+        self._frame_number[:] = info["episode_frame_number"]
+        return obs
+
+    def step(self, actions: np.ndarray) -> StepResult:
+        obs, raw_reward, terminated, truncated, info = self.env.step(actions.astype(np.int32))
+        self._game_returns += raw_reward
+        frame = info["episode_frame_number"].astype(np.int64)
+        # The game restarted (and its frame counter with it) exactly where it was over.
+        game_over = (terminated | truncated) & (frame < self._frame_number)
+        self._frame_number = frame
+        finished = [float(r) for r in self._game_returns[game_over]]
+        self._game_returns[game_over] = 0.0
+        reward = np.sign(raw_reward).astype(np.float32) if self.training else raw_reward
+        final_obs = info.get("final_obs", obs)
+        return StepResult(
+            obs, reward.astype(np.float32), terminated, truncated, final_obs, finished, game_over
+        )
+
+    def close(self) -> None:
+        self.env.close()

@@ -1,0 +1,48 @@
+"""The vector-env interface the training loop sees."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Protocol
+
+import numpy as np
+
+
+@dataclass(frozen=True)
+class EnvSpec:
+    """What a policy needs to know about an environment."""
+
+    env_id: str
+    obs_shape: tuple[int, ...]
+    obs_dtype: str
+    n_actions: int
+
+
+@dataclass
+class StepResult:
+    """One step of all sub-environments.
+
+    ``reward`` is what the agent learns from (clipped on ALE training envs); ``terminated`` marks
+    the end of an episode for bootstrapping (a life loss on ALE training envs); ``truncated`` a time
+    limit. ``final_obs[i]`` is the last observation of sub-env ``i`` where it ended, else unused.
+    ``episode_returns`` lists the unclipped returns of whole episodes that finished at this step.
+    """
+
+    obs: np.ndarray
+    reward: np.ndarray
+    terminated: np.ndarray
+    truncated: np.ndarray
+    final_obs: np.ndarray
+    episode_returns: list[float] = field(default_factory=list)
+    episode_done: np.ndarray | None = None  # whole episode (game) over, per sub-env
+
+
+class VectorEnv(Protocol):
+    spec: EnvSpec
+    num_envs: int
+
+    def reset(self, seeds: list[int] | None = None) -> np.ndarray: ...
+
+    def step(self, actions: np.ndarray) -> StepResult: ...
+
+    def close(self) -> None: ...

@@ -1,0 +1,121 @@
+"""Train one run: ``python -m mpac.train env=pendulum algo=mpac seed=0 run_dir=runs/x``.
+
+Any Hydra override of ``mpac/conf`` works (``preferences=[entropy,conserve]``,
+``preferences.entropy.threshold=1.5``, ``budget.epochs=3``, ``device=cpu``). ``--cfg`` prints the
+resolved config and exits. Bad input exits with status 2 and one line, before ``run_dir`` exists.
+
+Writes to ``run_dir``: ``config.yaml`` (resolved), ``metrics.csv`` (a row per evaluation),
+``summary.json`` (the final score and what made it) and ``policy.pt`` (the final checkpoint).
+"""
+
+from __future__ import annotations
+
+import csv
+import io
+import math
+import sys
+import time
+from datetime import UTC, datetime
+from pathlib import Path
+
+import torch
+from omegaconf import DictConfig, OmegaConf
+
+from mpac.config import ConfigError, compose_config, config_hash
+from mpac.runio import (
+    atomic_write,
+    code_version,
+    library_versions,
+    machine_info,
+    write_json,
+    write_text,
+)
+from mpac.trainer import NonFiniteError, Trainer, progress_mode, run_epochs
+
+TIMING_COLUMNS = ("wall_s", "sps")
+
+
+def metrics_csv(rows: list[dict]) -> str:
+    columns: list[str] = []
+    for row in rows:
+        columns += [c for c in row if c not in columns]
+    buffer = io.StringIO()
+    writer = csv.DictWriter(buffer, fieldnames=columns, lineterminator="\n")
+    writer.writeheader()
+    for row in rows:
+        writer.writerow({k: ("" if isinstance(v, float) and math.isnan(v) else v)
+                         for k, v in row.items()})  # fmt: skip
+    return buffer.getvalue()
+
+
+def train(cfg: DictConfig) -> dict:
+    """Run training for a validated config; returns the summary."""
+    started = time.perf_counter()
+    trainer = Trainer(cfg)  # builds envs and networks before anything is written
+    run_dir = Path(cfg.run_dir)
+    run_dir.mkdir(parents=True, exist_ok=True)
+    for stale in ("metrics.csv", "summary.json", "policy.pt"):
+        (run_dir / stale).unlink(missing_ok=True)
+    write_text(run_dir / "config.yaml", OmegaConf.to_yaml(cfg, resolve=True))
+    rows: list[dict] = []
+
+    def on_row(row: dict) -> None:
+        rows.append(row)
+        write_text(run_dir / "metrics.csv", metrics_csv(rows))
+
+    run_epochs(trainer, on_row, progress_mode(cfg.progress))
+    atomic_write(run_dir / "policy.pt", lambda f: torch.save(trainer.state_dict(), f), mode="wb")
+    last = rows[-1]
+    summary = {
+        "env": cfg.env.name,
+        "algo": cfg.algo.name,
+        "preferences": list(cfg.preferences),
+        "seed": cfg.seed,
+        "scale": cfg.scale,
+        "budget": OmegaConf.to_container(cfg.budget),
+        "final_score": last["eval_return_mean"],
+        "final_score_std": last["eval_return_std"],
+        "final_lambdas": {k: last[f"lambda/{k}"] for k in cfg.preferences},
+        "env_steps": trainer.env_steps,
+        "updates": trainer.updates,
+        "wall_s": round(time.perf_counter() - started, 3),
+        "config_hash": config_hash(cfg),
+        "code_version": code_version(),
+        "versions": library_versions(),
+        "machine": machine_info(),
+        "device": str(trainer.device),
+        "threads": cfg.threads,
+        "finished_at": datetime.now(UTC).isoformat(timespec="seconds"),
+    }
+    write_json(run_dir / "summary.json", summary)
+    return summary
+
+
+def main(argv: list[str] | None = None) -> int:
+    args = list(sys.argv[1:] if argv is None else argv)
+    if args and args[0] in ("-h", "--help"):
+        print(__doc__)
+        return 0
+    show_cfg = "--cfg" in args
+    args = [a for a in args if a != "--cfg"]
+    try:
+        cfg = compose_config(args)
+    except ConfigError as exc:
+        print(f"mpac.train: error: {exc}", file=sys.stderr)
+        return 2
+    if show_cfg:
+        print(OmegaConf.to_yaml(cfg, resolve=True))
+        return 0
+    try:
+        train(cfg)
+    except ConfigError as exc:  # e.g. a preference that refuses its demonstration file
+        print(f"mpac.train: error: {exc}", file=sys.stderr)
+        return 2
+    except NonFiniteError as exc:
+        print(f"mpac.train: numerical fault: {exc}; no result published", file=sys.stderr)
+        return 3
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,282 @@
+"""The training loop: A2C, and M-PAC when preferences are given (A2C is M-PAC with K = 0).
+
+Each update: collect ``n_steps`` steps of every env; let each preference prepare (e.g. train a
+discriminator); one forward pass; descend ``mpac_loss`` in theta; ascend the multipliers; let each
+preference react (e.g. the Polyak update). Every epoch ends with an evaluation and a metrics row.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import random
+import sys
+import time
+from dataclasses import dataclass, field
+
+import numpy as np
+import torch
+from omegaconf import DictConfig
+
+from mpac.envs import make_eval_env, make_train_env
+from mpac.evaluate import evaluate
+from mpac.networks import ActorCritic
+from mpac.objective import LagrangeMultipliers, a2c_loss, mpac_loss
+from mpac.preferences import Preference, PreferenceContext, build_preference
+from mpac.returns import nstep_returns
+from mpac.rollout import Rollout
+
+
+def pick_device(name: str) -> torch.device:
+    if name == "auto":
+        return torch.device("cuda" if torch.cuda.is_available() else "cpu")
+    if name == "cuda" and not torch.cuda.is_available():
+        raise RuntimeError("device=cuda but torch sees no CUDA device")
+    return torch.device(name)
+
+
+def seed_everything(seed: int) -> None:
+    random.seed(seed)
+    np.random.seed(seed)
+    torch.manual_seed(seed)
+
+
+class NonFiniteError(RuntimeError):
+    """A loss, gradient or multiplier became NaN or infinite."""
+
+
+@dataclass
+class EpochStats:
+    """Running sums between two metrics rows."""
+
+    violation_sum: dict[str, float] = field(default_factory=dict)
+    updates: int = 0
+    train_returns: list[float] = field(default_factory=list)
+    loss_sums: dict[str, float] = field(default_factory=dict)
+    extra: dict[str, float] = field(default_factory=dict)
+
+    def add(self, name: str, value: float, into: dict[str, float]) -> None:
+        into[name] = into.get(name, 0.0) + value
+
+
+class Trainer:
+    def __init__(self, cfg: DictConfig):
+        self.cfg = cfg
+        self.device = pick_device(cfg.device)
+        torch.set_num_threads(cfg.threads)
+        seed_everything(cfg.seed)
+        self.env = make_train_env(cfg.env, num_threads=cfg.threads)
+        self.eval_env = make_eval_env(cfg.env, cfg.budget.eval_episodes, num_threads=cfg.threads)
+        self.spec = self.env.spec
+        self.policy = ActorCritic(cfg.env.network, self.spec.obs_shape, self.spec.n_actions)
+        self.policy.to(self.device)
+        ctx = PreferenceContext(
+            spec=self.spec, env_cfg=cfg.env, policy=self.policy, device=self.device,
+            gamma=cfg.algo.gamma, demos=cfg.demos, seed=cfg.seed,
+        )  # fmt: skip
+        self.preferences: dict[str, Preference] = {
+            name: build_preference(name, pref_cfg, ctx).to(self.device)
+            for name, pref_cfg in cfg.preferences.items()
+        }
+        self.multipliers = LagrangeMultipliers(
+            {k: p.threshold for k, p in self.preferences.items()},
+            lr=cfg.algo.lambda_lr, init=cfg.algo.lambda_init,
+        )  # fmt: skip
+        params = list(self.policy.parameters())
+        for pref in self.preferences.values():
+            params += [p for p in pref.parameters() if p.requires_grad]
+        self.params = params
+        self.optimizer = torch.optim.Adam(params, lr=cfg.algo.lr, eps=cfg.algo.adam_eps)
+        self.eval_generator = torch.Generator().manual_seed(cfg.seed)
+        self.autocast = (
+            torch.autocast(self.device.type, dtype=torch.bfloat16)
+            if cfg.precision == "bf16"
+            else contextlib.nullcontext()
+        )
+        self.env_steps = 0
+        self.updates = 0
+        self.eval_seeded = False  # the test env is seeded at its first reset only
+        self.obs = self.env.reset(seeds=[cfg.seed * 1000 + i for i in range(cfg.env.num_envs)])
+
+    # -- experience -------------------------------------------------------------------------
+    @torch.no_grad()
+    def collect(self, stats: EpochStats) -> Rollout:
+        T, N = self.cfg.algo.n_steps, self.cfg.env.num_envs
+        dev = self.device
+        obs_dtype = torch.uint8 if self.spec.obs_dtype == "uint8" else torch.float32
+        obs = torch.empty((T, N, *self.spec.obs_shape), dtype=obs_dtype)
+        final_obs = torch.zeros_like(obs)
+        actions = torch.empty((T, N), dtype=torch.int64)
+        rewards = torch.empty((T, N))
+        terminated = torch.empty((T, N), dtype=torch.bool)
+        truncated = torch.empty((T, N), dtype=torch.bool)
+        final_values = torch.zeros((T, N))
+        for t in range(T):
+            obs[t] = torch.from_numpy(self.obs)
+            logits = self.policy.logits(obs[t].to(dev)).float()
+            action = torch.multinomial(logits.softmax(-1), 1)[:, 0].cpu()
+            step = self.env.step(action.numpy())
+            actions[t] = action
+            rewards[t] = torch.from_numpy(step.reward)
+            terminated[t] = torch.from_numpy(step.terminated)
+            truncated[t] = torch.from_numpy(step.truncated)
+            ended = step.terminated | step.truncated
+            if ended.any():
+                final_obs[t, ended] = torch.from_numpy(step.final_obs[ended])
+            cut = step.truncated & ~step.terminated
+            if cut.any():
+                final_values[t, cut] = self.policy(final_obs[t, cut].to(dev)).value.float().cpu()
+            stats.train_returns.extend(step.episode_returns)
+            self.obs = step.obs
+        self.env_steps += T * N
+        return Rollout(
+            obs.to(dev), actions.to(dev), rewards.to(dev), terminated.to(dev), truncated.to(dev),
+            final_obs.to(dev), final_values.to(dev), torch.from_numpy(self.obs).to(dev),
+        )  # fmt: skip
+
+    # -- one update -------------------------------------------------------------------------
+    def update(self, batch: Rollout, stats: EpochStats) -> None:
+        algo = self.cfg.algo
+        for name, pref in self.preferences.items():
+            for key, value in pref.prepare(batch).items():
+                stats.extra[f"{key}/{name}"] = value
+        with torch.no_grad(), self.autocast:
+            last_values = self.policy(batch.last_obs).value.float()
+        returns = nstep_returns(
+            batch.rewards, batch.terminated, batch.truncated, batch.final_values, last_values,
+            algo.gamma,
+        ).flatten()  # fmt: skip
+        with self.autocast:
+            out = self.policy(batch.flat_obs)
+            out.logits, out.value = out.logits.float(), out.value.float()
+            base = a2c_loss(out, batch.flat_actions, returns, algo.entropy_coef, algo.value_coef)
+            violations = {k: p.violation(batch, out) for k, p in self.preferences.items()}
+            loss = mpac_loss(base.total, violations, self.multipliers.values,
+                             self.multipliers.thresholds)  # fmt: skip
+            for pref in self.preferences.values():
+                aux = pref.auxiliary_loss(batch, out)
+                if aux is not None:
+                    loss = loss + aux
+        self._check_finite("loss", loss)
+        self.optimizer.zero_grad(set_to_none=True)
+        loss.backward()
+        grad_norm = torch.nn.utils.clip_grad_norm_(self.params, algo.max_grad_norm)
+        self._check_finite("gradient norm", grad_norm)
+        self.optimizer.step()
+        mean_violations = {k: float(d.detach().mean()) for k, d in violations.items()}
+        self.multipliers.ascend(mean_violations)
+        for name, value in self.multipliers.values.items():
+            self._check_finite(f"lambda/{name}", torch.tensor(value))
+        for pref in self.preferences.values():
+            pref.after_update(self.policy)
+        self.updates += 1
+        stats.updates += 1
+        for k, d in mean_violations.items():
+            stats.add(k, d, stats.violation_sum)
+        for key, value in (("policy", base.policy), ("value", base.value),
+                           ("entropy", base.entropy)):  # fmt: skip
+            stats.add(key, float(value.detach()), stats.loss_sums)
+
+    def _check_finite(self, what: str, value: torch.Tensor) -> None:
+        if not torch.isfinite(value).all():
+            raise NonFiniteError(
+                f"non-finite {what} at update {self.updates} (env step {self.env_steps})"
+            )
+
+    # -- evaluation and logging -----------------------------------------------------------------
+    def evaluate(self) -> dict[str, float]:
+        n = self.cfg.budget.eval_episodes
+        result = evaluate(
+            self.policy, self.eval_env, self.device, self.cfg.budget.eval_max_steps,
+            greedy=self.cfg.eval.greedy,
+            seeds=None if self.eval_seeded else [self.cfg.seed + i for i in range(n)],
+            generator=self.eval_generator,
+        )  # fmt: skip
+        self.eval_seeded = True
+        return {
+            "eval_return_mean": result.mean,
+            "eval_return_std": result.std,
+            "eval_episodes": len(result.returns),
+            "eval_unfinished": result.unfinished,
+        }
+
+    def metrics_row(self, epoch: int, stats: EpochStats, wall_s: float, sps: float) -> dict:
+        row: dict[str, float | int] = {
+            "env_steps": self.env_steps, "epoch": epoch, "updates": self.updates,
+            "wall_s": round(wall_s, 3), "sps": round(sps, 1),
+        }  # fmt: skip
+        row.update(self.evaluate())
+        returns = stats.train_returns
+        row["train_return_mean"] = float(np.mean(returns)) if returns else float("nan")
+        row["train_episodes"] = len(returns)
+        for key in ("policy", "value", "entropy"):
+            total = stats.loss_sums.get(key)
+            row[f"loss/{key}"] = total / stats.updates if stats.updates else float("nan")
+        for k in self.preferences:
+            row[f"lambda/{k}"] = self.multipliers.values[k]
+            total = stats.violation_sum.get(k)
+            row[f"violation/{k}"] = total / stats.updates if stats.updates else float("nan")
+            row[f"threshold/{k}"] = self.multipliers.thresholds[k]
+        row.update(stats.extra)
+        return row
+
+    # -- state, for checkpoints ---------------------------------------------------------------
+    def state_dict(self) -> dict:
+        return {
+            "meta": {
+                "env": self.cfg.env.name,
+                "env_id": self.spec.env_id,
+                "network": self.cfg.env.network,
+                "obs_shape": list(self.spec.obs_shape),
+                "n_actions": self.spec.n_actions,
+                "seed": self.cfg.seed,
+            },  # fmt: skip
+            "policy": self.policy.state_dict(),
+            "preferences": {k: p.state_dict() for k, p in self.preferences.items()},
+            "multipliers": self.multipliers.state_dict(),
+            "optimizer": self.optimizer.state_dict(),
+            "env_steps": self.env_steps,
+            "updates": self.updates,
+        }
+
+
+def progress_mode(requested: str) -> str:
+    if requested == "auto":
+        return "bar" if sys.stderr.isatty() else "log"
+    return requested
+
+
+def run_epochs(trainer: Trainer, on_row, progress: str = "log") -> None:
+    """Train for the budget's epochs, calling ``on_row(row)`` after each evaluation."""
+    cfg = trainer.cfg
+    epochs, steps = cfg.budget.epochs, cfg.budget.steps_per_epoch
+    updates_per_epoch = steps // cfg.algo.n_steps
+    start = time.perf_counter()
+    on_row(trainer.metrics_row(0, EpochStats(), 0.0, 0.0))
+    bar = None
+    if progress == "bar":
+        from tqdm import tqdm
+
+        bar = tqdm(total=epochs * steps * cfg.env.num_envs, unit="step", unit_scale=True)
+    for epoch in range(1, epochs + 1):
+        stats = EpochStats()
+        epoch_start = time.perf_counter()
+        for _ in range(updates_per_epoch):
+            trainer.update(trainer.collect(stats), stats)
+            if bar is not None:
+                bar.update(cfg.algo.n_steps * cfg.env.num_envs)
+        epoch_steps = updates_per_epoch * cfg.algo.n_steps * cfg.env.num_envs
+        sps = epoch_steps / max(time.perf_counter() - epoch_start, 1e-9)
+        row = trainer.metrics_row(epoch, stats, time.perf_counter() - start, sps)
+        on_row(row)
+        if bar is not None:
+            bar.set_postfix(eval=f"{row['eval_return_mean']:.1f}", sps=f"{sps:.0f}")
+        elif progress == "log":
+            lambdas = " ".join(f"lambda/{k}={trainer.multipliers.values[k]:.4f}"
+                               for k in trainer.preferences)  # fmt: skip
+            print(
+                f"epoch {epoch}/{epochs} env_steps={row['env_steps']} sps={sps:.0f} "
+                f"eval={row['eval_return_mean']:.2f}±{row['eval_return_std']:.2f} {lambdas}",
+                file=sys.stderr, flush=True,
+            )  # fmt: skip
+    if bar is not None:
+        bar.close()
