@@ -8,7 +8,7 @@ from __future__ import annotations
 
 import re
 from dataclasses import dataclass, field
-from enum import Enum
+from enum import StrEnum
 from pathlib import Path
 from typing import Any
 
@@ -26,7 +26,7 @@ class ConfigError(ValueError):
     """A bad configuration, with a message of one line."""
 
 
-class Scale(str, Enum):
+class Scale(StrEnum):
     smoke = "smoke"
     small = "small"
     paper = "paper"
