@@ -19,11 +19,8 @@ from omegaconf import MISSING, DictConfig, OmegaConf
 from omegaconf.errors import OmegaConfBaseException
 
 from mpac.envs import ENV_KINDS
+from mpac.errors import ConfigError
 from mpac.preferences import REGISTRY, preference_config
-
-
-class ConfigError(ValueError):
-    """A bad configuration, with a message of one line."""
 
 
 class Scale(StrEnum):

@@ -40,6 +40,7 @@ class AtariVectorEnv:
         training: bool,
         num_threads: int = 0,
         noop_max: int = 30,
+        fire_reset: bool = True,
         max_frames_per_episode: int = MAX_FRAMES_PER_EPISODE,
     ):
         if env_id not in GAMES:
@@ -59,7 +60,7 @@ class AtariVectorEnv:
             grayscale=True,
             stack_num=4,
             noop_max=noop_max,
-            use_fire_reset=True,
+            use_fire_reset=fire_reset,
             episodic_life=False,
             life_loss_info=training,  # a life loss ends the episode for learning, not the game
             reward_clipping=False,  # clipped here, so that whole-game returns stay measurable

@@ -37,9 +37,7 @@ def preference_config(name: str, cfg: Any) -> PreferenceConfig:
         raise ValueError(f"unknown preference {name!r}; known: {', '.join(sorted(REGISTRY))}")
     schema = OmegaConf.structured(REGISTRY[name].Config)
     merged = OmegaConf.to_object(OmegaConf.merge(schema, cfg))
-    threshold = merged.threshold
-    if not isinstance(threshold, int | float) or threshold != threshold or threshold < 0:
-        raise ValueError(f"preferences.{name}.threshold must be a number >= 0, got {threshold}")
+    merged.check()
     return merged
 
 

@@ -26,6 +26,11 @@ class PreferenceConfig:
 
     threshold: float = 0.0
 
+    def check(self) -> None:
+        """Raise ValueError naming a bad value; called before any run starts."""
+        if not self.threshold >= 0:  # also catches NaN
+            raise ValueError(f"threshold must be a number >= 0, got {self.threshold}")
+
 
 @dataclass
 class PreferenceContext:

@@ -34,6 +34,11 @@ def polyak_update(target: torch.nn.Module, source: torch.nn.Module, eta: float) 
 class ConserveConfig(PreferenceConfig):
     eta: float = 0.01
 
+    def check(self) -> None:
+        super().check()
+        if not 0.0 < self.eta <= 1.0:
+            raise ValueError(f"eta must be in (0, 1], got {self.eta}")
+
 
 class Conserve(Preference):
     name = "conserve"
@@ -41,8 +46,6 @@ class Conserve(Preference):
 
     def __init__(self, cfg: ConserveConfig, ctx: PreferenceContext):
         super().__init__(cfg, ctx)
-        if not 0.0 < cfg.eta <= 1.0:
-            raise ValueError(f"preferences.conserve.eta must be in (0, 1], got {cfg.eta}")
         self.eta = cfg.eta
         self.previous = copy.deepcopy(ctx.policy).requires_grad_(False)
 

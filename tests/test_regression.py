@@ -1,0 +1,28 @@
+"""Pinned learning curves of short fixed-seed runs (pytest-regressions).
+
+The runs are deterministic on CPU, so the tolerances are tight: they catch any change to the
+algorithm, the envs or the seeding. Regenerate with ``pytest tests/test_regression.py
+--force-regen`` after an intended change and say why in the commit.
+"""
+
+import pytest
+
+from tests.conftest import run_training
+
+# Returns are sums of up to 500 rewards; lambdas are ~1e-4-sized sums of SGD steps.
+TOLERANCES = {"eval_return_mean": {"atol": 1e-3, "rtol": 1e-6}, "lambda": {"atol": 1e-9}}
+
+
+@pytest.mark.parametrize("env", ["acrobot", "pendulum"])
+@pytest.mark.parametrize("algo", ["a2c", "mpac"])
+def test_learning_curve_is_pinned(env, algo, tmp_path, num_regression):
+    metrics = run_training(
+        tmp_path, f"env={env}", f"algo={algo}", "seed=0", "budget.epochs=3",
+        "budget.steps_per_epoch=1000", "budget.eval_episodes=3",
+    )  # fmt: skip
+    columns = ["eval_return_mean"] + [c for c in metrics.columns if c.startswith("lambda/")]
+    if algo == "mpac":
+        assert {"lambda/entropy", "lambda/conserve"} <= set(columns)
+    curves = {c: metrics[c].to_numpy() for c in columns}
+    tolerances = {c: TOLERANCES["lambda" if c.startswith("lambda/") else c] for c in columns}
+    num_regression.check(curves, tolerances=tolerances)
