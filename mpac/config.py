@@ -68,6 +68,7 @@ class AlgoConfig:
     max_grad_norm: float = 0.5
     lambda_lr: float = 1e-4
     lambda_init: float = 0.0
+    reward_scale: float = 1.0
     default_preferences: list[str] = field(default_factory=list)
 
 
@@ -195,7 +196,7 @@ def validate(cfg: DictConfig) -> DictConfig:
             f"budget.steps_per_epoch ({checked.budget.steps_per_epoch}) must be a multiple of "
             f"algo.n_steps ({checked.algo.n_steps})"
         )
-    for key in ("lr", "adam_eps", "lambda_lr"):
+    for key in ("lr", "adam_eps", "lambda_lr", "reward_scale"):
         if not checked.algo[key] > 0:
             fail(f"algo.{key} must be > 0, got {checked.algo[key]}")
     for key in ("entropy_coef", "value_coef", "max_grad_norm", "lambda_init"):

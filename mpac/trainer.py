@@ -116,7 +116,7 @@ class Trainer:
             action = torch.multinomial(logits.softmax(-1), 1)[:, 0].cpu()
             step = self.env.step(action.numpy())
             actions[t] = action
-            rewards[t] = torch.from_numpy(step.reward)
+            rewards[t] = torch.from_numpy(step.reward) * self.cfg.algo.reward_scale
             terminated[t] = torch.from_numpy(step.terminated)
             truncated[t] = torch.from_numpy(step.truncated)
             ended = step.terminated | step.truncated

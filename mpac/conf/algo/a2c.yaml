@@ -9,4 +9,5 @@ value_coef: 0.5
 max_grad_norm: 0.5
 lambda_lr: 1.0e-4
 lambda_init: 0.0
+reward_scale: 1.0  # the agent learns from reward * reward_scale; reported returns are unscaled
 default_preferences: []
