@@ -48,23 +48,66 @@ def metrics_csv(rows: list[dict]) -> str:
     return buffer.getvalue()
 
 
+CHECKPOINT = "checkpoint.pt"
+
+
+def load_checkpoint(run_dir: Path, cfg_hash: str) -> dict | None:
+    """The run's last checkpoint, if it is of this very config; else None (start afresh)."""
+    path = run_dir / CHECKPOINT
+    if not path.exists():
+        return None
+    try:
+        state = torch.load(path, weights_only=False, map_location="cpu")
+    except Exception as exc:  # a checkpoint is renamed into place whole, but be safe
+        print(f"mpac.train: ignoring unreadable checkpoint {path}: {exc}", file=sys.stderr)
+        return None
+    if state.get("config_hash") != cfg_hash:
+        print(f"mpac.train: {path} is of another config; starting afresh", file=sys.stderr)
+        return None
+    return state
+
+
 def train(cfg: DictConfig) -> dict:
-    """Run training for a validated config; returns the summary."""
+    """Run training for a validated config, resuming from run_dir's checkpoint if there is one.
+
+    Every epoch ends with ``metrics.csv`` and ``checkpoint.pt`` renamed into place; the
+    checkpoint carries the rows so far, so a run killed at any moment continues from its last
+    epoch with the earlier rows unchanged. ``summary.json`` is written last: its presence means
+    the run is complete."""
     started = time.perf_counter()
     trainer = Trainer(cfg)  # builds envs and networks before anything is written
     run_dir = Path(cfg.run_dir)
+    cfg_hash = config_hash(cfg)
+    checkpoint = load_checkpoint(run_dir, cfg_hash)
     run_dir.mkdir(parents=True, exist_ok=True)
-    for stale in ("metrics.csv", "summary.json", "policy.pt"):
+    for stale in ("summary.json", "policy.pt"):
         (run_dir / stale).unlink(missing_ok=True)
-    write_text(run_dir / "config.yaml", OmegaConf.to_yaml(cfg, resolve=True))
     rows: list[dict] = []
+    start_epoch, wall_s_before = 1, 0.0
+    if checkpoint is not None:
+        epoch = checkpoint["epoch"]
+        exact = trainer.load_state_dict(checkpoint["trainer"], epoch)
+        rows, start_epoch, wall_s_before = checkpoint["rows"], epoch + 1, checkpoint["wall_s"]
+        how = "exactly" if exact else "re-seeding the envs (they cannot be snapshotted)"
+        print(f"mpac.train: resuming {run_dir} after epoch {epoch}, {how}", file=sys.stderr)
+    else:
+        (run_dir / "metrics.csv").unlink(missing_ok=True)
+    write_text(run_dir / "config.yaml", OmegaConf.to_yaml(cfg, resolve=True))
 
     def on_row(row: dict) -> None:
         rows.append(row)
         write_text(run_dir / "metrics.csv", metrics_csv(rows))
 
-    run_epochs(trainer, on_row, progress_mode(cfg.progress))
-    atomic_write(run_dir / "policy.pt", lambda f: torch.save(trainer.state_dict(), f), mode="wb")
+    def on_epoch_end(epoch: int, wall_s: float) -> None:
+        state = {"config_hash": cfg_hash, "epoch": epoch, "rows": rows, "wall_s": wall_s,
+                 "trainer": trainer.state_dict()}  # fmt: skip
+        atomic_write(run_dir / CHECKPOINT, lambda f: torch.save(state, f), mode="wb")
+
+    run_epochs(trainer, on_row, on_epoch_end, progress_mode(cfg.progress), start_epoch,
+               wall_s_before)  # fmt: skip
+    final = trainer.state_dict()
+    final = {k: final[k] for k in ("meta", "policy", "preferences", "multipliers")}
+    atomic_write(run_dir / "policy.pt", lambda f: torch.save(final, f), mode="wb")
     last = rows[-1]
     summary = {
         "env": cfg.env.name,
@@ -78,8 +121,9 @@ def train(cfg: DictConfig) -> dict:
         "final_lambdas": {k: last[f"lambda/{k}"] for k in cfg.preferences},
         "env_steps": trainer.env_steps,
         "updates": trainer.updates,
-        "wall_s": round(time.perf_counter() - started, 3),
-        "config_hash": config_hash(cfg),
+        "wall_s": round(wall_s_before + time.perf_counter() - started, 3),
+        "resumed": checkpoint is not None,
+        "config_hash": cfg_hash,
         "code_version": code_version(),
         "versions": library_versions(),
         "machine": machine_info(),
@@ -88,6 +132,7 @@ def train(cfg: DictConfig) -> dict:
         "finished_at": datetime.now(UTC).isoformat(timespec="seconds"),
     }
     write_json(run_dir / "summary.json", summary)
+    (run_dir / CHECKPOINT).unlink(missing_ok=True)
     return summary
 
 

@@ -8,9 +8,11 @@ preference react (e.g. the Polyak update). Every epoch ends with an evaluation a
 from __future__ import annotations
 
 import contextlib
+import math
 import random
 import sys
 import time
+from collections.abc import Callable
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -152,20 +154,24 @@ class Trainer:
             violations = {k: p.violation(batch, out) for k, p in self.preferences.items()}
             loss = mpac_loss(base.total, violations, self.multipliers.values,
                              self.multipliers.thresholds)  # fmt: skip
-            for pref in self.preferences.values():
+            terms = {"policy loss": base.policy, "value loss": base.value, "entropy": base.entropy}
+            terms.update({f"violation/{k}": d.mean() for k, d in violations.items()})
+            for name, pref in self.preferences.items():
                 aux = pref.auxiliary_loss(batch, out)
                 if aux is not None:
                     loss = loss + aux
-        self._check_finite("loss", loss)
+                    terms[f"auxiliary loss/{name}"] = aux
+        self._check_finite(terms)
         self.optimizer.zero_grad(set_to_none=True)
         loss.backward()
         grad_norm = torch.nn.utils.clip_grad_norm_(self.params, algo.max_grad_norm)
-        self._check_finite("gradient norm", grad_norm)
+        self._check_finite({"gradient norm": grad_norm})
         self.optimizer.step()
         mean_violations = {k: float(d.detach().mean()) for k, d in violations.items()}
         self.multipliers.ascend(mean_violations)
-        for name, value in self.multipliers.values.items():
-            self._check_finite(f"lambda/{name}", torch.tensor(value))
+        if not all(math.isfinite(v) for v in self.multipliers.values.values()):
+            self._check_finite({f"lambda/{k}": torch.tensor(v)
+                                for k, v in self.multipliers.values.items()})  # fmt: skip
         for pref in self.preferences.values():
             pref.after_update(self.policy)
         self.updates += 1
@@ -176,11 +182,15 @@ class Trainer:
                            ("entropy", base.entropy)):  # fmt: skip
             stats.add(key, float(value.detach()), stats.loss_sums)
 
-    def _check_finite(self, what: str, value: torch.Tensor) -> None:
-        if not torch.isfinite(value).all():
-            raise NonFiniteError(
-                f"non-finite {what} at update {self.updates} (env step {self.env_steps})"
-            )
+    def _check_finite(self, terms: dict[str, torch.Tensor]) -> None:
+        """Raise NonFiniteError naming the first NaN or infinite term (one sync for all)."""
+        values = torch.stack([t.detach().float().reshape(()) for t in terms.values()])
+        if bool(torch.isfinite(values).all()):
+            return
+        bad = next(k for k, v in zip(terms, values, strict=True) if not torch.isfinite(v))
+        raise NonFiniteError(
+            f"non-finite {bad} at update {self.updates + 1} (env step {self.env_steps})"
+        )
 
     # -- evaluation and logging -----------------------------------------------------------------
     def evaluate(self) -> dict[str, float]:
@@ -221,6 +231,8 @@ class Trainer:
 
     # -- state, for checkpoints ---------------------------------------------------------------
     def state_dict(self) -> dict:
+        """Everything needed to continue this run: networks, optimisers, multipliers, the
+        preferences' own state, RNG states, counters and, where the env allows, env state."""
         return {
             "meta": {
                 "env": self.cfg.env.name,
@@ -232,11 +244,52 @@ class Trainer:
             },  # fmt: skip
             "policy": self.policy.state_dict(),
             "preferences": {k: p.state_dict() for k, p in self.preferences.items()},
+            "preference_training": {k: p.training_state() for k, p in self.preferences.items()},
             "multipliers": self.multipliers.state_dict(),
             "optimizer": self.optimizer.state_dict(),
             "env_steps": self.env_steps,
             "updates": self.updates,
+            "eval_seeded": self.eval_seeded,
+            "rng": {
+                "torch": torch.get_rng_state(),
+                "numpy": np.random.get_state(),
+                "python": random.getstate(),
+                "eval": self.eval_generator.get_state(),
+            },  # fmt: skip
+            "env_state": self.env.get_state(),
+            "eval_env_state": self.eval_env.get_state(),
+            "obs": self.obs,
         }
+
+    def load_state_dict(self, state: dict, epoch: int) -> bool:
+        """Continue from ``state``; returns whether the envs were restored exactly.
+
+        Where the env cannot be snapshotted (ALE), the training envs are re-seeded with seeds
+        that depend on the epoch, and the test env continues unseeded: the resumed run is then
+        a statistically equivalent continuation, not an identical one."""
+        self.policy.load_state_dict(state["policy"])
+        for k, pref in self.preferences.items():
+            pref.load_state_dict(state["preferences"][k])
+            pref.load_training_state(state["preference_training"][k])
+        self.multipliers.load_state_dict(state["multipliers"])
+        self.optimizer.load_state_dict(state["optimizer"])
+        self.env_steps, self.updates = state["env_steps"], state["updates"]
+        rng = state["rng"]
+        torch.set_rng_state(rng["torch"])
+        np.random.set_state(rng["numpy"])
+        random.setstate(rng["python"])
+        self.eval_generator.set_state(rng["eval"])
+        exact = state["env_state"] is not None and state["eval_env_state"] is not None
+        if exact:
+            self.env.set_state(state["env_state"])
+            self.eval_env.set_state(state["eval_env_state"])
+            self.obs = state["obs"]
+            self.eval_seeded = state["eval_seeded"]
+        else:
+            base = self.cfg.seed * 1000 + 100_000 * epoch
+            self.obs = self.env.reset([base + i for i in range(self.cfg.env.num_envs)])
+            self.eval_seeded = False
+        return exact
 
 
 def progress_mode(requested: str) -> str:
@@ -245,19 +298,32 @@ def progress_mode(requested: str) -> str:
     return requested
 
 
-def run_epochs(trainer: Trainer, on_row, progress: str = "log") -> None:
-    """Train for the budget's epochs, calling ``on_row(row)`` after each evaluation."""
+def run_epochs(
+    trainer: Trainer,
+    on_row: Callable[[dict], None],
+    on_epoch_end: Callable[[int, float], None] = lambda epoch, wall_s: None,
+    progress: str = "log",
+    start_epoch: int = 1,
+    wall_s_before: float = 0.0,
+) -> None:
+    """Train for the budget's epochs from ``start_epoch``.
+
+    ``on_row(row)`` gets each evaluation's metrics row (an epoch-0 row for the untrained policy
+    when starting fresh); ``on_epoch_end(epoch, wall_s)`` then runs, to write a checkpoint."""
     cfg = trainer.cfg
     epochs, steps = cfg.budget.epochs, cfg.budget.steps_per_epoch
     updates_per_epoch = steps // cfg.algo.n_steps
-    start = time.perf_counter()
-    on_row(trainer.metrics_row(0, EpochStats(), 0.0, 0.0))
+    start = time.perf_counter() - wall_s_before
+    if start_epoch == 1:
+        on_row(trainer.metrics_row(0, EpochStats(), 0.0, 0.0))
     bar = None
     if progress == "bar":
         from tqdm import tqdm
 
-        bar = tqdm(total=epochs * steps * cfg.env.num_envs, unit="step", unit_scale=True)
-    for epoch in range(1, epochs + 1):
+        total = epochs * steps * cfg.env.num_envs
+        bar = tqdm(total=total, initial=(start_epoch - 1) * steps * cfg.env.num_envs,
+                   unit="step", unit_scale=True)  # fmt: skip
+    for epoch in range(start_epoch, epochs + 1):
         stats = EpochStats()
         epoch_start = time.perf_counter()
         for _ in range(updates_per_epoch):
@@ -268,6 +334,7 @@ def run_epochs(trainer: Trainer, on_row, progress: str = "log") -> None:
         sps = epoch_steps / max(time.perf_counter() - epoch_start, 1e-9)
         row = trainer.metrics_row(epoch, stats, time.perf_counter() - start, sps)
         on_row(row)
+        on_epoch_end(epoch, time.perf_counter() - start)
         if bar is not None:
             bar.set_postfix(eval=f"{row['eval_return_mean']:.1f}", sps=f"{sps:.0f}")
         elif progress == "log":

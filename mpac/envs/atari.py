@@ -94,5 +94,9 @@ class AtariVectorEnv:
             obs, reward.astype(np.float32), terminated, truncated, final_obs, finished, game_over
         )
 
+    def get_state(self) -> None:
+        """ale-py's vector env cannot snapshot its emulators: a resumed run re-seeds instead."""
+        return None
+
     def close(self) -> None:
         self.env.close()

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import pickle
+
 import gymnasium as gym
 import numpy as np
 
@@ -75,6 +77,13 @@ class ClassicVectorEnv:
         return StepResult(
             self._obs.copy(), reward, terminated, truncated, final_obs, finished, done
         )
+
+    def get_state(self) -> bytes:
+        """Everything needed to continue exactly where we are (env states and RNGs)."""
+        return pickle.dumps((self.envs, self._returns, self._obs))
+
+    def set_state(self, state: bytes) -> None:
+        self.envs, self._returns, self._obs = pickle.loads(state)
 
     def close(self) -> None:
         for env in self.envs:

@@ -12,6 +12,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import Any, ClassVar
 
+import numpy as np
 import torch
 from torch import nn
 
@@ -72,3 +73,43 @@ class Preference(nn.Module):
 
     def after_update(self, policy: ActorCritic) -> None:
         """After the policy's optimiser step."""
+
+    def training_state(self) -> dict[str, Any]:
+        """What a checkpoint needs beyond ``state_dict()``: by default the state of every
+        optimiser and random generator the preference holds, directly or one object deep
+        (e.g. a demonstration sampler's generator). Override for anything else."""
+        return {path: _get_state(value) for path, value in _stateful(self)}
+
+    def load_training_state(self, state: dict[str, Any]) -> None:
+        for path, value in _stateful(self):
+            if path in state:
+                _set_state(value, state[path])
+
+
+_STATEFUL = (torch.optim.Optimizer, torch.Generator, np.random.Generator)
+
+
+def _stateful(obj: object, prefix: str = "", depth: int = 2):
+    """(path, value) of optimisers and generators among ``obj``'s attributes."""
+    for key, value in sorted(vars(obj).items()):
+        if isinstance(value, _STATEFUL):
+            yield prefix + key, value
+        elif depth > 1 and hasattr(value, "__dict__") and not isinstance(value, nn.Module | type):
+            yield from _stateful(value, f"{prefix}{key}.", depth - 1)
+
+
+def _get_state(value: Any) -> Any:
+    if isinstance(value, torch.optim.Optimizer):
+        return value.state_dict()
+    if isinstance(value, torch.Generator):
+        return value.get_state()
+    return value.bit_generator.state
+
+
+def _set_state(value: Any, state: Any) -> None:
+    if isinstance(value, torch.optim.Optimizer):
+        value.load_state_dict(state)
+    elif isinstance(value, torch.Generator):
+        value.set_state(state)
+    else:
+        value.bit_generator.state = state

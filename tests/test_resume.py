@@ -1,0 +1,80 @@
+"""Checkpoint and resume: a run killed with SIGKILL mid-epoch continues where it was."""
+
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pandas as pd
+import pytest
+import torch
+
+from tests.conftest import TIMING_COLUMNS, run_training
+
+ARGS = ["env=pendulum", "algo=mpac", "seed=5", "budget.epochs=4", "budget.steps_per_epoch=1000",
+        "budget.eval_episodes=2"]  # fmt: skip
+
+
+def start(run_dir: Path, *args: str) -> subprocess.Popen:
+    cmd = [sys.executable, "-m", "mpac.train", *args, f"run_dir={run_dir}", "progress=none"]
+    env = {**os.environ, "OMP_NUM_THREADS": "1"}
+    return subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, env=env)
+
+
+def kill_mid_epoch(proc: subprocess.Popen, run_dir: Path, after_epoch: int) -> pd.DataFrame:
+    """SIGKILL ``proc`` a little after its checkpoint of ``after_epoch``; the rows seen then."""
+    deadline = time.time() + 240
+    while time.time() < deadline:
+        if (run_dir / "checkpoint.pt").exists():
+            rows = pd.read_csv(run_dir / "metrics.csv")
+            if rows.epoch.max() >= after_epoch:
+                break
+        assert proc.poll() is None, proc.stderr.read().decode()
+        time.sleep(0.05)
+    time.sleep(0.3)  # into the next epoch
+    proc.send_signal(signal.SIGKILL)
+    proc.wait()
+    assert not (run_dir / "summary.json").exists()
+    return pd.read_csv(run_dir / "metrics.csv")
+
+
+def test_sigkill_then_rerun_gives_the_uninterrupted_curve(tmp_path):
+    reference = run_training(tmp_path / "whole", *ARGS).drop(columns=TIMING_COLUMNS)
+
+    run_dir = tmp_path / "killed"
+    seen = kill_mid_epoch(start(run_dir, *ARGS), run_dir, after_epoch=2)
+    checkpoint = torch.load(run_dir / "checkpoint.pt", weights_only=False)
+    assert 2 <= checkpoint["epoch"] < 4
+    resumed = run_training(run_dir, *ARGS).drop(columns=TIMING_COLUMNS)
+
+    assert list(resumed.epoch) == [0, 1, 2, 3, 4]
+    before = seen.drop(columns=TIMING_COLUMNS).iloc[: checkpoint["epoch"] + 1]
+    pd.testing.assert_frame_equal(resumed.iloc[: len(before)], before)  # earlier rows unchanged
+    # Classic-control envs are snapshotted, so the continuation is identical.
+    pd.testing.assert_frame_equal(resumed, reference)
+    assert not (run_dir / "checkpoint.pt").exists() and (run_dir / "summary.json").exists()
+
+
+def test_checkpoint_of_another_config_is_not_resumed(tmp_path):
+    run_dir = tmp_path / "run"
+    seen = kill_mid_epoch(start(run_dir, *ARGS), run_dir, after_epoch=1)
+    assert len(seen) >= 2
+    other = run_training(run_dir, *ARGS[:-1], "budget.eval_episodes=3")
+    assert list(other.epoch) == [0, 1, 2, 3, 4] and (other.eval_episodes == 3).all()
+
+
+@pytest.mark.parametrize("game", ["pong"])
+def test_atari_resume_continues_with_every_row(game, tmp_path):
+    """ALE emulators cannot be snapshotted: the resumed run re-seeds, and keeps every row."""
+    args = [f"env={game}", "algo=mpac", "budget.epochs=3", "budget.steps_per_epoch=50",
+            "budget.eval_episodes=2", "budget.eval_max_steps=30"]  # fmt: skip
+    run_dir = tmp_path / "run"
+    seen = kill_mid_epoch(start(run_dir, *args), run_dir, after_epoch=1)
+    checkpoint = torch.load(run_dir / "checkpoint.pt", weights_only=False)
+    resumed = run_training(run_dir, *args)
+    assert list(resumed.epoch) == [0, 1, 2, 3]
+    assert list(resumed.env_steps) == [0, 800, 1600, 2400]
+    n = checkpoint["epoch"] + 1
+    pd.testing.assert_frame_equal(resumed.iloc[:n], seen.iloc[:n])
