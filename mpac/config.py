@@ -7,6 +7,7 @@ preferences and their knobs. A problem raises :class:`ConfigError` with a one-li
 from __future__ import annotations
 
 import re
+import tempfile
 from dataclasses import dataclass, field
 from enum import StrEnum
 from pathlib import Path
@@ -216,6 +217,12 @@ def validate(cfg: DictConfig) -> DictConfig:
     run_dir = Path(checked.run_dir)
     if run_dir.exists() and not run_dir.is_dir():
         fail(f"run_dir {run_dir} exists and is not a directory")
+    existing = next(p for p in (run_dir, *run_dir.absolute().parents) if p.exists())
+    try:  # os.access is not to be trusted as root: try it, leaving nothing behind
+        with tempfile.TemporaryFile(dir=existing):
+            pass
+    except OSError as exc:
+        fail(f"run_dir {run_dir} is not writable ({existing}: {exc.strerror})")
     OmegaConf.set_readonly(checked, True)
     return checked
 

@@ -63,3 +63,12 @@ def test_bad_input_from_the_command_line(tmp_path):
 def test_config_error_is_raised_not_printed():
     with pytest.raises(ConfigError):
         compose_config(["algo=a2c", "preferences=[entropy]"])
+
+
+def test_unwritable_or_non_directory_run_dir_is_refused(tmp_path, capsys):
+    a_file = tmp_path / "file"
+    a_file.write_text("x")
+    assert main(["env=cartpole", f"run_dir={a_file}"]) == 2
+    assert "not a directory" in capsys.readouterr().err
+    assert main(["env=cartpole", "run_dir=/proc/1/mpac-run"]) == 2  # not writable, even as root
+    assert "not writable" in capsys.readouterr().err
