@@ -1,0 +1,465 @@
+"""Training throughput, side by side: our A2C / M-PAC, Stable-Baselines3 A2C, and the floors.
+
+    python -m bench.throughput [--repeats 3] [--seconds 6] [--threads 1] [--envs pong,pendulum]
+
+For each env (pong: 16 envs and the Nature CNN; pendulum: 8 envs and the 2x512 MLP) one process
+builds every row, warms each up, then measures them round-robin (``--repeats`` rounds, the order
+rotated each round) so that the other load on the machine falls on all rows alike. A measurement
+times a fixed number of updates (n_steps x num_envs env steps each; calibrated in the warm-up to
+last about ``--seconds``), never evaluation. Rows:
+
+- ``ours/a2c``, ``ours/mpac-ec`` (entropy + conserve), ``ours/mpac-all`` (entropy, conserve,
+  reference, gail; on a synthetic demonstration file of random play: content does not change the
+  cost), ``ours/a2c-bf16`` (``precision=bf16``): :class:`mpac.trainer.Trainer`'s
+  ``collect`` + ``update``;
+- the same with ``+patch``: the trainer with ``bench/trainer_speedups.patch`` applied to a copy;
+- ``sb3/a2c``: Stable-Baselines3 A2C, same envs, network and optimiser (:mod:`bench.sb3_side`);
+- ``floor/env`` (our env adapter stepped with random actions), ``floor/act`` (a forward pass and
+  a sampled action per step), ``floor/update`` (the A2C update on one batch: the bootstrap value of
+  the last observations, forward + backward, gradient clip, Adam) and ``floor/sum``, the sum of the
+  three for one update's worth of steps: the fastest this configuration can train here;
+  ``floor/update-bf16`` (and ``-bf16-cl``, channels-last, for the CNN) with ``floor/sum-bf16``;
+- ``raw/env``: the env without our adapter (``ale_py.AtariVectorEnv`` / the gymnasium envs).
+
+Ratios are formed within each round (side by side) and their median reported: ``vs_sb3`` (steps/s
+over SB3 A2C's), ``cost_vs_a2c`` (time per step over our A2C's of the same build) and ``vs_floor``
+(steps/s over the matching floor's). Results go to ``results/bench/throughput.{csv,md,json}``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import contextlib
+import copy
+import importlib.util
+import json
+import os
+import platform
+import shutil
+import subprocess
+import sys
+import tempfile
+import time
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from datetime import UTC, datetime
+from pathlib import Path
+from types import ModuleType
+
+import numpy as np
+import torch
+
+from mpac.config import compose_config
+from mpac.envs import make_eval_env, make_train_env
+from mpac.networks import ActorCritic
+from mpac.objective import a2c_loss
+
+ROOT = Path(__file__).resolve().parent.parent
+PATCH = Path(__file__).resolve().parent / "trainer_speedups.patch"
+ENVS = ("pong", "pendulum")
+DEMO_TRANSITIONS = 512
+
+# name -> (columns of the table); the test checks every one is there.
+COLUMNS = ("env", "row", "sps", "sps_min", "sps_max", "ms_per_update", "updates", "repeats",
+           "vs_sb3", "cost_vs_a2c", "vs_floor")  # fmt: skip
+
+
+@dataclass
+class Row:
+    """One thing to time: ``run(k)`` does k updates' worth of work (k * steps env steps)."""
+
+    name: str
+    run: Callable[[int], None]
+    steps: int  # env steps per update
+    baseline: str | None = None  # the a2c row a cost_vs_a2c is taken against
+    floor: str | None = None  # the floor row a vs_floor is taken against
+    sb3: bool = False  # has a vs_sb3
+    updates: int = 0  # per measurement, set by the warm-up
+    times: list[float] = field(default_factory=list)  # seconds per update, one per round
+
+
+# -- our side ---------------------------------------------------------------------------------
+
+
+def base_overrides(env: str, threads: int) -> list[str]:
+    return [f"env={env}", f"threads={threads}", "device=cpu", "scale=smoke", "seed=0",
+            "run_dir=/tmp/mpac-bench-unused", "progress=none"]  # fmt: skip
+
+
+def make_demo_file(env: str, out: Path, transitions: int = DEMO_TRANSITIONS) -> Path:
+    """A demonstration file of uniform random play, the format ``mpac.demos`` writes."""
+    from mpac.demos import make_demos, save_demos
+
+    cfg = compose_config([*base_overrides(env, 1), "algo=a2c"])
+    vec = make_eval_env(cfg.env, 1, num_threads=1)
+    rng = np.random.default_rng(0)
+    obs = vec.reset(seeds=[0])
+    rows: dict[str, list] = {k: [] for k in ("obs", "actions", "rewards", "terminated", "ends")}
+    for _ in range(transitions):
+        action = rng.integers(vec.spec.n_actions, size=1)
+        step = vec.step(action)
+        rows["obs"].append(obs[0].copy())
+        rows["actions"].append(int(action[0]))
+        rows["rewards"].append(float(step.reward[0]))
+        rows["terminated"].append(bool(step.terminated[0]))
+        rows["ends"].append(bool(step.episode_done[0]))
+        obs = step.obs
+    vec.close()
+    demos = make_demos(
+        np.stack(rows["obs"]), np.asarray(rows["actions"]), np.asarray(rows["rewards"]),
+        np.asarray(rows["terminated"]), np.asarray(rows["ends"]), env=cfg.env.name,
+        spec=vec.spec, source={"kind": "random", "note": "bench: synthetic"}, seed=0,
+    )  # fmt: skip
+    save_demos(demos, out)
+    return out
+
+
+def load_patched_trainer(patch: Path = PATCH) -> ModuleType | None:
+    """``mpac.trainer`` with ``patch`` applied to a temporary copy, or None if it does not apply."""
+    import mpac.trainer
+
+    if not patch.exists():
+        return None
+    tmp = Path(tempfile.mkdtemp(prefix="mpac-bench-patch-"))
+    target = tmp / "mpac" / "trainer.py"
+    target.parent.mkdir()
+    shutil.copy(mpac.trainer.__file__, target)
+    result = subprocess.run(["patch", "-p1", "-d", str(tmp), "--forward", "-s", "-i",
+                             str(patch)], capture_output=True, text=True)  # fmt: skip
+    if result.returncode != 0:
+        print(f"bench: {patch.name} does not apply: {result.stdout.strip()}", file=sys.stderr)
+        return None
+    spec = importlib.util.spec_from_file_location("mpac_trainer_patched", target)
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
+
+
+def trainer_row(name: str, trainer_module: ModuleType, overrides: list[str], **kw) -> Row:
+    trainer = trainer_module.Trainer(compose_config(overrides))
+    stats = trainer_module.EpochStats()
+    steps = trainer.cfg.algo.n_steps * trainer.cfg.env.num_envs
+
+    def run(k: int) -> None:
+        for _ in range(k):
+            trainer.update(trainer.collect(stats), stats)
+            stats.train_returns.clear()
+
+    return Row(name, run, steps, **kw)
+
+
+# -- SB3 --------------------------------------------------------------------------------------
+
+
+def sb3_row(env: str, threads: int) -> Row:
+    from bench.sb3_side import make_sb3_a2c
+
+    cfg = compose_config([*base_overrides(env, threads), "algo=a2c"])
+    model = make_sb3_a2c(cfg, make_train_env(cfg.env, num_threads=threads))
+    steps = cfg.algo.n_steps * cfg.env.num_envs
+
+    def run(k: int) -> None:
+        model.learn(k * steps, reset_num_timesteps=model.num_timesteps == 0)
+
+    return Row("sb3/a2c", run, steps, sb3=True)
+
+
+# -- floors -----------------------------------------------------------------------------------
+
+
+def floor_rows(env: str, threads: int) -> list[Row]:
+    """Env stepping, acting and the update alone, for one update's worth of steps each."""
+    cfg = compose_config([*base_overrides(env, threads), "algo=a2c"])
+    T, N = cfg.algo.n_steps, cfg.env.num_envs
+    steps = T * N
+    vec = make_train_env(cfg.env, num_threads=threads)
+    spec = vec.spec
+    rng = np.random.default_rng(0)
+    first = vec.reset(seeds=list(range(N)))
+    frames = [first]
+    for _ in range(T):
+        frames.append(vec.step(rng.integers(spec.n_actions, size=N)).obs)
+
+    def env_run(k: int) -> None:
+        for _ in range(k * T):
+            vec.step(rng.integers(spec.n_actions, size=N))
+
+    rows = [Row("floor/env", env_run, steps), raw_env_row(cfg, threads)]
+    torch.manual_seed(0)
+    policy = ActorCritic(cfg.env.network, spec.obs_shape, spec.n_actions)
+    obs_now = torch.from_numpy(first)
+
+    @torch.no_grad()
+    def act_run(k: int) -> None:
+        for _ in range(k * T):
+            logits = policy.logits(obs_now).float()
+            torch.multinomial(logits.softmax(-1), 1)
+
+    rows.append(Row("floor/act", act_run, steps))
+    batch = torch.from_numpy(np.stack(frames[:T])).flatten(0, 1)
+    last = torch.from_numpy(frames[T])
+    actions = torch.from_numpy(rng.integers(spec.n_actions, size=steps))
+    returns = torch.from_numpy(rng.standard_normal(steps).astype(np.float32))
+    variants = [("", False, False), ("-bf16", True, False)]
+    if cfg.env.network == "cnn":
+        variants.append(("-bf16-cl", True, True))
+    for suffix, bf16, channels_last in variants:
+        rows.append(Row(f"floor/update{suffix}", update_floor(cfg, policy, batch, last, actions,
+                                                              returns, bf16, channels_last),
+                        steps))  # fmt: skip
+    return rows
+
+
+def update_floor(cfg, policy: ActorCritic, batch: torch.Tensor, last: torch.Tensor,
+                 actions: torch.Tensor, returns: torch.Tensor, bf16: bool,
+                 channels_last: bool) -> Callable[[int], None]:  # fmt: skip
+    """The A2C update alone on one fixed batch, optionally in bf16 autocast / channels-last."""
+    net = copy.deepcopy(policy)
+    if channels_last:
+        net = net.to(memory_format=torch.channels_last)
+        batch = batch.contiguous(memory_format=torch.channels_last)
+        last = last.contiguous(memory_format=torch.channels_last)
+    algo = cfg.algo
+    params = list(net.parameters())
+    optimizer = torch.optim.Adam(params, lr=algo.lr, eps=algo.adam_eps)
+    autocast = torch.autocast("cpu", dtype=torch.bfloat16) if bf16 else contextlib.nullcontext()
+
+    def run(k: int) -> None:
+        for _ in range(k):
+            with torch.no_grad(), autocast:
+                net(last).value.float()
+            with autocast:
+                out = net(batch)
+                out.logits, out.value = out.logits.float(), out.value.float()
+                loss = a2c_loss(out, actions, returns, algo.entropy_coef, algo.value_coef).total
+            optimizer.zero_grad(set_to_none=True)
+            loss.backward()
+            torch.nn.utils.clip_grad_norm_(params, algo.max_grad_norm)
+            optimizer.step()
+
+    return run
+
+
+def raw_env_row(cfg, threads: int) -> Row:
+    """The env without our adapter: ale-py's vector env, or the gymnasium envs in a loop."""
+    T, N = cfg.algo.n_steps, cfg.env.num_envs
+    rng = np.random.default_rng(1)
+    if cfg.env.kind == "atari":
+        adapter = make_train_env(cfg.env, num_threads=threads)
+        raw = adapter.env
+        raw.reset(seed=np.arange(N, dtype=np.int64))
+        n = adapter.spec.n_actions
+
+        def run(k: int) -> None:
+            for _ in range(k * T):
+                raw.step(rng.integers(n, size=N).astype(np.int32))
+
+    else:
+        envs = make_train_env(cfg.env).envs
+        for i, e in enumerate(envs):
+            e.reset(seed=i)
+        n = envs[0].action_space.n
+
+        def run(k: int) -> None:
+            for _ in range(k * T):
+                for e, a in zip(envs, rng.integers(n, size=N), strict=True):
+                    _, _, term, trunc, _ = e.step(a)
+                    if term or trunc:
+                        e.reset()
+
+    return Row("raw/env", run, T * N)
+
+
+# -- measuring --------------------------------------------------------------------------------
+
+
+def build_rows(env: str, threads: int, demos: Path | None, patched: ModuleType | None) -> list[Row]:
+    import mpac.trainer
+
+    base = base_overrides(env, threads)
+    a2c = [*base, "algo=a2c"]
+    ec = [*base, "algo=mpac", "preferences=[entropy,conserve]"]
+    every = [*base, "algo=mpac", "preferences=[entropy,conserve,reference,gail]", f"demos={demos}"]
+    builds = [("", mpac.trainer)] + ([("+patch", patched)] if patched is not None else [])
+    rows: list[Row] = []
+    for suffix, module in builds:
+        baseline = f"ours/a2c{suffix}"
+        rows += [
+            trainer_row(baseline, module, a2c, floor="floor/sum", sb3=True, baseline=baseline),
+            trainer_row(f"ours/mpac-ec{suffix}", module, ec, floor="floor/sum", baseline=baseline),
+        ]
+        if demos is not None:
+            rows.append(trainer_row(f"ours/mpac-all{suffix}", module, every, floor="floor/sum",
+                                    baseline=baseline))  # fmt: skip
+        rows.append(trainer_row(f"ours/a2c-bf16{suffix}", module, [*a2c, "precision=bf16"],
+                                floor="floor/sum-bf16", sb3=True, baseline=baseline))  # fmt: skip
+    rows.append(sb3_row(env, threads))
+    rows += floor_rows(env, threads)
+    return rows
+
+
+def timed(row: Row, k: int, threads: int) -> float:
+    torch.set_num_threads(threads)
+    start = time.perf_counter()
+    row.run(k)
+    return (time.perf_counter() - start) / k
+
+
+def measure(rows: list[Row], repeats: int, seconds: float, threads: int, fixed: int | None) -> None:
+    """Warm each row up, size its measurement to ``seconds``, then time them round-robin."""
+    for row in rows:
+        per_update = timed(row, 2, threads)
+        if fixed:
+            row.updates = fixed
+        else:
+            per_update = min(per_update, timed(row, 3, threads))
+            row.updates = max(3, round(seconds / per_update))
+    for r in range(repeats):
+        order = rows[r % len(rows) :] + rows[: r % len(rows)]
+        for row in order:
+            row.times.append(timed(row, row.updates, threads))
+        print(f"bench: round {r + 1}/{repeats} done", file=sys.stderr, flush=True)
+
+
+def add_floor_sums(rows: list[Row]) -> list[Row]:
+    """``floor/sum``: env + act + update per update, per round (and the bf16 one)."""
+    by = {r.name: r for r in rows}
+    out = list(rows)
+    for suffix in ("", "-bf16"):
+        parts = [by["floor/env"], by["floor/act"], by[f"floor/update{suffix}"]]
+        if suffix and "floor/update-bf16-cl" in by:  # the faster CNN layout, where there is one
+            cl = by["floor/update-bf16-cl"]
+            if np.median(cl.times) < np.median(parts[2].times):
+                parts[2] = cl
+        times = [sum(p.times[i] for p in parts) for i in range(len(parts[0].times))]
+        out.append(Row(f"floor/sum{suffix}", lambda k: None, parts[0].steps, times=times,
+                       updates=parts[0].updates))  # fmt: skip
+    return out
+
+
+def table(env: str, rows: list[Row]) -> list[dict]:
+    by = {r.name: r for r in rows}
+    sb3 = by.get("sb3/a2c")
+
+    def paired(num: Row, den: Row) -> float:
+        """Median over rounds of den's time / num's time (= num's steps/s over den's)."""
+        return float(np.median([d / n for n, d in zip(num.times, den.times, strict=True)]))
+
+    out = []
+    for row in rows:
+        sps = [row.steps / t for t in row.times]
+        entry = {
+            "env": env, "row": row.name, "sps": float(np.median(sps)),
+            "sps_min": float(min(sps)), "sps_max": float(max(sps)),
+            "ms_per_update": 1e3 * float(np.median(row.times)), "updates": row.updates,
+            "repeats": len(row.times), "vs_sb3": float("nan"), "cost_vs_a2c": float("nan"),
+            "vs_floor": float("nan"),
+        }  # fmt: skip
+        if row.name.startswith("ours/") and sb3 is not None:
+            entry["vs_sb3"] = paired(row, sb3)
+        if row.baseline and row.baseline in by:
+            entry["cost_vs_a2c"] = 1.0 / paired(row, by[row.baseline])
+        if row.floor and row.floor in by:
+            entry["vs_floor"] = paired(row, by[row.floor])
+        out.append(entry)
+    return out
+
+
+# -- reporting --------------------------------------------------------------------------------
+
+
+def machine_info(threads: int, argv: list[str]) -> dict:
+    import ale_py
+    import gymnasium
+
+    try:
+        import stable_baselines3
+
+        sb3_version = stable_baselines3.__version__
+    except ImportError:
+        sb3_version = None
+    cpu = platform.processor()
+    with contextlib.suppress(OSError):
+        for line in Path("/proc/cpuinfo").read_text().splitlines():
+            if line.startswith("model name"):
+                cpu = line.split(":", 1)[1].strip()
+                break
+    commit = subprocess.run(["git", "-C", str(ROOT), "rev-parse", "--short", "HEAD"],
+                            capture_output=True, text=True).stdout.strip()  # fmt: skip
+    return {
+        "command": " ".join(["python -m bench.throughput", *argv]),
+        "date": datetime.now(UTC).isoformat(timespec="seconds"),
+        "git_commit": commit, "cpu": cpu, "cpu_count": os.cpu_count(),
+        "load_average_start": list(os.getloadavg()), "threads": threads,
+        "python": platform.python_version(), "torch": torch.__version__,
+        "ale_py": ale_py.__version__, "gymnasium": gymnasium.__version__,
+        "stable_baselines3": sb3_version, "numpy": np.__version__,
+        "mkldnn_bf16": bool(torch.backends.mkldnn.is_available()),
+    }  # fmt: skip
+
+
+def fmt(value: float, digits: int = 2) -> str:
+    return "" if value != value else f"{value:.{digits}f}"
+
+
+def markdown(entries: list[dict], info: dict) -> str:
+    lines = [
+        "# Training throughput (env steps/s; medians over rounds; ratios paired within rounds)",
+        "",
+        f"Command: `{info['command']}`",
+        "",
+        "Machine: " + ", ".join(f"{k}={info[k]}" for k in info if k != "command"),
+        "",
+        "| env | row | steps/s | (min-max) | ms/update | updates | vs SB3 | cost vs a2c "
+        "| vs floor |",
+        "|---|---|---:|---:|---:|---:|---:|---:|---:|",
+    ]
+    for e in entries:
+        lines.append(
+            f"| {e['env']} | {e['row']} | {e['sps']:.0f} | {e['sps_min']:.0f}-{e['sps_max']:.0f} "
+            f"| {e['ms_per_update']:.2f} | {e['updates']} | {fmt(e['vs_sb3'])} "
+            f"| {fmt(e['cost_vs_a2c'])} | {fmt(e['vs_floor'])} |"
+        )
+    return "\n".join(lines) + "\n"
+
+
+def write(entries: list[dict], info: dict, out: Path) -> None:
+    import pandas as pd
+
+    out.mkdir(parents=True, exist_ok=True)
+    pd.DataFrame(entries, columns=list(COLUMNS)).to_csv(out / "throughput.csv", index=False)
+    (out / "throughput.md").write_text(markdown(entries, info))
+    (out / "throughput.json").write_text(json.dumps({"machine": info, "rows": entries}, indent=1))
+
+
+def main(argv: list[str] | None = None) -> list[dict]:
+    argv = sys.argv[1:] if argv is None else argv
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--repeats", type=int, default=3)
+    parser.add_argument("--seconds", type=float, default=6.0, help="per measurement")
+    parser.add_argument("--updates", type=int, default=None, help="fixed updates per measurement")
+    parser.add_argument("--threads", type=int, default=1)
+    parser.add_argument("--envs", default=",".join(ENVS))
+    parser.add_argument("--no-patch", action="store_true", help="skip the +patch rows")
+    parser.add_argument("--no-demos", action="store_true", help="skip the mpac-all rows")
+    parser.add_argument("--out", type=Path, default=ROOT / "results" / "bench")
+    args = parser.parse_args(argv)
+    torch.set_num_threads(args.threads)
+    info = machine_info(args.threads, argv)
+    patched = None if args.no_patch else load_patched_trainer()
+    entries: list[dict] = []
+    with tempfile.TemporaryDirectory(prefix="mpac-bench-") as tmp:
+        for env in args.envs.split(","):
+            demos = None if args.no_demos else make_demo_file(env, Path(tmp) / f"{env}.npz")
+            rows = build_rows(env, args.threads, demos, patched)
+            measure(rows, args.repeats, args.seconds, args.threads, args.updates)
+            entries += table(env, add_floor_sums(rows))
+            del rows
+    info["load_average_end"] = list(os.getloadavg())
+    write(entries, info, args.out)
+    print(markdown(entries, info))
+    return entries
+
+
+if __name__ == "__main__":
+    main()
