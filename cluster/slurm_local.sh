@@ -7,8 +7,13 @@
 #   cluster/slurm_local.sh env    [DIR]   print the `export SLURM_CONF=...` clients need
 #
 # DIR (or $MPAC_SLURM_DIR, default /tmp/mpac-slurm) holds everything: munge key, socket and pid,
-# slurm.conf, state, spool, pid and log files. Nothing in /etc is touched apart from the packages,
-# so it can sit beside a real installation. Every command is safe to rerun.
+# slurm.conf, state, spool, pid and log files. Every command is safe to rerun.
+#
+# The one thing outside DIR: /etc/slurm/slurm.conf becomes a symlink to DIR/slurm.conf while the
+# cluster is up (removed by `down`). Clients find the config through SLURM_CONF (`env`), but
+# snakemake-executor-plugin-slurm-jobstep 0.6.1 strips every SLURM_* variable, SLURM_CONF too,
+# before its srun inside the job; that srun then only finds the compiled-in default path.
+# A real slurm.conf already there is never replaced: `up` stops with a message instead.
 #
 # Why these settings (see shared/SLURM_NOTES.md, seen working on Debian's slurm-wlm 22.05.8):
 #   - proctrack/linuxproc + task/none: no cgroups, which containers often lack;
@@ -27,6 +32,7 @@ MEM_MB="${MPAC_SLURM_MEM_MB:-8000}"
 HOST="$(hostname -s)"
 
 CONF="$DIR/slurm.conf"
+ETC_CONF=/etc/slurm/slurm.conf
 MUNGE_DIR="$DIR/munge"
 MUNGE_SOCKET="$MUNGE_DIR/munge.socket"
 export SLURM_CONF="$CONF"
@@ -94,6 +100,25 @@ NodeName=${HOST} NodeAddr=127.0.0.1 CPUs=${CPUS} RealMemory=${MEM_MB} State=UNKN
 PartitionName=local Nodes=${HOST} Default=YES MaxTime=INFINITE State=UP
 EOF
   echo "export SLURM_CONF=$CONF" >"$DIR/env"
+  link_etc_conf
+}
+
+link_etc_conf() {
+  if [[ -e "$ETC_CONF" || -L "$ETC_CONF" ]] && [[ "$(readlink "$ETC_CONF")" != "$CONF" ]]; then
+    if [[ ! -L "$ETC_CONF" ]]; then
+      log "$ETC_CONF is a real SLURM config; not replacing it. Stop that installation first."
+      exit 1
+    fi
+    # Another scratch cluster's link: only take it over once that cluster is down.
+    local other_dir
+    other_dir="$(dirname "$(readlink "$ETC_CONF")")"
+    if alive "$other_dir/slurmctld.pid"; then
+      log "$ETC_CONF links to a running cluster in $other_dir; run: $0 down $other_dir"
+      exit 1
+    fi
+  fi
+  mkdir -p "$(dirname "$ETC_CONF")"
+  ln -sfn "$CONF" "$ETC_CONF"
 }
 
 start_munge() {
@@ -154,6 +179,7 @@ down() {
   stop_pid "$DIR/slurmd.pid" slurmd
   stop_pid "$DIR/slurmctld.pid" slurmctld
   stop_pid "$MUNGE_DIR/munged.pid" munged
+  if [[ -L "$ETC_CONF" && "$(readlink "$ETC_CONF")" == "$CONF" ]]; then rm -f "$ETC_CONF"; fi
   log "stopped ($DIR)"
 }
 
