@@ -180,7 +180,8 @@ class Reference(Preference):
 
     def prepare(self, batch: Rollout) -> dict[str, float]:
         """Logs how well pi_ref fits the demonstrations: classic, agreement of its argmax with the
-        demonstrated actions after pre-training; ALE, the BC cross-entropy of the last update."""
+        demonstrated actions after pre-training; ALE, the BC cross-entropy of the update before
+        (NaN at the first)."""
         if self.shared:
             return {"bc_loss": self.last_bc_loss}
         return {"bc_agreement": self.bc_agreement}
