@@ -6,8 +6,12 @@ executor: slurm
 # Two 1-core jobs run at once on the 2-CPU node; a few more wait in SLURM's queue so the node
 # never idles between Snakemake's status checks.
 jobs: 4
-# A job cancelled midway leaves its outputs marked incomplete: the rerun must redo it.
+# As profiles/default (see why there): cached runs count as done; a job cancelled midway leaves
+# its outputs marked incomplete and the rerun redoes it; one failure does not stop the others.
+rerun-triggers: [params, software-env]
 rerun-incomplete: true
+keep-going: true
+show-failed-logs: true
 # Job outputs are local, but the jobstep and Snakemake's check race on a busy machine.
 latency-wait: 30
 # The test cancels a job and wants Snakemake to report it, not to resubmit it.
