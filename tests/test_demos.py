@@ -13,6 +13,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+import torch
 
 from mpac.config import compose_config
 from mpac.demos import ARRAYS, Demos, load_demos, make_demos, play_policy, save_demos
@@ -20,6 +21,9 @@ from mpac.demos import main as demos_main
 from mpac.envs import EnvSpec, make_eval_env
 from mpac.envs.atari import AtariVectorEnv
 from mpac.errors import ConfigError
+from mpac.expert import expert_overrides
+from mpac.expert import main as expert_main
+from mpac.networks import ActorCritic
 from mpac.record import HumanRecorder, make_play_env, play_and_record, spec_of
 from mpac.train import main as train_main
 from tests.demo_fixtures import PENDULUM, fixed_policy, save_checkpoint, write_demos
@@ -346,3 +350,45 @@ def test_make_demos_marks_the_end_of_a_recording(tmp_path):
 def _save(demos: Demos, path: Path) -> Path:
     save_demos(demos, path)
     return path
+
+
+def test_writer_on_ale_records_uint8_frame_stacks_that_fit_a_training_run(tmp_path):
+    torch.manual_seed(0)
+    policy = ActorCritic("cnn", (4, 84, 84), 9)
+    meta = {"env": "ms_pacman", "env_id": PACMAN, "network": "cnn", "obs_shape": [4, 84, 84],
+            "n_actions": 9, "seed": 0}  # fmt: skip
+    torch.save({"meta": meta, "policy": policy.state_dict()}, tmp_path / "policy.pt")
+    out = tmp_path / "pacman.npz"
+    assert demos_main([f"policy={tmp_path / 'policy.pt'}", "episodes=2", "max_steps=15",
+                       f"out={out}"]) == 0  # fmt: skip
+    demos = load_demos(out, _training_spec())
+    assert demos.obs.dtype == np.uint8 and demos.obs.shape == (30, 4, 84, 84)
+    assert np.flatnonzero(demos.episode_ends).tolist() == [14, 29]  # cut by the cap
+    assert not demos.terminated.any() and demos.meta["source"]["max_steps"] == 15
+
+
+# -- the expert -----------------------------------------------------------------------------
+
+
+def test_expert_is_a2c_with_the_envs_recipe_which_an_override_replaces():
+    assert expert_overrides(["env=pendulum", "seed=3"]) == [
+        "algo=a2c", "preferences=[]", "algo.reward_scale=0.1", "env=pendulum", "seed=3"
+    ]  # fmt: skip
+    assert "algo.reward_scale=0.1" not in expert_overrides(["env=pendulum",
+                                                            "algo.reward_scale=1"])  # fmt: skip
+    assert expert_overrides(["env=cartpole"]) == ["algo=a2c", "preferences=[]", "env=cartpole"]
+    with pytest.raises(ValueError, match="trains A2C"):
+        expert_overrides(["env=pendulum", "algo=mpac"])
+
+
+def test_expert_checkpoint_feeds_the_writer(tmp_path):
+    """The whole chain at smoke scale: train an expert, record it, load what was recorded."""
+    run_dir = tmp_path / "expert"
+    assert expert_main(["env=pendulum", "scale=smoke", f"run_dir={run_dir}",
+                        "progress=none"]) == 0  # fmt: skip
+    summary = json.loads((run_dir / "summary.json").read_text())
+    assert summary["algo"] == "a2c" and summary["preferences"] == []
+    out = tmp_path / "demos.npz"
+    assert demos_main([f"policy={run_dir / 'policy.pt'}", "transitions=50", f"out={out}"]) == 0
+    demos = load_demos(out, SPEC)
+    assert len(demos) == 50 and demos.meta["source"]["trained_seed"] == 0
