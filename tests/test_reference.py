@@ -83,7 +83,9 @@ def test_reference_network_is_the_papers_and_frozen(demo_files):
     assert dropouts == [0.2, 0.2] and widths == [512, 512]
     assert not any(p.requires_grad for p in reference.parameters())  # joins no optimiser
     obs = torch.randn(64, 3)
-    # Evaluated without dropout: the same states give the same pi_ref.
+    # Evaluated without dropout, even if the module is put in training mode.
+    reference.train()
+    assert not reference.reference.training
     assert torch.equal(reference.reference_logits(obs), reference.reference_logits(obs))
 
 

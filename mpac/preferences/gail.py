@@ -119,6 +119,9 @@ class Gail(Preference):
                 ctx.env_cfg.network, ctx.spec.obs_shape, ctx.spec.n_actions
             ).to(ctx.device)
             self.value_head = orthogonal_init(nn.Linear(FEATURES, 1), 1.0).to(ctx.device)
+        # D has its own optimiser, stepped in prepare(). Its parameters also reach the policy's
+        # optimiser (every trainable parameter of a preference does), where they never have a
+        # gradient (r_gail is computed without one), so that optimiser leaves them alone.
         self.disc_optimizer = torch.optim.Adam(self.discriminator.parameters(), lr=cfg.disc_lr)
         self.returns: torch.Tensor | None = None  # R_gail of the current batch, (T * N,)
 

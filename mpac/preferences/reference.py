@@ -155,6 +155,13 @@ class Reference(Preference):
             self.bc_agreement = float((model(obs).argmax(-1) == actions).float().mean())
         return model
 
+    def train(self, mode: bool = True) -> Reference:
+        """Keep the pre-trained classic pi_ref in eval mode (no dropout) whatever the mode."""
+        super().train(mode)
+        if not self.shared:
+            self.reference.eval()
+        return self
+
     def reference_logits(self, obs: torch.Tensor, features: torch.Tensor | None = None):
         """pi_ref's logits, without dropout and without gradient (a fixed target in d)."""
         with torch.no_grad():
