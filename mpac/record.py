@@ -87,6 +87,14 @@ class HumanRecorder:
         return make_demos(**arrays, env=env_name, spec=spec, source=source, seed=seed)
 
 
+def check_display() -> None:
+    """On Linux, refuse to start without a display: SDL would fall back to an invisible window
+    and record a game nobody played."""
+    names = ("DISPLAY", "WAYLAND_DISPLAY", "SDL_VIDEODRIVER")
+    if sys.platform.startswith("linux") and not any(os.environ.get(n) for n in names):
+        raise ConfigError("no display (DISPLAY is not set): mpac.record needs a screen")
+
+
 def post_quit() -> None:
     import pygame
 
@@ -99,10 +107,16 @@ def play_and_record(env: gym.Env, recorder: HumanRecorder, *, seed: int, fps: in
 
     The env is seeded here, once: ``play`` would reset every game with the same seed otherwise.
     """
-    from gymnasium.utils.play import play
-
+    try:
+        import pygame
+        from gymnasium.utils.play import play
+    except ImportError as exc:
+        raise ConfigError(f"mpac.record needs pygame ({exc}); pip install pygame") from exc
     env.reset(seed=seed)
-    play(env, fps=fps, zoom=zoom, callback=recorder.callback, noop=0)
+    try:
+        play(env, fps=fps, zoom=zoom, callback=recorder.callback, noop=0)
+    except pygame.error as exc:
+        raise ConfigError(f"cannot open a game window ({exc}); a display is needed") from exc
 
 
 KNOWN = ("env", "episodes", "out", "seed", "fps", "zoom", "player")
@@ -127,6 +141,7 @@ def main(argv: list[str] | None = None) -> int:
         )
         if cfg.env.kind != "atari":
             raise ConfigError(f"mpac.record plays ALE games; {cfg.env.name} is {cfg.env.kind}")
+        check_display()
         episodes, seed = int(options.get("episodes", 6)), int(options.get("seed", 0))
         recorder = HumanRecorder(episodes, stop=post_quit)
         env = make_play_env(cfg.env.id)

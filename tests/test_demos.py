@@ -25,6 +25,7 @@ from mpac.expert import expert_overrides
 from mpac.expert import main as expert_main
 from mpac.networks import ActorCritic
 from mpac.record import HumanRecorder, make_play_env, play_and_record, spec_of
+from mpac.record import main as record_main
 from mpac.train import main as train_main
 from tests.demo_fixtures import PENDULUM, fixed_policy, save_checkpoint, write_demos
 
@@ -392,3 +393,12 @@ def test_expert_checkpoint_feeds_the_writer(tmp_path):
     assert demos_main([f"policy={run_dir / 'policy.pt'}", "transitions=50", f"out={out}"]) == 0
     demos = load_demos(out, SPEC)
     assert len(demos) == 50 and demos.meta["source"]["trained_seed"] == 0
+
+
+def test_recorder_refuses_to_start_without_a_display(tmp_path, monkeypatch, capsys):
+    for name in ("DISPLAY", "WAYLAND_DISPLAY", "SDL_VIDEODRIVER"):
+        monkeypatch.delenv(name, raising=False)
+    monkeypatch.setattr(sys, "platform", "linux")
+    out = tmp_path / "human.npz"
+    assert record_main(["env=ms_pacman", f"out={out}"]) == 2
+    assert "no display" in capsys.readouterr().err and not out.exists()
