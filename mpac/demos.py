@@ -253,7 +253,7 @@ def play_policy(
     policy.eval()
     obs = env.reset(seeds=[seed])
     rows: dict[str, list] = {name: [] for name in ARRAYS}
-    steps_in_episode = 0
+    steps_in_episode = finished = 0
     while True:
         logits = policy.logits(torch.as_tensor(obs)).float()
         if greedy:
@@ -272,10 +272,10 @@ def play_policy(
         if over and not bool(step.episode_done[0]):
             obs = env.reset()  # cut by the cap: start a fresh episode
         if over:
-            steps_in_episode = 0
+            steps_in_episode, finished = 0, finished + 1
         if transitions is not None and len(rows["actions"]) >= transitions:
             break
-        if episodes is not None and sum(rows["episode_ends"]) >= episodes:
+        if episodes is not None and finished >= episodes:
             break
     return {name: np.asarray(values) for name, values in rows.items()}
 
