@@ -226,6 +226,26 @@ def check_fits(demos: Demos, spec: EnvSpec, where: str = "demonstration file") -
         raise ConfigError(f"{where} is corrupt: an action lies outside 0..{n_actions - 1}")
 
 
+# -- demonstration batches, for the preferences that learn from them ----------------------
+
+
+def demo_tensors(demos: Demos, device: torch.device) -> tuple[torch.Tensor, torch.Tensor]:
+    return torch.from_numpy(demos.obs).to(device), torch.from_numpy(demos.actions).to(device)
+
+
+class DemoSampler:
+    """Uniform minibatches of demonstrated (s, a), from a generator seeded by the run's seed."""
+
+    def __init__(self, demos: Demos, device: torch.device, seed: int):
+        self.obs, self.actions = demo_tensors(demos, device)
+        self.generator = torch.Generator().manual_seed(seed)
+
+    def sample(self, size: int) -> tuple[torch.Tensor, torch.Tensor]:
+        idx = torch.randint(len(self.actions), (size,), generator=self.generator)
+        idx = idx.to(self.actions.device)
+        return self.obs[idx], self.actions[idx]
+
+
 # -- recording a saved policy ---------------------------------------------------------------
 
 

@@ -26,10 +26,9 @@ import torch
 import torch.nn.functional as F
 from torch import nn
 
-from mpac.demos import load_demos
+from mpac.demos import DemoSampler, load_demos
 from mpac.networks import FEATURES, PolicyOutput, make_trunk, orthogonal_init
 from mpac.preferences.base import Preference, PreferenceConfig, PreferenceContext
-from mpac.preferences.reference import DemoSampler
 from mpac.returns import nstep_returns
 from mpac.rollout import Rollout
 

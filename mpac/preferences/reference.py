@@ -23,7 +23,7 @@ import torch
 import torch.nn.functional as F
 from torch import nn
 
-from mpac.demos import Demos, load_demos
+from mpac.demos import Demos, DemoSampler, demo_tensors, load_demos
 from mpac.networks import FEATURES, PolicyOutput, make_trunk, orthogonal_init
 from mpac.preferences.base import Preference, PreferenceConfig, PreferenceContext
 from mpac.preferences.conserve import categorical_kl
@@ -97,23 +97,6 @@ def behaviour_clone(
         losses.append(total / len(actions))
     model.eval()
     return losses
-
-
-def demo_tensors(demos: Demos, device: torch.device) -> tuple[torch.Tensor, torch.Tensor]:
-    return torch.from_numpy(demos.obs).to(device), torch.from_numpy(demos.actions).to(device)
-
-
-class DemoSampler:
-    """Uniform minibatches of demonstrated (s, a), from a generator seeded by the run's seed."""
-
-    def __init__(self, demos: Demos, device: torch.device, seed: int):
-        self.obs, self.actions = demo_tensors(demos, device)
-        self.generator = torch.Generator().manual_seed(seed)
-
-    def sample(self, size: int) -> tuple[torch.Tensor, torch.Tensor]:
-        idx = torch.randint(len(self.actions), (size,), generator=self.generator)
-        idx = idx.to(self.actions.device)
-        return self.obs[idx], self.actions[idx]
 
 
 class Reference(Preference):
@@ -194,4 +177,4 @@ class Reference(Preference):
         return {"bc_agreement": self.bc_agreement}
 
 
-__all__ = ["BCPolicy", "DemoSampler", "Reference", "ReferenceConfig", "behaviour_clone"]
+__all__ = ["BCPolicy", "Reference", "ReferenceConfig", "behaviour_clone"]
