@@ -131,6 +131,7 @@ def load_patched_trainer(patch: Path = PATCH) -> ModuleType | None:
         return None
     spec = importlib.util.spec_from_file_location("mpac_trainer_patched", target)
     module = importlib.util.module_from_spec(spec)
+    sys.modules[spec.name] = module  # dataclasses look their module up there
     spec.loader.exec_module(module)
     return module
 

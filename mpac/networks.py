@@ -38,7 +38,9 @@ class NatureCNN(nn.Module):
         orthogonal_init(self, math.sqrt(2))
 
     def forward(self, obs: torch.Tensor) -> torch.Tensor:
-        return self.net(obs.float() / 255.0)
+        x = obs.float()
+        # in place where .float() made a copy: one 4-frame batch less to allocate and fill
+        return self.net(x / 255.0 if x is obs else x.div_(255.0))
 
 
 class MLP(nn.Module):
@@ -74,7 +76,8 @@ class PolicyOutput:
 
     @property
     def dist(self) -> torch.distributions.Categorical:
-        return torch.distributions.Categorical(logits=self.logits)
+        # no argument validation: the logits come from the network and the actions from it
+        return torch.distributions.Categorical(logits=self.logits, validate_args=False)
 
 
 class ActorCritic(nn.Module):
