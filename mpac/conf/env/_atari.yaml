@@ -8,5 +8,5 @@ hparams:
   entropy_threshold: 1.5
 budgets:
   paper: {epochs: 100, steps_per_epoch: 6250, eval_episodes: 20, eval_max_steps: 27000}
-  small: {epochs: 10, steps_per_epoch: 800, eval_episodes: 10, eval_max_steps: 4500}
+  small: {epochs: 6, steps_per_epoch: 400, eval_episodes: 3, eval_max_steps: 4500}  # sized in docs/WORKFLOW.md
   smoke: {epochs: 2, steps_per_epoch: 10, eval_episodes: 2, eval_max_steps: 100}

@@ -1,0 +1,101 @@
+"""Make one artefact from finished runs: ``python -m mpac.report <artefact> --scale small --out P``.
+
+``<artefact>`` is a sweep name (``table1``, ``fig1a``, ``fig1b``, ``fig2``, ``fig3``, ``fig4``).
+A table writes ``P.md``, ``P.tex`` and ``P.csv``; a figure writes ``P.pdf`` and ``P.png``.
+Runs that are missing or made at another scale or budget are left out and listed (on stderr and
+in the artefact), never averaged in. ``--require-all`` makes that an error instead.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from pathlib import Path
+
+from mpac.report.figures import curves_figure, lambdas_figure, write_figure
+from mpac.report.runs import RunSet, collect, left_out_notes
+from mpac.report.sweeps import Plan, SweepError, describe_budget, load_sweeps, parse_seeds
+from mpac.report.table import build_table1, load_published, write_table1
+
+
+def gather(
+    plan: Plan, artefact: str, results: str | Path, scale: str, seeds: tuple[int, ...]
+) -> dict[tuple[str, str], RunSet]:
+    sweep = plan.sweeps[artefact]
+    return {
+        (env, v.id): collect(results, scale, env, v, seeds, sweep.budgets[scale])
+        for env in sweep.envs
+        for v in sweep.variants
+    }
+
+
+def make_artefact(
+    artefact: str,
+    scale: str,
+    out: str | Path,
+    results: str | Path = "results",
+    sweeps: str | Path = "sweeps",
+    seeds: tuple[int, ...] | None = None,
+    published: str | Path = "paper/published_table1.csv",
+    require_all: bool = False,
+) -> tuple[list[Path], list[str]]:
+    """Write one artefact; returns the paths written and the notes on runs left out."""
+    plan = load_sweeps(sweeps)
+    if artefact not in plan.sweeps:
+        raise SweepError(f"unknown artefact {artefact!r}; known: {', '.join(plan.sweeps)}")
+    sweep = plan.sweeps[artefact]
+    seeds = sweep.seeds[scale] if seeds is None else seeds
+    runsets = gather(plan, artefact, results, scale, seeds)
+    notes = left_out_notes(list(runsets.values()))
+    if require_all and notes:
+        raise SweepError(f"{artefact}: runs left out: " + "; ".join(notes))
+    num_envs = next((rs.num_envs() for rs in runsets.values() if rs.num_envs()), None)
+    budget = describe_budget(sweep.budgets[scale], num_envs)
+    if sweep.kind == "table":
+        table = build_table1(
+            runsets, load_published(published), list(sweep.envs), scale, budget, seeds
+        )
+        return write_table1(table, out), notes
+    draw = lambdas_figure if sweep.kind == "lambdas" else curves_figure
+    return write_figure(draw(sweep, runsets, scale, budget, seeds), out), notes
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(
+        prog="python -m mpac.report",
+        description=__doc__,
+        formatter_class=argparse.RawDescriptionHelpFormatter,
+    )
+    parser.add_argument("artefact")
+    parser.add_argument("--scale", required=True, choices=("smoke", "small", "paper"))
+    parser.add_argument("--out", required=True, help="output path without suffix")
+    parser.add_argument("--results", default="results")
+    parser.add_argument("--sweeps", default="sweeps")
+    parser.add_argument("--seeds", default=None, help="e.g. 0-9 or 0,2,4 (default: the sweep's)")
+    parser.add_argument("--published", default="paper/published_table1.csv")
+    parser.add_argument("--require-all", action="store_true")
+    args = parser.parse_args(argv)
+    try:
+        seeds = None if args.seeds is None else parse_seeds(args.seeds)
+        paths, notes = make_artefact(
+            args.artefact,
+            args.scale,
+            args.out,
+            args.results,
+            args.sweeps,
+            seeds,
+            args.published,
+            args.require_all,
+        )
+    except SweepError as exc:
+        print(f"mpac.report: error: {exc}", file=sys.stderr)
+        return 2
+    for note in notes:
+        print(f"mpac.report: warning: left out: {note}", file=sys.stderr)
+    for path in paths:
+        print(path)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,106 @@
+"""How long a run takes: a small cost model measured on this project's 2-core machine.
+
+It sizes the ``small`` scale (``snakemake --cores 2 all`` within 8 hours on 2 cores), gives each
+training job a ``runtime`` resource for SLURM, and prints what a scale will cost
+(``python -m mpac.report.cost --scale small``). The constants are measurements, one thread per
+job, fp32, on an otherwise idle 2-core x86 VM (2026-12); see docs/WORKFLOW.md for how to remeasure.
+A faster trainer only makes the estimates pessimistic.
+"""
+
+from __future__ import annotations
+
+import argparse
+import math
+from functools import cache
+from importlib import resources
+
+import yaml
+
+from mpac.report.sweeps import Plan, load_sweeps, parse_seeds
+
+# env steps per second of one training job (all parallel envs counted), A2C, 1 thread
+TRAIN_SPS = {"classic": 5700.0, "atari": 575.0}
+# the time one preference adds, relative to A2C (pendulum, 100-epoch equivalents of 4-epoch runs)
+PREFERENCE_COST = {"entropy": 0.10, "conserve": 0.15, "reference": 1.20, "gail": 0.80}
+# seconds per evaluation episode (episodes run side by side; near-random policies), 1 thread
+EVAL_EPISODE_S = {
+    "pendulum": 0.03,
+    "acrobot": 0.05,
+    "cartpole": 0.01,
+    "ms_pacman": 2.2,
+    "beam_rider": 4.2,
+    "breakout": 1.0,
+    "pong": 1.0,
+    "seaquest": 2.4,
+    "space_invaders": 2.6,
+    "qbert": 2.0,
+}
+STARTUP_S = {"classic": 4.0, "atari": 6.0}  # python, torch, hydra, envs
+DEMO_STEP_S = {"classic": 1 / 2000.0, "atari": 1 / 400.0}  # recording one transition
+
+
+@cache
+def env_info(env: str) -> tuple[str, int]:
+    """``(kind, num_envs)`` of an env, read from the package's Hydra config."""
+    conf = resources.files("mpac") / "conf" / "env"
+    data = yaml.safe_load((conf / f"{env}.yaml").read_text())
+    merged: dict = {}
+    for parent in data.get("defaults", []):
+        if isinstance(parent, str) and parent != "_self_":
+            merged.update(yaml.safe_load((conf / f"{parent}.yaml").read_text()))
+    merged.update({k: v for k, v in data.items() if k != "defaults"})
+    return merged["kind"], int(merged["num_envs"])
+
+
+def run_seconds(env: str, budget: dict[str, int], preferences: tuple[str, ...] = ()) -> float:
+    """Estimated wall time of one training run on one core."""
+    kind, num_envs = env_info(env)
+    steps = budget["epochs"] * budget["steps_per_epoch"] * num_envs
+    train = steps / TRAIN_SPS[kind] * (1.0 + sum(PREFERENCE_COST.get(p, 0.5) for p in preferences))
+    evals = (budget["epochs"] + 1) * budget["eval_episodes"] * EVAL_EPISODE_S.get(env, 2.0)
+    return STARTUP_S[kind] + train + evals
+
+
+def runtime_minutes(seconds: float, safety: float = 2.0) -> int:
+    """A wall-time request for a scheduler: twice the estimate plus 10 minutes, rounded up."""
+    return int(math.ceil(seconds * safety / 60.0)) + 10
+
+
+def plan_seconds(plan: Plan, scale: str, seeds: tuple[int, ...] | None = None) -> dict[str, float]:
+    """Core-seconds of everything ``all`` trains at ``scale``, by part."""
+    parts = {"runs": 0.0, "experts": 0.0, "demos": 0.0}
+    for cell in plan.cells(scale, seeds):
+        budget = plan.budget(cell.env, scale)
+        parts["runs"] += run_seconds(cell.env, budget, cell.variant.preferences)
+    for env in plan.demo_envs():
+        source = plan.demo_sources[env]
+        parts["experts"] += run_seconds(env, source.expert_budgets[scale])
+        kind, _ = env_info(env)
+        size = source.demo_size[scale]
+        transitions = size.get("transitions") or size["episodes"] * size.get("max_steps", 2000)
+        parts["demos"] += STARTUP_S[kind] + transitions * DEMO_STEP_S[kind]
+    return parts
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(prog="python -m mpac.report.cost", description=__doc__)
+    parser.add_argument("--scale", default="small", choices=("smoke", "small", "paper"))
+    parser.add_argument("--seeds", default=None)
+    parser.add_argument("--cores", type=int, default=2)
+    parser.add_argument("--sweeps", default="sweeps")
+    args = parser.parse_args(argv)
+    plan = load_sweeps(args.sweeps)
+    seeds = None if args.seeds is None else parse_seeds(args.seeds)
+    parts = plan_seconds(plan, args.scale, seeds)
+    total = sum(parts.values())
+    for name, seconds in parts.items():
+        print(f"{name:8s} {seconds / 3600:8.2f} core-hours")
+    print(
+        f"total    {total / 3600:8.2f} core-hours = {total / 3600 / args.cores:.2f} h "
+        f"on {args.cores} cores (perfectly packed)"
+    )
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

@@ -1,0 +1,179 @@
+"""The paper's figures from runs: learning curves (Figs. 1a, 1b, 3, 4) and multipliers (Fig. 2).
+
+Every curve is the mean over seeds at each evaluation point with a shaded 95% bootstrap CI; the
+legend gives each curve's number of seeds, and the footer the scale, the budget and any runs left
+out, so a figure can never be mistaken for one made at another budget.
+"""
+
+from __future__ import annotations
+
+import math
+import textwrap
+from pathlib import Path
+
+import matplotlib
+
+matplotlib.use("Agg")  # files only; never a display
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+
+from mpac.report.runs import RunSet, left_out_notes, seeds_text  # noqa: E402
+from mpac.report.stats import bootstrap_curve  # noqa: E402
+from mpac.report.sweeps import Sweep  # noqa: E402
+
+ENV_TITLES = {
+    "pendulum": "Pendulum",
+    "acrobot": "Acrobot",
+    "cartpole": "CartPole",
+    "ms_pacman": "Ms. Pac-Man",
+    "beam_rider": "BeamRider",
+    "breakout": "Breakout",
+    "pong": "Pong",
+    "seaquest": "Seaquest",
+    "space_invaders": "Space Invaders",
+    "qbert": "Qbert",
+}
+PREFERENCE_LABELS = {
+    "entropy": "entropy",
+    "conserve": "conserve",
+    "reference": "BC (reference)",
+    "gail": "GAIL",
+}
+COLORS = plt.get_cmap("tab10").colors
+# one colour per variant in every figure; A2C, the baseline, is always black
+VARIANT_COLORS = {
+    "a2c": "black",
+    "mpac": COLORS[0],
+    "mpac-all": COLORS[3],
+    "mpac-entropy": COLORS[2],
+    "mpac-conserve": COLORS[1],
+    "mpac-all-no-entropy": COLORS[2],
+    "mpac-all-no-conserve": COLORS[1],
+    "mpac-all-no-reference": COLORS[4],
+    "mpac-all-no-gail": COLORS[5],
+}
+
+
+def variant_color(variant_id: str, index: int):
+    return VARIANT_COLORS.get(variant_id, COLORS[(index + 6) % len(COLORS)])
+
+
+def _band(ax, x: np.ndarray, matrix: np.ndarray, label: str, color) -> int:
+    """Plot the mean and CI band of a (seeds x points) matrix; returns the number of seeds."""
+    if matrix.size == 0:
+        return 0
+    mean, low, high, n = bootstrap_curve(matrix)
+    ax.plot(x, mean, color=color, label=f"{label} (n={int(n.max())})", linewidth=1.6)
+    ok = ~np.isnan(low)
+    if ok.any():
+        ax.fill_between(x[ok], low[ok], high[ok], color=color, alpha=0.2, linewidth=0)
+    return int(n.max())
+
+
+def _footer(
+    fig,
+    sweep: Sweep,
+    scale: str,
+    budget: str,
+    seeds: tuple[int, ...],
+    runsets: list[RunSet],
+    extra: str = "",
+) -> None:
+    lines = [
+        f"scale '{scale}': {budget}; seeds {seeds_text(seeds)}; "
+        f"mean over seeds, shaded 95% bootstrap CI{extra}"
+    ]
+    notes = left_out_notes(runsets)
+    if notes:
+        shown = "; ".join(notes[:6]) + (f"; and {len(notes) - 6} more" if len(notes) > 6 else "")
+        lines.append("left out: " + shown)
+    width = int(fig.get_figwidth() * 17)  # characters of 7 pt text across the figure
+    text = "\n".join(textwrap.fill(line, width) for line in lines)
+    fig.text(0.01, 0.005, text, ha="left", va="bottom", fontsize=7, color="0.25")
+
+
+def _steps_label(runsets: list[RunSet]) -> str:
+    num_envs = next((rs.num_envs() for rs in runsets if rs.num_envs()), None)
+    return f"env steps (all {num_envs} parallel envs)" if num_envs else "env steps"
+
+
+def curves_figure(
+    sweep: Sweep,
+    runsets: dict[tuple[str, str], RunSet],
+    scale: str,
+    budget: str,
+    seeds: tuple[int, ...],
+):
+    """One panel per env of the sweep, one curve per variant: evaluation return against steps."""
+    envs = list(sweep.envs)
+    if len(envs) == 1:
+        fig, axes = plt.subplots(1, 1, figsize=(7.5, 5.0), squeeze=False)
+    else:
+        cols = 2
+        rows = math.ceil((len(envs) + 1) / cols)  # one spare cell holds the legend
+        fig, axes = plt.subplots(rows, cols, figsize=(11, 3.0 * rows), squeeze=False)
+    flat = list(axes.flat)
+    used = []
+    for ax, env in zip(flat, envs, strict=False):
+        for i, variant in enumerate(sweep.variants):
+            rs = runsets[(env, variant.id)]
+            x, matrix = rs.curve_matrix("eval_return_mean")
+            _band(ax, x, matrix, variant.label, variant_color(variant.id, i))
+            used.append(rs)
+        ax.set_title(ENV_TITLES.get(env, env), fontsize=11)
+        ax.set_xlabel(_steps_label([runsets[(env, v.id)] for v in sweep.variants]), fontsize=8)
+        ax.set_ylabel("evaluation return", fontsize=8)
+        ax.ticklabel_format(axis="x", style="sci", scilimits=(0, 3))
+        ax.grid(alpha=0.3)
+        ax.tick_params(labelsize=8)
+        if len(envs) > 1:
+            ax.legend(fontsize=7, loc="best")
+    if len(envs) == 1:
+        flat[0].legend(fontsize=9, loc="best")
+    for ax in flat[len(envs) :]:
+        ax.axis("off")
+    fig.suptitle(sweep.title, fontsize=12)
+    _footer(fig, sweep, scale, budget, seeds, used)
+    fig.tight_layout(rect=(0, 0.06 if len(envs) == 1 else 0.03, 1, 0.97))
+    return fig
+
+
+def lambdas_figure(
+    sweep: Sweep,
+    runsets: dict[tuple[str, str], RunSet],
+    scale: str,
+    budget: str,
+    seeds: tuple[int, ...],
+):
+    """The multiplier of each preference against steps (one panel per env and variant)."""
+    pairs = [(e, v) for e in sweep.envs for v in sweep.variants]
+    fig, axes = plt.subplots(1, len(pairs), figsize=(7.5 * len(pairs), 5.0), squeeze=False)
+    for ax, (env, variant) in zip(axes.flat, pairs, strict=True):
+        rs = runsets[(env, variant.id)]
+        for i, pref in enumerate(variant.preferences):
+            x, matrix = rs.curve_matrix(f"lambda/{pref}")
+            _band(ax, x, matrix, PREFERENCE_LABELS.get(pref, pref), COLORS[i % len(COLORS)])
+        ax.set_title(f"{ENV_TITLES.get(env, env)}: {variant.label}", fontsize=11)
+        ax.set_xlabel(_steps_label([rs]), fontsize=9)
+        ax.set_ylabel(r"$\lambda_k$", fontsize=10)
+        ax.ticklabel_format(axis="x", style="sci", scilimits=(0, 3))
+        ax.grid(alpha=0.3)
+        ax.legend(fontsize=9, loc="best")
+    fig.suptitle(sweep.title, fontsize=12)
+    used = [runsets[(e, v.id)] for e, v in pairs]
+    _footer(fig, sweep, scale, budget, seeds, used, extra="; lambda after each epoch")
+    fig.tight_layout(rect=(0, 0.06, 1, 0.96))
+    return fig
+
+
+def write_figure(fig, prefix: str | Path) -> list[Path]:
+    """``prefix.pdf`` and ``prefix.png``; returns the paths written."""
+    prefix = Path(prefix)
+    prefix.parent.mkdir(parents=True, exist_ok=True)
+    paths = [prefix.with_suffix(".pdf"), prefix.with_suffix(".png")]
+    for path in paths:
+        tmp = path.with_name(f".{path.name}.tmp{path.suffix}")
+        fig.savefig(tmp, dpi=150)
+        tmp.replace(path)
+    plt.close(fig)
+    return paths

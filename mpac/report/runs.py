@@ -1,0 +1,149 @@
+"""Finished runs of a cell group, read from ``results/<scale>/runs/<env>/<variant>/seed<s>/``.
+
+A run counts only when its ``summary.json`` and ``metrics.csv`` are both there (``mpac.train``
+writes the summary last), and only when it was made at the scale and budget the sweep asks for.
+Anything else is listed as missing or stale, so that a table shows fewer seeds rather than
+quietly averaging over fewer, or over runs of another budget.
+"""
+
+from __future__ import annotations
+
+import json
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+import yaml
+
+from mpac.report.sweeps import Variant
+
+
+@dataclass
+class Run:
+    seed: int
+    path: Path
+    metrics: pd.DataFrame
+    summary: dict
+
+    @property
+    def final_score(self) -> float:
+        return float(self.summary["final_score"])
+
+
+@dataclass
+class RunSet:
+    """The runs of one (env, variant) over the seeds asked for."""
+
+    env: str
+    variant: Variant
+    seeds: tuple[int, ...]
+    runs: dict[int, Run] = field(default_factory=dict)
+    stale: dict[int, str] = field(default_factory=dict)  # seed -> why it was left out
+
+    @property
+    def missing(self) -> list[int]:
+        return [s for s in self.seeds if s not in self.runs and s not in self.stale]
+
+    @property
+    def left_out(self) -> list[int]:
+        return [s for s in self.seeds if s not in self.runs]
+
+    @property
+    def n(self) -> int:
+        return len(self.runs)
+
+    def final_scores(self) -> np.ndarray:
+        return np.array([self.runs[s].final_score for s in sorted(self.runs)], dtype=np.float64)
+
+    def curve_matrix(self, column: str) -> tuple[np.ndarray, np.ndarray]:
+        """``(env_steps, matrix)``: one row per seed, one column per evaluation point.
+
+        Points are the union of the runs' ``env_steps``; a run without a point has NaN there.
+        """
+        frames = [
+            r.metrics.set_index("env_steps")[column]
+            for _, r in sorted(self.runs.items())
+            if column in r.metrics.columns
+        ]
+        if not frames:
+            return np.array([]), np.zeros((0, 0))
+        joined = pd.concat(frames, axis=1).sort_index()
+        return joined.index.to_numpy(), joined.to_numpy(dtype=np.float64).T
+
+    def num_envs(self) -> int | None:
+        for run in self.runs.values():
+            config = run.path / "config.yaml"
+            if config.exists():
+                return int(yaml.safe_load(config.read_text())["env"]["num_envs"])
+        return None
+
+
+def load_run(run_dir: str | Path, seed: int) -> Run | None:
+    run_dir = Path(run_dir)
+    summary_path, metrics_path = run_dir / "summary.json", run_dir / "metrics.csv"
+    if not (summary_path.exists() and metrics_path.exists()):
+        return None
+    return Run(seed, run_dir, pd.read_csv(metrics_path), json.loads(summary_path.read_text()))
+
+
+def stale_reason(run: Run, env: str, scale: str, budget: dict[str, int]) -> str | None:
+    """Why a run does not belong to this cell (another env, scale or budget), or None."""
+    summary = run.summary
+    if summary.get("env") != env:
+        return f"env {summary.get('env')!r}"
+    if summary.get("scale") != scale:
+        return f"scale {summary.get('scale')!r}"
+    if summary.get("budget") != budget:
+        return f"budget {summary.get('budget')}"
+    return None
+
+
+def collect(
+    results: str | Path,
+    scale: str,
+    env: str,
+    variant: Variant,
+    seeds: tuple[int, ...],
+    budget: dict[str, int],
+) -> RunSet:
+    """Load the finished runs of ``(env, variant)``; the others are missing or stale."""
+    runset = RunSet(env, variant, tuple(seeds))
+    base = Path(results) / scale / "runs" / env / variant.id
+    for seed in seeds:
+        run = load_run(base / f"seed{seed}", seed)
+        if run is None:
+            continue
+        reason = stale_reason(run, env, scale, budget)
+        if reason is None:
+            runset.runs[seed] = run
+        else:
+            runset.stale[seed] = reason
+    return runset
+
+
+def seeds_text(seeds: tuple[int, ...] | list[int]) -> str:
+    """``0-9`` or ``0-2,5,7``: compact seed lists for captions."""
+    seeds = sorted(seeds)
+    if not seeds:
+        return "none"
+    parts, start, prev = [], seeds[0], seeds[0]
+    for s in [*seeds[1:], None]:
+        if s is not None and s == prev + 1:
+            prev = s
+            continue
+        parts.append(str(start) if start == prev else f"{start}-{prev}")
+        if s is not None:
+            start = prev = s
+    return ",".join(parts)
+
+
+def left_out_notes(runsets: list[RunSet]) -> list[str]:
+    """One line per group with runs left out: which seeds are missing, which are stale and why."""
+    notes = []
+    for rs in runsets:
+        if rs.missing:
+            notes.append(f"{rs.env} / {rs.variant.id}: missing seeds {seeds_text(rs.missing)}")
+        for seed, why in sorted(rs.stale.items()):
+            notes.append(f"{rs.env} / {rs.variant.id}: seed {seed} left out (made with {why})")
+    return notes

@@ -1,0 +1,363 @@
+"""Sweeps: the declarative description of every artefact, and the cells it needs.
+
+A sweep file (``sweeps/<artefact>.yaml``) names its envs, its variants (algo, preferences,
+overrides), its seeds and its budget at each scale. A *cell* is one training run,
+``(env, variant id, seed)``, and lives in ``results/<scale>/runs/<env>/<variant>/seed<s>/``.
+A variant used by two artefacts (A2C on pendulum serves Figs. 1a and 1b) has one id and so one
+directory: it runs once. :func:`load_sweeps` refuses sweeps that would make that ambiguous: one id
+defined two ways, two ids defined the same way, or two budgets for one env at one scale.
+
+``sweeps/demonstrations.yaml`` is not an artefact: it says how the expert and the demonstration
+file of each env that needs one are made (expert budget, demonstration size), per scale.
+"""
+
+from __future__ import annotations
+
+import re
+from collections.abc import Iterable
+from dataclasses import dataclass, field
+from functools import cache
+from pathlib import Path
+from typing import Any
+
+import yaml
+
+SCALES = ("smoke", "small", "paper")
+DEMO_PREFERENCES = frozenset({"reference", "gail"})
+BUDGET_KEYS = ("epochs", "steps_per_epoch", "eval_episodes", "eval_max_steps")
+ARTEFACT_KINDS = ("table", "curves", "lambdas")
+DEMOS_FILE = "demonstrations.yaml"
+
+
+class SweepError(ValueError):
+    """A sweep file that cannot be run as written; the message names the file and the problem."""
+
+
+@dataclass(frozen=True)
+class Variant:
+    """What a run trains: its identity is (algo, preferences, overrides); the label is for plots."""
+
+    id: str
+    label: str
+    algo: str
+    preferences: tuple[str, ...] = ()
+    overrides: tuple[str, ...] = ()
+
+    @property
+    def identity(self) -> tuple[str, tuple[str, ...], tuple[str, ...]]:
+        """Two variants with equal identities are the same run (preference order aside)."""
+        return (self.algo, tuple(sorted(self.preferences)), tuple(sorted(self.overrides)))
+
+    @property
+    def needs_demos(self) -> bool:
+        return bool(DEMO_PREFERENCES & set(self.preferences))
+
+
+@dataclass(frozen=True)
+class Cell:
+    """One training run of the workflow."""
+
+    env: str
+    variant: Variant
+    seed: int
+
+    def run_dir(self, results: str | Path, scale: str) -> Path:
+        return Path(results) / scale / "runs" / self.env / self.variant.id / f"seed{self.seed}"
+
+
+@dataclass(frozen=True)
+class Sweep:
+    """One artefact: which cells it is made of and at what budget."""
+
+    artefact: str
+    title: str
+    kind: str
+    envs: tuple[str, ...]
+    variants: tuple[Variant, ...]
+    seeds: dict[str, tuple[int, ...]]
+    budgets: dict[str, dict[str, int]]
+    path: Path = field(default=Path(), compare=False)
+
+    def cells(self, scale: str, seeds: Iterable[int] | None = None) -> list[Cell]:
+        chosen = self.seeds[scale] if seeds is None else tuple(seeds)
+        return [Cell(e, v, s) for e in self.envs for v in self.variants for s in chosen]
+
+    def variant(self, variant_id: str) -> Variant:
+        for v in self.variants:
+            if v.id == variant_id:
+                return v
+        raise KeyError(variant_id)
+
+
+@dataclass(frozen=True)
+class DemoSource:
+    """How one env's demonstrations are made: an A2C expert, then a recording of it."""
+
+    env: str
+    expert_seed: int
+    expert_budgets: dict[str, dict[str, int]]
+    expert_overrides: tuple[str, ...]
+    demo_seed: int
+    demo_size: dict[str, dict[str, int]]  # per scale: {"transitions": n} or {"episodes": n}
+
+
+def parse_seeds(value: Any) -> tuple[int, ...]:
+    """Seeds from config or YAML: ``3``, ``[0, 1]``, ``"0-9"``, ``"0,2,5-7"``; sorted, unique."""
+    if isinstance(value, bool):
+        raise SweepError(f"seeds: expected integers, got {value!r}")
+    if isinstance(value, int):
+        items: list[int] = [value]
+    elif isinstance(value, list | tuple):
+        items = []
+        for item in value:
+            items += parse_seeds(item)
+    elif isinstance(value, str) and re.fullmatch(
+        r"\s*\d+(\s*-\s*\d+)?(\s*,\s*\d+(\s*-\s*\d+)?)*\s*", value
+    ):
+        items = []
+        for part in value.split(","):
+            lo, _, hi = part.strip().partition("-")
+            first, last = int(lo), int(hi or lo)
+            if last < first:
+                raise SweepError(f"seeds: range {part.strip()!r} runs backwards")
+            items += range(first, last + 1)
+    else:
+        raise SweepError(f"seeds: expected an int, a list or a range like '0-9', got {value!r}")
+    if any(s < 0 for s in items):
+        raise SweepError(f"seeds must be >= 0, got {value!r}")
+    if not items:
+        raise SweepError("seeds: the selection is empty")
+    return tuple(sorted(set(items)))
+
+
+@cache
+def _validator(schema_path: Path):
+    import jsonschema
+
+    schema = yaml.safe_load(schema_path.read_text())
+    return jsonschema.validators.validator_for(schema)(schema)
+
+
+def _schema_check(data: Any, path: Path) -> None:
+    """Validate against ``workflow/schemas/sweep.schema.yaml`` when it is beside the sweeps."""
+    schema_path = path.parent.parent / "workflow" / "schemas" / "sweep.schema.yaml"
+    if path.name == DEMOS_FILE:
+        schema_path = schema_path.with_name("demonstrations.schema.yaml")
+    if not schema_path.exists():
+        return
+    from jsonschema.exceptions import best_match
+
+    error = best_match(_validator(schema_path.resolve()).iter_errors(data))
+    if error is not None:
+        where = "/".join(str(p) for p in error.absolute_path) or "(top level)"
+        raise SweepError(f"{path}: {where}: {error.message}")
+
+
+def _budgets(raw: dict, path: Path, what: str) -> dict[str, dict[str, int]]:
+    missing = [s for s in SCALES if s not in raw]
+    if missing:
+        raise SweepError(f"{path}: {what} has no budget for scale {', '.join(missing)}")
+    budgets = {}
+    for scale in SCALES:
+        budgets[scale] = {k: int(raw[scale][k]) for k in BUDGET_KEYS}
+    return budgets
+
+
+def load_sweep(path: str | Path) -> Sweep:
+    """Read and check one artefact's sweep file."""
+    path = Path(path)
+    data = yaml.safe_load(path.read_text())
+    _schema_check(data, path)
+    if data["artefact"] != path.stem:
+        raise SweepError(f"{path}: artefact {data['artefact']!r} must match the file name")
+    variants = []
+    for raw in data["variants"]:
+        variant = Variant(
+            id=raw["id"],
+            label=raw.get("label", raw["id"]),
+            algo=raw["algo"],
+            preferences=tuple(raw.get("preferences", [])),
+            overrides=tuple(raw.get("overrides", [])),
+        )
+        if variant.algo == "a2c" and variant.preferences:
+            raise SweepError(f"{path}: variant {variant.id}: algo a2c takes no preferences")
+        if variant.algo == "mpac" and not variant.preferences:
+            raise SweepError(f"{path}: variant {variant.id}: algo mpac needs preferences")
+        variants.append(variant)
+    ids = [v.id for v in variants]
+    twice = sorted({i for i in ids if ids.count(i) > 1})
+    if twice:
+        raise SweepError(f"{path}: variant {twice[0]!r} is named twice")
+    envs = tuple(data["envs"])
+    if len(set(envs)) != len(envs):
+        raise SweepError(f"{path}: an env is named twice in {list(envs)}")
+    seeds_raw = data["seeds"]
+    seeds = {
+        scale: parse_seeds(seeds_raw[scale] if isinstance(seeds_raw, dict) else seeds_raw)
+        for scale in SCALES
+    }
+    return Sweep(
+        artefact=data["artefact"],
+        title=data["title"],
+        kind=data["kind"],
+        envs=envs,
+        variants=tuple(variants),
+        seeds=seeds,
+        budgets=_budgets(data["budgets"], path, "budgets"),
+        path=path,
+    )
+
+
+def load_demo_sources(path: str | Path) -> dict[str, DemoSource]:
+    path = Path(path)
+    data = yaml.safe_load(path.read_text())
+    _schema_check(data, path)
+    sources = {}
+    for env, raw in data["envs"].items():
+        size = {}
+        for scale in SCALES:
+            if scale not in raw["demos"]["size"]:
+                raise SweepError(f"{path}: {env}.demos.size has no entry for scale {scale}")
+            size[scale] = dict(raw["demos"]["size"][scale])
+        sources[env] = DemoSource(
+            env=env,
+            expert_seed=int(raw["expert"]["seed"]),
+            expert_budgets=_budgets(raw["expert"]["budgets"], path, f"{env}.expert.budgets"),
+            expert_overrides=tuple(raw["expert"].get("overrides", [])),
+            demo_seed=int(raw["demos"]["seed"]),
+            demo_size=size,
+        )
+    return sources
+
+
+@dataclass(frozen=True)
+class Plan:
+    """Every sweep, checked against the others, and the demonstration sources they need."""
+
+    sweeps: dict[str, Sweep]
+    demo_sources: dict[str, DemoSource]
+
+    def cells(
+        self, scale: str, seeds: Iterable[int] | None = None, artefacts: Iterable[str] | None = None
+    ) -> list[Cell]:
+        """The distinct cells of the given artefacts (all by default), in a stable order."""
+        chosen = self.sweeps if artefacts is None else {a: self.sweeps[a] for a in artefacts}
+        seen: dict[tuple[str, str, int], Cell] = {}
+        for sweep in chosen.values():
+            for cell in sweep.cells(scale, seeds):
+                seen.setdefault((cell.env, cell.variant.id, cell.seed), cell)
+        return list(seen.values())
+
+    def budget(self, env: str, scale: str) -> dict[str, int]:
+        for sweep in self.sweeps.values():
+            if env in sweep.envs:
+                return sweep.budgets[scale]
+        raise KeyError(f"no sweep runs env {env!r}")
+
+    def variant(self, variant_id: str) -> Variant:
+        for sweep in self.sweeps.values():
+            for v in sweep.variants:
+                if v.id == variant_id:
+                    return v
+        raise KeyError(f"no sweep defines variant {variant_id!r}")
+
+    def demo_envs(self) -> list[str]:
+        """Envs that some variant runs with demonstrations."""
+        return sorted(
+            {e for s in self.sweeps.values() for e in s.envs for v in s.variants if v.needs_demos}
+        )
+
+
+def check_consistent(sweeps: dict[str, Sweep]) -> None:
+    """One id, one definition; one definition, one id; one budget per (env, scale)."""
+    by_id: dict[str, tuple[Variant, str]] = {}
+    by_identity: dict[tuple, tuple[Variant, str]] = {}
+    budget_of: dict[tuple[str, str], tuple[dict, str]] = {}
+    for name, sweep in sweeps.items():
+        for v in sweep.variants:
+            if v.id in by_id and by_id[v.id][0].identity != v.identity:
+                raise SweepError(
+                    f"variant {v.id!r} is defined differently in {by_id[v.id][1]} and {name}"
+                )
+            if v.identity in by_identity and by_identity[v.identity][0].id != v.id:
+                other, where = by_identity[v.identity]
+                raise SweepError(
+                    f"variants {other.id!r} ({where}) and {v.id!r} ({name}) are the "
+                    f"same run; give them one id so that it runs once"
+                )
+            by_id.setdefault(v.id, (v, name))
+            by_identity.setdefault(v.identity, (v, name))
+        for env in sweep.envs:
+            for scale in SCALES:
+                key = (env, scale)
+                if key in budget_of and budget_of[key][0] != sweep.budgets[scale]:
+                    raise SweepError(
+                        f"env {env} at scale {scale} has one budget in "
+                        f"{budget_of[key][1]} and another in {name}"
+                    )
+                budget_of.setdefault(key, (sweep.budgets[scale], name))
+
+
+def load_sweeps(directory: str | Path = "sweeps") -> Plan:
+    """Every ``<artefact>.yaml`` in ``directory`` plus its ``demonstrations.yaml``, checked."""
+    directory = Path(directory)
+    sweeps = {
+        p.stem: load_sweep(p) for p in sorted(directory.glob("*.yaml")) if p.name != DEMOS_FILE
+    }
+    if not sweeps:
+        raise SweepError(f"no sweep files in {directory}")
+    check_consistent(sweeps)
+    demos_path = directory / DEMOS_FILE
+    sources = load_demo_sources(demos_path) if demos_path.exists() else {}
+    plan = Plan(sweeps, sources)
+    lacking = [e for e in plan.demo_envs() if e not in sources]
+    if lacking:
+        raise SweepError(
+            f"{demos_path}: no demonstration source for env {', '.join(lacking)}, "
+            "which a variant with reference or gail runs on"
+        )
+    return plan
+
+
+def budget_overrides(budget: dict[str, int]) -> list[str]:
+    return [f"budget.{k}={budget[k]}" for k in BUDGET_KEYS]
+
+
+def train_overrides(
+    cell: Cell, scale: str, budget: dict[str, int], demos: str | Path | None = None
+) -> list[str]:
+    """The ``mpac.train`` overrides that determine a cell's result (not where it is written)."""
+    v = cell.variant
+    args = [
+        f"env={cell.env}",
+        f"algo={v.algo}",
+        f"preferences=[{','.join(v.preferences)}]",
+        f"seed={cell.seed}",
+        f"scale={scale}",
+        *budget_overrides(budget),
+        *v.overrides,
+    ]
+    if v.needs_demos:
+        if demos is None:
+            raise SweepError(f"variant {v.id} needs a demonstration file")
+        args.append(f"demos={demos}")
+    return args
+
+
+def describe_budget(budget: dict[str, int], num_envs: int | None = None) -> str:
+    """One line for a table or figure: what a run was given."""
+    steps = budget["epochs"] * budget["steps_per_epoch"]
+    text = f"{budget['epochs']} epochs x {budget['steps_per_epoch']} steps"
+    if num_envs:
+        text += f" x {num_envs} envs = {_human(steps * num_envs)} env steps"
+    return (
+        text + f"; eval {budget['eval_episodes']} episodes (cap {budget['eval_max_steps']} steps)"
+    )
+
+
+def _human(n: int) -> str:
+    for unit, size in (("M", 1_000_000), ("k", 1_000)):
+        if n >= size:
+            value = n / size
+            return f"{value:.3g}{unit}"
+    return str(n)

@@ -1,0 +1,230 @@
+"""Table 1: final ALE scores, ours (mean over seeds, 95% bootstrap CI, n) beside the published ones.
+
+One row per game, in the paper's order. Columns: our A2C and M-PAC; the M-PAC paper's A2C, PPO and
+M-PAC (its Table 1); the PPO paper's A2C (its Table 6), which differs from the M-PAC paper's on
+MsPacman and Qbert. Bold, as in the paper, marks the best of a row within a group: among ours, and
+among the M-PAC paper's three columns (ours are at another budget, so the groups are not mixed).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from pathlib import Path
+
+import pandas as pd
+
+from mpac.report.runs import RunSet, left_out_notes, seeds_text
+from mpac.report.stats import Estimate, bootstrap_ci
+
+OURS = (("a2c", "A2C"), ("mpac", "M-PAC"))
+PUBLISHED = (
+    ("mpac_paper_a2c", "A2C", 1),
+    ("mpac_paper_ppo", "PPO", 1),
+    ("mpac_paper_mpac", "M-PAC", 1),
+    ("ppo_paper_a2c", "A2C", 2),
+)
+SOURCE_NOTES = {
+    1: "Durugkar et al. 2018 (M-PAC paper), Table 1; 10M agent steps, 10 seeds",
+    2: "Schulman et al. 2017 (PPO paper), Table 6; mean of the last 100 training episodes, "
+    "40M frames",
+}
+
+
+@dataclass
+class Table1:
+    """The rows and everything a caption must say."""
+
+    rows: pd.DataFrame  # one row per game: our estimates and the published values
+    scale: str
+    budget: str
+    seeds: tuple[int, ...]
+    notes: list[str]
+
+    def caption(self) -> str:
+        return (
+            f"Final evaluation score (mean over seeds, 95% bootstrap CI, n seeds) at scale "
+            f"'{self.scale}': {self.budget}; seeds {seeds_text(self.seeds)}."
+        )
+
+
+def load_published(path: str | Path) -> pd.DataFrame:
+    """The published table as text, so that a value prints exactly as its source wrote it."""
+    return pd.read_csv(path, dtype=str).set_index("env")
+
+
+def build_table1(
+    runsets: dict[tuple[str, str], RunSet],
+    published: pd.DataFrame,
+    envs: list[str],
+    scale: str,
+    budget: str,
+    seeds: tuple[int, ...],
+) -> Table1:
+    """Rows for ``envs`` from ``runsets[(env, variant_id)]`` and the published table."""
+    rows = []
+    for env in envs:
+        row: dict[str, object] = {"game": published.loc[env, "game"], "env": env}
+        for variant_id, _ in OURS:
+            runset = runsets[(env, variant_id)]
+            est = bootstrap_ci(runset.final_scores())
+            row.update(
+                {
+                    f"ours_{variant_id}_mean": est.mean,
+                    f"ours_{variant_id}_ci_low": est.low,
+                    f"ours_{variant_id}_ci_high": est.high,
+                    f"ours_{variant_id}_n": est.n,
+                    f"ours_{variant_id}_left_out": seeds_text(runset.left_out)
+                    if runset.left_out
+                    else "",
+                }
+            )
+        for column, _, _ in PUBLISHED:
+            row[column] = float(published.loc[env, column])
+            row[f"{column}_text"] = published.loc[env, column]
+        rows.append(row)
+    notes = left_out_notes([runsets[(e, v)] for e in envs for v, _ in OURS])
+    return Table1(pd.DataFrame(rows), scale, budget, tuple(seeds), notes)
+
+
+def _best(values: list[float]) -> set[int]:
+    finite = [v for v in values if not math.isnan(v)]
+    if not finite:
+        return set()
+    top = max(finite)
+    return {i for i, v in enumerate(values) if v == top}
+
+
+def _estimate(row: pd.Series, variant_id: str) -> Estimate:
+    p = f"ours_{variant_id}_"
+    return Estimate(row[p + "mean"], row[p + "ci_low"], row[p + "ci_high"], int(row[p + "n"]))
+
+
+def _fmt(x: float) -> str:
+    return "n/a" if math.isnan(x) else f"{x:.1f}"
+
+
+def _bold(text: str, latex: bool) -> str:
+    return f"\\textbf{{{text}}}" if latex else f"**{text}**"
+
+
+def _ours_text(est: Estimate, latex: bool, bold: bool) -> str:
+    """``mean [low, high] (n=..)``; only the mean is bold."""
+    if est.n == 0:
+        return "--" if latex else "no runs"
+    mean = _bold(_fmt(est.mean), latex) if bold else _fmt(est.mean)
+    ci = f"[{_fmt(est.low)}, {_fmt(est.high)}]" if est.has_interval else "[no CI]"
+    if latex:
+        return f"{mean} {{\\scriptsize {ci} ({est.n})}}"
+    return f"{mean} {ci} (n={est.n})"
+
+
+def _cells(row: pd.Series, latex: bool) -> list[str]:
+    ours = [_estimate(row, v) for v, _ in OURS]
+    ours_best = _best([e.mean if e.n else math.nan for e in ours])
+    cells = [_ours_text(est, latex, i in ours_best) for i, est in enumerate(ours)]
+    paper_cols = [c for c, _, src in PUBLISHED if src == 1]
+    paper_best = {paper_cols[i] for i in _best([row[c] for c in paper_cols])}
+    for column, _, _ in PUBLISHED:
+        text = row[f"{column}_text"]
+        cells.append(_bold(text, latex) if column in paper_best else text)
+    return cells
+
+
+def to_markdown(table: Table1) -> str:
+    head = [
+        "Game",
+        *[f"{label} (ours)" for _, label in OURS],
+        *[f"{label} [{src}]" for _, label, src in PUBLISHED],
+    ]
+    lines = [
+        "# Table 1: Comparison on ALE",
+        "",
+        table.caption(),
+        "",
+        "| " + " | ".join(head) + " |",
+        "|" + "|".join(["---"] + [":---:"] * (len(head) - 1)) + "|",
+    ]
+    for _, row in table.rows.iterrows():
+        lines.append("| " + " | ".join([row["game"], *_cells(row, latex=False)]) + " |")
+    lines += [
+        "",
+        "Bold: the best of a row among ours, and among the M-PAC paper's three columns "
+        "(as in the paper).",
+    ]
+    lines += [f"[{k}] {v}." for k, v in SOURCE_NOTES.items()]
+    if table.notes:
+        lines += ["", "Runs left out (a cell shows fewer seeds, never a silent average):"]
+        lines += [f"- {note}" for note in table.notes]
+    return "\n".join(lines) + "\n"
+
+
+def _latex_escape(text: str) -> str:
+    return (
+        text.replace("\\", "\\textbackslash{}")
+        .replace("_", "\\_")
+        .replace("%", "\\%")
+        .replace("&", "\\&")
+        .replace("#", "\\#")
+    )
+
+
+def to_latex(table: Table1) -> str:
+    """A booktabs table like the paper's, with the scale and budget in the caption."""
+    lines = [
+        "% Table 1, made by python -m mpac.report table1; needs \\usepackage{booktabs}",
+        "\\begin{table}",
+        "\\centering",
+        "\\begin{tabular}{l" + "c" * (len(OURS) + len(PUBLISHED)) + "}",
+        "\\toprule",
+        " & \\multicolumn{2}{c}{Ours (" + _latex_escape(table.scale) + ")} & "
+        "\\multicolumn{3}{c}{Durugkar et al.\\ 2018} & Schulman et al.\\ 2017 \\\\",
+        "\\cmidrule(lr){2-3} \\cmidrule(lr){4-6} \\cmidrule(lr){7-7}",
+        "Game & "
+        + " & ".join([label for _, label in OURS] + [label for _, label, _ in PUBLISHED])
+        + " \\\\",
+        "\\midrule",
+    ]
+    for _, row in table.rows.iterrows():
+        lines.append(" & ".join([row["game"], *_cells(row, latex=True)]) + " \\\\")
+    caption = _latex_escape(table.caption()) + (
+        " Ours: mean {\\scriptsize [95\\% CI] (seeds)}. Bold: the best of a row among ours and "
+        "among Durugkar et al.'s columns. Sources: "
+        + "; ".join(f"{k}: {_latex_escape(v)}" for k, v in SOURCE_NOTES.items())
+        + "."
+    )
+    if table.notes:
+        caption += " Left out: " + _latex_escape("; ".join(table.notes)) + "."
+    lines += [
+        "\\bottomrule",
+        "\\end{tabular}",
+        f"\\caption{{{caption}}}",
+        "\\label{table:results}",
+        "\\end{table}",
+    ]
+    return "\n".join(lines) + "\n"
+
+
+def to_csv(table: Table1) -> str:
+    frame = table.rows.drop(columns=[c for c in table.rows.columns if c.endswith("_text")])
+    frame["scale"] = table.scale
+    frame["budget"] = table.budget
+    frame["seeds"] = seeds_text(table.seeds)
+    return frame.to_csv(index=False, float_format="%.6g")
+
+
+def write_table1(table: Table1, prefix: str | Path) -> list[Path]:
+    """``prefix.md``, ``prefix.tex`` and ``prefix.csv``; returns the paths written."""
+    from mpac.runio import write_text
+
+    prefix = Path(prefix)
+    written = []
+    for suffix, text in (
+        (".md", to_markdown(table)),
+        (".tex", to_latex(table)),
+        (".csv", to_csv(table)),
+    ):
+        path = prefix.with_suffix(suffix)
+        write_text(path, text)
+        written.append(path)
+    return written

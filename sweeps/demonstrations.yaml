@@ -1,0 +1,35 @@
+# Not an artefact: how each env's demonstrations are made, for the variants with reference/gail.
+# Chain: an A2C expert (python -m mpac.expert) -> its demonstrations (python -m mpac.demos) -> runs.
+# One expert and one demonstration file per env and scale, shared by every seed, as in the paper
+# ("a pre-trained policy trained using A2C" for Pendulum; six episodes for Ms. Pac-Man).
+envs:
+  pendulum:
+    expert:
+      seed: 0
+      # any mpac.train override that makes a better expert (the paper's scored about -195)
+      overrides: []
+      budgets:
+        paper: {epochs: 100, steps_per_epoch: 1000, eval_episodes: 10, eval_max_steps: 1000}
+        small: {epochs: 100, steps_per_epoch: 1000, eval_episodes: 10, eval_max_steps: 1000}
+        smoke: {epochs: 2, steps_per_epoch: 100, eval_episodes: 3, eval_max_steps: 500}
+    demos:
+      seed: 0
+      size:
+        paper: {transitions: 10000}
+        small: {transitions: 10000}
+        smoke: {transitions: 1000}
+  ms_pacman:
+    expert:
+      seed: 0
+      overrides: []
+      # The paper's demonstrations were a non-expert person's; ours are an agent of modest strength.
+      budgets:
+        paper: {epochs: 100, steps_per_epoch: 6250, eval_episodes: 20, eval_max_steps: 27000}
+        small: {epochs: 10, steps_per_epoch: 1000, eval_episodes: 4, eval_max_steps: 4500}
+        smoke: {epochs: 2, steps_per_epoch: 10, eval_episodes: 2, eval_max_steps: 100}
+    demos:
+      seed: 0
+      size:
+        paper: {episodes: 6}
+        small: {episodes: 6}
+        smoke: {episodes: 1, max_steps: 200}

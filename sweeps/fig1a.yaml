@@ -1,0 +1,34 @@
+# Fig. 1a: Pendulum ablation with demonstrations. A2C; M-PAC with all four preferences;
+# M-PAC without each one of the four. The demonstrations come from sweeps/demonstrations.yaml.
+artefact: fig1a
+title: "Fig. 1a: Pendulum ablation, with demonstrations"
+kind: curves
+envs: [pendulum]
+variants:
+  - {id: a2c, label: A2C, algo: a2c}
+  - id: mpac-all
+    label: "M-PAC (all four)"
+    algo: mpac
+    preferences: [entropy, conserve, reference, gail]
+  - id: mpac-all-no-entropy
+    label: "M-PAC without entropy"
+    algo: mpac
+    preferences: [conserve, reference, gail]
+  - id: mpac-all-no-conserve
+    label: "M-PAC without conserve"
+    algo: mpac
+    preferences: [entropy, reference, gail]
+  - id: mpac-all-no-reference
+    label: "M-PAC without reference (BC)"
+    algo: mpac
+    preferences: [entropy, conserve, gail]
+  - id: mpac-all-no-gail
+    label: "M-PAC without GAIL"
+    algo: mpac
+    preferences: [entropy, conserve, reference]
+seeds: {paper: 0-9, small: 0-9, smoke: 0-2}
+# Classic control: the paper's budget, 100 x 1000 x 8 envs = 800k env steps, also at small scale.
+budgets:
+  paper: {epochs: 100, steps_per_epoch: 1000, eval_episodes: 10, eval_max_steps: 1000}
+  small: {epochs: 100, steps_per_epoch: 1000, eval_episodes: 10, eval_max_steps: 1000}
+  smoke: {epochs: 2, steps_per_epoch: 100, eval_episodes: 3, eval_max_steps: 500}

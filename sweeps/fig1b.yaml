@@ -1,0 +1,16 @@
+# Fig. 1b: Pendulum without demonstrations. A2C; M-PAC entropy + conserve; entropy only;
+# conserve only. A2C is the same cell as in Fig. 1a.
+artefact: fig1b
+title: "Fig. 1b: Pendulum ablation, no demonstrations"
+kind: curves
+envs: [pendulum]
+variants:
+  - {id: a2c, label: A2C, algo: a2c}
+  - {id: mpac, label: "M-PAC (entropy + conserve)", algo: mpac, preferences: [entropy, conserve]}
+  - {id: mpac-entropy, label: "M-PAC (entropy)", algo: mpac, preferences: [entropy]}
+  - {id: mpac-conserve, label: "M-PAC (conserve)", algo: mpac, preferences: [conserve]}
+seeds: {paper: 0-9, small: 0-9, smoke: 0-2}
+budgets:
+  paper: {epochs: 100, steps_per_epoch: 1000, eval_episodes: 10, eval_max_steps: 1000}
+  small: {epochs: 100, steps_per_epoch: 1000, eval_episodes: 10, eval_max_steps: 1000}
+  smoke: {epochs: 2, steps_per_epoch: 100, eval_episodes: 3, eval_max_steps: 500}

@@ -1,0 +1,16 @@
+# Fig. 2: the multipliers lambda_k of M-PAC with all four preferences on Pendulum, against steps.
+# The same cells as Fig. 1a's "mpac-all".
+artefact: fig2
+title: "Fig. 2: Multipliers over time, M-PAC (all four) on Pendulum"
+kind: lambdas
+envs: [pendulum]
+variants:
+  - id: mpac-all
+    label: "M-PAC (all four)"
+    algo: mpac
+    preferences: [entropy, conserve, reference, gail]
+seeds: {paper: 0-9, small: 0-9, smoke: 0-2}
+budgets:
+  paper: {epochs: 100, steps_per_epoch: 1000, eval_episodes: 10, eval_max_steps: 1000}
+  small: {epochs: 100, steps_per_epoch: 1000, eval_episodes: 10, eval_max_steps: 1000}
+  smoke: {epochs: 2, steps_per_epoch: 100, eval_episodes: 3, eval_max_steps: 500}

@@ -1,0 +1,17 @@
+# Fig. 3: benefit of demonstrations on Ms. Pac-Man. M-PAC (entropy + conserve) is the Table 1 cell;
+# the demonstration variant adds the reference (behaviour cloning) and GAIL preferences.
+artefact: fig3
+title: "Fig. 3: Benefit of demonstrations, M-PAC on Ms. Pac-Man"
+kind: curves
+envs: [ms_pacman]
+variants:
+  - {id: mpac, label: "M-PAC (no demonstrations)", algo: mpac, preferences: [entropy, conserve]}
+  - id: mpac-all
+    label: "M-PAC + demonstrations (reference, GAIL)"
+    algo: mpac
+    preferences: [entropy, conserve, reference, gail]
+seeds: {paper: 0-9, small: 0-9, smoke: 0-2}
+budgets:
+  paper: {epochs: 100, steps_per_epoch: 6250, eval_episodes: 20, eval_max_steps: 27000}
+  small: {epochs: 6, steps_per_epoch: 400, eval_episodes: 3, eval_max_steps: 4500}
+  smoke: {epochs: 2, steps_per_epoch: 10, eval_episodes: 2, eval_max_steps: 100}

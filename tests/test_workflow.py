@@ -1,0 +1,319 @@
+"""The Snakemake workflow: what a dry run plans, the cache, the sweeps, lint, and (slow) smoke.
+
+Dry runs write their results folder to ``tmp_path`` (``--config results=...``), so committed
+results never change what a test expects. The end-to-end smoke run is marked ``slow``:
+``pytest -m slow tests/test_workflow.py``.
+"""
+
+from __future__ import annotations
+
+import os
+import re
+import shutil
+import subprocess
+import sys
+import time
+from collections import Counter
+from pathlib import Path
+
+import pytest
+import yaml
+
+from mpac.report.sweeps import SCALES, SweepError, load_sweeps, parse_seeds
+from tests.test_aggregate import write_run
+
+ROOT = Path(__file__).resolve().parent.parent
+SNAKEMAKE = [sys.executable, "-m", "snakemake"]
+ATARI = ["ms_pacman", "beam_rider", "breakout", "pong", "seaquest", "space_invaders", "qbert"]
+TRAIN_RULES = ("train_classic", "train_atari", "expert", "demos")
+WILDCARDS = re.compile(r"wildcards: scale=(\w+), env=(\w+), variant=([\w-]+), seed=(\d+)")
+
+
+def snakemake(*args: str, cwd: Path = ROOT, check: bool = True) -> subprocess.CompletedProcess:
+    env = dict(os.environ, PYTHONDONTWRITEBYTECODE="1")
+    out = subprocess.run([*SNAKEMAKE, *args], cwd=cwd, capture_output=True, text=True, env=env)
+    if check:
+        assert out.returncode == 0, out.stdout[-3000:] + out.stderr[-3000:]
+    return out
+
+
+def config_args(results: Path, **config: object) -> list[str]:
+    pairs = [f"{k}={v}" for k, v in {"results": results, **config}.items()]
+    return ["--config", *pairs]
+
+
+def plan(targets: list[str], results: Path, **config: object) -> tuple[Counter, set[tuple]]:
+    """Jobs per rule, and the (scale, env, variant, seed) of every planned training run."""
+    out = snakemake("-n", *config_args(results, **config), "--", *targets)
+    text = out.stdout + out.stderr
+    counts: Counter = Counter()
+    block = re.search(r"Job stats:\n(.*?)\ntotal", text, re.S)
+    if block:
+        for line in block.group(1).splitlines()[2:]:
+            rule, count = line.split()
+            counts[rule] = int(count)
+    else:
+        assert "Nothing to be done" in text, text[-2000:]
+    cells = {(s, e, v, int(seed)) for s, e, v, seed in WILDCARDS.findall(text)}
+    return counts, cells
+
+
+def expected_cells(artefacts: list[str], scale: str, seeds=None) -> set[tuple]:
+    sweeps = load_sweeps(ROOT / "sweeps")
+    return {(scale, c.env, c.variant.id, c.seed) for c in sweeps.cells(scale, seeds, artefacts)}
+
+
+def training(counts: Counter) -> dict[str, int]:
+    return {rule: counts[rule] for rule in TRAIN_RULES if counts[rule]}
+
+
+# -- what a target plans -------------------------------------------------------------------------
+
+
+def test_table1_at_paper_scale_plans_7_games_x_2_variants_x_10_seeds(tmp_path):
+    counts, cells = plan(["table1"], tmp_path, scale="paper")
+    assert training(counts) == {"train_atari": 7 * 2 * 10}
+    assert cells == {("paper", g, v, s) for g in ATARI for v in ("a2c", "mpac") for s in range(10)}
+    assert counts["table1"] == 1
+
+
+@pytest.mark.parametrize(
+    ("target", "jobs"),
+    [
+        ("fig1a", {"train_classic": 6 * 10, "expert": 1, "demos": 1}),
+        ("fig1b", {"train_classic": 4 * 10}),
+        ("fig2", {"train_classic": 10, "expert": 1, "demos": 1}),
+        ("fig3", {"train_atari": 2 * 10, "expert": 1, "demos": 1}),
+        ("fig4", {"train_atari": 7 * 2 * 10}),
+    ],
+)
+def test_each_figure_plans_exactly_its_cells_for_seeds_0_to_9(tmp_path, target, jobs):
+    counts, cells = plan([target], tmp_path, scale="paper")
+    assert training(counts) == jobs
+    assert cells == expected_cells([target], "paper")
+    assert {seed for *_, seed in cells} == set(range(10))
+    assert counts[f"make_{target}"] == 1
+
+
+def test_all_runs_a_cell_shared_by_two_artefacts_once(tmp_path):
+    counts, cells = plan(["all"], tmp_path, scale="paper")
+    # pendulum: 6 (Fig. 1a) + 4 (Fig. 1b) - 1 shared (A2C) variants; Fig. 2 reuses Fig. 1a's
+    # ALE: 7 x 2 (Table 1 = Fig. 4) + 1 (Fig. 3's demonstration variant on Ms. Pac-Man)
+    assert training(counts) == {
+        "train_classic": 9 * 10,
+        "train_atari": 15 * 10,
+        "expert": 2,
+        "demos": 2,
+    }
+    assert len(cells) == 240
+
+
+def test_seeds_narrow_and_scales_have_their_own_defaults(tmp_path):
+    assert training(plan(["table1"], tmp_path, scale="paper", seeds="0-4")[0]) == {
+        "train_atari": 70
+    }
+    counts, cells = plan(["fig1b"], tmp_path, scale="small", seeds="[3,7]")
+    assert {seed for *_, seed in cells} == {3, 7} and training(counts) == {"train_classic": 8}
+    counts, cells = plan(["table1"], tmp_path)  # default scale: small, seeds 0-9
+    assert {s for s, *_ in cells} == {"small"} and training(counts) == {"train_atari": 140}
+    counts, cells = plan(["table1"], tmp_path, scale="smoke")  # smoke: seeds 0-2
+    assert training(counts) == {"train_atari": 7 * 2 * 3}
+
+
+def test_shell_commands_follow_the_training_and_demonstration_contracts(tmp_path):
+    out = snakemake("-n", "-p", *config_args(tmp_path, scale="paper"), "--", "fig2")
+    text = out.stdout + out.stderr
+    base = f"{tmp_path}/paper"
+    assert (
+        "python -m mpac.expert env=pendulum seed=0 scale=paper budget.epochs=100 "
+        "budget.steps_per_epoch=1000"
+    ) in text
+    assert f"run_dir={base}/experts/pendulum threads=1" in text
+    assert (
+        f"python -m mpac.demos policy={base}/experts/pendulum/policy.pt env=pendulum seed=0 "
+        f"transitions=10000 out={base}/demos/pendulum/demos.npz"
+    ) in text
+    run = (
+        f"python -m mpac.train env=pendulum algo=mpac "
+        f"'preferences=[entropy,conserve,reference,gail]' seed=7 scale=paper budget.epochs=100 "
+        f"budget.steps_per_epoch=1000 budget.eval_episodes=10 budget.eval_max_steps=1000 "
+        f"demos={base}/demos/pendulum/demos.npz run_dir={base}/runs/pendulum/mpac-all/seed7 "
+        f"threads=1"
+    )
+    assert run in text
+
+
+def test_a_bad_config_is_refused_before_planning(tmp_path):
+    out = snakemake("-n", *config_args(tmp_path, scale="huge"), "--", "table1", check=False)
+    assert out.returncode != 0 and "huge" in out.stdout + out.stderr
+    out = snakemake("-n", *config_args(tmp_path, seeds="nine"), "--", "table1", check=False)
+    assert out.returncode != 0 and "seeds" in out.stdout + out.stderr
+
+
+def test_lint_is_clean():
+    out = snakemake("--lint")
+    assert "Congratulations, your workflow is in a good condition" in out.stdout + out.stderr
+
+
+# -- the cache -----------------------------------------------------------------------------------
+
+
+def fill_cache(results: Path, scale: str = "smoke") -> None:
+    """Every cell of every artefact, as finished runs with mtimes older than anything else."""
+    sweeps = load_sweeps(ROOT / "sweeps")
+    old = time.time() - 10 * 365 * 86400
+    for cell in sweeps.cells(scale):
+        run = write_run(results, sweeps, cell.env, cell.variant.id, cell.seed)
+        for f in run.iterdir():
+            os.utime(f, (old, old))
+
+
+def test_a_complete_cache_plans_no_training_and_a_gap_plans_only_the_gap(tmp_path):
+    results = tmp_path / "results"
+    fill_cache(results)
+    counts, _ = plan(["all"], results, scale="smoke")
+    assert training(counts) == {}  # no run, no expert, no demonstrations: they are not there
+    assert counts["table1"] == 1 and counts["make_fig4"] == 1
+    shutil.rmtree(results / "smoke" / "runs" / "pendulum" / "mpac-all" / "seed1")
+    counts, cells = plan(["all"], results, scale="smoke")
+    assert training(counts) == {"train_classic": 1, "expert": 1, "demos": 1}
+    assert cells == {("smoke", "pendulum", "mpac-all", 1)}
+    counts, _ = plan(["table1"], results, scale="smoke")
+    assert training(counts) == {}
+
+
+# -- the sweeps ----------------------------------------------------------------------------------
+
+
+def test_sweep_budgets_are_the_package_defaults():
+    """sweeps/ drive the workflow; mpac/conf drives a bare `python -m mpac.train`: they agree."""
+    from mpac.config import compose_config
+
+    sweeps = load_sweeps(ROOT / "sweeps")
+    envs = sorted({e for s in sweeps.sweeps.values() for e in s.envs})
+    for env in envs:
+        for scale in SCALES:
+            cfg = compose_config([f"env={env}", f"scale={scale}", "algo=a2c", "run_dir=/tmp/x"])
+            assert dict(cfg.budget) == sweeps.budget(env, scale), (env, scale)
+
+
+def copy_sweeps(tmp_path: Path) -> Path:
+    shutil.copytree(ROOT / "sweeps", tmp_path / "sweeps")
+    shutil.copytree(ROOT / "workflow" / "schemas", tmp_path / "workflow" / "schemas")
+    return tmp_path / "sweeps"
+
+
+def edit(path: Path, change) -> None:
+    data = yaml.safe_load(path.read_text())
+    change(data)
+    path.write_text(yaml.safe_dump(data, sort_keys=False))
+
+
+@pytest.mark.parametrize(
+    ("file", "change", "message"),
+    [
+        (
+            "fig1b.yaml",
+            lambda d: d["variants"][1].update(overrides=["algo.lr=0.001"]),
+            "variant 'mpac' is defined differently",
+        ),
+        (
+            "fig1b.yaml",
+            lambda d: d["variants"][0].update(id="baseline"),
+            "'a2c' .* and 'baseline' .* are the same run",
+        ),
+        (
+            "fig3.yaml",
+            lambda d: d["budgets"]["small"].update(epochs=3),
+            "env ms_pacman at scale small has one budget",
+        ),
+        (
+            "fig1b.yaml",
+            lambda d: d["variants"].append(dict(d["variants"][0])),
+            "variant 'a2c' is named twice",
+        ),
+        ("fig1b.yaml", lambda d: d["variants"][0].update(algo="ppo"), "variants/0/algo"),
+        ("fig1b.yaml", lambda d: d["budgets"].pop("smoke"), "smoke"),
+        ("fig2.yaml", lambda d: d.update(seeds="3-1"), "runs backwards"),
+        (
+            "demonstrations.yaml",
+            lambda d: d["envs"].pop("ms_pacman"),
+            "no demonstration source for env ms_pacman",
+        ),
+    ],
+)
+def test_a_bad_sweep_is_refused_with_a_clear_message(tmp_path, file, change, message):
+    sweeps = copy_sweeps(tmp_path)
+    load_sweeps(sweeps)  # the copy is good as it is
+    edit(sweeps / file, change)
+    with pytest.raises(SweepError, match=message):
+        load_sweeps(sweeps)
+
+
+def test_parse_seeds():
+    assert parse_seeds("0-9") == tuple(range(10))
+    assert parse_seeds("0,2,5-7") == (0, 2, 5, 6, 7)
+    assert parse_seeds([3, 1, 3]) == (1, 3) and parse_seeds(4) == (4,)
+    for bad in ("nine", "-1", [True], "", "5-2"):
+        with pytest.raises(SweepError):
+            parse_seeds(bad)
+
+
+# -- end to end ----------------------------------------------------------------------------------
+
+
+def working_tree_copy(dest: Path) -> Path:
+    """The files git would commit now (tracked and untracked-not-ignored), without results/."""
+    listed = subprocess.run(
+        ["git", "ls-files", "-z", "--cached", "--others", "--exclude-standard"],
+        cwd=ROOT,
+        capture_output=True,
+        check=True,
+    ).stdout
+    for name in listed.decode().split("\0"):
+        if not name or name.startswith("results/") or not (ROOT / name).is_file():
+            continue
+        (dest / name).parent.mkdir(parents=True, exist_ok=True)
+        shutil.copy2(ROOT / name, dest / name)
+    shutil.copy2(ROOT / "results" / ".gitignore", dest / "results" / ".gitignore") if (
+        ROOT / "results" / ".gitignore"
+    ).exists() else None
+    return dest
+
+
+@pytest.mark.slow
+def test_smoke_scale_makes_every_artefact_and_a_fresh_clone_reuses_the_runs(tmp_path):
+    """`snakemake --cores 2 all --config scale=smoke` on a copy of the tree, then a git clone."""
+    work = working_tree_copy(tmp_path / "work")
+    started = time.perf_counter()
+    snakemake("--cores", "2", "all", "--config", "scale=smoke", cwd=work)
+    elapsed = time.perf_counter() - started
+    print(f"smoke all: {elapsed:.0f} s")
+    for name in ("table1.md", "table1.tex", "table1.csv"):
+        text = (work / "results" / "smoke" / "tables" / name).read_text()
+        assert "smoke" in text
+    for fig in ("fig1a", "fig1b", "fig2", "fig3", "fig4"):
+        for ext in ("pdf", "png"):
+            assert (work / "results" / "smoke" / "figures" / f"{fig}.{ext}").stat().st_size > 5000
+    table = (work / "results" / "smoke" / "tables" / "table1.md").read_text()
+    assert table.count("(n=3)") == 14 and "left out" not in table
+    counts, _ = plan(["all"], work / "results", scale="smoke")
+    assert counts == Counter()  # everything is made: nothing to do
+
+    # Commit the results as a user would, clone, and plan again: no training, no demonstrations.
+    git = ["git", "-c", "user.name=t", "-c", "user.email=t@t", "-c", "init.defaultBranch=main"]
+    subprocess.run([*git, "init", "-q"], cwd=work, check=True)
+    subprocess.run([*git, "add", "."], cwd=work, check=True)
+    subprocess.run([*git, "commit", "-q", "-m", "smoke"], cwd=work, check=True)
+    committed = subprocess.run(
+        ["git", "ls-files", "results"], cwd=work, capture_output=True, text=True, check=True
+    ).stdout.split()
+    assert not [f for f in committed if f.endswith(".pt") or "/demos/" in f or "/logs/" in f]
+    assert len([f for f in committed if f.endswith("/summary.json")]) >= 72
+    clone = tmp_path / "clone"
+    subprocess.run(["git", "clone", "-q", str(work), str(clone)], check=True)
+    out = snakemake("-n", "all", "--config", "scale=smoke", cwd=clone)
+    text = out.stdout + out.stderr
+    for rule in TRAIN_RULES:
+        assert f"rule {rule}:" not in text, text[-3000:]
+    assert "rule table1:" in text  # tables and figures are rebuilt from the committed runs

@@ -1,0 +1,48 @@
+$schema: "https://json-schema.org/draft/2020-12/schema"
+description: >-
+  The workflow's config (workflow/config/config.yaml, overridden with --config key=value).
+  Validated by the Snakefile with snakemake.utils.validate before any job is planned.
+type: object
+additionalProperties: false
+properties:
+  scale:
+    description: which budget of each sweep to run (sweeps/*.yaml)
+    type: string
+    enum: [smoke, small, paper]
+    default: small
+  seeds:
+    description: >-
+      seeds to run for every artefact: null for each sweep's own (0-9; 0-2 at smoke),
+      an int, a list of ints, or ranges like "0-9" or "0,2,5-7"
+    oneOf:
+      - type: "null"
+      - type: integer
+        minimum: 0
+      - type: array  # --config seeds=[3,7] gives strings
+        items:
+          anyOf:
+            - {type: integer, minimum: 0}
+            - {type: string, pattern: "^\\s*\\d+(\\s*-\\s*\\d+)?\\s*$"}
+        minItems: 1
+      - type: string
+        pattern: "^\\s*\\d+(\\s*-\\s*\\d+)?(\\s*,\\s*\\d+(\\s*-\\s*\\d+)?)*\\s*$"
+    default: null
+  threads:
+    description: threads per training job (passed to mpac.train threads=)
+    type: integer
+    minimum: 1
+    default: 1
+  device:
+    description: torch device for training jobs (not part of a run's identity)
+    type: string
+    enum: [auto, cpu, cuda]
+    default: cpu
+  results:
+    description: the results folder (runs, demonstrations, tables and figures per scale)
+    type: string
+    default: results
+  sweeps:
+    description: the folder of sweep files
+    type: string
+    default: sweeps
+required: [scale, threads, device, results, sweeps]
