@@ -60,8 +60,9 @@ ENVS = ("pong", "pendulum")
 DEMO_TRANSITIONS = 512
 
 # name -> (columns of the table); the test checks every one is there.
-COLUMNS = ("env", "row", "sps", "sps_min", "sps_max", "ms_per_update", "updates", "repeats",
-           "vs_sb3", "cost_vs_a2c", "vs_floor")  # fmt: skip
+RATIOS = ("vs_sb3", "cost_vs_a2c", "vs_floor")
+COLUMNS = ("env", "row", "sps", "sps_min", "sps_max", "ms_per_update", "cpu_sps", "updates",
+           "repeats", *RATIOS, *(f"{r}_cpu" for r in RATIOS))  # fmt: skip
 
 
 @dataclass
@@ -76,6 +77,7 @@ class Row:
     sb3: bool = False  # has a vs_sb3
     updates: int = 0  # per measurement, set by the warm-up
     times: list[float] = field(default_factory=list)  # seconds per update, one per round
+    cpu: list[float] = field(default_factory=list)  # CPU seconds (all threads) per update
 
 
 # -- our side ---------------------------------------------------------------------------------
@@ -299,26 +301,29 @@ def build_rows(env: str, threads: int, demos: Path | None, patched: ModuleType |
     return rows
 
 
-def timed(row: Row, k: int, threads: int) -> float:
+def timed(row: Row, k: int, threads: int) -> tuple[float, float]:
+    """Wall-clock and CPU (this process, all threads) seconds per update over k updates."""
     torch.set_num_threads(threads)
-    start = time.perf_counter()
+    start, start_cpu = time.perf_counter(), time.process_time()
     row.run(k)
-    return (time.perf_counter() - start) / k
+    return (time.perf_counter() - start) / k, (time.process_time() - start_cpu) / k
 
 
 def measure(rows: list[Row], repeats: int, seconds: float, threads: int, fixed: int | None) -> None:
     """Warm each row up, size its measurement to ``seconds``, then time them round-robin."""
     for row in rows:
-        per_update = timed(row, 2, threads)
+        per_update = timed(row, 2, threads)[0]
         if fixed:
             row.updates = fixed
         else:
-            per_update = min(per_update, timed(row, 3, threads))
+            per_update = min(per_update, timed(row, 3, threads)[0])
             row.updates = max(3, round(seconds / per_update))
     for r in range(repeats):
         order = rows[r % len(rows) :] + rows[: r % len(rows)]
         for row in order:
-            row.times.append(timed(row, row.updates, threads))
+            wall, cpu = timed(row, row.updates, threads)
+            row.times.append(wall)
+            row.cpu.append(cpu)
         print(f"bench: round {r + 1}/{repeats} done", file=sys.stderr, flush=True)
 
 
@@ -332,9 +337,11 @@ def add_floor_sums(rows: list[Row]) -> list[Row]:
             cl = by["floor/update-bf16-cl"]
             if np.median(cl.times) < np.median(parts[2].times):
                 parts[2] = cl
-        times = [sum(p.times[i] for p in parts) for i in range(len(parts[0].times))]
+        rounds = range(len(parts[0].times))
+        times = [sum(p.times[i] for p in parts) for i in rounds]
+        cpu = [sum(p.cpu[i] for p in parts) for i in rounds]
         out.append(Row(f"floor/sum{suffix}", lambda k: None, parts[0].steps, times=times,
-                       updates=parts[0].updates))  # fmt: skip
+                       cpu=cpu, updates=parts[0].updates))  # fmt: skip
     return out
 
 
@@ -342,9 +349,10 @@ def table(env: str, rows: list[Row]) -> list[dict]:
     by = {r.name: r for r in rows}
     sb3 = by.get("sb3/a2c")
 
-    def paired(num: Row, den: Row) -> float:
+    def paired(num: Row, den: Row, cpu: bool) -> float:
         """Median over rounds of den's time / num's time (= num's steps/s over den's)."""
-        return float(np.median([d / n for n, d in zip(num.times, den.times, strict=True)]))
+        a, b = (num.cpu, den.cpu) if cpu else (num.times, den.times)
+        return float(np.median([d / n for n, d in zip(a, b, strict=True)]))
 
     out = []
     for row in rows:
@@ -352,16 +360,18 @@ def table(env: str, rows: list[Row]) -> list[dict]:
         entry = {
             "env": env, "row": row.name, "sps": float(np.median(sps)),
             "sps_min": float(min(sps)), "sps_max": float(max(sps)),
-            "ms_per_update": 1e3 * float(np.median(row.times)), "updates": row.updates,
-            "repeats": len(row.times), "vs_sb3": float("nan"), "cost_vs_a2c": float("nan"),
-            "vs_floor": float("nan"),
+            "ms_per_update": 1e3 * float(np.median(row.times)),
+            "cpu_sps": row.steps / float(np.median(row.cpu)), "updates": row.updates,
+            "repeats": len(row.times),
         }  # fmt: skip
-        if row.name.startswith("ours/") and sb3 is not None:
-            entry["vs_sb3"] = paired(row, sb3)
-        if row.baseline and row.baseline in by:
-            entry["cost_vs_a2c"] = 1.0 / paired(row, by[row.baseline])
-        if row.floor and row.floor in by:
-            entry["vs_floor"] = paired(row, by[row.floor])
+        entry.update({r: float("nan") for r in COLUMNS if r.startswith(RATIOS)})
+        for suffix, cpu in (("", False), ("_cpu", True)):
+            if row.name.startswith("ours/") and sb3 is not None:
+                entry[f"vs_sb3{suffix}"] = paired(row, sb3, cpu)
+            if row.baseline and row.baseline in by:
+                entry[f"cost_vs_a2c{suffix}"] = 1.0 / paired(row, by[row.baseline], cpu)
+            if row.floor and row.floor in by:
+                entry[f"vs_floor{suffix}"] = paired(row, by[row.floor], cpu)
         out.append(entry)
     return out
 
@@ -403,6 +413,11 @@ def fmt(value: float, digits: int = 2) -> str:
     return "" if value != value else f"{value:.{digits}f}"
 
 
+def pair(entry: dict, ratio: str) -> str:
+    wall, cpu = entry[ratio], entry[f"{ratio}_cpu"]
+    return "" if wall != wall else f"{fmt(wall)} [{fmt(cpu)}]"
+
+
 def markdown(entries: list[dict], info: dict) -> str:
     lines = [
         "# Training throughput (env steps/s; medians over rounds; ratios paired within rounds)",
@@ -411,15 +426,18 @@ def markdown(entries: list[dict], info: dict) -> str:
         "",
         "Machine: " + ", ".join(f"{k}={info[k]}" for k in info if k != "command"),
         "",
-        "| env | row | steps/s | (min-max) | ms/update | updates | vs SB3 | cost vs a2c "
+        "Ratios from wall-clock time, and [in brackets] from the CPU time this process used (all",
+        "its threads): the second is what the code costs, less the other load on the machine.",
+        "",
+        "| env | row | steps/s | (min-max) | CPU steps/s | ms/update | vs SB3 | cost vs a2c "
         "| vs floor |",
         "|---|---|---:|---:|---:|---:|---:|---:|---:|",
     ]
     for e in entries:
         lines.append(
             f"| {e['env']} | {e['row']} | {e['sps']:.0f} | {e['sps_min']:.0f}-{e['sps_max']:.0f} "
-            f"| {e['ms_per_update']:.2f} | {e['updates']} | {fmt(e['vs_sb3'])} "
-            f"| {fmt(e['cost_vs_a2c'])} | {fmt(e['vs_floor'])} |"
+            f"| {e['cpu_sps']:.0f} | {e['ms_per_update']:.2f} | {pair(e, 'vs_sb3')} "
+            f"| {pair(e, 'cost_vs_a2c')} | {pair(e, 'vs_floor')} |"
         )
     return "\n".join(lines) + "\n"
 

@@ -38,11 +38,12 @@ def check(table: pd.DataFrame, network: str) -> None:
     assert set(table.row) == expected_rows(network, patched)
     by = table.set_index("row")
     assert (by.sps > 0).all()
+    assert (by.cpu_sps > 0).all()
     for row in OURS + ([f"{r}+patch" for r in OURS] if patched else []):
-        assert not math.isnan(by.loc[row, "cost_vs_a2c"]), row
-        assert not math.isnan(by.loc[row, "vs_floor"]), row
-    for row in ("ours/a2c", "ours/a2c-bf16"):
-        assert not math.isnan(by.loc[row, "vs_sb3"])
+        for ratio in throughput.RATIOS:
+            for column in (ratio, f"{ratio}_cpu"):
+                assert not math.isnan(by.loc[row, column]), (row, column)
+    assert by.loc["ours/a2c", "cost_vs_a2c"] == 1.0
 
 
 def test_bench_tiny_pendulum(tmp_path):
