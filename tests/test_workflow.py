@@ -29,8 +29,10 @@ TRAIN_RULES = ("train_classic", "train_atari", "expert", "demos")
 WILDCARDS = re.compile(r"wildcards: scale=(\w+), env=(\w+), variant=([\w-]+), seed=(\d+)")
 
 
-def snakemake(*args: str, cwd: Path = ROOT, check: bool = True) -> subprocess.CompletedProcess:
-    env = dict(os.environ, PYTHONDONTWRITEBYTECODE="1")
+def snakemake(
+    *args: str, cwd: Path = ROOT, check: bool = True, env: dict | None = None
+) -> subprocess.CompletedProcess:
+    env = dict(os.environ, PYTHONDONTWRITEBYTECODE="1", **(env or {}))
     out = subprocess.run([*SNAKEMAKE, *args], cwd=cwd, capture_output=True, text=True, env=env)
     if check:
         assert out.returncode == 0, out.stdout[-3000:] + out.stderr[-3000:]
@@ -148,6 +150,23 @@ def test_a_bad_config_is_refused_before_planning(tmp_path):
     assert out.returncode != 0 and "huge" in out.stdout + out.stderr
     out = snakemake("-n", *config_args(tmp_path, seeds="nine"), "--", "table1", check=False)
     assert out.returncode != 0 and "seeds" in out.stdout + out.stderr
+
+
+def test_slurm_profile_gives_each_rule_its_resources(tmp_path):
+    pytest.importorskip("snakemake_executor_plugin_slurm")
+    out = snakemake(
+        "-n", "-p", "--cores", "4", "--workflow-profile", "profiles/slurm",
+        *config_args(tmp_path, scale="paper"),
+        "--", "fig3",
+        env={"SLURM_ACCOUNT": "acct", "SLURM_PARTITION": "part"},
+    )  # fmt: skip
+    jobs = re.findall(r"rule (\w+):\n(.*?)(?=\n\[|\Z)", out.stdout + out.stderr, re.S)
+    resources = {rule: body for rule, body in jobs}
+    atari = resources["train_atari"]
+    assert "mem_mb=8000" in atari and "slurm_account=acct" in atari and " threads=2 " in atari
+    assert "slurm_partition=part" in resources["expert"]
+    runtime = int(re.search(r"runtime=(\d+)", atari).group(1))
+    assert runtime > 8 * 60  # 10M agent steps on one core take hours, and the request says so
 
 
 def test_lint_is_clean():

@@ -54,19 +54,25 @@ VARIANT_COLORS = {
 }
 
 
+# and one line style per curve of a panel, so that curves that coincide stay visible
+LINESTYLES = ("-", "--", "-.", ":", (0, (5, 1)), (0, (3, 1, 1, 1, 1, 1)), (0, (1, 2)))
+
+
 def variant_color(variant_id: str, index: int):
     return VARIANT_COLORS.get(variant_id, COLORS[(index + 6) % len(COLORS)])
 
 
-def _band(ax, x: np.ndarray, matrix: np.ndarray, label: str, color) -> int:
+def _band(ax, x: np.ndarray, matrix: np.ndarray, label: str, color, index: int) -> int:
     """Plot the mean and CI band of a (seeds x points) matrix; returns the number of seeds."""
     if matrix.size == 0:
         return 0
     mean, low, high, n = bootstrap_curve(matrix)
-    ax.plot(x, mean, color=color, label=f"{label} (n={int(n.max())})", linewidth=1.6)
+    style = LINESTYLES[index % len(LINESTYLES)]
+    label = f"{label} (n={int(n.max())})"
+    ax.plot(x, mean, color=color, linestyle=style, label=label, linewidth=1.6, zorder=3)
     ok = ~np.isnan(low)
     if ok.any():
-        ax.fill_between(x[ok], low[ok], high[ok], color=color, alpha=0.2, linewidth=0)
+        ax.fill_between(x[ok], low[ok], high[ok], color=color, alpha=0.15, linewidth=0)
     return int(n.max())
 
 
@@ -118,7 +124,7 @@ def curves_figure(
         for i, variant in enumerate(sweep.variants):
             rs = runsets[(env, variant.id)]
             x, matrix = rs.curve_matrix("eval_return_mean")
-            _band(ax, x, matrix, variant.label, variant_color(variant.id, i))
+            _band(ax, x, matrix, variant.label, variant_color(variant.id, i), i)
             used.append(rs)
         ax.set_title(ENV_TITLES.get(env, env), fontsize=11)
         ax.set_xlabel(_steps_label([runsets[(env, v.id)] for v in sweep.variants]), fontsize=8)
@@ -152,7 +158,7 @@ def lambdas_figure(
         rs = runsets[(env, variant.id)]
         for i, pref in enumerate(variant.preferences):
             x, matrix = rs.curve_matrix(f"lambda/{pref}")
-            _band(ax, x, matrix, PREFERENCE_LABELS.get(pref, pref), COLORS[i % len(COLORS)])
+            _band(ax, x, matrix, PREFERENCE_LABELS.get(pref, pref), COLORS[i % len(COLORS)], i)
         ax.set_title(f"{ENV_TITLES.get(env, env)}: {variant.label}", fontsize=11)
         ax.set_xlabel(_steps_label([rs]), fontsize=9)
         ax.set_ylabel(r"$\lambda_k$", fontsize=10)
