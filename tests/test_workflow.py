@@ -1,8 +1,9 @@
 """The Snakemake workflow: what a dry run plans, the cache, the sweeps, lint, and (slow) smoke.
 
 Dry runs write their results folder to ``tmp_path`` (``--config results=...``), so committed
-results never change what a test expects. The end-to-end smoke run is marked ``slow``:
-``pytest -m slow tests/test_workflow.py``.
+results never change what a test expects. The end-to-end smoke run is opt-in (it trains 83
+jobs: minutes on 2 idle cores) and meant as a CI step of its own:
+``MPAC_SMOKE_E2E=1 python -m pytest -q -m slow tests/test_workflow.py``.
 """
 
 from __future__ import annotations
@@ -290,17 +291,18 @@ def working_tree_copy(dest: Path) -> Path:
         check=True,
     ).stdout
     for name in listed.decode().split("\0"):
-        if not name or name.startswith("results/") or not (ROOT / name).is_file():
+        cached = name.startswith("results/") and name != "results/.gitignore"
+        if not name or cached or not (ROOT / name).is_file():
             continue
         (dest / name).parent.mkdir(parents=True, exist_ok=True)
         shutil.copy2(ROOT / name, dest / name)
-    shutil.copy2(ROOT / "results" / ".gitignore", dest / "results" / ".gitignore") if (
-        ROOT / "results" / ".gitignore"
-    ).exists() else None
     return dest
 
 
 @pytest.mark.slow
+@pytest.mark.skipif(
+    os.environ.get("MPAC_SMOKE_E2E") != "1", reason="trains every smoke cell; set MPAC_SMOKE_E2E=1"
+)
 def test_smoke_scale_makes_every_artefact_and_a_fresh_clone_reuses_the_runs(tmp_path):
     """`snakemake --cores 2 all --config scale=smoke` on a copy of the tree, then a git clone."""
     work = working_tree_copy(tmp_path / "work")
