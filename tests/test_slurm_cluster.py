@@ -152,29 +152,30 @@ def run_dir_of(comment: str, workdir: Path) -> Path:
 
 
 def cancel_one_running_training_job(proc: subprocess.Popen, workdir: Path, env: dict):
-    """Wait for a training job whose python has started but not yet checkpointed, and scancel it.
+    """scancel a training job in the middle of its first epoch; return (job id, run folder).
 
-    Before its first checkpoint, the rerun starts that run afresh and must reproduce it exactly;
-    an ALE run resumed from a checkpoint re-seeds its envs (mpac/trainer.py) and may differ."""
-    deadline = time.monotonic() + 600
+    Midway: mpac.train has built its trainer and written its first metrics row (the evaluation
+    before any update), so the run folder holds partial outputs, but no checkpoint yet. From
+    there the rerun starts the run afresh and must reproduce it exactly; an ALE run resumed from
+    a checkpoint re-seeds its envs (mpac/trainer.py) and may differ. A job already past its first
+    checkpoint is left alone and the next one is watched."""
+    deadline = time.monotonic() + 900
     while time.monotonic() < deadline:
         assert proc.poll() is None, "snakemake ended before a training job could be cancelled"
         for job_id, state, comment in squeue(env):
             if state != "RUNNING" or not comment.startswith(f"rule_{TRAIN_RULE}_wildcards_"):
                 continue
             run = run_dir_of(comment, workdir)
-            seed_log = workdir / "results" / SCALE / "logs" / "runs" / run.parent.parent.name
-            seed_log = seed_log / run.parent.name / f"{run.name}.log"
-            # The shell redirect has made the run's log: mpac.train is importing or training.
-            if seed_log.exists() and not (run / "checkpoint.pt").exists():
+            if (run / "metrics.csv").exists() and not (run / "checkpoint.pt").exists():
                 subprocess.run(["scancel", job_id], env=env, check=True)
+                rows = len((run / "metrics.csv").read_text().splitlines()) - 1
                 log(
-                    f"scancel {job_id} ({run.relative_to(workdir)}); "
-                    f"checkpoint then: {(run / 'checkpoint.pt').exists()}"
+                    f"scancel {job_id} ({run.relative_to(workdir)}): {rows} metrics row(s), "
+                    f"checkpoint: {(run / 'checkpoint.pt').exists()}"
                 )
                 return job_id, run
-        time.sleep(0.5)
-    pytest.fail("no running training job seen within 600 s")
+        time.sleep(0.2)
+    pytest.fail("no training job caught in its first epoch within 900 s")
 
 
 def summaries(workdir: Path) -> dict[str, dict]:
@@ -271,7 +272,9 @@ def test_table1_on_slurm_survives_a_cancelled_job(slurm_env, tmp_path):
     for name in ours:
         a = {k: ours[name].get(k) for k in RUN_STABLE_KEYS}
         b = {k: theirs[name].get(k) for k in RUN_STABLE_KEYS}
-        assert a == b, f"{name}: {a} != {b}"
+        # A run resumed from a checkpoint (the cancel raced the first one) re-seeds its ALE envs.
+        note = " (resumed from a checkpoint)" if ours[name].get("resumed") else ""
+        assert a == b, f"{name}{note}: {a} != {b}"
         assert stable_metrics(work / name) == stable_metrics(ref / name), name
     table, ref_table = table_csv(work), table_csv(ref)
     seed_counts = [
