@@ -164,6 +164,7 @@ def test_table1_bolds_the_best_as_the_paper_and_prints_scale_and_budget(cache, t
     seaquest = next(line for line in md.splitlines() if line.startswith("| Seaquest"))
     assert "**1714.3**" in seaquest  # the paper's A2C wins Seaquest
     assert f"scale '{SCALE}'" in md and "epochs x" in md and "Schulman" in md
+    assert "A2C [1] and A2C [2] differ on MsPacman, Qbert;" in md
     for needle in (
         "\\toprule",
         "\\midrule",

@@ -153,10 +153,19 @@ def to_markdown(table: Table1) -> str:
         "(as in the paper).",
     ]
     lines += [f"[{k}] {v}." for k, v in SOURCE_NOTES.items()]
+    differ = a2c_sources_differ(table)
+    if differ:
+        lines.append(f"A2C [1] and A2C [2] differ on {', '.join(differ)}; they agree elsewhere.")
     if table.notes:
         lines += ["", "Runs left out (a cell shows fewer seeds, never a silent average):"]
         lines += [f"- {note}" for note in table.notes]
     return "\n".join(lines) + "\n"
+
+
+def a2c_sources_differ(table: Table1) -> list[str]:
+    """Games where the M-PAC paper's A2C is not the PPO paper's (PAPER_NOTES: shown, not hidden)."""
+    rows = table.rows
+    return list(rows.loc[rows.mpac_paper_a2c != rows.ppo_paper_a2c, "game"])
 
 
 def _latex_escape(text: str) -> str:
