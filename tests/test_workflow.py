@@ -202,6 +202,33 @@ def test_a_complete_cache_plans_no_training_and_a_gap_plans_only_the_gap(tmp_pat
     assert training(counts) == {}
 
 
+GIT = ["git", "-c", "user.name=t", "-c", "user.email=t@t", "-c", "init.defaultBranch=main"]
+
+
+def commit_all(repo: Path, message: str) -> None:
+    subprocess.run([*GIT, "add", "."], cwd=repo, check=True)
+    subprocess.run([*GIT, "commit", "-q", "-m", message], cwd=repo, check=True)
+
+
+def test_a_fresh_clone_with_committed_runs_plans_no_training(tmp_path):
+    """Runs committed with the repository's own .gitignore; a clone has new mtimes, no metadata."""
+    origin = tmp_path / "origin"
+    subprocess.run(["git", "clone", "-q", str(ROOT), str(origin)], check=True)
+    fill_cache(origin / "results")
+    for run in (origin / "results" / "smoke" / "runs").glob("*/*/seed*"):
+        (run / "policy.pt").write_bytes(b"checkpoint")  # as training leaves it; never committed
+    commit_all(origin, "cache")
+    clone = tmp_path / "clone"
+    subprocess.run(["git", "clone", "-q", str(origin), str(clone)], check=True)
+    assert not list(clone.glob("results/**/*.pt"))
+    for sweep in (clone / "sweeps").glob("*.yaml"):
+        sweep.touch()  # sweeps newer than every run: mtimes must not matter
+    out = snakemake("-n", "all", "--config", "scale=smoke", cwd=clone)
+    text = out.stdout + out.stderr
+    assert not [rule for rule in TRAIN_RULES if f"rule {rule}:" in text], text[-3000:]
+    assert "rule table1:" in text and "rule make_fig1a:" in text
+
+
 # -- the sweeps ----------------------------------------------------------------------------------
 
 
@@ -322,10 +349,8 @@ def test_smoke_scale_makes_every_artefact_and_a_fresh_clone_reuses_the_runs(tmp_
     assert counts == Counter()  # everything is made: nothing to do
 
     # Commit the results as a user would, clone, and plan again: no training, no demonstrations.
-    git = ["git", "-c", "user.name=t", "-c", "user.email=t@t", "-c", "init.defaultBranch=main"]
-    subprocess.run([*git, "init", "-q"], cwd=work, check=True)
-    subprocess.run([*git, "add", "."], cwd=work, check=True)
-    subprocess.run([*git, "commit", "-q", "-m", "smoke"], cwd=work, check=True)
+    subprocess.run([*GIT, "init", "-q"], cwd=work, check=True)
+    commit_all(work, "smoke")
     committed = subprocess.run(
         ["git", "ls-files", "results"], cwd=work, capture_output=True, text=True, check=True
     ).stdout.split()
