@@ -3,7 +3,7 @@ import shlex
 from pathlib import Path
 
 from mpac.report.cost import env_info, run_seconds, runtime_minutes
-from mpac.report.sweeps import load_sweeps, parse_seeds, train_overrides, budget_overrides
+from mpac.report.sweeps import Cell, budget_overrides, load_sweeps, parse_seeds, train_overrides
 
 PLAN = load_sweeps(config["sweeps"])
 SCALE = config["scale"]
@@ -63,8 +63,7 @@ def train_demos(wildcards):
 def train_args(wildcards):
     """mpac.train overrides that determine the result: the params that trigger a rerun."""
     variant = PLAN.variant(wildcards.variant)
-    cell = next(c for c in PLAN.cells(wildcards.scale, [int(wildcards.seed)])
-                if c.env == wildcards.env and c.variant.id == wildcards.variant)
+    cell = Cell(wildcards.env, variant, int(wildcards.seed))
     demos = demos_file(wildcards.env, wildcards.scale) if variant.needs_demos else None
     budget = PLAN.budget(wildcards.env, wildcards.scale)
     return shlex.join(train_overrides(cell, wildcards.scale, budget, demos))
