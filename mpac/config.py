@@ -43,6 +43,7 @@ class Hparams:
     lr: float = MISSING
     entropy_coef: float = MISSING
     entropy_threshold: float = MISSING
+    reward_scale: float = 1.0
 
 
 @dataclass

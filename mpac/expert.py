@@ -8,11 +8,10 @@ override works (``scale=paper``, ``budget.epochs=3``, ``device=cpu``, ``--cfg``)
 The expert checkpoint is ``<run_dir>/policy.pt``; feed it to ``python -m mpac.demos``. Bad input
 exits with status 2 and one line, before ``run_dir`` exists.
 
-One recipe differs from the baseline, per env, and an override replaces it: on Pendulum the expert
-learns from rewards scaled by 0.1 (``algo.reward_scale=0.1``). Pendulum's rewards reach -16.3 a
-step; unscaled, A2C with the paper's classic-control settings does not learn the swing-up in the
-paper's budget (seed 0: -1399 after 800k steps), scaled it reaches the paper's expert band
-(paper/DEMONSTRATIONS.md). The paper does not say how its expert was trained beyond "A2C".
+On Pendulum every run, the expert included, learns from rewards scaled by 0.1 (the env's
+``hparams.reward_scale``): unscaled, A2C with the paper's classic-control settings does not learn
+the swing-up in the paper's budget (seed 0: -1399 after 800k steps); scaled, it reaches the
+paper's expert band (paper/DEMONSTRATIONS.md). The paper says only "trained using A2C".
 """
 
 from __future__ import annotations
@@ -23,19 +22,14 @@ import sys
 from mpac import train as train_app
 
 FIXED = ("algo=a2c", "preferences=[]")
-RECIPES = {"pendulum": ("algo.reward_scale=0.1",)}  # env name -> default overrides of its expert
 
 
 def expert_overrides(args: list[str]) -> list[str]:
-    """The user's overrides with the algorithm pinned to A2C (an expert has no preferences), after
-    the env's expert recipe, whose keys the user's overrides replace."""
+    """The user's overrides with the algorithm pinned to A2C (an expert has no preferences)."""
     for arg in args:
         if re.match(r"^[+~]*(algo|preferences)=", arg):
             raise ValueError(f"mpac.expert trains A2C; {arg!r} cannot be overridden")
-    env = next((a.split("=", 1)[1] for a in args if a.startswith("env=")), None)
-    given = {a.split("=", 1)[0] for a in args}
-    recipe = [r for r in RECIPES.get(env, ()) if r.split("=", 1)[0] not in given]
-    return [*FIXED, *recipe, *args]
+    return [*FIXED, *args]
 
 
 def main(argv: list[str] | None = None) -> int:

@@ -42,6 +42,44 @@ def seed_everything(seed: int) -> None:
     torch.manual_seed(seed)
 
 
+class LeanAdam(torch.optim.Adam):
+    """``torch.optim.Adam`` (defaults but lr and eps), the same operations in the same order as
+    its single-tensor CPU step, so bit for bit the same parameters, but into a reused buffer
+    instead of two new tensors per parameter per step. Its state dict is Adam's."""
+
+    def __init__(self, params, lr: float, eps: float):
+        super().__init__(params, lr=lr, eps=eps)
+        self._denoms: dict[torch.Tensor, torch.Tensor] = {}
+
+    @torch.no_grad()
+    def step(self, closure=None):
+        if closure is not None:
+            raise ValueError("LeanAdam takes no closure")
+        for group in self.param_groups:
+            beta1, beta2 = group["betas"]
+            lr, eps = group["lr"], group["eps"]
+            for p in group["params"]:
+                if p.grad is None:
+                    continue
+                state = self.state[p]
+                if not state:
+                    state["step"] = torch.tensor(0.0, dtype=torch.get_default_dtype())
+                    state["exp_avg"] = torch.zeros_like(p, memory_format=torch.preserve_format)
+                    state["exp_avg_sq"] = torch.zeros_like(p, memory_format=torch.preserve_format)
+                denom = self._denoms.get(p)
+                if denom is None:
+                    denom = self._denoms[p] = torch.empty_like(p)
+                grad, exp_avg, exp_avg_sq = p.grad, state["exp_avg"], state["exp_avg_sq"]
+                state["step"] += 1
+                exp_avg.lerp_(grad, 1 - beta1)
+                exp_avg_sq.mul_(beta2).addcmul_(grad, grad, value=1 - beta2)
+                step = state["step"].item()
+                bias_correction2_sqrt = (1 - beta2**step) ** 0.5
+                torch.sqrt(exp_avg_sq, out=denom)
+                denom.div_(bias_correction2_sqrt).add_(eps)
+                p.addcdiv_(exp_avg, denom, value=-(lr / (1 - beta1**step)))
+
+
 class NonFiniteError(RuntimeError):
     """A loss, gradient or multiplier became NaN or infinite."""
 
@@ -60,6 +98,26 @@ class EpochStats:
         into[name] = into.get(name, 0.0) + value
 
 
+@dataclass(frozen=True)
+class LoopParams:
+    """The config values the training loop reads every step, as plain Python numbers (an
+    OmegaConf attribute lookup costs ~10 us; the loop made thousands per epoch)."""
+
+    n_steps: int
+    num_envs: int
+    gamma: float
+    reward_scale: float
+    entropy_coef: float
+    value_coef: float
+    max_grad_norm: float
+
+    @classmethod
+    def of(cls, cfg: DictConfig) -> LoopParams:
+        a = cfg.algo
+        return cls(int(a.n_steps), int(cfg.env.num_envs), float(a.gamma), float(a.reward_scale),
+                   float(a.entropy_coef), float(a.value_coef), float(a.max_grad_norm))  # fmt: skip
+
+
 class Trainer:
     def __init__(self, cfg: DictConfig):
         self.cfg = cfg
@@ -69,8 +127,12 @@ class Trainer:
         self.env = make_train_env(cfg.env, num_threads=cfg.threads)
         self.eval_env = make_eval_env(cfg.env, cfg.budget.eval_episodes, num_threads=cfg.threads)
         self.spec = self.env.spec
+        self.hp = LoopParams.of(cfg)
         self.policy = ActorCritic(cfg.env.network, self.spec.obs_shape, self.spec.n_actions)
         self.policy.to(self.device)
+        if cfg.precision == "bf16" and cfg.env.network == "cnn":
+            # oneDNN's bf16 convolutions are fastest channels-last (before any copy of the policy)
+            self.policy.to(memory_format=torch.channels_last)
         ctx = PreferenceContext(
             spec=self.spec, env_cfg=cfg.env, policy=self.policy, device=self.device,
             gamma=cfg.algo.gamma, demos=cfg.demos, seed=cfg.seed,
@@ -87,7 +149,7 @@ class Trainer:
         for pref in self.preferences.values():
             params += [p for p in pref.parameters() if p.requires_grad]
         self.params = params
-        self.optimizer = torch.optim.Adam(params, lr=cfg.algo.lr, eps=cfg.algo.adam_eps)
+        self.optimizer = LeanAdam(params, lr=cfg.algo.lr, eps=cfg.algo.adam_eps)
         self.eval_generator = torch.Generator().manual_seed(cfg.seed)
         self.autocast = (
             torch.autocast(self.device.type, dtype=torch.bfloat16)
@@ -102,42 +164,48 @@ class Trainer:
     # -- experience -------------------------------------------------------------------------
     @torch.no_grad()
     def collect(self, stats: EpochStats) -> Rollout:
-        T, N = self.cfg.algo.n_steps, self.cfg.env.num_envs
+        """T steps of every env, gathered in NumPy buffers (a NumPy row copy costs ~1 us, a
+        torch indexing op ~5 us) and handed over as tensors once; acting in inference mode."""
+        T, N = self.hp.n_steps, self.hp.num_envs
         dev = self.device
-        obs_dtype = torch.uint8 if self.spec.obs_dtype == "uint8" else torch.float32
-        obs = torch.empty((T, N, *self.spec.obs_shape), dtype=obs_dtype)
-        final_obs = torch.zeros_like(obs)
-        actions = torch.empty((T, N), dtype=torch.int64)
-        rewards = torch.empty((T, N))
-        terminated = torch.empty((T, N), dtype=torch.bool)
-        truncated = torch.empty((T, N), dtype=torch.bool)
+        obs = np.empty((T, N, *self.spec.obs_shape), dtype=self.spec.obs_dtype)
+        final_obs = np.zeros_like(obs)
+        actions = np.empty((T, N), dtype=np.int64)
+        rewards = np.empty((T, N), dtype=np.float32)
+        terminated = np.empty((T, N), dtype=np.bool_)
+        truncated = np.empty((T, N), dtype=np.bool_)
         final_values = torch.zeros((T, N))
         for t in range(T):
-            obs[t] = torch.from_numpy(self.obs)
-            logits = self.policy.logits(obs[t].to(dev)).float()
-            action = torch.multinomial(logits.softmax(-1), 1)[:, 0].cpu()
-            step = self.env.step(action.numpy())
+            obs[t] = self.obs
+            with torch.inference_mode():
+                logits = self.policy.logits(torch.from_numpy(obs[t]).to(dev)).float()
+                action = torch.multinomial(logits.softmax(-1), 1)[:, 0].cpu().numpy()
+            step = self.env.step(action)
             actions[t] = action
-            rewards[t] = torch.from_numpy(step.reward) * self.cfg.algo.reward_scale
-            terminated[t] = torch.from_numpy(step.terminated)
-            truncated[t] = torch.from_numpy(step.truncated)
+            rewards[t] = step.reward
+            terminated[t] = step.terminated
+            truncated[t] = step.truncated
             ended = step.terminated | step.truncated
             if ended.any():
-                final_obs[t, ended] = torch.from_numpy(step.final_obs[ended])
+                final_obs[t, ended] = step.final_obs[ended]
             cut = step.truncated & ~step.terminated
             if cut.any():
-                final_values[t, cut] = self.policy(final_obs[t, cut].to(dev)).value.float().cpu()
+                cut_obs = torch.from_numpy(final_obs[t, cut]).to(dev)
+                final_values[t, torch.from_numpy(cut)] = self.policy(cut_obs).value.float().cpu()
             stats.train_returns.extend(step.episode_returns)
             self.obs = step.obs
         self.env_steps += T * N
         return Rollout(
-            obs.to(dev), actions.to(dev), rewards.to(dev), terminated.to(dev), truncated.to(dev),
-            final_obs.to(dev), final_values.to(dev), torch.from_numpy(self.obs).to(dev),
+            torch.from_numpy(obs).to(dev), torch.from_numpy(actions).to(dev),
+            (torch.from_numpy(rewards) * self.hp.reward_scale).to(dev),
+            torch.from_numpy(terminated).to(dev), torch.from_numpy(truncated).to(dev),
+            torch.from_numpy(final_obs).to(dev), final_values.to(dev),
+            torch.from_numpy(self.obs).to(dev),
         )  # fmt: skip
 
     # -- one update -------------------------------------------------------------------------
     def update(self, batch: Rollout, stats: EpochStats) -> None:
-        algo = self.cfg.algo
+        algo = self.hp
         for name, pref in self.preferences.items():
             for key, value in pref.prepare(batch).items():
                 stats.extra[f"{key}/{name}"] = value

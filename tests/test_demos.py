@@ -371,12 +371,10 @@ def test_writer_on_ale_records_uint8_frame_stacks_that_fit_a_training_run(tmp_pa
 # -- the expert -----------------------------------------------------------------------------
 
 
-def test_expert_is_a2c_with_the_envs_recipe_which_an_override_replaces():
+def test_expert_is_a2c():
     assert expert_overrides(["env=pendulum", "seed=3"]) == [
-        "algo=a2c", "preferences=[]", "algo.reward_scale=0.1", "env=pendulum", "seed=3"
+        "algo=a2c", "preferences=[]", "env=pendulum", "seed=3"
     ]  # fmt: skip
-    assert "algo.reward_scale=0.1" not in expert_overrides(["env=pendulum",
-                                                            "algo.reward_scale=1"])  # fmt: skip
     assert expert_overrides(["env=cartpole"]) == ["algo=a2c", "preferences=[]", "env=cartpole"]
     with pytest.raises(ValueError, match="trains A2C"):
         expert_overrides(["env=pendulum", "algo=mpac"])

@@ -9,5 +9,5 @@ value_coef: 0.5
 max_grad_norm: 0.5
 lambda_lr: 1.0e-4
 lambda_init: 0.0
-reward_scale: 1.0  # the agent learns from reward * reward_scale; reported returns are unscaled
+reward_scale: ${env.hparams.reward_scale}  # learn from reward * scale; returns reported unscaled
 default_preferences: []

@@ -6,6 +6,7 @@ hparams:
   lr: 7.0e-4
   entropy_coef: 0.01
   entropy_threshold: 1.5
+  reward_scale: 1.0  # rewards are clipped to their sign already
 budgets:
   paper: {epochs: 100, steps_per_epoch: 6250, eval_episodes: 20, eval_max_steps: 27000}
   small: {epochs: 6, steps_per_epoch: 400, eval_episodes: 3, eval_max_steps: 4500}  # sized in docs/WORKFLOW.md

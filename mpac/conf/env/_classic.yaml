@@ -6,6 +6,7 @@ hparams:
   lr: 1.0e-4
   entropy_coef: 0.1
   entropy_threshold: 2.0
+  reward_scale: 1.0  # the agent learns from reward * reward_scale (not in the paper)
 budgets:
   paper: {epochs: 100, steps_per_epoch: 1000, eval_episodes: 10, eval_max_steps: 1000}
   small: {epochs: 100, steps_per_epoch: 1000, eval_episodes: 10, eval_max_steps: 1000}
