@@ -2,10 +2,13 @@
 
     python -m bench.ablate [--envs pendulum,pong] [--repeats 5] [--seconds 3] [--threads 1]
 
-Rows: our trainer as it is, with each of ``bench/patches/*.patch`` alone, and with the combined
-``bench/trainer_speedups.patch``; each for A2C and M-PAC (entropy + conserve), and with
-``precision=bf16`` for the bf16-only pieces. ``speedup`` is the median over rounds of the
-unpatched row's time per update over the row's. Writes ``results/bench/ablation.{csv,md}``.
+Builds of the trainer, each for A2C and M-PAC (entropy + conserve), and for A2C with
+``precision=bf16`` where the piece is about bf16: ``current`` (``mpac/trainer.py``), ``prepatch``
+(``bench/trainer_speedups.patch`` reversed: the trainer before it), and each of
+``bench/patches/*.patch`` applied to a copy: ``without_<piece>`` (leave one piece out) and
+``fused_adam`` (an optional further step that is not bit-identical). ``time_vs_current`` is the
+median over rounds of the build's time per update over the current trainer's, in the same round:
+``without_<piece>`` > 1 is that piece's gain. Writes ``results/bench/ablation.{csv,md}``.
 """
 
 from __future__ import annotations
@@ -24,12 +27,16 @@ from bench.throughput import PATCH, ROOT, base_overrides, load_patched_trainer, 
 PIECES = Path(__file__).resolve().parent / "patches"
 ALGOS = {"a2c": ["algo=a2c"], "mpac-ec": ["algo=mpac", "preferences=[entropy,conserve]"],
          "a2c-bf16": ["algo=a2c", "precision=bf16"]}  # fmt: skip
-BOTH = ("none", "trainer_speedups")  # the builds measured in fp32 and in bf16
+BOTH = ("current", "prepatch")  # the builds measured in fp32 and in bf16
+BF16_ONLY = "without_bf16_channels_last"
 
 
 def builds() -> dict[str, object]:
-    found = {"none": mpac.trainer}
-    for patch in [*sorted(PIECES.glob("*.patch")), PATCH]:
+    found = {"current": mpac.trainer}
+    prepatch = load_patched_trainer(PATCH, reverse=True)
+    if prepatch is not None:
+        found["prepatch"] = prepatch
+    for patch in sorted(PIECES.glob("*.patch")):
         module = load_patched_trainer(patch)
         if module is not None:
             found[patch.stem] = module
@@ -52,19 +59,21 @@ def main(argv: list[str] | None = None) -> pd.DataFrame:
         for algo, overrides in ALGOS.items():
             bf16 = algo.endswith("bf16")
             for name, module in modules.items():
-                if bf16 != (name == "bf16_channels_last") and name not in BOTH:
+                if bf16 != (name == BF16_ONLY) and name not in BOTH:
                     continue
                 cfg = [*base_overrides(env, args.threads), *overrides]
                 rows[(algo, name)] = trainer_row(f"{algo}/{name}", module, cfg)
         measure(list(rows.values()), args.repeats, args.seconds, args.threads, None)
         for (algo, name), row in rows.items():
-            base = rows[(algo, "none")]
-            ratio = [b / t for b, t in zip(base.times, row.times, strict=True)]
+            base = rows[(algo, "current")]
+            ratio = [t / b for b, t in zip(base.times, row.times, strict=True)]
+            ratio_cpu = [t / b for b, t in zip(base.cpu, row.cpu, strict=True)]
             entries.append({"env": env, "algo": algo, "patch": name,
                             "ms_per_update": 1e3 * float(np.median(row.times)),
                             "sps": row.steps / float(np.median(row.times)),
-                            "speedup": float(np.median(ratio)),
-                            "speedup_min": float(min(ratio)), "speedup_max": float(max(ratio)),
+                            "time_vs_current": float(np.median(ratio)),
+                            "min": float(min(ratio)), "max": float(max(ratio)),
+                            "cpu_time_vs_current": float(np.median(ratio_cpu)),
                             "repeats": len(row.times), "updates": row.updates})  # fmt: skip
     table = pd.DataFrame(entries)
     args.out.mkdir(parents=True, exist_ok=True)

@@ -12,7 +12,8 @@ last about ``--seconds``), never evaluation. Rows:
   reference, gail; on a synthetic demonstration file of random play: content does not change the
   cost), ``ours/a2c-bf16`` (``precision=bf16``): :class:`mpac.trainer.Trainer`'s
   ``collect`` + ``update``;
-- the same with ``+patch``: the trainer with ``bench/trainer_speedups.patch`` applied to a copy;
+- the same with ``+patch`` (``bench/trainer_speedups.patch`` applied to a copy) or, once the
+  patch is in, ``-prepatch`` (it reversed: the trainer before it);
 - ``sb3/a2c``: Stable-Baselines3 A2C, same envs, network and optimiser (:mod:`bench.sb3_side`);
 - ``floor/env`` (our env adapter stepped with random actions), ``floor/act`` (a forward pass and
   a sampled action per step), ``floor/update`` (the A2C update on one batch: the bootstrap value of
@@ -116,8 +117,9 @@ def make_demo_file(env: str, out: Path, transitions: int = DEMO_TRANSITIONS) -> 
     return out
 
 
-def load_patched_trainer(patch: Path = PATCH) -> ModuleType | None:
-    """``mpac.trainer`` with ``patch`` applied to a temporary copy, or None if it does not apply."""
+def load_patched_trainer(patch: Path = PATCH, reverse: bool = False) -> ModuleType | None:
+    """``mpac.trainer`` with ``patch`` applied (or reversed) to a temporary copy; None if it
+    does not apply."""
     import mpac.trainer
 
     if not patch.exists():
@@ -126,16 +128,27 @@ def load_patched_trainer(patch: Path = PATCH) -> ModuleType | None:
     target = tmp / "mpac" / "trainer.py"
     target.parent.mkdir()
     shutil.copy(mpac.trainer.__file__, target)
-    result = subprocess.run(["patch", "-p1", "-d", str(tmp), "--forward", "-s", "-i",
+    direction = "--reverse" if reverse else "--forward"
+    result = subprocess.run(["patch", "-p1", "-d", str(tmp), direction, "-s", "-f", "-i",
                              str(patch)], capture_output=True, text=True)  # fmt: skip
     if result.returncode != 0:
-        print(f"bench: {patch.name} does not apply: {result.stdout.strip()}", file=sys.stderr)
         return None
-    spec = importlib.util.spec_from_file_location("mpac_trainer_patched", target)
+    name = f"mpac_trainer_{patch.stem}{'_reversed' if reverse else ''}"
+    spec = importlib.util.spec_from_file_location(name, target)
     module = importlib.util.module_from_spec(spec)
     sys.modules[spec.name] = module  # dataclasses look their module up there
     spec.loader.exec_module(module)
     return module
+
+
+def patch_variant(patch: Path = PATCH) -> tuple[str, ModuleType] | None:
+    """The trainer build to compare ours with: ``+patch`` (the patch applied to a copy) while it
+    is not applied, ``-prepatch`` (it reversed) once it is; None if neither applies."""
+    module = load_patched_trainer(patch)
+    if module is not None:
+        return "+patch", module
+    module = load_patched_trainer(patch, reverse=True)
+    return None if module is None else ("-prepatch", module)
 
 
 def trainer_row(name: str, trainer_module: ModuleType, overrides: list[str], **kw) -> Row:
@@ -276,14 +289,16 @@ def raw_env_row(cfg, threads: int) -> Row:
 # -- measuring --------------------------------------------------------------------------------
 
 
-def build_rows(env: str, threads: int, demos: Path | None, patched: ModuleType | None) -> list[Row]:
+def build_rows(
+    env: str, threads: int, demos: Path | None, variant: tuple[str, ModuleType] | None
+) -> list[Row]:
     import mpac.trainer
 
     base = base_overrides(env, threads)
     a2c = [*base, "algo=a2c"]
     ec = [*base, "algo=mpac", "preferences=[entropy,conserve]"]
     every = [*base, "algo=mpac", "preferences=[entropy,conserve,reference,gail]", f"demos={demos}"]
-    builds = [("", mpac.trainer)] + ([("+patch", patched)] if patched is not None else [])
+    builds = [("", mpac.trainer)] + ([variant] if variant is not None else [])
     rows: list[Row] = []
     for suffix, module in builds:
         baseline = f"ours/a2c{suffix}"
@@ -459,23 +474,23 @@ def main(argv: list[str] | None = None) -> list[dict]:
     parser.add_argument("--updates", type=int, default=None, help="fixed updates per measurement")
     parser.add_argument("--threads", type=int, default=1)
     parser.add_argument("--envs", default=",".join(ENVS))
-    parser.add_argument("--no-patch", action="store_true", help="skip the +patch rows")
+    parser.add_argument("--no-patch", action="store_true", help="skip the +patch/-prepatch rows")
     parser.add_argument("--no-demos", action="store_true", help="skip the mpac-all rows")
     parser.add_argument("--out", type=Path, default=ROOT / "results" / "bench")
     args = parser.parse_args(argv)
     torch.set_num_threads(args.threads)
     info = machine_info(args.threads, argv)
-    patched = None if args.no_patch else load_patched_trainer()
+    variant = None if args.no_patch else patch_variant()
     entries: list[dict] = []
     with tempfile.TemporaryDirectory(prefix="mpac-bench-") as tmp:
         for env in args.envs.split(","):
             demos = None if args.no_demos else make_demo_file(env, Path(tmp) / f"{env}.npz")
-            rows = build_rows(env, args.threads, demos, patched)
+            rows = build_rows(env, args.threads, demos, variant)
             measure(rows, args.repeats, args.seconds, args.threads, args.updates)
             entries += table(env, add_floor_sums(rows))
             del rows
-    info["load_average_end"] = list(os.getloadavg())
-    write(entries, info, args.out)
+            info["load_average_end"] = list(os.getloadavg())
+            write(entries, info, args.out)  # after each env, so a late failure loses nothing
     print(markdown(entries, info))
     return entries
 

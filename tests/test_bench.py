@@ -16,10 +16,10 @@ FLOORS = ["floor/env", "floor/act", "floor/update", "floor/update-bf16", "floor/
           "floor/sum-bf16", "raw/env", "sb3/a2c"]  # fmt: skip
 
 
-def expected_rows(network: str, patched: bool) -> set[str]:
+def expected_rows(network: str, suffix: str | None) -> set[str]:
     rows = set(OURS) | set(FLOORS)
-    if patched:
-        rows |= {f"{r}+patch" for r in OURS}
+    if suffix:
+        rows |= {f"{r}{suffix}" for r in OURS}
     if network == "cnn":
         rows.add("floor/update-bf16-cl")
     return rows
@@ -34,12 +34,13 @@ def run_tiny(tmp_path, env: str) -> pd.DataFrame:
 
 def check(table: pd.DataFrame, network: str) -> None:
     assert list(table.columns) == list(throughput.COLUMNS)
-    patched = throughput.load_patched_trainer() is not None
-    assert set(table.row) == expected_rows(network, patched)
+    variant = throughput.patch_variant()
+    suffix = variant[0] if variant else None
+    assert set(table.row) == expected_rows(network, suffix)
     by = table.set_index("row")
     assert (by.sps > 0).all()
     assert (by.cpu_sps > 0).all()
-    for row in OURS + ([f"{r}+patch" for r in OURS] if patched else []):
+    for row in OURS + ([f"{r}{suffix}" for r in OURS] if suffix else []):
         for ratio in throughput.RATIOS:
             for column in (ratio, f"{ratio}_cpu"):
                 assert not math.isnan(by.loc[row, column]), (row, column)
