@@ -17,8 +17,9 @@ last about ``--seconds``), never evaluation. Rows:
 - ``sb3/a2c``: Stable-Baselines3 A2C, same envs, network and optimiser (:mod:`bench.sb3_side`);
 - ``floor/env`` (our env adapter stepped with random actions), ``floor/act`` (a forward pass and
   a sampled action per step), ``floor/update`` (the A2C update on one batch: the bootstrap value of
-  the last observations, forward + backward, gradient clip, Adam) and ``floor/sum``, the sum of the
-  three for one update's worth of steps: the fastest this configuration can train here;
+  the last observations, forward + backward, gradient clip, the trainer's Adam) and
+  ``floor/sum``, the sum of the three for one update's worth of steps: the fastest this
+  configuration can train here;
   ``floor/update-bf16`` (and ``-bf16-cl``, channels-last, for the CNN) with ``floor/sum-bf16``;
 - ``raw/env``: the env without our adapter (``ale_py.AtariVectorEnv`` / the gymnasium envs).
 
@@ -237,7 +238,11 @@ def update_floor(cfg, policy: ActorCritic, batch: torch.Tensor, last: torch.Tens
         last = last.contiguous(memory_format=torch.channels_last)
     algo = cfg.algo
     params = list(net.parameters())
-    optimizer = torch.optim.Adam(params, lr=algo.lr, eps=algo.adam_eps)
+    import mpac.trainer
+
+    # the trainer's own optimiser class where it has one (bit-identical to, and faster than, Adam)
+    adam = getattr(mpac.trainer, "LeanAdam", torch.optim.Adam)
+    optimizer = adam(params, lr=algo.lr, eps=algo.adam_eps)
     autocast = torch.autocast("cpu", dtype=torch.bfloat16) if bf16 else contextlib.nullcontext()
 
     def run(k: int) -> None:
