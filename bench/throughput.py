@@ -21,7 +21,8 @@ last about ``--seconds``), never evaluation. Rows:
   ``floor/sum``, the sum of the three for one update's worth of steps: the fastest this
   configuration can train here;
   ``floor/update-bf16`` (and ``-bf16-cl``, channels-last, for the CNN) with ``floor/sum-bf16``;
-- ``raw/env``: the env without our adapter (``ale_py.AtariVectorEnv`` / the gymnasium envs).
+- ``raw/env``: the env without our adapter (``ale_py.AtariVectorEnv`` / the gymnasium envs in a
+  loop, which our Pendulum adapter replaces by arrays).
 
 Ratios are formed within each round (side by side) and their median reported: ``vs_sb3`` (steps/s
 over SB3 A2C's), ``cost_vs_a2c`` (time per step over our A2C's of the same build) and ``vs_floor``
@@ -276,7 +277,9 @@ def raw_env_row(cfg, threads: int) -> Row:
                 raw.step(rng.integers(n, size=N).astype(np.int32))
 
     else:
-        envs = make_train_env(cfg.env).envs
+        from mpac.envs.classic import ClassicVectorEnv
+
+        envs = ClassicVectorEnv(cfg.env.id, N, cfg.env.get("torque_bins")).envs
         for i, e in enumerate(envs):
             e.reset(seed=i)
         n = envs[0].action_space.n
