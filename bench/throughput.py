@@ -26,7 +26,8 @@ last about ``--seconds``), never evaluation. Rows:
 
 Ratios are formed within each round (side by side) and their median reported: ``vs_sb3`` (steps/s
 over SB3 A2C's), ``cost_vs_a2c`` (time per step over our A2C's of the same build) and ``vs_floor``
-(steps/s over the matching floor's). Results go to ``results/bench/throughput.{csv,md,json}``.
+(steps/s over the matching floor's). Results go to ``results/bench/throughput.{csv,md,json}``, and
+each env's also to ``throughput_<env>.*`` (so a run of one env leaves the other's in place).
 """
 
 from __future__ import annotations
@@ -469,9 +470,14 @@ def write(entries: list[dict], info: dict, out: Path) -> None:
     import pandas as pd
 
     out.mkdir(parents=True, exist_ok=True)
-    pd.DataFrame(entries, columns=list(COLUMNS)).to_csv(out / "throughput.csv", index=False)
-    (out / "throughput.md").write_text(markdown(entries, info))
-    (out / "throughput.json").write_text(json.dumps({"machine": info, "rows": entries}, indent=1))
+    groups = {"": entries} | {f"_{e['env']}": [x for x in entries if x["env"] == e["env"]]
+                              for e in entries}  # fmt: skip
+    for suffix, rows in groups.items():  # all envs of this run, and each env on its own
+        pd.DataFrame(rows, columns=list(COLUMNS)).to_csv(out / f"throughput{suffix}.csv",
+                                                         index=False)  # fmt: skip
+        (out / f"throughput{suffix}.md").write_text(markdown(rows, info))
+        payload = json.dumps({"machine": info, "rows": rows}, indent=1)
+        (out / f"throughput{suffix}.json").write_text(payload)
 
 
 def main(argv: list[str] | None = None) -> list[dict]:
