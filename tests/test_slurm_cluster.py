@@ -24,6 +24,7 @@ import csv
 import json
 import os
 import shutil
+import signal
 import subprocess
 import sys
 import tempfile
@@ -72,6 +73,12 @@ def slurm_env():
     script = REPO / "cluster" / "slurm_local.sh"
     env = os.environ | {"SLURM_CONF": str(scratch / "slurm.conf")}
     started = time.monotonic()
+
+    def interrupted(signum, frame):
+        # `timeout` (.ci/cluster) sends SIGTERM: unwind like Ctrl-C so the daemons are stopped.
+        raise KeyboardInterrupt(f"signal {signum}")
+
+    previous = signal.signal(signal.SIGTERM, interrupted)
     try:
         subprocess.run([script, "up", scratch], check=True, timeout=600)
         log(f"cluster up in {time.monotonic() - started:.0f} s ({scratch})")
@@ -79,6 +86,7 @@ def slurm_env():
     finally:
         subprocess.run([script, "down", scratch], check=False, timeout=120)
         shutil.rmtree(scratch, ignore_errors=True)
+        signal.signal(signal.SIGTERM, previous)
 
 
 def clone(dest: Path) -> Path:
