@@ -62,7 +62,9 @@ def variant_color(variant_id: str, index: int):
     return VARIANT_COLORS.get(variant_id, COLORS[(index + 6) % len(COLORS)])
 
 
-def _band(ax, x: np.ndarray, matrix: np.ndarray, label: str, color, index: int) -> int:
+def _band(
+    ax, x: np.ndarray, matrix: np.ndarray, label: str, color, index: int, alpha: float = 0.15
+) -> int:
     """Plot the mean and CI band of a (seeds x points) matrix; returns the number of seeds."""
     if matrix.size == 0:
         return 0
@@ -72,7 +74,7 @@ def _band(ax, x: np.ndarray, matrix: np.ndarray, label: str, color, index: int) 
     ax.plot(x, mean, color=color, linestyle=style, label=label, linewidth=1.6, zorder=3)
     ok = ~np.isnan(low)
     if ok.any():
-        ax.fill_between(x[ok], low[ok], high[ok], color=color, alpha=0.15, linewidth=0)
+        ax.fill_between(x[ok], low[ok], high[ok], color=color, alpha=alpha, linewidth=0)
     return int(n.max())
 
 
@@ -124,7 +126,8 @@ def curves_figure(
         for i, variant in enumerate(sweep.variants):
             rs = runsets[(env, variant.id)]
             x, matrix = rs.curve_matrix("eval_return_mean")
-            _band(ax, x, matrix, variant.label, variant_color(variant.id, i), i)
+            alpha = 0.15 if len(sweep.variants) <= 3 else 0.08  # many bands: keep lines legible
+            _band(ax, x, matrix, variant.label, variant_color(variant.id, i), i, alpha)
             used.append(rs)
         ax.set_title(ENV_TITLES.get(env, env), fontsize=11)
         ax.set_xlabel(_steps_label([runsets[(env, v.id)] for v in sweep.variants]), fontsize=8)
@@ -132,9 +135,12 @@ def curves_figure(
         ax.ticklabel_format(axis="x", style="sci", scilimits=(0, 3))
         ax.grid(alpha=0.3)
         ax.tick_params(labelsize=8)
-        if len(envs) > 1:
+        if not ax.lines:
+            ax.text(0.5, 0.5, "no runs yet", ha="center", va="center", transform=ax.transAxes,
+                    color="0.4")  # fmt: skip
+        elif len(envs) > 1:
             ax.legend(fontsize=7, loc="best")
-    if len(envs) == 1:
+    if len(envs) == 1 and flat[0].lines:
         flat[0].legend(fontsize=9, loc="best")
     for ax in flat[len(envs) :]:
         ax.axis("off")
@@ -164,7 +170,11 @@ def lambdas_figure(
         ax.set_ylabel(r"$\lambda_k$", fontsize=10)
         ax.ticklabel_format(axis="x", style="sci", scilimits=(0, 3))
         ax.grid(alpha=0.3)
-        ax.legend(fontsize=9, loc="best")
+        if ax.lines:
+            ax.legend(fontsize=9, loc="best")
+        else:
+            ax.text(0.5, 0.5, "no runs yet", ha="center", va="center", transform=ax.transAxes,
+                    color="0.4")  # fmt: skip
     fig.suptitle(sweep.title, fontsize=12)
     used = [runsets[(e, v.id)] for e, v in pairs]
     _footer(fig, sweep, scale, budget, seeds, used, extra="; lambda after each epoch")
