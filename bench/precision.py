@@ -119,13 +119,18 @@ def main(argv: list[str] | None = None) -> pd.DataFrame:
     curves[keep].to_csv(args.out / "precision_curves.csv", index=False)
     summary.to_csv(args.out / "precision.csv", index=False)
     sps = runs.groupby("precision").sps.median()
+    mean_curve = curves.groupby(["precision", "epoch"]).eval_return_mean.mean().unstack(0)
+    step = max(1, len(mean_curve) // 10)
     text = "\n".join([
         f"# fp32 vs bf16 autocast: {args.env}, {args.algo}, {args.seeds} seeds, "
         f"{args.epochs} x {args.steps_per_epoch} steps x envs",
         "", f"Command: `python -m bench.precision {' '.join(argv)}`", "",
         f"Median training steps/s (threads=1, {args.jobs} jobs at once, shared machine): "
         f"fp32 {sps.get('fp32', float('nan')):.0f}, bf16 {sps.get('bf16', float('nan')):.0f}. "
-        f"Wall time {time.perf_counter() - start:.0f} s.", "",
+        f"This invocation took {time.perf_counter() - start:.0f} s (finished runs are reused).",
+        "",
+        "Mean evaluation return over seeds, by epoch (how far learning got in this budget):", "",
+        mean_curve.iloc[::step].T.to_markdown(floatfmt=".0f"), "",
         "Per run:", "", runs.to_markdown(index=False, floatfmt=".1f"), "",
         "bf16 - fp32 (final: mean of the last 3 evaluations; auc: mean of evaluations 1..):", "",
         summary.to_markdown(index=False, floatfmt=".3f"), "",
