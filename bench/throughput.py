@@ -21,6 +21,9 @@ last about ``--seconds``), never evaluation. Rows:
   ``floor/sum``, the sum of the three for one update's worth of steps: the fastest this
   configuration can train here;
   ``floor/update-bf16`` (and ``-bf16-cl``, channels-last, for the CNN) with ``floor/sum-bf16``;
+  ``floor/update-mpac-ec`` / ``-mpac-all``: M-PAC's whole update (the preferences' forward passes,
+  the discriminator's step, the BC head) on one fixed batch, with ``floor/sum-mpac-*``: the floor
+  the M-PAC rows are compared with;
 - ``raw/env``: the env without our adapter (``ale_py.AtariVectorEnv`` / the gymnasium envs in a
   loop, which our Pendulum adapter replaces by arrays).
 
@@ -152,6 +155,22 @@ def patch_variant(patch: Path = PATCH) -> tuple[str, ModuleType] | None:
         return "+patch", module
     module = load_patched_trainer(patch, reverse=True)
     return None if module is None else ("-prepatch", module)
+
+
+def update_row(name: str, overrides: list[str]) -> Row:
+    """M-PAC's whole update (the preferences' own models included) alone, on one fixed batch."""
+    import mpac.trainer
+
+    trainer = mpac.trainer.Trainer(compose_config(overrides))
+    stats = mpac.trainer.EpochStats()
+    batch = trainer.collect(stats)
+    steps = trainer.cfg.algo.n_steps * trainer.cfg.env.num_envs
+
+    def run(k: int) -> None:
+        for _ in range(k):
+            trainer.update(batch, stats)
+
+    return Row(name, run, steps)
 
 
 def trainer_row(name: str, trainer_module: ModuleType, overrides: list[str], **kw) -> Row:
@@ -313,13 +332,17 @@ def build_rows(
         baseline = f"ours/a2c{suffix}"
         rows += [
             trainer_row(baseline, module, a2c, floor="floor/sum", sb3=True, baseline=baseline),
-            trainer_row(f"ours/mpac-ec{suffix}", module, ec, floor="floor/sum", baseline=baseline),
-        ]
+            trainer_row(f"ours/mpac-ec{suffix}", module, ec, floor="floor/sum-mpac-ec",
+                        baseline=baseline),
+        ]  # fmt: skip
         if demos is not None:
-            rows.append(trainer_row(f"ours/mpac-all{suffix}", module, every, floor="floor/sum",
-                                    baseline=baseline))  # fmt: skip
+            rows.append(trainer_row(f"ours/mpac-all{suffix}", module, every,
+                                    floor="floor/sum-mpac-all", baseline=baseline))  # fmt: skip
         rows.append(trainer_row(f"ours/a2c-bf16{suffix}", module, [*a2c, "precision=bf16"],
                                 floor="floor/sum-bf16", sb3=True, baseline=baseline))  # fmt: skip
+    rows.append(update_row("floor/update-mpac-ec", ec))
+    if demos is not None:
+        rows.append(update_row("floor/update-mpac-all", every))
     rows.append(sb3_row(env, threads))
     rows += floor_rows(env, threads)
     return rows
@@ -352,10 +375,12 @@ def measure(rows: list[Row], repeats: int, seconds: float, threads: int, fixed: 
 
 
 def add_floor_sums(rows: list[Row]) -> list[Row]:
-    """``floor/sum``: env + act + update per update, per round (and the bf16 one)."""
+    """``floor/sum``: env + act + update per update, per round (and the bf16 and M-PAC ones)."""
     by = {r.name: r for r in rows}
     out = list(rows)
-    for suffix in ("", "-bf16"):
+    for suffix in ("", "-bf16", "-mpac-ec", "-mpac-all"):
+        if f"floor/update{suffix}" not in by:
+            continue
         parts = [by["floor/env"], by["floor/act"], by[f"floor/update{suffix}"]]
         if suffix and "floor/update-bf16-cl" in by:  # the faster CNN layout, where there is one
             cl = by["floor/update-bf16-cl"]

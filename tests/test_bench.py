@@ -13,7 +13,8 @@ from bench import throughput  # noqa: E402
 
 OURS = ["ours/a2c", "ours/mpac-ec", "ours/mpac-all", "ours/a2c-bf16"]
 FLOORS = ["floor/env", "floor/act", "floor/update", "floor/update-bf16", "floor/sum",
-          "floor/sum-bf16", "raw/env", "sb3/a2c"]  # fmt: skip
+          "floor/sum-bf16", "floor/update-mpac-ec", "floor/sum-mpac-ec", "floor/update-mpac-all",
+          "floor/sum-mpac-all", "raw/env", "sb3/a2c"]  # fmt: skip
 
 
 def expected_rows(network: str, suffix: str | None) -> set[str]:
