@@ -4,9 +4,14 @@
 # Runs live in results/<scale>/runs/<env>/<variant>/seed<s>/ and are committed (metrics.csv,
 # summary.json, config.yaml): with the default profile's rerun triggers, a complete cache plans no
 # training job, on a fresh clone too.
+import sys
+
 from snakemake.utils import min_version, validate
 
 min_version("8.0")
+# The workflow's own checkout provides mpac (as `python -m mpac...` in its jobs does), not
+# whichever checkout happens to be installed.
+sys.path.insert(0, workflow.basedir)
 
 
 configfile: "workflow/config/config.yaml"
