@@ -382,7 +382,7 @@ def add_floor_sums(rows: list[Row]) -> list[Row]:
         if f"floor/update{suffix}" not in by:
             continue
         parts = [by["floor/env"], by["floor/act"], by[f"floor/update{suffix}"]]
-        if suffix and "floor/update-bf16-cl" in by:  # the faster CNN layout, where there is one
+        if suffix == "-bf16" and "floor/update-bf16-cl" in by:  # the faster CNN layout, if any
             cl = by["floor/update-bf16-cl"]
             if np.median(cl.times) < np.median(parts[2].times):
                 parts[2] = cl
