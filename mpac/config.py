@@ -228,12 +228,14 @@ def validate(cfg: DictConfig) -> DictConfig:
     return checked
 
 
-def config_hash(cfg: DictConfig) -> str:
-    """A short hash of what determines a run's result (not where it is written or shown)."""
+def config_hash(cfg: DictConfig, ignore_seed: bool = False) -> str:
+    """A short hash of what determines a run's result (not where it is written or shown).
+
+    With ``ignore_seed`` it identifies a variant: the seeds of one table cell must share it."""
     import hashlib
 
-    data = OmegaConf.to_container(cfg, resolve=True)
-    for key in ("run_dir", "progress", "threads", "device"):
+    data = OmegaConf.to_container(cfg, resolve=True, enum_to_str=True)
+    for key in ("run_dir", "progress", "threads", "device", *(("seed",) if ignore_seed else ())):
         data.pop(key, None)
     text = OmegaConf.to_yaml(OmegaConf.create(data))
     return hashlib.sha256(text.encode()).hexdigest()[:12]

@@ -233,3 +233,14 @@ def test_curve_band_is_the_bootstrap_over_seeds(cache, plan):
 def test_seeds_text_is_compact():
     assert seeds_text([0, 1, 2, 3, 5, 7, 8]) == "0-3,5,7-8"
     assert seeds_text(list(range(10))) == "0-9"
+
+
+def test_a_seed_of_another_config_is_left_out_not_mixed(cache, tmp_path, plan):
+    run = cache / SCALE / "runs" / "qbert" / "mpac" / "seed2"
+    config = yaml.safe_load((run / "config.yaml").read_text())
+    config["preferences"] = {"entropy": {"threshold": 9.0}}  # same scale and budget, other config
+    (run / "config.yaml").write_text(yaml.safe_dump(config))
+    rows, md, _ = table(cache, tmp_path)
+    qbert = rows.set_index("env").loc["qbert"]
+    assert qbert.ours_mpac_n == len(plan.sweeps["table1"].seeds[SCALE]) - 1
+    assert "qbert / mpac: seed 2 left out (made with config" in md and "not the other seeds'" in md

@@ -9,13 +9,16 @@ quietly averaging over fewer, or over runs of another budget.
 from __future__ import annotations
 
 import json
+from collections import Counter
 from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
 import pandas as pd
 import yaml
+from omegaconf import OmegaConf
 
+from mpac.config import config_hash
 from mpac.report.sweeps import Variant
 
 
@@ -99,6 +102,12 @@ def stale_reason(run: Run, env: str, scale: str, budget: dict[str, int]) -> str 
     return None
 
 
+def variant_hash(run: Run) -> str | None:
+    """The hash of the run's resolved config less its seed (None without a config.yaml)."""
+    path = run.path / "config.yaml"
+    return config_hash(OmegaConf.load(path), ignore_seed=True) if path.exists() else None
+
+
 def collect(
     results: str | Path,
     scale: str,
@@ -119,6 +128,15 @@ def collect(
             runset.runs[seed] = run
         else:
             runset.stale[seed] = reason
+    # The seeds of a cell must be runs of one config: keep the most common one, list the rest.
+    hashes = {seed: variant_hash(run) for seed, run in runset.runs.items()}
+    if len(set(hashes.values())) > 1:
+        counts = Counter(hashes.values())
+        keep = max(counts, key=lambda h: (counts[h], -min(s for s in hashes if hashes[s] == h)))
+        for seed, h in hashes.items():
+            if h != keep:
+                del runset.runs[seed]
+                runset.stale[seed] = f"config {h}, not the other seeds' {keep}"
     return runset
 
 
