@@ -96,7 +96,8 @@ class TrainConfig:
     progress: str = "auto"
 
 
-ALGOS = ("a2c", "mpac")
+ALGOS = ("a2c", "mpac", "sb3_a2c")  # sb3_a2c: Stable-Baselines3's A2C as ours (mpac.peers.sb3)
+NO_PREFERENCES = ("a2c", "sb3_a2c")
 CHOICES = {"device": ("auto", "cpu", "cuda"), "precision": ("fp32", "bf16"),
            "progress": ("auto", "bar", "log", "none")}  # fmt: skip
 
@@ -206,8 +207,12 @@ def validate(cfg: DictConfig) -> DictConfig:
             fail(f"algo.{key} must be >= 0, got {checked.algo[key]}")
     if not 0 < checked.algo.gamma <= 1:
         fail(f"algo.gamma must be in (0, 1], got {checked.algo.gamma}")
-    if checked.algo.name == "a2c" and len(checked.preferences):
-        fail(f"algo=a2c takes no preferences (got {', '.join(checked.preferences)}); use algo=mpac")
+    if checked.algo.name in NO_PREFERENCES and len(checked.preferences):
+        fail(f"algo={checked.algo.name} takes no preferences (got "
+             f"{', '.join(checked.preferences)}); use algo=mpac")  # fmt: skip
+    if checked.algo.name == "sb3_a2c" and checked.precision != "fp32":
+        fail(f"algo=sb3_a2c trains in fp32 only (SB3 has no autocast), got precision="
+             f"{checked.precision}")  # fmt: skip
     if checked.algo.name == "mpac" and not len(checked.preferences):
         fail("algo=mpac needs at least one preference, e.g. preferences=[entropy,conserve]")
     for name, pref_cfg in checked.preferences.items():

@@ -6,6 +6,7 @@ resolved config and exits. Bad input exits with status 2 and one line, before ``
 
 Writes to ``run_dir``: ``config.yaml`` (resolved), ``metrics.csv`` (a row per evaluation),
 ``summary.json`` (the final score and what made it) and ``policy.pt`` (the final checkpoint).
+``algo=sb3_a2c`` trains Stable-Baselines3's A2C with our a2c's settings (:mod:`mpac.peers.sb3`).
 """
 
 from __future__ import annotations
@@ -67,13 +68,68 @@ def load_checkpoint(run_dir: Path, cfg_hash: str) -> dict | None:
     return state
 
 
+def run_summary(cfg: DictConfig, rows: list[dict], *, env_steps: int, updates: int,
+                wall_s: float, resumed: bool, device: str,
+                versions: dict[str, str]) -> dict:  # fmt: skip
+    """``summary.json``: the final score (the last evaluation) and what made it."""
+    last = rows[-1]
+    return {
+        "env": cfg.env.name,
+        "algo": cfg.algo.name,
+        "preferences": list(cfg.preferences),
+        "seed": cfg.seed,
+        "scale": cfg.scale,
+        "budget": OmegaConf.to_container(cfg.budget),
+        "final_score": last["eval_return_mean"],
+        "final_score_std": last["eval_return_std"],
+        "final_lambdas": {k: last[f"lambda/{k}"] for k in cfg.preferences},
+        "env_steps": env_steps,
+        "updates": updates,
+        "wall_s": round(wall_s, 3),
+        "resumed": resumed,
+        "config_hash": config_hash(cfg),
+        "code_version": code_version(),
+        "versions": versions,
+        "machine": machine_info(),
+        "device": device,
+        "threads": cfg.threads,
+        "finished_at": datetime.now(UTC).isoformat(timespec="seconds"),
+    }
+
+
+def publish(run_dir: Path, policy: dict, summary: dict) -> None:
+    """The final files: ``policy.pt``, then ``summary.json`` (the mark of a complete run)."""
+    atomic_write(run_dir / "policy.pt", lambda f: torch.save(policy, f), mode="wb")
+    write_json(run_dir / "summary.json", summary)
+    (run_dir / CHECKPOINT).unlink(missing_ok=True)
+
+
+PEERS = {"sb3_a2c": "pip install -e '.[bench]'"}  # another library's algorithm: how to get it
+
+
+def train_peer(cfg: DictConfig) -> dict:
+    """A peer algorithm (:mod:`mpac.peers`); ConfigError where its library is not installed."""
+    try:
+        from mpac.peers.sb3 import train_sb3_a2c
+    except ModuleNotFoundError as exc:
+        if (exc.name or "").partition(".")[0] != "stable_baselines3":
+            raise
+        raise ConfigError(
+            f"algo={cfg.algo.name} needs Stable-Baselines3, which is not installed: "
+            f"{PEERS[cfg.algo.name]}"
+        ) from exc
+    return train_sb3_a2c(cfg)
+
+
 def train(cfg: DictConfig) -> dict:
     """Run training for a validated config, resuming from run_dir's checkpoint if there is one.
 
     Every epoch ends with ``metrics.csv`` and ``checkpoint.pt`` renamed into place; the
     checkpoint carries the rows so far, so a run killed at any moment continues from its last
     epoch with the earlier rows unchanged. ``summary.json`` is written last: its presence means
-    the run is complete."""
+    the run is complete. A peer algorithm (``algo=sb3_a2c``) goes to :func:`train_peer`."""
+    if cfg.algo.name in PEERS:
+        return train_peer(cfg)
     started = time.perf_counter()
     trainer = Trainer(cfg)  # builds envs and networks before anything is written
     run_dir = Path(cfg.run_dir)
@@ -107,32 +163,12 @@ def train(cfg: DictConfig) -> dict:
                wall_s_before)  # fmt: skip
     final = trainer.state_dict()
     final = {k: final[k] for k in ("meta", "policy", "preferences", "multipliers")}
-    atomic_write(run_dir / "policy.pt", lambda f: torch.save(final, f), mode="wb")
-    last = rows[-1]
-    summary = {
-        "env": cfg.env.name,
-        "algo": cfg.algo.name,
-        "preferences": list(cfg.preferences),
-        "seed": cfg.seed,
-        "scale": cfg.scale,
-        "budget": OmegaConf.to_container(cfg.budget),
-        "final_score": last["eval_return_mean"],
-        "final_score_std": last["eval_return_std"],
-        "final_lambdas": {k: last[f"lambda/{k}"] for k in cfg.preferences},
-        "env_steps": trainer.env_steps,
-        "updates": trainer.updates,
-        "wall_s": round(wall_s_before + time.perf_counter() - started, 3),
-        "resumed": checkpoint is not None,
-        "config_hash": cfg_hash,
-        "code_version": code_version(),
-        "versions": library_versions(),
-        "machine": machine_info(),
-        "device": str(trainer.device),
-        "threads": cfg.threads,
-        "finished_at": datetime.now(UTC).isoformat(timespec="seconds"),
-    }
-    write_json(run_dir / "summary.json", summary)
-    (run_dir / CHECKPOINT).unlink(missing_ok=True)
+    summary = run_summary(
+        cfg, rows, env_steps=trainer.env_steps, updates=trainer.updates,
+        wall_s=wall_s_before + time.perf_counter() - started, resumed=checkpoint is not None,
+        device=str(trainer.device), versions=library_versions(),
+    )  # fmt: skip
+    publish(run_dir, final, summary)
     return summary
 
 

@@ -179,8 +179,10 @@ def load_sweep(path: str | Path) -> Sweep:
             preferences=tuple(raw.get("preferences", [])),
             overrides=tuple(raw.get("overrides", [])),
         )
-        if variant.algo == "a2c" and variant.preferences:
-            raise SweepError(f"{path}: variant {variant.id}: algo a2c takes no preferences")
+        if variant.algo in ("a2c", "sb3_a2c") and variant.preferences:
+            raise SweepError(
+                f"{path}: variant {variant.id}: algo {variant.algo} takes no preferences"
+            )
         if variant.algo == "mpac" and not variant.preferences:
             raise SweepError(f"{path}: variant {variant.id}: algo mpac needs preferences")
         variants.append(variant)

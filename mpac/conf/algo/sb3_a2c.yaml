@@ -1,0 +1,6 @@
+# Stable-Baselines3's A2C with every setting of our a2c (mpac/peers/sb3.py maps each one).
+# Needs the bench extra: pip install -e '.[bench]'
+defaults:
+  - a2c
+  - _self_
+name: sb3_a2c

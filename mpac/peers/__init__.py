@@ -1,0 +1,7 @@
+"""Other libraries' algorithms run through our workflow, with our envs, budgets and evaluation.
+
+``python -m mpac.train algo=sb3_a2c ...`` (:mod:`mpac.peers.sb3`) trains Stable-Baselines3's A2C
+with every setting of our ``algo=a2c`` and writes the same run files, so the two can be set side
+by side in a sweep. A peer's library is an optional dependency; :mod:`mpac.train` says how to
+install it where it is missing.
+"""
