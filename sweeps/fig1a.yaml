@@ -3,6 +3,7 @@
 artefact: fig1a
 title: "Fig. 1a: Pendulum ablation, with demonstrations"
 kind: curves
+reproduce_at: paper  # the paper's own budget (800k steps) fits a laptop
 envs: [pendulum]
 variants:
   - {id: a2c, label: A2C, algo: a2c}

@@ -3,6 +3,7 @@
 artefact: fig1b
 title: "Fig. 1b: Pendulum ablation, no demonstrations"
 kind: curves
+reproduce_at: paper  # the paper's own budget (800k steps) fits a laptop
 envs: [pendulum]
 variants:
   - {id: a2c, label: A2C, algo: a2c}

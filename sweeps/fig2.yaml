@@ -3,6 +3,7 @@
 artefact: fig2
 title: "Fig. 2: Multipliers over time, M-PAC (all four) on Pendulum"
 kind: lambdas
+reproduce_at: paper  # the paper's own budget (800k steps) fits a laptop
 envs: [pendulum]
 variants:
   - id: mpac-all

@@ -3,6 +3,7 @@
 artefact: fig3
 title: "Fig. 3: Benefit of demonstrations, M-PAC on Ms. Pac-Man"
 kind: curves
+reproduce_at: small  # 140 runs x 10M steps do not fit a laptop; see docs/WORKFLOW.md
 envs: [ms_pacman]
 variants:
   - {id: mpac, label: "M-PAC (no demonstrations)", algo: mpac, preferences: [entropy, conserve]}

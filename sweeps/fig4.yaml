@@ -3,6 +3,7 @@
 artefact: fig4
 title: "Fig. 4: ALE learning curves, M-PAC (entropy + conserve) vs A2C"
 kind: curves
+reproduce_at: small  # 140 runs x 10M steps do not fit a laptop; see docs/WORKFLOW.md
 envs: [beam_rider, space_invaders, ms_pacman, seaquest, qbert, pong, breakout]
 variants:
   - {id: mpac, label: M-PAC, algo: mpac, preferences: [entropy, conserve]}

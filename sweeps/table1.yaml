@@ -4,6 +4,7 @@
 artefact: table1
 title: "Table 1: Comparison on ALE (final evaluation score)"
 kind: table
+reproduce_at: small  # 140 runs x 10M steps do not fit a laptop; see docs/WORKFLOW.md
 envs: [ms_pacman, beam_rider, breakout, pong, seaquest, space_invaders, qbert]
 variants:
   - {id: a2c, label: A2C, algo: a2c}

@@ -102,13 +102,30 @@ def test_all_runs_a_cell_shared_by_two_artefacts_once(tmp_path):
     counts, cells = plan(["all"], tmp_path, scale="paper")
     # pendulum: 6 (Fig. 1a) + 4 (Fig. 1b) - 1 shared (A2C) variants; Fig. 2 reuses Fig. 1a's
     # ALE: 7 x 2 (Table 1 = Fig. 4) + 1 (Fig. 3's demonstration variant on Ms. Pac-Man)
+    # The peer checks add SB3 A2C only (their A2C is the runs above): 10 pendulum, 2 games x 5.
     assert training(counts) == {
-        "train_classic": 9 * 10,
-        "train_atari": 15 * 10,
+        "train_classic": 9 * 10 + 10,
+        "train_atari": 15 * 10 + 2 * 5,
         "expert": 2,
         "demos": 2,
     }
-    assert len(cells) == 240
+    assert len(cells) == 260
+
+
+def test_default_scale_makes_each_artefact_at_its_reproduce_at(tmp_path):
+    """`reproduction`, the default: Pendulum at the paper's budget, ALE at the small one."""
+    counts, cells = plan(["all"], tmp_path)
+    by_env = {(env, scale) for scale, env, *_ in cells}
+    assert {scale for env, scale in by_env if env == "pendulum"} == {"paper"}
+    assert {scale for env, scale in by_env if env != "pendulum"} == {"small"}
+    assert training(counts) == {
+        "train_classic": 9 * 10 + 10,
+        "train_atari": 15 * 10 + 2 * 5,
+        "expert": 2,
+        "demos": 2,
+    }
+    counts, cells = plan(["report"], tmp_path)  # the report reads every artefact's runs
+    assert len(cells) == 260 and counts["report"] == 1
 
 
 def test_seeds_narrow_and_scales_have_their_own_defaults(tmp_path):

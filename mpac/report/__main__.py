@@ -1,7 +1,10 @@
 """Make one artefact from finished runs: ``python -m mpac.report <artefact> --scale small --out P``.
 
-``<artefact>`` is a sweep name (``table1``, ``fig1a``, ``fig1b``, ``fig2``, ``fig3``, ``fig4``).
-A table writes ``P.md``, ``P.tex`` and ``P.csv``; a figure writes ``P.pdf`` and ``P.png``.
+``<artefact>`` is a sweep name (``table1``, ``fig1a``, ``fig1b``, ``fig2``, ``fig3``, ``fig4``,
+``peer_pendulum``, ``peer_atari``). A table writes ``P.md``, ``P.tex`` and ``P.csv``; a figure
+writes ``P.pdf`` and ``P.png``. Without ``--scale`` an artefact is made at its sweep's
+``reproduce_at``. ``reproduction`` writes the whole report (``--out paper/REPRODUCTION.md``, the
+figures beside it in ``reproduction/``), every sweep at its ``reproduce_at``.
 Runs that are missing or made at another scale or budget are left out and listed (on stderr and
 in the artefact), never averaged in. ``--require-all`` makes that an error instead.
 """
@@ -13,8 +16,16 @@ import sys
 from pathlib import Path
 
 from mpac.report.figures import curves_figure, lambdas_figure, write_figure
+from mpac.report.reproduction import make_report
 from mpac.report.runs import RunSet, collect, left_out_notes
-from mpac.report.sweeps import Plan, SweepError, describe_budget, load_sweeps, parse_seeds
+from mpac.report.sweeps import (
+    REPRODUCTION,
+    Plan,
+    SweepError,
+    describe_budget,
+    load_sweeps,
+    parse_seeds,
+)
 from mpac.report.table import build_table1, load_published, write_table1
 
 
@@ -44,6 +55,7 @@ def make_artefact(
     if artefact not in plan.sweeps:
         raise SweepError(f"unknown artefact {artefact!r}; known: {', '.join(plan.sweeps)}")
     sweep = plan.sweeps[artefact]
+    scale = plan.scale_of(artefact, scale)
     seeds = sweep.seeds[scale] if seeds is None else seeds
     runsets = gather(plan, artefact, results, scale, seeds)
     notes = left_out_notes(list(runsets.values()))
@@ -67,7 +79,9 @@ def main(argv: list[str] | None = None) -> int:
         formatter_class=argparse.RawDescriptionHelpFormatter,
     )
     parser.add_argument("artefact")
-    parser.add_argument("--scale", required=True, choices=("smoke", "small", "paper"))
+    parser.add_argument(
+        "--scale", default=REPRODUCTION, choices=(REPRODUCTION, "smoke", "small", "paper")
+    )
     parser.add_argument("--out", required=True, help="output path without suffix")
     parser.add_argument("--results", default="results")
     parser.add_argument("--sweeps", default="sweeps")
@@ -76,6 +90,10 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--require-all", action="store_true")
     args = parser.parse_args(argv)
     try:
+        if args.artefact == "reproduction":
+            for path in make_report(args.out, args.results, args.sweeps, args.published):
+                print(path)
+            return 0
         seeds = None if args.seeds is None else parse_seeds(args.seeds)
         paths, notes = make_artefact(
             args.artefact,

@@ -12,6 +12,7 @@ from collections.abc import Sequence
 from dataclasses import dataclass
 
 import numpy as np
+from scipy import stats as scipy_stats
 
 N_BOOT = 10_000
 CONFIDENCE = 0.95
@@ -75,3 +76,91 @@ def bootstrap_curve(
         np.array([c.high for c in columns]),
         np.array([c.n for c in columns]),
     )
+
+
+# --- rliable's aggregate metrics (Agarwal et al. 2021) with a stratified bootstrap over runs ----
+#
+# The point estimates are rliable's own (``rliable.metrics``). Its interval code
+# (``rliable.library``) is built on ``arch``, whose releases that rliable accepts (< 8) do not
+# import under pandas 3, so the stratified bootstrap is done here: runs are resampled within each
+# task, as rliable's ``StratifiedBootstrap`` does, vectorised so that a report stays cheap.
+
+
+def _as_matrix(scores: Sequence[float] | np.ndarray) -> np.ndarray:
+    """(runs x tasks); a 1-d array is one task. Runs with a NaN are dropped."""
+    x = np.asarray(scores, dtype=np.float64)
+    x = x[:, None] if x.ndim == 1 else x
+    return x[~np.isnan(x).any(axis=1)]
+
+
+def _resample(x: np.ndarray, rng: np.random.Generator, n_boot: int) -> np.ndarray:
+    """(n_boot x runs x tasks): runs drawn with replacement, independently for each task."""
+    n, tasks = x.shape
+    idx = rng.integers(0, n, size=(n_boot, n, tasks))
+    return np.take_along_axis(np.broadcast_to(x, (n_boot, n, tasks)), idx, axis=1)
+
+
+def _interval(point: float, samples: np.ndarray, n: int, confidence: float) -> Estimate:
+    alpha = (1.0 - confidence) / 2.0
+    low, high = np.quantile(samples, [alpha, 1.0 - alpha])
+    return Estimate(point, float(low), float(high), n)
+
+
+def iqm(scores: Sequence[float] | np.ndarray) -> float:
+    """Interquartile mean over all runs and tasks (rliable.metrics.aggregate_iqm)."""
+    from rliable import metrics
+
+    return float(metrics.aggregate_iqm(_as_matrix(scores)))
+
+
+def iqm_ci(
+    scores: Sequence[float] | np.ndarray,
+    confidence: float = CONFIDENCE,
+    n_boot: int = N_BOOT,
+    seed: int = 0,
+) -> Estimate:
+    """IQM of ``scores`` (runs x tasks) with a stratified percentile bootstrap interval."""
+    x = _as_matrix(scores)
+    n = x.shape[0]
+    if n < 2:
+        return Estimate(iqm(x) if n else math.nan, math.nan, math.nan, n)
+    boot = _resample(x, np.random.default_rng(seed), n_boot).reshape(n_boot, -1)
+    samples = scipy_stats.trim_mean(boot, 0.25, axis=1)
+    return _interval(iqm(x), samples, n, confidence)
+
+
+def _poi(x: np.ndarray, y: np.ndarray) -> np.ndarray:
+    """P(X > Y) + P(X = Y) / 2 averaged over tasks, over the leading (bootstrap) axes."""
+    greater = (x[..., :, None, :] > y[..., None, :, :]).mean(axis=(-3, -2))
+    equal = (x[..., :, None, :] == y[..., None, :, :]).mean(axis=(-3, -2))
+    return (greater + 0.5 * equal).mean(axis=-1)
+
+
+def probability_of_improvement(
+    x: Sequence[float] | np.ndarray, y: Sequence[float] | np.ndarray
+) -> float:
+    """P(a run of X scores higher than a run of Y), averaged over tasks (rliable.metrics)."""
+    from rliable import metrics
+
+    return float(metrics.probability_of_improvement(_as_matrix(x), _as_matrix(y)))
+
+
+def poi_ci(
+    x: Sequence[float] | np.ndarray,
+    y: Sequence[float] | np.ndarray,
+    confidence: float = CONFIDENCE,
+    n_boot: int = N_BOOT,
+    seed: int = 0,
+) -> Estimate:
+    """Probability of improvement of X over Y with a stratified bootstrap interval.
+
+    ``n`` is the smaller of the two run counts; the bounds are NaN when either has fewer than two.
+    """
+    a, b = _as_matrix(x), _as_matrix(y)
+    n = min(a.shape[0], b.shape[0])
+    if n < 2:
+        point = probability_of_improvement(a, b) if n else math.nan
+        return Estimate(point, math.nan, math.nan, n)
+    rng = np.random.default_rng(seed)
+    samples = _poi(_resample(a, rng, n_boot), _resample(b, rng, n_boot))
+    return _interval(probability_of_improvement(a, b), samples, n, confidence)

@@ -23,6 +23,7 @@ from typing import Any
 import yaml
 
 SCALES = ("smoke", "small", "paper")
+REPRODUCTION = "reproduction"  # the workflow's default scale: each sweep at its own reproduce_at
 DEMO_PREFERENCES = frozenset({"reference", "gail"})
 BUDGET_KEYS = ("epochs", "steps_per_epoch", "eval_episodes", "eval_max_steps")
 ARTEFACT_KINDS = ("table", "curves", "lambdas")
@@ -76,6 +77,7 @@ class Sweep:
     variants: tuple[Variant, ...]
     seeds: dict[str, tuple[int, ...]]
     budgets: dict[str, dict[str, int]]
+    reproduce_at: str = "small"  # the scale the committed reproduction (paper/) uses
     path: Path = field(default=Path(), compare=False)
 
     def cells(self, scale: str, seeds: Iterable[int] | None = None) -> list[Cell]:
@@ -206,6 +208,7 @@ def load_sweep(path: str | Path) -> Sweep:
         variants=tuple(variants),
         seeds=seeds,
         budgets=_budgets(data["budgets"], path, "budgets"),
+        reproduce_at=data.get("reproduce_at", "small"),
         path=path,
     )
 
@@ -255,6 +258,10 @@ class Plan:
             if env in sweep.envs:
                 return sweep.budgets[scale]
         raise KeyError(f"no sweep runs env {env!r}")
+
+    def scale_of(self, artefact: str, scale: str) -> str:
+        """The scale ``artefact`` is made at: ``scale``, or for REPRODUCTION its reproduce_at."""
+        return self.sweeps[artefact].reproduce_at if scale == REPRODUCTION else scale
 
     def variant(self, variant_id: str) -> Variant:
         for sweep in self.sweeps.values():

@@ -17,5 +17,7 @@ dependencies:
       - "matplotlib>=3.8"
       - "tqdm>=4.60"
       - "pyyaml>=6.0"
+      - "scipy>=1.10"
+      - "rliable>=1.2"
       - "jsonschema>=4.0"
       - "opencv-python-headless>=4.8"

@@ -3,7 +3,14 @@ import shlex
 from pathlib import Path
 
 from mpac.report.cost import env_info, run_seconds, runtime_minutes
-from mpac.report.sweeps import Cell, budget_overrides, load_sweeps, parse_seeds, train_overrides
+from mpac.report.sweeps import (
+    REPRODUCTION,
+    Cell,
+    budget_overrides,
+    load_sweeps,
+    parse_seeds,
+    train_overrides,
+)
 
 PLAN = load_sweeps(config["sweeps"])
 SCALE = config["scale"]
@@ -17,6 +24,7 @@ ALL_ENVS = sorted({env for sweep in PLAN.sweeps.values() for env in sweep.envs})
 CLASSIC_ENVS = [e for e in ALL_ENVS if env_info(e)[0] == "classic"]
 ATARI_ENVS = [e for e in ALL_ENVS if env_info(e)[0] == "atari"]
 MEM_MB = {"classic": 2000, "atari": 6000}
+REPORT = "paper/REPRODUCTION.md"  # committed, with its figures in paper/reproduction/
 
 
 wildcard_constraints:
@@ -25,14 +33,20 @@ wildcard_constraints:
     seed=r"\d+",
 
 
-def run_dir(env, variant, seed, scale=SCALE):
+def artefact_scale(artefact, scale=SCALE):
+    """The configured scale, or (the default, `reproduction`) the sweep's own reproduce_at."""
+    return PLAN.scale_of(artefact, scale)
+
+
+def run_dir(env, variant, seed, scale):
     return f"{RESULTS}/{scale}/runs/{env}/{variant}/seed{seed}"
 
 
-def cell_files(artefact):
-    """The run files an artefact reads, for the configured scale and seeds."""
-    return [f"{run_dir(c.env, c.variant.id, c.seed)}/{name}"
-            for c in PLAN.cells(SCALE, SEEDS, [artefact]) for name in RUN_FILES]
+def cell_files(artefact, scale=SCALE):
+    """The run files an artefact reads, for its scale and the configured seeds."""
+    scale = artefact_scale(artefact, scale)
+    return [f"{run_dir(c.env, c.variant.id, c.seed, scale)}/{name}"
+            for c in PLAN.cells(scale, SEEDS, [artefact]) for name in RUN_FILES]
 
 
 def demos_file(env, scale):
@@ -96,15 +110,18 @@ def demo_args(wildcards):
 
 
 def table_files(artefact="table1"):
-    return [f"{RESULTS}/{SCALE}/tables/{artefact}.{ext}" for ext in ("md", "tex", "csv")]
+    scale = artefact_scale(artefact)
+    return [f"{RESULTS}/{scale}/tables/{artefact}.{ext}" for ext in ("md", "tex", "csv")]
 
 
 def figure_files(artefact):
-    return [f"{RESULTS}/{SCALE}/figures/{artefact}.{ext}" for ext in ("pdf", "png")]
+    scale = artefact_scale(artefact)
+    return [f"{RESULTS}/{scale}/figures/{artefact}.{ext}" for ext in ("pdf", "png")]
 
 
 def report_params(artefact):
     """What an artefact is made from, beyond its input files: the params that trigger a remake."""
     sweep = PLAN.sweeps[artefact]
-    seeds = SEEDS if SEEDS is not None else sweep.seeds[SCALE]
-    return {"seeds": ",".join(map(str, seeds)), "budget": sweep.budgets[SCALE]}
+    scale = artefact_scale(artefact)
+    seeds = SEEDS if SEEDS is not None else sweep.seeds[scale]
+    return {"seeds": ",".join(map(str, seeds)), "budget": sweep.budgets[scale], "scale": scale}

@@ -6,10 +6,12 @@ type: object
 additionalProperties: false
 properties:
   scale:
-    description: which budget of each sweep to run (sweeps/*.yaml)
+    description: >-
+      which budget of each sweep to run (sweeps/*.yaml); `reproduction` runs each sweep at its
+      own reproduce_at, the scales of the committed reproduction (paper/REPRODUCTION.md)
     type: string
-    enum: [smoke, small, paper]
-    default: small
+    enum: [reproduction, smoke, small, paper]
+    default: reproduction
   seeds:
     description: >-
       seeds to run for every artefact: null for each sweep's own (0-9; 0-2 at smoke),

@@ -22,6 +22,12 @@ properties:
   artefact: {type: string, pattern: "^[a-z0-9_]+$"}
   title: {type: string}
   kind: {enum: [table, curves, lambdas]}
+  reproduce_at:
+    description: >-
+      the scale at which the committed reproduction (paper/REPRODUCTION.md) makes this artefact;
+      the workflow's default scale, `reproduction`, picks it
+    enum: [smoke, small, paper]
+    default: small
   envs:
     type: array
     minItems: 1
@@ -38,7 +44,7 @@ properties:
       properties:
         id: {type: string, pattern: "^[a-z0-9][a-z0-9-]*$"}
         label: {type: string}
-        algo: {enum: [a2c, mpac]}
+        algo: {enum: [a2c, mpac, sb3_a2c]}
         preferences:
           type: array
           uniqueItems: true

@@ -1,0 +1,647 @@
+"""The reproduction report, ``paper/REPRODUCTION.md``: each claim of the paper against our runs.
+
+``python -m mpac.report reproduction --out paper/REPRODUCTION.md`` (the workflow's ``report``
+target) reads the committed runs of every sweep at its ``reproduce_at`` scale, draws the figures
+beside the report, and checks the five claims of ``PAPER_NOTES.md`` one by one. A verdict follows
+from numbers printed next to it, by rules stated in the report:
+
+- two groups differ only when the bootstrap interval of rliable's probability of improvement
+  excludes 1/2 (:mod:`.scores`);
+- a claim needs at least :data:`MIN_SEEDS` finished seeds in every group it reads; with fewer
+  it is *pending* and names what is missing;
+- a claim about learning is *not testable at this scale* when the runs it reads did not learn
+  measurably at the budget they were run at (final against step-0 evaluations).
+
+The report holds no timestamp, so a rebuild from the same runs gives the same file.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from mpac.report.figures import curves_figure, lambdas_figure, plt
+from mpac.report.runs import RunSet, collect, left_out_notes
+from mpac.report.scores import (
+    BETTER,
+    SCORE_TEXT,
+    Comparison,
+    area,
+    column_window,
+    compare,
+    final_score,
+    learned,
+    scores,
+)
+from mpac.report.stats import Estimate, bootstrap_ci
+from mpac.report.sweeps import Plan, describe_budget, load_sweeps
+from mpac.report.table import build_table1, load_published, to_markdown
+
+MIN_SEEDS = 5
+CONSTRAINT_TOLERANCE = 0.10  # a constraint is met when its final value <= threshold * 1.10
+MIN_SHARE = 0.9  # share of (run, preference) pairs that must meet the rule for claim 1
+
+SUPPORTED = "supported"
+NOT_SUPPORTED = "not supported"
+NOT_TESTABLE = "not testable at this scale"
+PENDING = "pending: runs missing"
+
+
+@dataclass
+class Claim:
+    number: int
+    statement: str
+    artefacts: tuple[str, ...]
+    verdict: str = PENDING
+    why: str = ""
+    evidence: list[str] = field(default_factory=list)  # markdown blocks
+
+
+@dataclass
+class Context:
+    """Every sweep's runs at its reproduction scale."""
+
+    plan: Plan
+    results: Path
+    runsets: dict[str, dict[tuple[str, str], RunSet]]
+
+    def group(self, artefact: str, env: str, variant: str) -> RunSet:
+        return self.runsets[artefact][(env, variant)]
+
+    def scale(self, artefact: str) -> str:
+        return self.plan.sweeps[artefact].reproduce_at
+
+
+def load_context(results: str | Path = "results", sweeps: str | Path = "sweeps") -> Context:
+    plan = load_sweeps(sweeps)
+    runsets = {}
+    for name, sweep in plan.sweeps.items():
+        scale = sweep.reproduce_at
+        runsets[name] = {
+            (env, v.id): collect(results, scale, env, v, sweep.seeds[scale], sweep.budgets[scale])
+            for env in sweep.envs
+            for v in sweep.variants
+        }
+    return Context(plan, Path(results), runsets)
+
+
+# --- formatting ------------------------------------------------------------------------------
+
+
+def fmt(x: float, digits: int = 3) -> str:
+    if math.isnan(x):
+        return "n/a"
+    if abs(x) >= 100:
+        return f"{x:.0f}"
+    return f"{x:.{digits}g}"
+
+
+def fmt_est(e: Estimate, digits: int = 3) -> str:
+    if not e.has_interval:
+        return fmt(e.mean, digits)
+    return f"{fmt(e.mean, digits)} [{fmt(e.low, digits)}, {fmt(e.high, digits)}]"
+
+
+COMPARISON_HEADER = (
+    "| X | Y | score | IQM of X [95% CI] | IQM of Y [95% CI] | P(X > Y) [95% CI] | n (X, Y) "
+    "| X is |\n|---|---|---|---:|---:|---:|---:|---|"
+)
+
+
+def comparison_row(c: Comparison, n: tuple[int, int]) -> str:
+    return (
+        f"| {c.x} | {c.y} | {SCORE_TEXT.get(c.score, c.score)} | {fmt_est(c.x_iqm)} "
+        f"| {fmt_est(c.y_iqm)} | {fmt_est(c.poi, 2)} | {n[0]}, {n[1]} | **{c.relation}** |"
+    )
+
+
+def comparison_table(rows: list[tuple[Comparison, tuple[int, int]]]) -> str:
+    return "\n".join([COMPARISON_HEADER, *(comparison_row(c, n) for c, n in rows)])
+
+
+def pending(groups: list[RunSet]) -> str | None:
+    """Why a claim must wait: the groups with fewer than MIN_SEEDS finished runs."""
+    short = [g for g in groups if g.n < MIN_SEEDS]
+    if not short:
+        return None
+    return "; ".join(
+        f"{g.env} / {g.variant.id}: {g.n} of {len(g.seeds)} seeds finished" for g in short
+    )
+
+
+def _pair(x: RunSet, y: RunSet, score, x_name: str = "", y_name: str = ""):
+    return compare(x, y, score, x_name, y_name), (x.n, y.n)
+
+
+# --- claim 1: constraints ----------------------------------------------------------------------
+
+
+def lambda_follows_violation(run, pref: str) -> tuple[int, int]:
+    """(agreeing epochs, epochs with a violation off its threshold).
+
+    Projected gradient ascent raises lambda while the epoch's mean constraint value exceeds the
+    threshold and lowers it (to no less than 0) while it is below.
+    """
+    m = run.metrics
+    lam = m[f"lambda/{pref}"].to_numpy(dtype=np.float64)
+    value = m[f"violation/{pref}"].to_numpy(dtype=np.float64)
+    threshold = m[f"threshold/{pref}"].to_numpy(dtype=np.float64)
+    agree = total = 0
+    for t in range(1, len(m)):
+        if np.isnan(value[t]) or value[t] == threshold[t]:
+            continue
+        delta = lam[t] - lam[t - 1]
+        total += 1
+        if value[t] > threshold[t]:
+            agree += delta > 0
+        else:
+            agree += delta < 0 or lam[t] == 0.0
+    return agree, total
+
+
+def claim_constraints(ctx: Context) -> Claim:
+    claim = Claim(
+        1,
+        "M-PAC respects the constraints while maximising reward (lambda rises when a preference "
+        "is violated, returns to 0 when it is satisfied).",
+        ("fig1a", "fig1b", "fig2"),
+    )
+    groups = [
+        ctx.group("fig1a", "pendulum", "mpac-all"),
+        ctx.group("fig1b", "pendulum", "mpac"),
+        ctx.group("fig1b", "pendulum", "mpac-entropy"),
+        ctx.group("fig1b", "pendulum", "mpac-conserve"),
+    ]
+    rows = [
+        "| run group | preference | threshold | final constraint value, IQM [95% CI] "
+        "| runs meeting it | final lambda, IQM [95% CI] | epochs where lambda moved as the "
+        "rule says | runs where lambda rose, then fell back to 0 |",
+        "|---|---|---:|---:|---:|---:|---:|---:|",
+    ]
+    met = pairs = agree = total = 0
+    for g in groups:
+        for pref in g.variant.preferences:
+            if not g.n:
+                continue
+            final_value = scores(g, column_window(f"violation/{pref}"))
+            final_lambda = scores(g, column_window(f"lambda/{pref}"))
+            threshold = float(next(iter(g.runs.values())).metrics[f"threshold/{pref}"].iloc[0])
+            ok = int((final_value <= threshold * (1 + CONSTRAINT_TOLERANCE)).sum())
+            counts = [lambda_follows_violation(r, pref) for r in g.runs.values()]
+            a, t = sum(c[0] for c in counts), sum(c[1] for c in counts)
+            returned = 0
+            for r in g.runs.values():
+                lam = r.metrics[f"lambda/{pref}"].to_numpy()
+                first = np.flatnonzero(lam > 0)
+                returned += bool(len(first) and (lam[first[0] :] == 0).any())
+            met, pairs, agree, total = met + ok, pairs + g.n, agree + a, total + t
+            rows.append(
+                f"| {g.variant.label} | {pref} | {fmt(threshold)} "
+                f"| {fmt_est(iqm_or_nan(final_value))} | {ok} of {g.n} "
+                f"| {fmt_est(iqm_or_nan(final_lambda), 2)} | {a} of {t} "
+                f"({100 * a / max(t, 1):.1f}%) | {returned} of {g.n} |"
+            )
+    claim.evidence.append(
+        "Pendulum, paper budget. *Final* is the mean over the last 10% of evaluations; a "
+        f"constraint is *met* when its final value is at most its threshold + "
+        f"{CONSTRAINT_TOLERANCE:.0%} (an active constraint settles at its threshold). "
+        "Reward is compared in claims 2 and 3.\n\n" + "\n".join(rows)
+    )
+    wait = pending(groups)
+    if wait:
+        claim.verdict, claim.why = PENDING, wait
+        return claim
+    share, moved = met / max(pairs, 1), agree / max(total, 1)
+    rule = (
+        f"{met} of {pairs} (run, preference) pairs meet their constraint at the end "
+        f"({share:.0%}), and lambda moved as the rule says in {moved:.1%} of epochs "
+        f"(both must be at least {MIN_SHARE:.0%})"
+    )
+    claim.verdict = SUPPORTED if share >= MIN_SHARE and moved >= MIN_SHARE else NOT_SUPPORTED
+    claim.why = rule
+    return claim
+
+
+def iqm_or_nan(values: np.ndarray) -> Estimate:
+    from mpac.report.stats import iqm_ci
+
+    values = values[~np.isnan(values)]
+    return iqm_ci(values) if len(values) else Estimate(math.nan, math.nan, math.nan, 0)
+
+
+# --- claims 2 and 3: Pendulum ------------------------------------------------------------------
+
+
+def _parts_verdict(claim: Claim, parts: list[tuple[str, bool]]) -> None:
+    lines = [f"- {'holds' if ok else 'does not hold'}: {text}" for text, ok in parts]
+    claim.evidence.append("Parts of the claim:\n\n" + "\n".join(lines))
+    failed = [text for text, ok in parts if not ok]
+    claim.verdict = NOT_SUPPORTED if failed else SUPPORTED
+    claim.why = "every part holds" if not failed else "does not hold: " + "; ".join(failed)
+
+
+def gap(c: Comparison) -> float:
+    """How much X's IQM exceeds Y's."""
+    return c.x_iqm.mean - c.y_iqm.mean
+
+
+def lambda_gap(group: RunSet, a: str, b: str, last: bool) -> Estimate:
+    """Mean over seeds of lambda_a - lambda_b over the first or last 10% of evaluations."""
+    gap = scores(group, column_window(f"lambda/{a}", last=last)) - scores(
+        group, column_window(f"lambda/{b}", last=last)
+    )
+    return bootstrap_ci(gap)
+
+
+def claim_demonstrations_pendulum(ctx: Context) -> Claim:
+    claim = Claim(
+        2,
+        "With demonstrations, reference and GAIL preferences learn faster than A2C on Pendulum; "
+        "reference helps most early, GAIL later (its lambda climbs and overtakes BC's).",
+        ("fig1a", "fig2"),
+    )
+    g = {v.id: ctx.group("fig1a", "pendulum", v.id) for v in ctx.plan.sweeps["fig1a"].variants}
+    wait = pending(list(g.values()))
+    everything, a2c = g["mpac-all"], g["a2c"]
+    faster = _pair(everything, a2c, area("all"))
+    no_ref_early = _pair(everything, g["mpac-all-no-reference"], area("early"))
+    no_ref_late = _pair(everything, g["mpac-all-no-reference"], area("late"))
+    no_gail_early = _pair(everything, g["mpac-all-no-gail"], area("early"))
+    no_gail_late = _pair(everything, g["mpac-all-no-gail"], area("late"))
+    ablations = [
+        _pair(everything, g[v], area("all"))
+        for v in ("mpac-all-no-entropy", "mpac-all-no-conserve")
+    ]
+    claim.evidence.append(
+        "Pendulum, paper budget, with demonstrations (Fig. 1a). X = M-PAC with all four "
+        "preferences.\n\n"
+        + comparison_table(
+            [faster, no_ref_early, no_ref_late, no_gail_early, no_gail_late, *ablations]
+        )
+    )
+    early_gap = lambda_gap(everything, "gail", "reference", last=False)
+    late_gap = lambda_gap(everything, "gail", "reference", last=True)
+    claim.evidence.append(
+        "Multipliers of M-PAC (all four), Fig. 2: lambda_GAIL - lambda_reference, mean over "
+        f"seeds [95% bootstrap CI]: first 10% of training {fmt_est(early_gap)}, last 10% "
+        f"{fmt_est(late_gap)} (n = {late_gap.n})."
+    )
+    if wait:
+        claim.verdict, claim.why = PENDING, wait
+        return claim
+    ref_early, ref_late = (gap(no_ref_early[0]), gap(no_ref_late[0]))
+    _parts_verdict(
+        claim,
+        [
+            ("M-PAC with demonstrations learns faster than A2C", faster[0].relation == BETTER),
+            (
+                "removing reference slows early learning, and by more than late learning "
+                f"(IQM gap {fmt(ref_early)} early, {fmt(ref_late)} late)",
+                no_ref_early[0].relation == BETTER and ref_early > ref_late,
+            ),
+            ("removing GAIL slows late learning", no_gail_late[0].relation == BETTER),
+            (
+                "lambda_GAIL ends above lambda_reference (CI of the gap above 0) after "
+                "starting no higher",
+                late_gap.has_interval and late_gap.low > 0 and early_gap.mean <= late_gap.mean,
+            ),
+        ],
+    )
+    return claim
+
+
+def claim_entropy_conserve_pendulum(ctx: Context) -> Claim:
+    claim = Claim(
+        3,
+        "Entropy and conserve, alone and together, learn faster than A2C on Pendulum; the entropy "
+        "lambda stays 0.",
+        ("fig1b",),
+    )
+    g = {v.id: ctx.group("fig1b", "pendulum", v.id) for v in ctx.plan.sweeps["fig1b"].variants}
+    rows = [_pair(g[v], g["a2c"], area("all")) for v in ("mpac", "mpac-entropy", "mpac-conserve")]
+    finals = [_pair(g[v], g["a2c"], final_score) for v in ("mpac", "mpac-entropy", "mpac-conserve")]
+    claim.evidence.append(
+        "Pendulum, paper budget, no demonstrations (Fig. 1b).\n\n" + comparison_table(rows + finals)
+    )
+    lambda_max = max(
+        (
+            float(r.metrics["lambda/entropy"].max())
+            for v in ("mpac", "mpac-entropy")
+            for r in g[v].runs.values()
+        ),
+        default=math.nan,
+    )
+    claim.evidence.append(
+        f"Largest entropy multiplier logged in any run of M-PAC (entropy + conserve) or "
+        f"M-PAC (entropy): {fmt(lambda_max)}."
+    )
+    wait = pending(list(g.values()))
+    if wait:
+        claim.verdict, claim.why = PENDING, wait
+        return claim
+    _parts_verdict(
+        claim,
+        [
+            *[(f"{c.x} learns faster than A2C", c.relation == BETTER) for c, _ in rows],
+            ("the entropy lambda stays 0 in every run", lambda_max == 0.0),
+        ],
+    )
+    return claim
+
+
+# --- claims 4 and 5: ALE --------------------------------------------------------------------
+
+
+def _budget_share(ctx: Context, artefact: str) -> str:
+    sweep = ctx.plan.sweeps[artefact]
+    scale = sweep.reproduce_at
+    mine, theirs = sweep.budgets[scale], sweep.budgets["paper"]
+    share = (mine["epochs"] * mine["steps_per_epoch"]) / (
+        theirs["epochs"] * theirs["steps_per_epoch"]
+    )
+    return f"{share:.2%} of the paper's training steps ({scale} scale)"
+
+
+def claim_demonstrations_pacman(ctx: Context) -> Claim:
+    claim = Claim(4, "Demonstrations accelerate M-PAC on Ms. Pac-Man.", ("fig3",))
+    base = ctx.group("fig3", "ms_pacman", "mpac")
+    demos = ctx.group("fig3", "ms_pacman", "mpac-all")
+    speed, final, check = (
+        _pair(demos, base, area("all")),
+        _pair(demos, base, final_score),
+        (learned(base), (base.n, base.n)),
+    )
+    claim.evidence.append(
+        f"Ms. Pac-Man, {_budget_share(ctx, 'fig3')}.\n\n" + comparison_table([speed, final, check])
+    )
+    wait = pending([base, demos])
+    if wait:
+        claim.verdict, claim.why = PENDING, wait
+    elif check[0].relation != BETTER:
+        claim.verdict = NOT_TESTABLE
+        claim.why = (
+            "M-PAC without demonstrations did not learn measurably at this budget (its final "
+            "evaluations are not above its step-0 ones), so there is no learning to accelerate"
+        )
+    else:
+        claim.verdict = SUPPORTED if speed[0].relation == BETTER else NOT_SUPPORTED
+        claim.why = f"M-PAC with demonstrations is {speed[0].relation} on the area under the curve"
+    return claim
+
+
+def published_tally(published) -> tuple[str, str]:
+    """The paper's own Table 1, M-PAC against the better of its A2C and PPO columns."""
+    lines, wins = [], []
+    for _, row in published.iterrows():
+        mpac = float(row["mpac_paper_mpac"])
+        best = max(float(row["mpac_paper_a2c"]), float(row["mpac_paper_ppo"]))
+        rel = mpac / best - 1
+        wins.append(rel > 0)
+        lines.append(
+            f"| {row['game']} | {row['mpac_paper_mpac']} | {fmt(best)} | {rel:+.1%} "
+            f"| {'higher' if rel > 0 else 'lower'} |"
+        )
+    table = "\n".join(
+        [
+            "| game | M-PAC (paper) | best of A2C, PPO (paper) | M-PAC vs best | |",
+            "|---|---:|---:|---:|---|",
+            *lines,
+        ]
+    )
+    return table, f"{sum(wins)} higher, {len(wins) - sum(wins)} lower"
+
+
+def claim_ale(ctx: Context, published) -> Claim:
+    claim = Claim(
+        5,
+        "On ALE, M-PAC (entropy + conserve) beats A2C and PPO on 3 games, ties on 1, loses on 3.",
+        ("table1", "fig4"),
+    )
+    envs = ctx.plan.sweeps["table1"].envs
+    rows, checks, groups = [], [], []
+    for env in envs:
+        mpac, a2c = ctx.group("table1", env, "mpac"), ctx.group("table1", env, "a2c")
+        groups += [mpac, a2c]
+        rows.append(_pair(mpac, a2c, final_score, f"M-PAC, {env}", f"A2C, {env}"))
+        checks.append((learned(a2c, f"A2C, {env}"), (a2c.n, a2c.n)))
+    tally = {r: sum(c.relation == r for c, _ in rows) for r in {c.relation for c, _ in rows}}
+    table, paper_tally = published_tally(published)
+    claim.evidence.append(
+        "The paper's own numbers (Table 1): M-PAC is "
+        f"{paper_tally} than the better of A2C and PPO; the text's tie is Pong "
+        "(20.41 against PPO's 20.7).\n\n" + table
+    )
+    claim.evidence.append(
+        f"Ours, {_budget_share(ctx, 'table1')}: M-PAC against our A2C per game (final "
+        f"evaluation), and whether our A2C learned at all.\n\n"
+        + comparison_table(rows + checks)
+        + "\n\nM-PAC against our A2C: "
+        + ", ".join(f"{r} on {n}" for r, n in sorted(tally.items()))
+        + "."
+    )
+    wait = pending(groups)
+    if wait:
+        claim.verdict, claim.why = PENDING, wait
+        return claim
+    learned_games = sum(c.relation == BETTER for c, _ in checks)
+    if ctx.scale("table1") != "paper":
+        claim.verdict = NOT_TESTABLE
+        claim.why = (
+            f"the claim is about final scores after 10M agent steps against PPO, which is quoted, "
+            f"not rerun; our runs have {_budget_share(ctx, 'table1')}, and our A2C learned "
+            f"measurably on {learned_games} of {len(envs)} games"
+        )
+    else:
+        wins = tally.get(BETTER, 0)
+        claim.verdict = SUPPORTED if wins >= 3 else NOT_SUPPORTED
+        claim.why = f"M-PAC beats our A2C on {wins} games (PPO not rerun)"
+    return claim
+
+
+# --- peer check and run inventory --------------------------------------------------------------
+
+
+def peer_section(ctx: Context) -> list[str]:
+    out = []
+    for artefact in ("peer_pendulum", "peer_atari"):
+        if artefact not in ctx.plan.sweeps:
+            continue
+        sweep = ctx.plan.sweeps[artefact]
+        rows = []
+        for env in sweep.envs:
+            ours, peer = ctx.group(artefact, env, "a2c"), ctx.group(artefact, env, "sb3-a2c")
+            rows.append(_pair(ours, peer, final_score, f"ours, {env}", f"SB3, {env}"))
+            rows.append(_pair(ours, peer, area("all"), f"ours, {env}", f"SB3, {env}"))
+        budget = describe_budget(sweep.budgets[sweep.reproduce_at])
+        out.append(
+            f"**{sweep.title}** ({sweep.reproduce_at} scale: {budget}).\n\n"
+            + comparison_table(rows)
+            + f"\n\n![{artefact}](reproduction/{artefact}.png)"
+        )
+    return out
+
+
+def inventory(ctx: Context) -> str:
+    lines = [
+        "| artefact | scale | budget | finished runs | left out |",
+        "|---|---|---|---:|---|",
+    ]
+    for name, sweep in ctx.plan.sweeps.items():
+        groups = list(ctx.runsets[name].values())
+        done = sum(g.n for g in groups)
+        wanted = sum(len(g.seeds) for g in groups)
+        notes = "; ".join(left_out_notes(groups)) or "none"
+        budget = describe_budget(sweep.budgets[sweep.reproduce_at])
+        lines.append(f"| {name} | {sweep.reproduce_at} | {budget} | {done} of {wanted} | {notes} |")
+    return "\n".join(lines)
+
+
+def code_versions(ctx: Context) -> str:
+    """Each code version the runs were made with, and how many runs (a shared run counts once)."""
+    by_path = {
+        r.path: str(r.summary.get("code_version", "unknown"))
+        for groups in ctx.runsets.values()
+        for g in groups.values()
+        for r in g.runs.values()
+    }
+    versions: dict[str, int] = {}
+    for v in by_path.values():
+        versions[v] = versions.get(v, 0) + 1
+    return ", ".join(f"`{v}` ({n})" for v, n in sorted(versions.items())) or "none"
+
+
+# --- the report ------------------------------------------------------------------------------
+
+CLAIMS: tuple[Callable[[Context], Claim], ...] = (
+    claim_constraints,
+    claim_demonstrations_pendulum,
+    claim_entropy_conserve_pendulum,
+    claim_demonstrations_pacman,
+)
+
+
+def draw_figures(ctx: Context, out_dir: Path) -> list[Path]:
+    out_dir.mkdir(parents=True, exist_ok=True)
+    paths = []
+    for name, sweep in ctx.plan.sweeps.items():
+        if sweep.kind == "table":
+            continue
+        scale = sweep.reproduce_at
+        draw = lambdas_figure if sweep.kind == "lambdas" else curves_figure
+        groups = ctx.runsets[name]
+        num_envs = next((g.num_envs() for g in groups.values() if g.num_envs()), None)
+        budget = describe_budget(sweep.budgets[scale], num_envs)
+        fig = draw(sweep, groups, scale, budget, sweep.seeds[scale])
+        path = out_dir / f"{name}.png"
+        tmp = path.with_name(f".{path.name}.tmp.png")
+        fig.savefig(tmp, dpi=100, metadata={"Software": None})
+        plt.close(fig)
+        tmp.replace(path)
+        paths.append(path)
+    return paths
+
+
+def render(ctx: Context, claims: list[Claim], published) -> str:
+    t1 = ctx.plan.sweeps["table1"]
+    table = build_table1(
+        ctx.runsets["table1"],
+        published,
+        list(t1.envs),
+        t1.reproduce_at,
+        describe_budget(t1.budgets[t1.reproduce_at], 16),
+        t1.seeds[t1.reproduce_at],
+    )
+    counts = {}
+    for c in claims:
+        counts[c.verdict] = counts.get(c.verdict, 0) + 1
+    summary = [
+        "| # | claim | verdict | why |",
+        "|---|---|---|---|",
+        *(f"| {c.number} | {c.statement} | **{c.verdict}** | {c.why} |" for c in claims),
+    ]
+    parts = [
+        "# Reproduction report: Multi-Preference Actor Critic",
+        "",
+        "Made by `snakemake --cores 2 report` (`python -m mpac.report reproduction`) from the "
+        "runs committed under `results/`; rebuilding it from the same runs gives this file again. "
+        "Do not edit by hand.",
+        "",
+        "How to read it. Each claim of the paper (as listed in PAPER_NOTES.md) is checked with "
+        "the runs named beside it, at the scale they were made at: the Pendulum figures at the "
+        "paper's own budget, the ALE artefacts at the small budget (10M steps x 140 runs do not "
+        "fit a laptop; docs/WORKFLOW.md). Groups of runs (seeds) are compared by rliable's "
+        "interquartile mean (IQM) and probability of improvement P(X > Y), with 95% stratified "
+        "percentile-bootstrap intervals over seeds. X is *better* or *worse* than Y only when "
+        "the interval of P(X > Y) excludes 0.5; otherwise there is *no detectable difference*. "
+        "*Learns faster* means better on the area under the evaluation curve. A claim is "
+        f"*pending* while a group it reads has fewer than {MIN_SEEDS} finished seeds, and *not "
+        "testable at this scale* when the runs it needs did not learn measurably at their "
+        "budget.",
+        "",
+        "## Verdicts",
+        "",
+        *summary,
+        "",
+    ]
+    for c in claims:
+        parts += [f"## Claim {c.number}", "", f"> {c.statement}", ""]
+        parts += [f"**Verdict: {c.verdict}** ({c.why}).", ""]
+        for block in c.evidence:
+            parts += [block, ""]
+        for artefact in c.artefacts:
+            if ctx.plan.sweeps[artefact].kind != "table":
+                parts += [f"![{artefact}](reproduction/{artefact}.png)", ""]
+    parts += ["## Table 1, ours beside the paper's", "", to_markdown(table), ""]
+    parts += [
+        "## The base learner against a peer (Stable-Baselines3 A2C)",
+        "",
+        "Our A2C and Stable-Baselines3's A2C with identical settings (mpac/peers/sb3.py: same "
+        "envs and preprocessing, network, Adam, n-step returns, coefficients, budget) and the "
+        "same evaluation. No detectable difference is what a correct base learner should show.",
+        "",
+        *[block + "\n" for block in peer_section(ctx)],
+    ]
+    parts += [
+        "## Where ours differ from the paper, as far as we can tell",
+        "",
+        "- ALE runs have a small fraction of the paper's budget, so their scores are those of "
+        "early learning and are not comparable with Table 1's 10M-step numbers.",
+        "- Pendulum learns from reward x 0.1 (`env.hparams.reward_scale`), a choice not in the "
+        "paper (paper/CHOICES.md): without it our A2C does not learn Pendulum with the paper's "
+        "settings. Returns are reported unscaled.",
+        "- Ms. Pac-Man demonstrations come from a trained agent, not the paper's human player "
+        "(paper/DEMONSTRATIONS.md).",
+        "- Every other open point of the paper, and our choice for it, is in paper/CHOICES.md.",
+        "",
+        "## Runs behind this report",
+        "",
+        inventory(ctx),
+        "",
+        f"Code versions of the runs (commit, number of runs): {code_versions(ctx)}.",
+        "",
+    ]
+    return "\n".join(parts)
+
+
+def make_report(
+    out: str | Path = "paper/REPRODUCTION.md",
+    results: str | Path = "results",
+    sweeps: str | Path = "sweeps",
+    published: str | Path = "paper/published_table1.csv",
+) -> list[Path]:
+    """Write the report and its figures (``<out dir>/reproduction/*.png``); returns the paths."""
+    out = Path(out)
+    ctx = load_context(results, sweeps)
+    pub = load_published(published)
+    claims = [make(ctx) for make in CLAIMS] + [claim_ale(ctx, pub)]
+    figures = draw_figures(ctx, out.parent / "reproduction")
+    text = render(ctx, claims, pub)
+    out.parent.mkdir(parents=True, exist_ok=True)
+    tmp = out.with_name(f".{out.name}.tmp")
+    tmp.write_text(text)
+    tmp.replace(out)
+    return [out, *figures]

@@ -1,0 +1,124 @@
+"""Per-run scores that the claims compare, and the comparison of two groups of runs.
+
+A *score* maps one finished run to one number. Learning speed is the area under the evaluation
+curve (the mean evaluation return over the evaluations after step 0, or over the first or last
+third of them); the final score is the last evaluation, as in Table 1. Two groups are compared by
+rliable's probability of improvement with a stratified bootstrap interval (:mod:`.stats`); a
+difference counts only when the interval excludes 1/2.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import dataclass
+
+import numpy as np
+
+from mpac.report.runs import Run, RunSet
+from mpac.report.stats import Estimate, iqm_ci, poi_ci
+
+Score = Callable[[Run], float]
+BETTER, WORSE, NO_DIFFERENCE = "better", "worse", "no detectable difference"
+TOO_FEW = "too few runs to tell"
+
+
+def _evaluations(run: Run) -> np.ndarray:
+    """Evaluation returns after step 0, in order."""
+    m = run.metrics
+    return m.loc[m["env_steps"] > 0, "eval_return_mean"].to_numpy(dtype=np.float64)
+
+
+def final_score(run: Run) -> float:
+    return run.final_score
+
+
+def initial_score(run: Run) -> float:
+    """The evaluation before any training (step 0)."""
+    m = run.metrics
+    return float(m.loc[m["env_steps"] == 0, "eval_return_mean"].iloc[0])
+
+
+def area(part: str = "all") -> Score:
+    """Mean evaluation return over ``all`` evaluations, or the ``early`` or ``late`` third."""
+
+    def score(run: Run) -> float:
+        x = _evaluations(run)
+        third = max(1, len(x) // 3)
+        window = {"all": x, "early": x[:third], "late": x[-third:]}[part]
+        return float(window.mean()) if len(window) else float("nan")
+
+    score.__name__ = f"area_{part}"
+    return score
+
+
+def column_window(column: str, fraction: float = 0.1, last: bool = True) -> Score:
+    """Mean of a metrics column over the last (or first) ``fraction`` of the evaluations."""
+
+    def score(run: Run) -> float:
+        x = run.metrics.loc[run.metrics["env_steps"] > 0, column].to_numpy(dtype=np.float64)
+        k = max(1, round(len(x) * fraction))
+        window = x[-k:] if last else x[:k]
+        return float(np.nanmean(window)) if len(window) else float("nan")
+
+    return score
+
+
+SCORE_TEXT = {
+    "final_score": "final evaluation",
+    "area_all": "area under the curve (mean over all evaluations)",
+    "area_early": "area under the first third of the curve",
+    "area_late": "area under the last third of the curve",
+}
+
+
+def scores(runset: RunSet, score: Score) -> np.ndarray:
+    return np.array([score(runset.runs[s]) for s in sorted(runset.runs)], dtype=np.float64)
+
+
+@dataclass(frozen=True)
+class Comparison:
+    """Group X against group Y on one score: IQMs with intervals and P(X > Y)."""
+
+    x: str
+    y: str
+    score: str
+    x_iqm: Estimate
+    y_iqm: Estimate
+    poi: Estimate
+
+    @property
+    def relation(self) -> str:
+        """X better, worse, or no detectable difference (the PoI interval holds 1/2)."""
+        if not self.poi.has_interval:
+            return TOO_FEW
+        if self.poi.low > 0.5:
+            return BETTER
+        if self.poi.high < 0.5:
+            return WORSE
+        return NO_DIFFERENCE
+
+
+def compare(x: RunSet, y: RunSet, score: Score, x_name: str = "", y_name: str = "") -> Comparison:
+    sx, sy = scores(x, score), scores(y, score)
+    return Comparison(
+        x=x_name or x.variant.label,
+        y=y_name or y.variant.label,
+        score=score.__name__,
+        x_iqm=iqm_ci(sx),
+        y_iqm=iqm_ci(sy),
+        poi=poi_ci(sx, sy),
+    )
+
+
+def learned(runset: RunSet, name: str = "") -> Comparison:
+    """Did the group learn at all: final evaluations against the same runs' step-0 evaluations."""
+    sx, sy = scores(runset, final_score), scores(runset, initial_score)
+    name = name or runset.variant.label
+    return Comparison(
+        x=f"{name}, final",
+        y=f"{name}, before training",
+        score="final_score",
+        x_iqm=iqm_ci(sx),
+        y_iqm=iqm_ci(sy),
+        poi=poi_ci(sx, sy),
+    )
