@@ -343,6 +343,35 @@ def working_tree_copy(dest: Path) -> Path:
     return dest
 
 
+def fill_reproduction_cache(results: Path) -> None:
+    """Every cell of every sweep at its reproduce_at scale (tests/test_reproduction.py's runs)."""
+    from tests.test_reproduction import write_run as write_reproduction_run
+
+    for sweep in load_sweeps(ROOT / "sweeps").sweeps.values():
+        scale = sweep.reproduce_at
+        for cell in sweep.cells(scale):
+            budget = sweep.budgets[scale]
+            write_reproduction_run(results, scale, cell.env, cell.variant, cell.seed, budget)
+
+
+def test_report_is_rebuilt_from_a_complete_cache_without_training(tmp_path):
+    """`snakemake -n all` plans no training; `snakemake --cores 1 report` writes the report."""
+    work = working_tree_copy(tmp_path / "work")
+    fill_reproduction_cache(work / "results")
+    counts, _ = plan(["all"], work / "results")
+    assert training(counts) == {} and counts["table1"] == 1
+    report = work / "paper" / "REPRODUCTION.md"
+    report.unlink(missing_ok=True)
+    out = snakemake("--cores", "1", "report", cwd=work)
+    assert "rule train" not in out.stdout + out.stderr
+    text = report.read_text()
+    assert "## Verdicts" in text and "**pending" not in text
+    assert (work / "paper" / "reproduction" / "fig1a.png").stat().st_size > 5000
+    first = report.stat().st_mtime_ns
+    snakemake("--cores", "1", "report", cwd=work)  # no outputs: it always runs, from the cache
+    assert report.stat().st_mtime_ns > first and report.read_text() == text
+
+
 @pytest.mark.slow
 @pytest.mark.skipif(
     os.environ.get("MPAC_SMOKE_E2E") != "1", reason="trains every smoke cell; set MPAC_SMOKE_E2E=1"
