@@ -244,6 +244,10 @@ def _parts_verdict(claim: Claim, parts: list[tuple[str, bool]]) -> None:
     claim.why = "every part holds" if not failed else "does not hold: " + "; ".join(failed)
 
 
+def _relation_text(c: Comparison) -> str:
+    return f"{c.relation}: P(X > Y) = {fmt_est(c.poi, 2)}"
+
+
 def gap(c: Comparison) -> float:
     """How much X's IQM exceeds Y's."""
     return c.x_iqm.mean - c.y_iqm.mean
@@ -297,13 +301,19 @@ def claim_demonstrations_pendulum(ctx: Context) -> Claim:
     _parts_verdict(
         claim,
         [
-            ("M-PAC with demonstrations learns faster than A2C", faster[0].relation == BETTER),
+            (
+                f"M-PAC with demonstrations learns faster than A2C ({_relation_text(faster[0])})",
+                faster[0].relation == BETTER,
+            ),
             (
                 "removing reference slows early learning, and by more than late learning "
                 f"(IQM gap {fmt(ref_early)} early, {fmt(ref_late)} late)",
                 no_ref_early[0].relation == BETTER and ref_early > ref_late,
             ),
-            ("removing GAIL slows late learning", no_gail_late[0].relation == BETTER),
+            (
+                f"removing GAIL slows late learning ({_relation_text(no_gail_late[0])})",
+                no_gail_late[0].relation == BETTER,
+            ),
             (
                 "lambda_GAIL ends above lambda_reference (CI of the gap above 0) after "
                 "starting no higher",
@@ -346,7 +356,10 @@ def claim_entropy_conserve_pendulum(ctx: Context) -> Claim:
     _parts_verdict(
         claim,
         [
-            *[(f"{c.x} learns faster than A2C", c.relation == BETTER) for c, _ in rows],
+            *[
+                (f"{c.x} learns faster than A2C ({_relation_text(c)})", c.relation == BETTER)
+                for c, _ in rows
+            ],
             ("the entropy lambda stays 0 in every run", lambda_max == 0.0),
         ],
     )
@@ -500,6 +513,20 @@ def inventory(ctx: Context) -> str:
     return "\n".join(lines)
 
 
+def largest_lambdas(ctx: Context, env: str = "pendulum") -> str:
+    """The largest multiplier each preference reached in any M-PAC run on ``env``."""
+    largest: dict[str, float] = {}
+    for groups in ctx.runsets.values():
+        for (group_env, _), g in groups.items():
+            if group_env != env:
+                continue
+            for r in g.runs.values():
+                for pref in g.variant.preferences:
+                    value = float(r.metrics[f"lambda/{pref}"].max())
+                    largest[pref] = max(largest.get(pref, 0.0), value)
+    return ", ".join(f"{k} {fmt(v)}" for k, v in sorted(largest.items())) or "no runs yet"
+
+
 def code_versions(ctx: Context) -> str:
     """Each code version the runs were made with, and how many runs (a shared run counts once)."""
     by_path = {
@@ -610,6 +637,11 @@ def render(ctx: Context, claims: list[Claim], published) -> str:
         "",
         "- ALE runs have a small fraction of the paper's budget, so their scores are those of "
         "early learning and are not comparable with Table 1's 10M-step numbers.",
+        "- The multipliers stay small at the paper's lambda learning rate (1e-4, from 0): the "
+        f"largest each reached in any Pendulum run is {largest_lambdas(ctx)}. A constraint that "
+        "does not bind (entropy: KL to uniform stays under its threshold) leaves lambda at 0, "
+        "and a small lambda weighs little against the policy gradient, so M-PAC's curves can "
+        "track A2C's closely (runs of one seed share env seeds and initial weights).",
         "- Pendulum learns from reward x 0.1 (`env.hparams.reward_scale`), a choice not in the "
         "paper (paper/CHOICES.md): without it our A2C does not learn Pendulum with the paper's "
         "settings. Returns are reported unscaled.",
