@@ -333,7 +333,11 @@ def claim_entropy_conserve_pendulum(ctx: Context) -> Claim:
     )
     g = {v.id: ctx.group("fig1b", "pendulum", v.id) for v in ctx.plan.sweeps["fig1b"].variants}
     rows = [_pair(g[v], g["a2c"], area("all")) for v in ("mpac", "mpac-entropy", "mpac-conserve")]
-    finals = [_pair(g[v], g["a2c"], final_score) for v in ("mpac", "mpac-entropy", "mpac-conserve")]
+    finals = [
+        _pair(g[v], g["a2c"], score)
+        for score in (final_score, area("last10"))
+        for v in ("mpac", "mpac-entropy", "mpac-conserve")
+    ]
     claim.evidence.append(
         "Pendulum, paper budget, no demonstrations (Fig. 1b).\n\n" + comparison_table(rows + finals)
     )
@@ -487,8 +491,8 @@ def peer_section(ctx: Context) -> list[str]:
         rows = []
         for env in sweep.envs:
             ours, peer = ctx.group(artefact, env, "a2c"), ctx.group(artefact, env, "sb3-a2c")
-            rows.append(_pair(ours, peer, final_score, f"ours, {env}", f"SB3, {env}"))
-            rows.append(_pair(ours, peer, area("all"), f"ours, {env}", f"SB3, {env}"))
+            for score in (final_score, area("last10"), area("all")):
+                rows.append(_pair(ours, peer, score, f"ours, {env}", f"SB3, {env}"))
         budget = describe_budget(sweep.budgets[sweep.reproduce_at])
         out.append(
             f"**{sweep.title}** ({sweep.reproduce_at} scale: {budget}).\n\n"

@@ -39,12 +39,13 @@ def initial_score(run: Run) -> float:
 
 
 def area(part: str = "all") -> Score:
-    """Mean evaluation return over ``all`` evaluations, or the ``early`` or ``late`` third."""
+    """Mean evaluation return over ``all`` evaluations, the ``early`` or ``late`` third, or the
+    ``last10`` percent (a final score less noisy than the last evaluation alone)."""
 
     def score(run: Run) -> float:
         x = _evaluations(run)
-        third = max(1, len(x) // 3)
-        window = {"all": x, "early": x[:third], "late": x[-third:]}[part]
+        third, tenth = max(1, len(x) // 3), max(1, round(len(x) / 10))
+        window = {"all": x, "early": x[:third], "late": x[-third:], "last10": x[-tenth:]}[part]
         return float(window.mean()) if len(window) else float("nan")
 
     score.__name__ = f"area_{part}"
@@ -68,6 +69,7 @@ SCORE_TEXT = {
     "area_all": "area under the curve (mean over all evaluations)",
     "area_early": "area under the first third of the curve",
     "area_late": "area under the last third of the curve",
+    "area_last10": "mean of the last 10% of evaluations",
 }
 
 
