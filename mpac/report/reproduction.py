@@ -493,10 +493,28 @@ def peer_section(ctx: Context) -> list[str]:
             ours, peer = ctx.group(artefact, env, "a2c"), ctx.group(artefact, env, "sb3-a2c")
             for score in (final_score, area("last10"), area("all")):
                 rows.append(_pair(ours, peer, score, f"ours, {env}", f"SB3, {env}"))
+            # a check is only as sharp as the learning it compares: did either learn at all?
+            rows.append((learned(ours, f"ours, {env}"), (ours.n, ours.n)))
+            rows.append((learned(peer, f"SB3, {env}"), (peer.n, peer.n)))
         budget = describe_budget(sweep.budgets[sweep.reproduce_at])
+        idle = [
+            env
+            for env in sweep.envs
+            if any(
+                learned(ctx.group(artefact, env, v)).relation != BETTER for v in ("a2c", "sb3-a2c")
+            )
+        ]
+        caveat = (
+            f"\n\nOn {', '.join(idle)} at least one learner did not learn measurably at this "
+            "budget (final against step-0 evaluations), so there the check can only show that "
+            "both start and stay level, not that they learn alike."
+            if idle
+            else ""
+        )
         out.append(
             f"**{sweep.title}** ({sweep.reproduce_at} scale: {budget}).\n\n"
             + comparison_table(rows)
+            + caveat
             + f"\n\n![{artefact}](reproduction/{artefact}.png)"
         )
     return out
