@@ -118,7 +118,7 @@ def curves_figure(
         fig, axes = plt.subplots(1, 1, figsize=(7.5, 5.0), squeeze=False)
     else:
         cols = 2
-        rows = math.ceil((len(envs) + 1) / cols)  # one spare cell holds the legend
+        rows = math.ceil(len(envs) / cols)  # each panel carries its own legend
         fig, axes = plt.subplots(rows, cols, figsize=(11, 3.0 * rows), squeeze=False)
     flat = list(axes.flat)
     used = []

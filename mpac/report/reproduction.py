@@ -37,7 +37,7 @@ from mpac.report.scores import (
     learned,
     scores,
 )
-from mpac.report.stats import Estimate, bootstrap_ci
+from mpac.report.stats import Estimate, bootstrap_ci, iqm_ci
 from mpac.report.sweeps import Plan, describe_budget, load_sweeps
 from mpac.report.table import build_table1, load_published, to_markdown
 
@@ -227,8 +227,6 @@ def claim_constraints(ctx: Context) -> Claim:
 
 
 def iqm_or_nan(values: np.ndarray) -> Estimate:
-    from mpac.report.stats import iqm_ci
-
     values = values[~np.isnan(values)]
     return iqm_ci(values) if len(values) else Estimate(math.nan, math.nan, math.nan, 0)
 
