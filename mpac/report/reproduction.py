@@ -17,6 +17,7 @@ The report holds no timestamp, so a rebuild from the same runs gives the same fi
 
 from __future__ import annotations
 
+import json
 import math
 from collections.abc import Callable
 from dataclasses import dataclass, field
@@ -547,6 +548,18 @@ def largest_lambdas(ctx: Context, env: str = "pendulum") -> str:
     return ", ".join(f"{k} {fmt(v)}" for k, v in sorted(largest.items())) or "no runs yet"
 
 
+def experts(ctx: Context) -> str:
+    """Each expert behind the demonstrations: env, scale and its final evaluation score."""
+    found = []
+    for path in sorted(ctx.results.glob("*/experts/*/summary.json")):
+        s = json.loads(path.read_text())
+        found.append(
+            f"{s['env']} ({s['scale']} scale, {s['env_steps']:,} steps): "
+            f"{fmt(s['final_score'])} ± {fmt(s['final_score_std'])}"
+        )
+    return "; ".join(found) or "none committed"
+
+
 def code_versions(ctx: Context) -> str:
     """Each code version the runs were made with, and how many runs (a shared run counts once)."""
     by_path = {
@@ -642,7 +655,7 @@ def render(ctx: Context, claims: list[Claim], published) -> str:
         for artefact in c.artefacts:
             if ctx.plan.sweeps[artefact].kind != "table":
                 parts += [f"![{artefact}](reproduction/{artefact}.png)", ""]
-    parts += ["## Table 1, ours beside the paper's", "", to_markdown(table), ""]
+    parts += ["## Table 1, ours beside the paper's", "", to_markdown(table, title=False), ""]
     parts += [
         "## The base learner against a peer (Stable-Baselines3 A2C)",
         "",
@@ -665,8 +678,9 @@ def render(ctx: Context, claims: list[Claim], published) -> str:
         "- Pendulum learns from reward x 0.1 (`env.hparams.reward_scale`), a choice not in the "
         "paper (paper/CHOICES.md): without it our A2C does not learn Pendulum with the paper's "
         "settings. Returns are reported unscaled.",
-        "- Ms. Pac-Man demonstrations come from a trained agent, not the paper's human player "
-        "(paper/DEMONSTRATIONS.md).",
+        "- Demonstrations come from an A2C expert trained by the workflow at the artefact's "
+        "scale, not from the paper's human player on Ms. Pac-Man (paper/DEMONSTRATIONS.md). "
+        f"The experts' final evaluation (mean ± std over episodes): {experts(ctx)}.",
         "- Every other open point of the paper, and our choice for it, is in paper/CHOICES.md.",
         "",
         "## Runs behind this report",

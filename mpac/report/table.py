@@ -131,15 +131,15 @@ def _cells(row: pd.Series, latex: bool) -> list[str]:
     return cells
 
 
-def to_markdown(table: Table1) -> str:
+def to_markdown(table: Table1, title: bool = True) -> str:
+    """Table 1 as markdown; ``title=False`` leaves out the heading, for embedding in a report."""
     head = [
         "Game",
         *[f"{label} (ours)" for _, label in OURS],
         *[f"{label} [{src}]" for _, label, src in PUBLISHED],
     ]
     lines = [
-        "# Table 1: Comparison on ALE",
-        "",
+        *(["# Table 1: Comparison on ALE", ""] if title else []),
         table.caption(),
         "",
         "| " + " | ".join(head) + " |",
