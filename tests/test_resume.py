@@ -23,13 +23,19 @@ def start(run_dir: Path, *args: str) -> subprocess.Popen:
     return subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, env=env)
 
 
+def checkpoint_epoch(run_dir: Path) -> int:
+    return torch.load(run_dir / "checkpoint.pt", weights_only=False)["epoch"]
+
+
 def kill_mid_epoch(proc: subprocess.Popen, run_dir: Path, after_epoch: int) -> pd.DataFrame:
     """SIGKILL ``proc`` a little after its checkpoint of ``after_epoch``; the rows seen then."""
     deadline = time.time() + 240
     while time.time() < deadline:
+        # The epoch's metrics row lands before its checkpoint, so wait for the checkpoint itself
+        # (written atomically); under load the gap between the two can outlast the sleep below.
         if (run_dir / "checkpoint.pt").exists():
             rows = pd.read_csv(run_dir / "metrics.csv")
-            if rows.epoch.max() >= after_epoch:
+            if rows.epoch.max() >= after_epoch and checkpoint_epoch(run_dir) >= after_epoch:
                 break
         assert proc.poll() is None, proc.stderr.read().decode()
         time.sleep(0.05)
