@@ -394,6 +394,16 @@ def claim_demonstrations_pacman(ctx: Context) -> Claim:
     claim.evidence.append(
         f"Ms. Pac-Man, {_budget_share(ctx, 'fig3')}.\n\n" + comparison_table([speed, final, check])
     )
+    expert = expert_summary(ctx, "ms_pacman", ctx.scale("fig3"))
+    if expert:
+        claim.evidence.append(
+            "The demonstrations come from an A2C expert trained by the workflow at this scale; it "
+            f"scored {fmt(expert['final_score'])} ± {fmt(expert['final_score_std'])} (mean ± std "
+            f"over {expert['budget']['eval_episodes']} episodes), against a final-evaluation IQM "
+            f"of {fmt(final[0].y_iqm.mean)} for M-PAC without demonstrations: the demonstrations "
+            f"show play {'better' if expert['final_score'] > final[0].y_iqm.mean else 'no better'}"
+            " than M-PAC reaches without them (the paper's came from a human player)."
+        )
     wait = pending([base, demos])
     if wait:
         claim.verdict, claim.why = PENDING, wait
@@ -546,6 +556,11 @@ def largest_lambdas(ctx: Context, env: str = "pendulum") -> str:
                     value = float(r.metrics[f"lambda/{pref}"].max())
                     largest[pref] = max(largest.get(pref, 0.0), value)
     return ", ".join(f"{k} {fmt(v)}" for k, v in sorted(largest.items())) or "no runs yet"
+
+
+def expert_summary(ctx: Context, env: str, scale: str) -> dict | None:
+    path = ctx.results / scale / "experts" / env / "summary.json"
+    return json.loads(path.read_text()) if path.exists() else None
 
 
 def experts(ctx: Context) -> str:
