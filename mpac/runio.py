@@ -38,17 +38,29 @@ def write_json(path: str | Path, data: Any) -> None:
     write_text(path, json.dumps(data, indent=2, sort_keys=True) + "\n")
 
 
-def code_version() -> str:
-    """The git commit of the code (with ``-dirty`` if it has local changes), else the version."""
-    root = Path(__file__).resolve().parent.parent
+# The workflow's outputs, not its code: rewriting a committed run (a forced rerun) or the report
+# while a run trains must not mark that run's code as dirty.
+OUTPUT_DIRS = ("results", "paper")
+
+
+def code_version(root: Path | None = None) -> str:
+    """The git commit of the code, with ``-dirty`` if files outside ``OUTPUT_DIRS`` have changes
+    (untracked ones included), else the package version."""
+    root = root or Path(__file__).resolve().parent.parent
     try:
-        out = subprocess.run(
-            ["git", "describe", "--always", "--dirty", "--abbrev=12"],
-            cwd=root, capture_output=True, text=True, timeout=10, check=True,
-        )  # fmt: skip
-        return out.stdout.strip()
+        commit = _git(root, "rev-parse", "--short=12", "HEAD")
+        excluded = [f":(exclude){d}" for d in OUTPUT_DIRS]
+        changes = _git(root, "status", "--porcelain", "--", ".", *excluded)
+        return commit + ("-dirty" if changes else "")
     except (OSError, subprocess.SubprocessError):
         return f"mpac-{metadata.version('mpac')}"
+
+
+def _git(root: Path, *args: str) -> str:
+    out = subprocess.run(
+        ["git", *args], cwd=root, capture_output=True, text=True, timeout=10, check=True
+    )
+    return out.stdout.strip()
 
 
 def machine_info() -> dict[str, Any]:
