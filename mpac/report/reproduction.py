@@ -235,16 +235,18 @@ def iqm_or_nan(values: np.ndarray) -> Estimate:
 # --- claims 2 and 3: Pendulum ------------------------------------------------------------------
 
 
-def _parts_verdict(claim: Claim, parts: list[tuple[str, bool]]) -> None:
-    lines = [f"- {'holds' if ok else 'does not hold'}: {text}" for text, ok in parts]
+def _parts_verdict(claim: Claim, parts: list[tuple[str, str, bool]]) -> None:
+    """Each part is (what the paper says, what we found, whether the finding bears it out)."""
+    text = {part: f"*{part}* (found: {found})" for part, found, _ in parts}
+    lines = [f"- {'holds' if ok else 'does not hold'}: {text[part]}" for part, _, ok in parts]
     claim.evidence.append("Parts of the claim:\n\n" + "\n".join(lines))
-    failed = [text for text, ok in parts if not ok]
+    failed = [text[part] for part, _, ok in parts if not ok]
     claim.verdict = NOT_SUPPORTED if failed else SUPPORTED
     claim.why = "every part holds" if not failed else "does not hold: " + "; ".join(failed)
 
 
 def _relation_text(c: Comparison) -> str:
-    return f"{c.relation}: P(X > Y) = {fmt_est(c.poi, 2)}"
+    return f"{c.relation}, P(X > Y) = {fmt_est(c.poi, 2)}"
 
 
 def gap(c: Comparison) -> float:
@@ -301,21 +303,26 @@ def claim_demonstrations_pendulum(ctx: Context) -> Claim:
         claim,
         [
             (
-                f"M-PAC with demonstrations learns faster than A2C ({_relation_text(faster[0])})",
+                "M-PAC with demonstrations learns faster than A2C",
+                _relation_text(faster[0]),
                 faster[0].relation == BETTER,
             ),
             (
-                "removing reference slows early learning, and by more than late learning "
-                f"(IQM gap {fmt(ref_early)} early, {fmt(ref_late)} late)",
+                "removing reference slows early learning, and by more than late learning",
+                f"early {_relation_text(no_ref_early[0])}; IQM gap {fmt(ref_early)} early, "
+                f"{fmt(ref_late)} late",
                 no_ref_early[0].relation == BETTER and ref_early > ref_late,
             ),
             (
-                f"removing GAIL slows late learning ({_relation_text(no_gail_late[0])})",
+                "removing GAIL slows late learning",
+                _relation_text(no_gail_late[0]),
                 no_gail_late[0].relation == BETTER,
             ),
             (
-                "lambda_GAIL ends above lambda_reference (CI of the gap above 0) after "
-                "starting no higher",
+                "lambda_GAIL climbs relative to lambda_reference and ends above it "
+                "(the CI of their gap over the last 10% above 0)",
+                f"lambda_GAIL - lambda_reference is {fmt_est(early_gap)} over the first 10%, "
+                f"{fmt_est(late_gap)} over the last 10%",
                 late_gap.has_interval and late_gap.low > 0 and early_gap.mean <= late_gap.mean,
             ),
         ],
@@ -360,10 +367,14 @@ def claim_entropy_conserve_pendulum(ctx: Context) -> Claim:
         claim,
         [
             *[
-                (f"{c.x} learns faster than A2C ({_relation_text(c)})", c.relation == BETTER)
+                (f"{c.x} learns faster than A2C", _relation_text(c), c.relation == BETTER)
                 for c, _ in rows
             ],
-            ("the entropy lambda stays 0 in every run", lambda_max == 0.0),
+            (
+                "the entropy lambda stays 0 in every run",
+                f"the largest logged is {fmt(lambda_max)}",
+                lambda_max == 0.0,
+            ),
         ],
     )
     return claim
@@ -415,7 +426,10 @@ def claim_demonstrations_pacman(ctx: Context) -> Claim:
         )
     else:
         claim.verdict = SUPPORTED if speed[0].relation == BETTER else NOT_SUPPORTED
-        claim.why = f"M-PAC with demonstrations is {speed[0].relation} on the area under the curve"
+        claim.why = (
+            "M-PAC with demonstrations against M-PAC without, on the area under the curve: "
+            + _relation_text(speed[0])
+        )
     return claim
 
 
