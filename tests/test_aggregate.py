@@ -176,6 +176,18 @@ def test_table1_bolds_the_best_as_the_paper_and_prints_scale_and_budget(cache, t
         assert needle in tex
 
 
+def test_means_that_print_alike_are_both_bold(cache, tmp_path, plan):
+    """Bold compares what the reader sees: 120.04 and 120.01 both print 120.0, a tie."""
+    for variant, final in (("a2c", 120.04), ("mpac", 120.01)):
+        for seed_dir in (cache / SCALE / "runs" / "pong" / variant).iterdir():
+            summary = json.loads((seed_dir / "summary.json").read_text())
+            (seed_dir / "summary.json").write_text(json.dumps({**summary, "final_score": final}))
+    _, md, _ = table(cache, tmp_path)
+    pong = next(line for line in md.splitlines() if line.startswith("| Pong"))
+    cells = [c.strip() for c in pong.strip("|").split("|")]
+    assert cells[1].startswith("**120.0**") and cells[2].startswith("**120.0**")
+
+
 def test_a_missing_seed_shows_as_fewer_seeds(cache, tmp_path, plan):
     gone = cache / SCALE / "runs" / "pong" / "mpac" / "seed1"
     (gone / "summary.json").unlink()  # an unfinished run: metrics but no summary

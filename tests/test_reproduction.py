@@ -19,8 +19,17 @@ from rliable import metrics
 from scipy import stats as scipy_stats
 
 from mpac.report import reproduction as rep
-from mpac.report.scores import BETTER, NO_DIFFERENCE, WORSE, area, compare, learned
+from mpac.report.scores import (
+    BETTER,
+    NO_DIFFERENCE,
+    WORSE,
+    Comparison,
+    area,
+    compare,
+    learned,
+)
 from mpac.report.stats import (
+    Estimate,
     _poi,
     iqm,
     iqm_ci,
@@ -184,6 +193,41 @@ def test_a_claim_that_the_runs_contradict_is_not_supported(cache, tmp_path):
     claim = claims(results)[3]
     assert claim.verdict == rep.NOT_SUPPORTED
     assert "M-PAC (entropy) learns faster than A2C" in claim.why
+
+
+def test_constraints_that_cost_reward_do_not_support_claim_1(cache, tmp_path):
+    """M-PAC (conserve) meets its constraint but ends far below A2C: claim 1 no longer holds."""
+    import shutil
+
+    results = tmp_path / "results"
+    shutil.copytree(cache, results)
+    for seed_dir in (results / "paper" / "runs" / "pendulum" / "mpac-conserve").iterdir():
+        m = pd.read_csv(seed_dir / "metrics.csv")
+        m["eval_return_mean"] = -1500.0 + m["epoch"]  # no learning
+        m.to_csv(seed_dir / "metrics.csv", index=False)
+    claim = claims(results)[1]
+    assert claim.verdict == rep.NOT_SUPPORTED
+    assert "no group ends worse than A2C" in claim.why and "worse: M-PAC (conserve)" in claim.why
+
+
+def _comparison(relation: str) -> Comparison:
+    poi = {BETTER: (0.8, 0.6, 0.95), WORSE: (0.2, 0.05, 0.4), NO_DIFFERENCE: (0.5, 0.2, 0.8)}
+    iqm = Estimate(1.0, 0.5, 1.5, 10)
+    return Comparison("M-PAC", "A2C", "final_score", iqm, iqm, Estimate(*poi[relation], 10))
+
+
+@pytest.mark.parametrize(
+    ("relation", "mpac", "outcome"),
+    [
+        (BETTER, (110, 105, 115), "beats"),  # better than our A2C, interval above PPO's 100
+        (BETTER, (102, 95, 110), "ties"),  # its interval holds PPO's number
+        (NO_DIFFERENCE, (110, 105, 115), "ties"),
+        (BETTER, (90, 85, 95), "loses"),  # below PPO
+        (WORSE, (110, 105, 115), "loses"),  # worse than our A2C
+    ],
+)
+def test_an_ale_game_is_won_only_against_both_baselines(relation, mpac, outcome):
+    assert rep.ale_outcome(_comparison(relation), Estimate(*mpac, 10), ppo=100.0) == outcome
 
 
 def test_too_few_seeds_leave_a_claim_pending_and_say_which(cache, tmp_path):

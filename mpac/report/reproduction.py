@@ -30,6 +30,7 @@ from mpac.report.runs import RunSet, collect, left_out_notes
 from mpac.report.scores import (
     BETTER,
     SCORE_TEXT,
+    WORSE,
     Comparison,
     area,
     column_window,
@@ -167,15 +168,22 @@ def lambda_follows_violation(run, pref: str) -> tuple[int, int]:
 def claim_constraints(ctx: Context) -> Claim:
     claim = Claim(
         1,
-        "M-PAC respects the constraints while maximising reward (lambda rises when a preference "
-        "is violated, returns to 0 when it is satisfied).",
+        "M-PAC respects the constraints while maximising reward: a preference's lambda rises "
+        "while it is violated beyond its threshold, to a value that holds it there.",
         ("fig1a", "fig1b", "fig2"),
     )
-    groups = [
-        ctx.group("fig1a", "pendulum", "mpac-all"),
-        ctx.group("fig1b", "pendulum", "mpac"),
-        ctx.group("fig1b", "pendulum", "mpac-entropy"),
-        ctx.group("fig1b", "pendulum", "mpac-conserve"),
+    baselines = {"fig1a": ctx.group("fig1a", "pendulum", "a2c")}
+    baselines["fig1b"] = ctx.group("fig1b", "pendulum", "a2c")
+    figure_of = {
+        ("fig1a", "mpac-all"): "fig1a",
+        ("fig1b", "mpac"): "fig1b",
+        ("fig1b", "mpac-entropy"): "fig1b",
+        ("fig1b", "mpac-conserve"): "fig1b",
+    }
+    groups = [ctx.group(artefact, "pendulum", v) for artefact, v in figure_of]
+    reward = [
+        _pair(g, baselines[artefact], area("last10"))
+        for g, artefact in zip(groups, figure_of.values(), strict=True)
     ]
     rows = [
         "| run group | preference | threshold | final constraint value, IQM [95% CI] "
@@ -209,21 +217,51 @@ def claim_constraints(ctx: Context) -> Claim:
     claim.evidence.append(
         "Pendulum, paper budget. *Final* is the mean over the last 10% of evaluations; a "
         f"constraint is *met* when its final value is at most its threshold + "
-        f"{CONSTRAINT_TOLERANCE:.0%} (an active constraint settles at its threshold). "
-        "Reward is compared in claims 2 and 3.\n\n" + "\n".join(rows)
+        f"{CONSTRAINT_TOLERANCE:.0%} (a binding constraint settles near its threshold, one "
+        "that does not bind stays below it). Lambda *moved as the rule says* in an epoch when "
+        "it rose while the constraint was above its threshold, or fell (or stayed at 0) while "
+        "it was below.\n\n" + "\n".join(rows)
     )
-    wait = pending(groups)
+    claim.evidence.append(
+        "PAPER_NOTES.md adds that lambda *returns to 0 when the preference is satisfied*; the "
+        'paper does not say so (it says the reference and conserve lambdas shoot up "to a value '
+        'where it can control these values according to the threshold"), so that is not a part '
+        "of the verdict; the last column shows it. A satisfied constraint lowers lambda by only "
+        "the learning rate (1e-4) times its slack per update, so a lambda that rose far "
+        "(reference) cannot fall back to 0 within the budget.\n\n"
+        "Reward, while the constraints hold: each group above against the A2C of its figure, on "
+        "the mean of the last 10% of evaluations.\n\n" + comparison_table(reward)
+    )
+    wait = pending([*groups, *baselines.values()])
     if wait:
         claim.verdict, claim.why = PENDING, wait
         return claim
     share, moved = met / max(pairs, 1), agree / max(total, 1)
-    rule = (
-        f"{met} of {pairs} (run, preference) pairs meet their constraint at the end "
-        f"({share:.0%}), and lambda moved as the rule says in {moved:.1%} of epochs "
-        f"(both must be at least {MIN_SHARE:.0%})"
+    by_relation: dict[str, list[str]] = {}
+    for c, _ in reward:
+        by_relation.setdefault(c.relation, []).append(c.x)
+    _parts_verdict(
+        claim,
+        [
+            (
+                f"the constraints hold at the end (in at least {MIN_SHARE:.0%} of (run, "
+                "preference) pairs)",
+                f"{met} of {pairs} ({share:.0%})",
+                share >= MIN_SHARE,
+            ),
+            (
+                f"lambda rises while its preference is violated and falls while it is not (in "
+                f"at least {MIN_SHARE:.0%} of epochs)",
+                f"{agree} of {total} epochs ({moved:.1%})",
+                moved >= MIN_SHARE,
+            ),
+            (
+                "reward is not given up for them: no group ends worse than A2C",
+                "; ".join(f"{r}: {', '.join(xs)}" for r, xs in sorted(by_relation.items())),
+                WORSE not in by_relation,
+            ),
+        ],
     )
-    claim.verdict = SUPPORTED if share >= MIN_SHARE and moved >= MIN_SHARE else NOT_SUPPORTED
-    claim.why = rule
     return claim
 
 
@@ -242,7 +280,10 @@ def _parts_verdict(claim: Claim, parts: list[tuple[str, str, bool]]) -> None:
     claim.evidence.append("Parts of the claim:\n\n" + "\n".join(lines))
     failed = [text[part] for part, _, ok in parts if not ok]
     claim.verdict = NOT_SUPPORTED if failed else SUPPORTED
-    claim.why = "every part holds" if not failed else "does not hold: " + "; ".join(failed)
+    if failed:
+        claim.why = "does not hold: " + "; ".join(failed)
+    else:
+        claim.why = "every part holds: " + "; ".join(text.values())
 
 
 def _relation_text(c: Comparison) -> str:
@@ -262,17 +303,36 @@ def lambda_gap(group: RunSet, a: str, b: str, last: bool) -> Estimate:
     return bootstrap_ci(gap)
 
 
+def lambda_path(group: RunSet, pref: str) -> str:
+    """Where the seed-mean lambda of ``pref`` peaks, and where it ends (last 10% of evaluations)."""
+    curves = [r.metrics.set_index("env_steps")[f"lambda/{pref}"] for r in group.runs.values()]
+    if not curves:
+        return "has no runs"
+    mean = np.mean(np.vstack([c.to_numpy(dtype=np.float64) for c in curves]), axis=0)
+    steps = curves[0].index.to_numpy()
+    peak = int(np.argmax(mean))
+    end = float(np.mean(mean[-max(1, round(len(mean) / 10)) :]))
+    return (
+        f"peaks at {fmt(mean[peak])} at step {steps[peak]:,} of {steps[-1]:,} (mean over seeds) "
+        f"and is {fmt(end)} over the last 10%"
+    )
+
+
 def claim_demonstrations_pendulum(ctx: Context) -> Claim:
     claim = Claim(
         2,
-        "With demonstrations, reference and GAIL preferences learn faster than A2C on Pendulum; "
-        "reference helps most early, GAIL later (its lambda climbs and overtakes BC's).",
+        "With demonstrations on Pendulum, both the reference (behaviour cloning) and the GAIL "
+        "preference guide M-PAC to the optimal behaviour faster than A2C; the reference helps "
+        "most early, and lambda_GAIL keeps climbing until it is weighted more than "
+        "lambda_reference.",
         ("fig1a", "fig2"),
     )
     g = {v.id: ctx.group("fig1a", "pendulum", v.id) for v in ctx.plan.sweeps["fig1a"].variants}
     wait = pending(list(g.values()))
     everything, a2c = g["mpac-all"], g["a2c"]
     faster = _pair(everything, a2c, area("all"))
+    bc_only = _pair(g["mpac-all-no-gail"], a2c, area("all"))
+    gail_only = _pair(g["mpac-all-no-reference"], a2c, area("all"))
     no_ref_early = _pair(everything, g["mpac-all-no-reference"], area("early"))
     no_ref_late = _pair(everything, g["mpac-all-no-reference"], area("late"))
     no_gail_early = _pair(everything, g["mpac-all-no-gail"], area("early"))
@@ -285,15 +345,31 @@ def claim_demonstrations_pendulum(ctx: Context) -> Claim:
         "Pendulum, paper budget, with demonstrations (Fig. 1a). X = M-PAC with all four "
         "preferences.\n\n"
         + comparison_table(
-            [faster, no_ref_early, no_ref_late, no_gail_early, no_gail_late, *ablations]
+            [
+                faster,
+                bc_only,
+                gail_only,
+                no_ref_early,
+                no_ref_late,
+                no_gail_early,
+                no_gail_late,
+                *ablations,
+            ]
         )
     )
     early_gap = lambda_gap(everything, "gail", "reference", last=False)
     late_gap = lambda_gap(everything, "gail", "reference", last=True)
+    gail_path = lambda_path(everything, "gail")
     claim.evidence.append(
         "Multipliers of M-PAC (all four), Fig. 2: lambda_GAIL - lambda_reference, mean over "
         f"seeds [95% bootstrap CI]: first 10% of training {fmt_est(early_gap)}, last 10% "
-        f"{fmt_est(late_gap)} (n = {late_gap.n})."
+        f"{fmt_est(late_gap)} (n = {late_gap.n}). lambda_GAIL itself {gail_path}."
+    )
+    claim.evidence.append(
+        'PAPER_NOTES.md reads "GAIL later" as *removing GAIL slows late learning*; the paper '
+        'says it of lambda (Fig. 2: GAIL "is increasingly employed during later stages"), so '
+        "the lambda part is the one checked. The rows without GAIL show the ablation: "
+        f"{_relation_text(no_gail_late[0])} on the last third."
     )
     if wait:
         claim.verdict, claim.why = PENDING, wait
@@ -308,21 +384,26 @@ def claim_demonstrations_pendulum(ctx: Context) -> Claim:
                 faster[0].relation == BETTER,
             ),
             (
+                "the reference alone (without GAIL) learns faster than A2C",
+                _relation_text(bc_only[0]),
+                bc_only[0].relation == BETTER,
+            ),
+            (
+                "GAIL alone (without the reference) learns faster than A2C",
+                _relation_text(gail_only[0]),
+                gail_only[0].relation == BETTER,
+            ),
+            (
                 "removing reference slows early learning, and by more than late learning",
                 f"early {_relation_text(no_ref_early[0])}; IQM gap {fmt(ref_early)} early, "
                 f"{fmt(ref_late)} late",
                 no_ref_early[0].relation == BETTER and ref_early > ref_late,
             ),
             (
-                "removing GAIL slows late learning",
-                _relation_text(no_gail_late[0]),
-                no_gail_late[0].relation == BETTER,
-            ),
-            (
                 "lambda_GAIL climbs relative to lambda_reference and ends above it "
                 "(the CI of their gap over the last 10% above 0)",
                 f"lambda_GAIL - lambda_reference is {fmt_est(early_gap)} over the first 10%, "
-                f"{fmt_est(late_gap)} over the last 10%",
+                f"{fmt_est(late_gap)} over the last 10%; lambda_GAIL {gail_path}",
                 late_gap.has_interval and late_gap.low > 0 and early_gap.mean <= late_gap.mean,
             ),
         ],
@@ -347,19 +428,22 @@ def claim_entropy_conserve_pendulum(ctx: Context) -> Claim:
     claim.evidence.append(
         "Pendulum, paper budget, no demonstrations (Fig. 1b).\n\n" + comparison_table(rows + finals)
     )
+    # the paper says it of Fig. 2 (all four, with demonstrations); PAPER_NOTES puts it here
+    with_entropy = [g["mpac"], g["mpac-entropy"], ctx.group("fig2", "pendulum", "mpac-all")]
     lambda_max = max(
-        (
-            float(r.metrics["lambda/entropy"].max())
-            for v in ("mpac", "mpac-entropy")
-            for r in g[v].runs.values()
-        ),
+        (float(r.metrics["lambda/entropy"].max()) for x in with_entropy for r in x.runs.values()),
         default=math.nan,
     )
     claim.evidence.append(
-        f"Largest entropy multiplier logged in any run of M-PAC (entropy + conserve) or "
-        f"M-PAC (entropy): {fmt(lambda_max)}."
+        "Largest entropy multiplier logged in any run of "
+        + ", ".join(x.variant.label for x in with_entropy[:2])
+        + f" (Fig. 1b) or {with_entropy[2].variant.label} (Fig. 2, where the paper says it): "
+        f"{fmt(lambda_max)}. Our choices make it likely: with 11 torque values the KL to the "
+        "uniform policy is at most log 11 = 2.40 against a threshold of 2, so the constraint "
+        "binds only near a deterministic policy, and M-PAC keeps A2C's entropy bonus "
+        "(paper/CHOICES.md)."
     )
-    wait = pending(list(g.values()))
+    wait = pending([*g.values(), with_entropy[2]])
     if wait:
         claim.verdict, claim.why = PENDING, wait
         return claim
@@ -428,8 +512,13 @@ def claim_demonstrations_pacman(ctx: Context) -> Claim:
         claim.verdict = SUPPORTED if speed[0].relation == BETTER else NOT_SUPPORTED
         claim.why = (
             "M-PAC with demonstrations against M-PAC without, on the area under the curve: "
-            + _relation_text(speed[0])
+            f"{_relation_text(speed[0])}, at {_budget_share(ctx, 'fig3')}"
         )
+        if expert:
+            claim.why += (
+                f", with demonstrations from an A2C expert scoring {fmt(expert['final_score'])} "
+                f"against {fmt(final[0].y_iqm.mean)} for M-PAC without them (the paper's: a human)"
+            )
     return claim
 
 
@@ -438,11 +527,11 @@ def published_tally(published) -> tuple[str, str]:
     lines, wins = [], []
     for _, row in published.iterrows():
         mpac = float(row["mpac_paper_mpac"])
-        best = max(float(row["mpac_paper_a2c"]), float(row["mpac_paper_ppo"]))
-        rel = mpac / best - 1
+        best = max(row["mpac_paper_a2c"], row["mpac_paper_ppo"], key=float)
+        rel = mpac / float(best) - 1
         wins.append(rel > 0)
         lines.append(
-            f"| {row['game']} | {row['mpac_paper_mpac']} | {fmt(best)} | {rel:+.1%} "
+            f"| {row['game']} | {row['mpac_paper_mpac']} | {best} | {rel:+.1%} "
             f"| {'higher' if rel > 0 else 'lower'} |"
         )
     table = "\n".join(
@@ -496,10 +585,35 @@ def claim_ale(ctx: Context, published) -> Claim:
             f"measurably on {learned_games} of {len(envs)} games"
         )
     else:
-        wins = tally.get(BETTER, 0)
-        claim.verdict = SUPPORTED if wins >= 3 else NOT_SUPPORTED
-        claim.why = f"M-PAC beats our A2C on {wins} games (PPO not rerun)"
+        outcomes = []
+        for (c, _), env in zip(rows, envs, strict=True):
+            mpac_mean = bootstrap_ci(ctx.group("table1", env, "mpac").final_scores())
+            ppo = float(published.loc[env, "mpac_paper_ppo"])
+            outcomes.append(ale_outcome(c, mpac_mean, ppo))
+        counts = {o: outcomes.count(o) for o in ("beats", "ties", "loses")}
+        claim.verdict = SUPPORTED if counts == PAPER_ALE_OUTCOMES else NOT_SUPPORTED
+        claim.why = (
+            "against the better of our A2C and the paper's PPO, M-PAC "
+            + ", ".join(f"{o} on {n}" for o, n in counts.items())
+            + " (the paper: "
+            + ", ".join(f"{o} on {n}" for o, n in PAPER_ALE_OUTCOMES.items())
+            + ")"
+        )
     return claim
+
+
+PAPER_ALE_OUTCOMES = {"beats": 3, "ties": 1, "loses": 3}
+
+
+def ale_outcome(against_a2c: Comparison, mpac_mean: Estimate, ppo: float) -> str:
+    """M-PAC on one game against both baselines: our A2C (rerun, compared by P(X > Y)) and PPO
+    (quoted, so compared with the interval of M-PAC's mean score). It beats them when it is
+    better than both, loses when it is worse than either, and ties otherwise."""
+    if against_a2c.relation == WORSE or mpac_mean.high < ppo:
+        return "loses"
+    if against_a2c.relation == BETTER and mpac_mean.low > ppo:
+        return "beats"
+    return "ties"
 
 
 # --- peer check and run inventory --------------------------------------------------------------
@@ -511,11 +625,21 @@ def peer_section(ctx: Context) -> list[str]:
         if artefact not in ctx.plan.sweeps:
             continue
         sweep = ctx.plan.sweeps[artefact]
-        rows = []
+        rows, verdicts = [], []
         for env in sweep.envs:
             ours, peer = ctx.group(artefact, env, "a2c"), ctx.group(artefact, env, "sb3-a2c")
-            for score in (final_score, area("last10"), area("all")):
-                rows.append(_pair(ours, peer, score, f"ours, {env}", f"SB3, {env}"))
+            against = [
+                _pair(ours, peer, score, f"ours, {env}", f"SB3, {env}")
+                for score in (final_score, area("last10"), area("all"))
+            ]
+            rows += against
+            by_relation: dict[str, list[str]] = {}
+            for c, _ in against:
+                by_relation.setdefault(c.relation, []).append(SCORE_TEXT[c.score])
+            verdicts.append(
+                f"{env}: "
+                + "; ".join(f"{r} on {', '.join(xs)}" for r, xs in sorted(by_relation.items()))
+            )
             # a check is only as sharp as the learning it compares: did either learn at all?
             rows.append((learned(ours, f"ours, {env}"), (ours.n, ours.n)))
             rows.append((learned(peer, f"SB3, {env}"), (peer.n, peer.n)))
@@ -537,6 +661,9 @@ def peer_section(ctx: Context) -> list[str]:
         out.append(
             f"**{sweep.title}** ({sweep.reproduce_at} scale: {budget}).\n\n"
             + comparison_table(rows)
+            + "\n\nOurs against SB3, by score: "
+            + "; ".join(verdicts)
+            + "."
             + caveat
             + f"\n\n![{artefact}](reproduction/{artefact}.png)"
         )
@@ -559,8 +686,8 @@ def inventory(ctx: Context) -> str:
 
 
 def largest_lambdas(ctx: Context, env: str = "pendulum") -> str:
-    """The largest multiplier each preference reached in any M-PAC run on ``env``."""
-    largest: dict[str, float] = {}
+    """The largest multiplier each preference reached in any M-PAC run on ``env``, and where."""
+    largest: dict[str, tuple[float, str]] = {}
     for groups in ctx.runsets.values():
         for (group_env, _), g in groups.items():
             if group_env != env:
@@ -568,8 +695,12 @@ def largest_lambdas(ctx: Context, env: str = "pendulum") -> str:
             for r in g.runs.values():
                 for pref in g.variant.preferences:
                     value = float(r.metrics[f"lambda/{pref}"].max())
-                    largest[pref] = max(largest.get(pref, 0.0), value)
-    return ", ".join(f"{k} {fmt(v)}" for k, v in sorted(largest.items())) or "no runs yet"
+                    if value > largest.get(pref, (-math.inf, ""))[0]:
+                        largest[pref] = (value, f"{g.variant.label}, seed {r.seed}")
+    return (
+        ", ".join(f"{k} {fmt(v)} ({where})" for k, (v, where) in sorted(largest.items()))
+        or "no runs yet"
+    )
 
 
 def expert_summary(ctx: Context, env: str, scale: str) -> dict | None:
@@ -663,13 +794,17 @@ def render(ctx: Context, claims: list[Claim], published) -> str:
         "the runs named beside it, at the scale they were made at: the Pendulum figures at the "
         "paper's own budget, the ALE artefacts at the small budget (10M steps x 140 runs do not "
         "fit a laptop; docs/WORKFLOW.md). Groups of runs (seeds) are compared by rliable's "
-        "interquartile mean (IQM) and probability of improvement P(X > Y), with 95% stratified "
-        "percentile-bootstrap intervals over seeds. X is *better* or *worse* than Y only when "
+        "interquartile mean (IQM) and probability of improvement P(X > Y); their 95% intervals "
+        "are a stratified percentile bootstrap over seeds, done as rliable's StratifiedBootstrap "
+        "does (mpac/report/stats.py). X is *better* or *worse* than Y only when "
         "the interval of P(X > Y) excludes 0.5; otherwise there is *no detectable difference*. "
         "*Learns faster* means better on the area under the evaluation curve. A claim is "
         f"*pending* while a group it reads has fewer than {MIN_SEEDS} finished seeds, and *not "
         "testable at this scale* when the runs it needs did not learn measurably at their "
-        "budget.",
+        "budget (final against step-0 evaluations of the same seeds, compared as two groups "
+        "rather than paired) or when it is about a budget or a baseline "
+        "that was not run at this scale. Where PAPER_NOTES.md words a claim beyond what the "
+        "paper says, the claim below is the paper's, and the section says what differs.",
         "",
         "## Verdicts",
         "",
@@ -690,7 +825,9 @@ def render(ctx: Context, claims: list[Claim], published) -> str:
         "",
         "Our A2C and Stable-Baselines3's A2C with identical settings (mpac/peers/sb3.py: same "
         "envs and preprocessing, network, Adam, n-step returns, coefficients, budget) and the "
-        "same evaluation. No detectable difference is what a correct base learner should show.",
+        "same evaluation. No detectable difference is what a correct base learner should show. "
+        "Each comparison is at 95%, so one score differing while the others of the same runs do "
+        "not is weak evidence of a difference.",
         "",
         *[block + "\n" for block in peer_section(ctx)],
     ]
@@ -701,7 +838,7 @@ def render(ctx: Context, claims: list[Claim], published) -> str:
         "early learning and are not comparable with Table 1's 10M-step numbers.",
         "- The multipliers stay small at the paper's lambda learning rate (1e-4, from 0): the "
         f"largest each reached in any Pendulum run is {largest_lambdas(ctx)}. A constraint that "
-        "does not bind (entropy: KL to uniform stays under its threshold) leaves lambda at 0, "
+        "does not bind (entropy, in all but a few epochs) leaves lambda at 0, "
         "and a small lambda weighs little against the policy gradient, so M-PAC's curves can "
         "track A2C's closely (runs of one seed share env seeds and initial weights).",
         "- Pendulum learns from reward x 0.1 (`env.hparams.reward_scale`), a choice not in the "

@@ -121,7 +121,8 @@ def _ours_text(est: Estimate, latex: bool, bold: bool) -> str:
 
 def _cells(row: pd.Series, latex: bool) -> list[str]:
     ours = [_estimate(row, v) for v, _ in OURS]
-    ours_best = _best([e.mean if e.n else math.nan for e in ours])
+    # bold what the reader sees: means that print alike tie
+    ours_best = _best([float(_fmt(e.mean)) if e.n else math.nan for e in ours])
     cells = [_ours_text(est, latex, i in ours_best) for i, est in enumerate(ours)]
     paper_cols = [c for c, _, src in PUBLISHED if src == 1]
     paper_best = {paper_cols[i] for i in _best([row[c] for c in paper_cols])}
