@@ -17,7 +17,6 @@ The report holds no timestamp, so a rebuild from the same runs gives the same fi
 
 from __future__ import annotations
 
-import json
 import math
 from collections.abc import Callable
 from dataclasses import dataclass, field
@@ -26,7 +25,7 @@ from pathlib import Path
 import numpy as np
 
 from mpac.report.figures import curves_figure, lambdas_figure, plt
-from mpac.report.runs import RunSet, collect, left_out_notes
+from mpac.report.runs import RunSet, collect, left_out_notes, load_run
 from mpac.report.scores import (
     BETTER,
     SCORE_TEXT,
@@ -172,18 +171,19 @@ def claim_constraints(ctx: Context) -> Claim:
         "while it is violated beyond its threshold, to a value that holds it there.",
         ("fig1a", "fig1b", "fig2"),
     )
-    baselines = {"fig1a": ctx.group("fig1a", "pendulum", "a2c")}
-    baselines["fig1b"] = ctx.group("fig1b", "pendulum", "a2c")
-    figure_of = {
-        ("fig1a", "mpac-all"): "fig1a",
-        ("fig1b", "mpac"): "fig1b",
-        ("fig1b", "mpac-entropy"): "fig1b",
-        ("fig1b", "mpac-conserve"): "fig1b",
+    cells = [
+        ("fig1a", "mpac-all"),
+        ("fig1b", "mpac"),
+        ("fig1b", "mpac-entropy"),
+        ("fig1b", "mpac-conserve"),
+    ]
+    baselines = {
+        artefact: ctx.group(artefact, "pendulum", "a2c") for artefact in ("fig1a", "fig1b")
     }
-    groups = [ctx.group(artefact, "pendulum", v) for artefact, v in figure_of]
+    groups = [ctx.group(artefact, "pendulum", v) for artefact, v in cells]
     reward = [
         _pair(g, baselines[artefact], area("last10"))
-        for g, artefact in zip(groups, figure_of.values(), strict=True)
+        for g, (artefact, _) in zip(groups, cells, strict=True)
     ]
     rows = [
         "| run group | preference | threshold | final constraint value, IQM [95% CI] "
@@ -237,9 +237,6 @@ def claim_constraints(ctx: Context) -> Claim:
         claim.verdict, claim.why = PENDING, wait
         return claim
     share, moved = met / max(pairs, 1), agree / max(total, 1)
-    by_relation: dict[str, list[str]] = {}
-    for c, _ in reward:
-        by_relation.setdefault(c.relation, []).append(c.x)
     _parts_verdict(
         claim,
         [
@@ -257,8 +254,8 @@ def claim_constraints(ctx: Context) -> Claim:
             ),
             (
                 "reward is not given up for them: no group ends worse than A2C",
-                "; ".join(f"{r}: {', '.join(xs)}" for r, xs in sorted(by_relation.items())),
-                WORSE not in by_relation,
+                _by_relation(reward, lambda c: c.x, ": "),
+                all(c.relation != WORSE for c, _ in reward),
             ),
         ],
     )
@@ -286,6 +283,14 @@ def _parts_verdict(claim: Claim, parts: list[tuple[str, str, bool]]) -> None:
         claim.why = "every part holds: " + "; ".join(text.values())
 
 
+def _by_relation(rows: list, name: Callable[[Comparison], str], joint: str) -> str:
+    """``better: a, b; no detectable difference: c``: comparisons grouped by their relation."""
+    found: dict[str, list[str]] = {}
+    for c, _ in rows:
+        found.setdefault(c.relation, []).append(name(c))
+    return "; ".join(f"{r}{joint}{', '.join(xs)}" for r, xs in sorted(found.items()))
+
+
 def _relation_text(c: Comparison) -> str:
     return f"{c.relation}, P(X > Y) = {fmt_est(c.poi, 2)}"
 
@@ -311,7 +316,7 @@ def lambda_path(group: RunSet, pref: str) -> str:
     mean = np.mean(np.vstack([c.to_numpy(dtype=np.float64) for c in curves]), axis=0)
     steps = curves[0].index.to_numpy()
     peak = int(np.argmax(mean))
-    end = float(np.mean(mean[-max(1, round(len(mean) / 10)) :]))
+    end = float(np.mean(scores(group, column_window(f"lambda/{pref}"))))
     return (
         f"peaks at {fmt(mean[peak])} at step {steps[peak]:,} of {steps[-1]:,} (mean over seeds) "
         f"and is {fmt(end)} over the last 10%"
@@ -625,7 +630,7 @@ def peer_section(ctx: Context) -> list[str]:
         if artefact not in ctx.plan.sweeps:
             continue
         sweep = ctx.plan.sweeps[artefact]
-        rows, verdicts = [], []
+        rows, verdicts, idle = [], [], []
         for env in sweep.envs:
             ours, peer = ctx.group(artefact, env, "a2c"), ctx.group(artefact, env, "sb3-a2c")
             against = [
@@ -633,24 +638,15 @@ def peer_section(ctx: Context) -> list[str]:
                 for score in (final_score, area("last10"), area("all"))
             ]
             rows += against
-            by_relation: dict[str, list[str]] = {}
-            for c, _ in against:
-                by_relation.setdefault(c.relation, []).append(SCORE_TEXT[c.score])
             verdicts.append(
-                f"{env}: "
-                + "; ".join(f"{r} on {', '.join(xs)}" for r, xs in sorted(by_relation.items()))
+                f"{env}: " + _by_relation(against, lambda c: SCORE_TEXT[c.score], " on ")
             )
             # a check is only as sharp as the learning it compares: did either learn at all?
-            rows.append((learned(ours, f"ours, {env}"), (ours.n, ours.n)))
-            rows.append((learned(peer, f"SB3, {env}"), (peer.n, peer.n)))
+            checks = [learned(ours, f"ours, {env}"), learned(peer, f"SB3, {env}")]
+            rows += [(checks[0], (ours.n, ours.n)), (checks[1], (peer.n, peer.n))]
+            if any(c.relation != BETTER for c in checks):
+                idle.append(env)
         budget = describe_budget(sweep.budgets[sweep.reproduce_at])
-        idle = [
-            env
-            for env in sweep.envs
-            if any(
-                learned(ctx.group(artefact, env, v)).relation != BETTER for v in ("a2c", "sb3-a2c")
-            )
-        ]
         caveat = (
             f"\n\nOn {', '.join(idle)} at least one learner did not learn measurably at this "
             "budget (final against step-0 evaluations), so there the check can only show that "
@@ -704,15 +700,17 @@ def largest_lambdas(ctx: Context, env: str = "pendulum") -> str:
 
 
 def expert_summary(ctx: Context, env: str, scale: str) -> dict | None:
-    path = ctx.results / scale / "experts" / env / "summary.json"
-    return json.loads(path.read_text()) if path.exists() else None
+    run = load_run(ctx.results / scale / "experts" / env, seed=0)
+    return run.summary if run else None
 
 
 def experts(ctx: Context) -> str:
     """Each expert behind the demonstrations: env, scale and its final evaluation score."""
     found = []
     for path in sorted(ctx.results.glob("*/experts/*/summary.json")):
-        s = json.loads(path.read_text())
+        s = expert_summary(ctx, path.parent.name, path.parent.parent.parent.name)
+        if s is None:
+            continue
         found.append(
             f"{s['env']} ({s['scale']} scale, {s['env_steps']:,} steps): "
             f"{fmt(s['final_score'])} ± {fmt(s['final_score_std'])}"
