@@ -4,113 +4,34 @@ Any Hydra override of ``mpac/conf`` works (``preferences=[entropy,conserve]``,
 ``preferences.entropy.threshold=1.5``, ``budget.epochs=3``, ``device=cpu``). ``--cfg`` prints the
 resolved config and exits. Bad input exits with status 2 and one line, before ``run_dir`` exists.
 
-Writes to ``run_dir``: ``config.yaml`` (resolved), ``metrics.csv`` (a row per evaluation),
-``summary.json`` (the final score and what made it) and ``policy.pt`` (the final checkpoint).
+Writes to ``run_dir`` (:mod:`mpac.runfiles`): ``config.yaml`` (resolved), ``metrics.csv`` (a row
+per evaluation), ``checkpoint.pt`` while it trains (a killed run resumes from it),
+``summary.json`` (the final score and what made it) and ``policy.pt`` (the final policy).
 ``algo=sb3_a2c`` trains Stable-Baselines3's A2C with our a2c's settings (:mod:`mpac.peers.sb3`).
+This module is the command line: it picks the learner for the algo and hands it to the run
+driver, :func:`mpac.run.run`.
 """
 
 from __future__ import annotations
 
-import csv
-import io
-import math
 import sys
 import time
-from datetime import UTC, datetime
-from pathlib import Path
 
-import torch
 from omegaconf import DictConfig, OmegaConf
 
-from mpac.config import ConfigError, compose_config, config_hash
-from mpac.runio import (
-    atomic_write,
-    code_version,
-    library_versions,
-    machine_info,
-    write_json,
-    write_text,
-)
-from mpac.trainer import NonFiniteError, Trainer, progress_mode, run_epochs
-
-TIMING_COLUMNS = ("wall_s", "sps")
-
-
-def metrics_csv(rows: list[dict]) -> str:
-    columns: list[str] = []
-    for row in rows:
-        columns += [c for c in row if c not in columns]
-    buffer = io.StringIO()
-    writer = csv.DictWriter(buffer, fieldnames=columns, lineterminator="\n")
-    writer.writeheader()
-    for row in rows:
-        writer.writerow({k: ("" if isinstance(v, float) and math.isnan(v) else v)
-                         for k, v in row.items()})  # fmt: skip
-    return buffer.getvalue()
-
-
-CHECKPOINT = "checkpoint.pt"
-
-
-def load_checkpoint(run_dir: Path, cfg_hash: str) -> dict | None:
-    """The run's last checkpoint, if it is of this very config; else None (start afresh)."""
-    path = run_dir / CHECKPOINT
-    if not path.exists():
-        return None
-    try:
-        state = torch.load(path, weights_only=False, map_location="cpu")
-    except Exception as exc:  # a checkpoint is renamed into place whole, but be safe
-        print(f"mpac.train: ignoring unreadable checkpoint {path}: {exc}", file=sys.stderr)
-        return None
-    if state.get("config_hash") != cfg_hash:
-        print(f"mpac.train: {path} is of another config; starting afresh", file=sys.stderr)
-        return None
-    return state
-
-
-def run_summary(cfg: DictConfig, rows: list[dict], *, env_steps: int, updates: int,
-                wall_s: float, resumed: bool, device: str,
-                versions: dict[str, str]) -> dict:  # fmt: skip
-    """``summary.json``: the final score (the last evaluation) and what made it."""
-    last = rows[-1]
-    return {
-        "env": cfg.env.name,
-        "algo": cfg.algo.name,
-        "preferences": list(cfg.preferences),
-        "seed": cfg.seed,
-        "scale": cfg.scale,
-        "budget": OmegaConf.to_container(cfg.budget),
-        "final_score": last["eval_return_mean"],
-        "final_score_std": last["eval_return_std"],
-        "final_lambdas": {k: last[f"lambda/{k}"] for k in cfg.preferences},
-        "env_steps": env_steps,
-        "updates": updates,
-        "wall_s": round(wall_s, 3),
-        "resumed": resumed,
-        "config_hash": config_hash(cfg),
-        "code_version": code_version(),
-        "versions": versions,
-        "machine": machine_info(),
-        "device": device,
-        "threads": cfg.threads,
-        "finished_at": datetime.now(UTC).isoformat(timespec="seconds"),
-    }
-
-
-def publish(run_dir: Path, policy: dict, summary: dict) -> None:
-    """The final files: ``policy.pt``, then ``summary.json`` (the mark of a complete run)."""
-    atomic_write(run_dir / "policy.pt", lambda f: torch.save(policy, f), mode="wb")
-    write_json(run_dir / "summary.json", summary)
-    (run_dir / CHECKPOINT).unlink(missing_ok=True)
-
+from mpac.config import ConfigError, compose_config
+from mpac.learner import Learner, NonFiniteError
+from mpac.run import run
+from mpac.trainer import Trainer
 
 PEERS = {"sb3_a2c": "pip install -e '.[bench]'"}  # another library's algorithm: how to get it
 
 
-def train_peer(cfg: DictConfig) -> dict:
-    """A peer algorithm (:mod:`mpac.peers`); ConfigError where its library is not installed."""
+def peer_learner(cfg: DictConfig) -> Learner:
+    """A peer algorithm's learner (:mod:`mpac.peers`), its library imported only now;
+    ConfigError where that library is not installed."""
     try:
-        from mpac.peers.sb3 import train_sb3_a2c
+        from mpac.peers.sb3 import SB3A2C
     except ModuleNotFoundError as exc:
         if (exc.name or "").partition(".")[0] != "stable_baselines3":
             raise
@@ -118,58 +39,20 @@ def train_peer(cfg: DictConfig) -> dict:
             f"algo={cfg.algo.name} needs Stable-Baselines3, which is not installed: "
             f"{PEERS[cfg.algo.name]}"
         ) from exc
-    return train_sb3_a2c(cfg)
+    return SB3A2C(cfg)
+
+
+def make_learner(cfg: DictConfig) -> Learner:
+    """The learner for ``cfg.algo``: a peer's, or our trainer (``a2c``, ``mpac``). It builds
+    envs and networks, and so refuses bad input, before anything is written."""
+    return peer_learner(cfg) if cfg.algo.name in PEERS else Trainer(cfg)
 
 
 def train(cfg: DictConfig) -> dict:
-    """Run training for a validated config, resuming from run_dir's checkpoint if there is one.
-
-    Every epoch ends with ``metrics.csv`` and ``checkpoint.pt`` renamed into place; the
-    checkpoint carries the rows so far, so a run killed at any moment continues from its last
-    epoch with the earlier rows unchanged. ``summary.json`` is written last: its presence means
-    the run is complete. A peer algorithm (``algo=sb3_a2c``) goes to :func:`train_peer`."""
-    if cfg.algo.name in PEERS:
-        return train_peer(cfg)
+    """Train a validated config to ``run_dir`` (resuming from its checkpoint if there is one);
+    returns the summary (:func:`mpac.run.run`)."""
     started = time.perf_counter()
-    trainer = Trainer(cfg)  # builds envs and networks before anything is written
-    run_dir = Path(cfg.run_dir)
-    cfg_hash = config_hash(cfg)
-    checkpoint = load_checkpoint(run_dir, cfg_hash)
-    run_dir.mkdir(parents=True, exist_ok=True)
-    for stale in ("summary.json", "policy.pt"):
-        (run_dir / stale).unlink(missing_ok=True)
-    rows: list[dict] = []
-    start_epoch, wall_s_before = 1, 0.0
-    if checkpoint is not None:
-        epoch = checkpoint["epoch"]
-        exact = trainer.load_state_dict(checkpoint["trainer"], epoch)
-        rows, start_epoch, wall_s_before = checkpoint["rows"], epoch + 1, checkpoint["wall_s"]
-        how = "exactly" if exact else "re-seeding the envs (they cannot be snapshotted)"
-        print(f"mpac.train: resuming {run_dir} after epoch {epoch}, {how}", file=sys.stderr)
-    else:
-        (run_dir / "metrics.csv").unlink(missing_ok=True)
-    write_text(run_dir / "config.yaml", OmegaConf.to_yaml(cfg, resolve=True))
-
-    def on_row(row: dict) -> None:
-        rows.append(row)
-        write_text(run_dir / "metrics.csv", metrics_csv(rows))
-
-    def on_epoch_end(epoch: int, wall_s: float) -> None:
-        state = {"config_hash": cfg_hash, "epoch": epoch, "rows": rows, "wall_s": wall_s,
-                 "trainer": trainer.state_dict()}  # fmt: skip
-        atomic_write(run_dir / CHECKPOINT, lambda f: torch.save(state, f), mode="wb")
-
-    run_epochs(trainer, on_row, on_epoch_end, progress_mode(cfg.progress), start_epoch,
-               wall_s_before)  # fmt: skip
-    final = trainer.state_dict()
-    final = {k: final[k] for k in ("meta", "policy", "preferences", "multipliers")}
-    summary = run_summary(
-        cfg, rows, env_steps=trainer.env_steps, updates=trainer.updates,
-        wall_s=wall_s_before + time.perf_counter() - started, resumed=checkpoint is not None,
-        device=str(trainer.device), versions=library_versions(),
-    )  # fmt: skip
-    publish(run_dir, final, summary)
-    return summary
+    return run(make_learner(cfg), cfg, started=started)
 
 
 def main(argv: list[str] | None = None) -> int:

@@ -2,7 +2,8 @@
 
 Each update: collect ``n_steps`` steps of every env; let each preference prepare (e.g. train a
 discriminator); one forward pass; descend ``mpac_loss`` in theta; ascend the multipliers; let each
-preference react (e.g. the Polyak update). Every epoch ends with an evaluation and a metrics row.
+preference react (e.g. the Polyak update). :class:`Trainer` is a :class:`mpac.learner.Learner`:
+the run driver (:func:`mpac.run.run`) trains it an epoch at a time, evaluates and checkpoints it.
 """
 
 from __future__ import annotations
@@ -10,17 +11,15 @@ from __future__ import annotations
 import contextlib
 import math
 import random
-import sys
-import time
 from collections.abc import Callable
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 
 import numpy as np
 import torch
 from omegaconf import DictConfig
 
 from mpac.envs import make_eval_env, make_train_env
-from mpac.evaluate import evaluate
+from mpac.learner import EpochStats, Learner, NonFiniteError
 from mpac.networks import ActorCritic
 from mpac.objective import LagrangeMultipliers, a2c_loss, mpac_loss
 from mpac.preferences import Preference, PreferenceContext, build_preference
@@ -80,24 +79,6 @@ class LeanAdam(torch.optim.Adam):
                 p.addcdiv_(exp_avg, denom, value=-(lr / (1 - beta1**step)))
 
 
-class NonFiniteError(RuntimeError):
-    """A loss, gradient or multiplier became NaN or infinite."""
-
-
-@dataclass
-class EpochStats:
-    """Running sums between two metrics rows."""
-
-    violation_sum: dict[str, float] = field(default_factory=dict)
-    updates: int = 0
-    train_returns: list[float] = field(default_factory=list)
-    loss_sums: dict[str, float] = field(default_factory=dict)
-    extra: dict[str, float] = field(default_factory=dict)
-
-    def add(self, name: str, value: float, into: dict[str, float]) -> None:
-        into[name] = into.get(name, 0.0) + value
-
-
 @dataclass(frozen=True)
 class LoopParams:
     """The config values the training loop reads every step, as plain Python numbers (an
@@ -118,7 +99,7 @@ class LoopParams:
                    float(a.entropy_coef), float(a.value_coef), float(a.max_grad_norm))  # fmt: skip
 
 
-class Trainer:
+class Trainer(Learner):
     def __init__(self, cfg: DictConfig):
         self.cfg = cfg
         self.device = pick_device(cfg.device)
@@ -260,41 +241,19 @@ class Trainer:
             f"non-finite {bad} at update {self.updates + 1} (env step {self.env_steps})"
         )
 
-    # -- evaluation and logging -----------------------------------------------------------------
-    def evaluate(self) -> dict[str, float]:
-        n = self.cfg.budget.eval_episodes
-        result = evaluate(
-            self.policy, self.eval_env, self.device, self.cfg.budget.eval_max_steps,
-            greedy=self.cfg.eval.greedy,
-            seeds=None if self.eval_seeded else [self.cfg.seed + i for i in range(n)],
-            generator=self.eval_generator,
-        )  # fmt: skip
-        self.eval_seeded = True
-        return {
-            "eval_return_mean": result.mean,
-            "eval_return_std": result.std,
-            "eval_episodes": len(result.returns),
-            "eval_unfinished": result.unfinished,
-        }
+    # -- an epoch, and what the metrics row adds ----------------------------------------------
+    def train_epoch(self, stats: EpochStats, advance: Callable[[int], None]) -> None:
+        for _ in range(self.cfg.budget.steps_per_epoch // self.hp.n_steps):
+            self.update(self.collect(stats), stats)
+            advance(self.hp.n_steps * self.hp.num_envs)
 
-    def metrics_row(self, epoch: int, stats: EpochStats, wall_s: float, sps: float) -> dict:
-        row: dict[str, float | int] = {
-            "env_steps": self.env_steps, "epoch": epoch, "updates": self.updates,
-            "wall_s": round(wall_s, 3), "sps": round(sps, 1),
-        }  # fmt: skip
-        row.update(self.evaluate())
-        returns = stats.train_returns
-        row["train_return_mean"] = float(np.mean(returns)) if returns else float("nan")
-        row["train_episodes"] = len(returns)
-        for key in ("policy", "value", "entropy"):
-            total = stats.loss_sums.get(key)
-            row[f"loss/{key}"] = total / stats.updates if stats.updates else float("nan")
+    def preference_columns(self, stats: EpochStats) -> dict[str, float]:
+        row = {}
         for k in self.preferences:
             row[f"lambda/{k}"] = self.multipliers.values[k]
             total = stats.violation_sum.get(k)
             row[f"violation/{k}"] = total / stats.updates if stats.updates else float("nan")
             row[f"threshold/{k}"] = self.multipliers.thresholds[k]
-        row.update(stats.extra)
         return row
 
     # -- state, for checkpoints ---------------------------------------------------------------
@@ -329,6 +288,10 @@ class Trainer:
             "obs": self.obs,
         }
 
+    def final_policy(self) -> dict:
+        state = self.state_dict()
+        return {k: state[k] for k in ("meta", "policy", "preferences", "multipliers")}
+
     def load_state_dict(self, state: dict, epoch: int) -> bool:
         """Continue from ``state``; returns whether the envs were restored exactly.
 
@@ -358,60 +321,3 @@ class Trainer:
             self.obs = self.env.reset([base + i for i in range(self.cfg.env.num_envs)])
             self.eval_seeded = False
         return exact
-
-
-def progress_mode(requested: str) -> str:
-    if requested == "auto":
-        return "bar" if sys.stderr.isatty() else "log"
-    return requested
-
-
-def run_epochs(
-    trainer: Trainer,
-    on_row: Callable[[dict], None],
-    on_epoch_end: Callable[[int, float], None] = lambda epoch, wall_s: None,
-    progress: str = "log",
-    start_epoch: int = 1,
-    wall_s_before: float = 0.0,
-) -> None:
-    """Train for the budget's epochs from ``start_epoch``.
-
-    ``on_row(row)`` gets each evaluation's metrics row (an epoch-0 row for the untrained policy
-    when starting fresh); ``on_epoch_end(epoch, wall_s)`` then runs, to write a checkpoint."""
-    cfg = trainer.cfg
-    epochs, steps = cfg.budget.epochs, cfg.budget.steps_per_epoch
-    updates_per_epoch = steps // cfg.algo.n_steps
-    start = time.perf_counter() - wall_s_before
-    if start_epoch == 1:
-        on_row(trainer.metrics_row(0, EpochStats(), 0.0, 0.0))
-    bar = None
-    if progress == "bar":
-        from tqdm import tqdm
-
-        total = epochs * steps * cfg.env.num_envs
-        bar = tqdm(total=total, initial=(start_epoch - 1) * steps * cfg.env.num_envs,
-                   unit="step", unit_scale=True)  # fmt: skip
-    for epoch in range(start_epoch, epochs + 1):
-        stats = EpochStats()
-        epoch_start = time.perf_counter()
-        for _ in range(updates_per_epoch):
-            trainer.update(trainer.collect(stats), stats)
-            if bar is not None:
-                bar.update(cfg.algo.n_steps * cfg.env.num_envs)
-        epoch_steps = updates_per_epoch * cfg.algo.n_steps * cfg.env.num_envs
-        sps = epoch_steps / max(time.perf_counter() - epoch_start, 1e-9)
-        row = trainer.metrics_row(epoch, stats, time.perf_counter() - start, sps)
-        on_row(row)
-        on_epoch_end(epoch, time.perf_counter() - start)
-        if bar is not None:
-            bar.set_postfix(eval=f"{row['eval_return_mean']:.1f}", sps=f"{sps:.0f}")
-        elif progress == "log":
-            lambdas = " ".join(f"lambda/{k}={trainer.multipliers.values[k]:.4f}"
-                               for k in trainer.preferences)  # fmt: skip
-            print(
-                f"epoch {epoch}/{epochs} env_steps={row['env_steps']} sps={sps:.0f} "
-                f"eval={row['eval_return_mean']:.2f}±{row['eval_return_std']:.2f} {lambdas}",
-                file=sys.stderr, flush=True,
-            )  # fmt: skip
-    if bar is not None:
-        bar.close()

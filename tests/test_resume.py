@@ -1,5 +1,6 @@
 """Checkpoint and resume: a run killed with SIGKILL mid-epoch continues where it was."""
 
+import json
 import os
 import signal
 import subprocess
@@ -84,3 +85,21 @@ def test_atari_resume_continues_with_every_row(game, tmp_path):
     assert list(resumed.env_steps) == [0, 800, 1600, 2400]
     n = checkpoint["epoch"] + 1
     pd.testing.assert_frame_equal(resumed.iloc[:n], seen.iloc[:n])
+
+
+def test_a_killed_peer_run_resumes_exactly(tmp_path):
+    """algo=sb3_a2c runs through the same driver: SB3's state, our envs' and the RNGs are
+    checkpointed, so on Pendulum the resumed curve is the uninterrupted one."""
+    pytest.importorskip("stable_baselines3")
+    args = ["env=pendulum", "algo=sb3_a2c", *ARGS[2:]]
+    reference = run_training(tmp_path / "whole", *args).drop(columns=TIMING_COLUMNS)
+    run_dir = tmp_path / "killed"
+    seen = kill_mid_epoch(start(run_dir, *args), run_dir, after_epoch=2)
+    epoch = checkpoint_epoch(run_dir)
+    assert 2 <= epoch < 4
+    resumed = run_training(run_dir, *args).drop(columns=TIMING_COLUMNS)
+    before = seen.drop(columns=TIMING_COLUMNS).iloc[: epoch + 1]
+    pd.testing.assert_frame_equal(resumed.iloc[: len(before)], before)
+    pd.testing.assert_frame_equal(resumed, reference)
+    summary = json.loads((run_dir / "summary.json").read_text())
+    assert summary["resumed"] and not (run_dir / "checkpoint.pt").exists()

@@ -4,12 +4,13 @@ The peer trains ``stable_baselines3.A2C`` with every setting of our ``algo=a2c``
 (``mpac/conf/algo/sb3_a2c.yaml`` is ``a2c.yaml`` renamed) and writes the run files our trainer
 writes (``config.yaml``, ``metrics.csv`` with the same columns, ``summary.json`` with the same
 keys, ``policy.pt`` in our format), so a sweep can set it beside ``a2c`` with nothing else
-changed. It is evaluated by *our* code: :func:`mpac.evaluate.evaluate` through
-:meth:`mpac.trainer.Trainer.evaluate` (the same separate test env, episodes, step cap, seeds and
-action sampling: a sample from the policy with the evaluation's own generator, or the argmax
-with ``eval.greedy=true``), at env step 0 and after every epoch of
-``steps_per_epoch x num_envs`` env steps; the metrics row is built by
-:meth:`mpac.trainer.Trainer.metrics_row` itself.
+changed. :class:`SB3A2C` is a :class:`mpac.learner.Learner`, so our run driver
+(:func:`mpac.run.run`) trains, checkpoints and publishes it as it does our trainer, and it is
+evaluated by *our* code: :meth:`mpac.learner.Learner.evaluate` (the same separate test env,
+episodes, step cap, seeds and action sampling: a sample from the policy with the evaluation's
+own generator, or the argmax with ``eval.greedy=true``), at env step 0 and after every epoch of
+``steps_per_epoch x num_envs`` env steps; the metrics row is
+:meth:`mpac.learner.Learner.metrics_row`, the one our trainer's rows come from.
 
 How each setting maps (ours -> SB3):
 
@@ -44,8 +45,12 @@ How each setting maps (ours -> SB3):
 Not the same: the random streams (SB3 initialises the layers in another order and samples
 actions through ``Categorical.sample``), so one seed gives a different, statistically equivalent
 run, not ours bit for bit; a non-finite loss is caught after SB3's update, not before it (our
-trainer also checks the gradient norm, which SB3 does not expose); no checkpoints, so a killed
-peer run starts afresh. ``precision=bf16`` is refused (:mod:`mpac.config`): SB3 has no autocast.
+trainer also checks the gradient norm, which SB3 does not expose). A killed peer run resumes
+from its last epoch's checkpoint (SB3's policy and Adam state, its counters, last observations
+and episode starts, our envs' state and the RNG states): exactly where the envs can be
+snapshotted (classic control), else, as ours on ALE, a statistically equivalent continuation
+with the training envs re-seeded by epoch. ``precision=bf16`` is refused (:mod:`mpac.config`):
+SB3 has no autocast.
 
 Stable-Baselines3 is an optional dependency (``pip install -e '.[bench]'``); ``bench/sb3_side.py``
 (the throughput benchmark's SB3 side) imports from here.
@@ -54,16 +59,15 @@ Stable-Baselines3 is an optional dependency (``pip install -e '.[bench]'``); ``b
 from __future__ import annotations
 
 import math
-import sys
-import time
+import random
+from collections.abc import Callable
 from importlib import metadata
-from pathlib import Path
 from typing import Any
 
 import gymnasium as gym
 import numpy as np
 import torch
-from omegaconf import DictConfig, OmegaConf
+from omegaconf import DictConfig
 from stable_baselines3 import A2C
 from stable_baselines3.common.logger import Logger
 from stable_baselines3.common.policies import ActorCriticPolicy
@@ -73,16 +77,10 @@ from torch import nn
 
 from mpac.envs import make_eval_env, make_train_env
 from mpac.envs.base import VectorEnv
+from mpac.learner import EpochStats, Learner, NonFiniteError
 from mpac.networks import FEATURES, ActorCritic
-from mpac.runio import library_versions, write_text
-from mpac.trainer import (
-    EpochStats,
-    NonFiniteError,
-    Trainer,
-    pick_device,
-    progress_mode,
-    seed_everything,
-)
+from mpac.runio import library_versions
+from mpac.trainer import pick_device, seed_everything
 
 
 class OurVecEnv(VecEnv):
@@ -244,12 +242,9 @@ class TrackedA2C(A2C):
                 self.stats.add(name, value, self.stats.loss_sums)
 
 
-class PeerRun:
-    """An SB3 A2C run with what :meth:`Trainer.evaluate` and :meth:`Trainer.metrics_row` read,
-    so that both, our code itself, evaluate it and make its metrics rows."""
-
-    evaluate = Trainer.evaluate
-    metrics_row = Trainer.metrics_row
+class SB3A2C(Learner):
+    """SB3's A2C as a :class:`mpac.learner.Learner`: trained by SB3, evaluated, logged,
+    checkpointed and published by our code."""
 
     def __init__(self, cfg: DictConfig):
         self.cfg = cfg
@@ -263,7 +258,6 @@ class PeerRun:
         self.venv = self.model.get_env()
         assert isinstance(self.venv, OurVecEnv)  # SB3 adds no wrapper to channels-first frames
         self.policy = EvalPolicy(self.model.policy)
-        self.preferences: dict = {}  # A2C: K = 0 (metrics_row then reads no multipliers)
         self.eval_generator = torch.Generator().manual_seed(cfg.seed)
         self.eval_seeded = False
 
@@ -275,12 +269,61 @@ class PeerRun:
     def updates(self) -> int:
         return self.model._n_updates
 
-    def train_epoch(self, stats: EpochStats) -> None:
+    def train_epoch(self, stats: EpochStats, advance: Callable[[int], None]) -> None:
         """``steps_per_epoch`` steps of every env: ``steps_per_epoch / n_steps`` updates."""
         self.model.stats = stats
         self.venv.episode_returns = stats.train_returns
         steps = self.cfg.budget.steps_per_epoch * self.cfg.env.num_envs
         self.model.learn(steps, reset_num_timesteps=False, log_interval=None)
+        advance(steps)
+
+    def state_dict(self) -> dict:
+        """What SB3's next ``learn`` reads (policy, Adam, counters, last observations and
+        episode starts), our envs' state (None where they cannot be snapshotted) and the RNGs."""
+        model = self.model
+        return {
+            "policy": model.policy.state_dict(),
+            "optimizer": model.policy.optimizer.state_dict(),
+            "num_timesteps": model.num_timesteps,
+            "n_updates": model._n_updates,
+            "last_obs": model._last_obs,
+            "last_episode_starts": model._last_episode_starts,
+            "eval_seeded": self.eval_seeded,
+            "rng": {
+                "torch": torch.get_rng_state(),
+                "numpy": np.random.get_state(),
+                "python": random.getstate(),
+                "eval": self.eval_generator.get_state(),
+            },  # fmt: skip
+            "env_state": self.venv.env.get_state(),
+            "eval_env_state": self.eval_env.get_state(),
+        }
+
+    def load_state_dict(self, state: dict, epoch: int) -> bool:
+        """Continue from ``state``, as :meth:`mpac.trainer.Trainer.load_state_dict` does: the
+        envs restored exactly where they can be, else re-seeded with seeds of the epoch."""
+        model = self.model
+        model.policy.load_state_dict(state["policy"])
+        model.policy.optimizer.load_state_dict(state["optimizer"])
+        model.num_timesteps, model._n_updates = state["num_timesteps"], state["n_updates"]
+        rng = state["rng"]
+        torch.set_rng_state(rng["torch"])
+        np.random.set_state(rng["numpy"])
+        random.setstate(rng["python"])
+        self.eval_generator.set_state(rng["eval"])
+        exact = state["env_state"] is not None and state["eval_env_state"] is not None
+        if exact:
+            self.venv.env.set_state(state["env_state"])
+            self.eval_env.set_state(state["eval_env_state"])
+            model._last_obs = state["last_obs"]
+            model._last_episode_starts = state["last_episode_starts"]
+            self.eval_seeded = state["eval_seeded"]
+        else:  # SB3's next learn() resets the envs, with these seeds
+            base = self.cfg.seed * 1000 + 100_000 * epoch
+            self.venv.seeds = [base + i for i in range(self.cfg.env.num_envs)]
+            model._last_obs = None
+            self.eval_seeded = False
+        return exact
 
     def final_policy(self) -> dict:
         """``policy.pt`` as our trainer writes it: loadable by :func:`mpac.demos.load_policy`."""
@@ -292,53 +335,5 @@ class PeerRun:
                 "seed": self.cfg.seed, "peer": "stable-baselines3 A2C"}  # fmt: skip
         return {"meta": meta, "policy": policy.state_dict(), "preferences": {}, "multipliers": {}}
 
-
-def versions() -> dict[str, str]:
-    return {**library_versions(), "stable-baselines3": metadata.version("stable-baselines3")}
-
-
-def train_sb3_a2c(cfg: DictConfig) -> dict:
-    """Train SB3's A2C for ``cfg`` (``algo=sb3_a2c``) and write our run files to ``run_dir``.
-
-    As :func:`mpac.train.train` from scratch: every evaluation's row renamed into
-    ``metrics.csv`` as it comes, a finished run's ``summary.json`` removed first and written
-    anew last. There is no checkpoint: a killed run starts afresh."""
-    from mpac.train import metrics_csv, publish, run_summary
-
-    started = time.perf_counter()
-    run = PeerRun(cfg)  # builds envs and networks before anything is written
-    run_dir = Path(cfg.run_dir)
-    run_dir.mkdir(parents=True, exist_ok=True)
-    for stale in ("summary.json", "policy.pt", "metrics.csv"):
-        (run_dir / stale).unlink(missing_ok=True)
-    write_text(run_dir / "config.yaml", OmegaConf.to_yaml(cfg, resolve=True))
-    rows: list[dict] = []
-
-    def on_row(row: dict) -> None:
-        rows.append(row)
-        write_text(run_dir / "metrics.csv", metrics_csv(rows))
-
-    progress = progress_mode(cfg.progress)  # a log line an epoch for "bar" as well
-    epochs = cfg.budget.epochs
-    start = time.perf_counter()
-    on_row(run.metrics_row(0, EpochStats(), 0.0, 0.0))
-    for epoch in range(1, epochs + 1):
-        stats = EpochStats()
-        epoch_start = time.perf_counter()
-        run.train_epoch(stats)
-        sps = cfg.budget.steps_per_epoch * cfg.env.num_envs / (time.perf_counter() - epoch_start)
-        row = run.metrics_row(epoch, stats, time.perf_counter() - start, sps)
-        on_row(row)
-        if progress != "none":
-            print(
-                f"epoch {epoch}/{epochs} env_steps={row['env_steps']} sps={sps:.0f} "
-                f"eval={row['eval_return_mean']:.2f}±{row['eval_return_std']:.2f} (sb3_a2c)",
-                file=sys.stderr, flush=True,
-            )  # fmt: skip
-    summary = run_summary(
-        cfg, rows, env_steps=run.env_steps, updates=run.updates,
-        wall_s=time.perf_counter() - started, resumed=False, device=str(run.device),
-        versions=versions(),
-    )  # fmt: skip
-    publish(run_dir, run.final_policy(), summary)
-    return summary
+    def versions(self) -> dict[str, str]:
+        return {**library_versions(), "stable-baselines3": metadata.version("stable-baselines3")}
