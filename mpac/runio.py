@@ -1,4 +1,5 @@
-"""Writing a run's files so that a reader never sees half of one, and what made them."""
+"""Writing files so that a reader never sees half of one, and what made them (code version,
+machine, library versions). Which files a run writes, and what they hold: :mod:`mpac.runfiles`."""
 
 from __future__ import annotations
 
