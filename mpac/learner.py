@@ -8,6 +8,7 @@ metrics row are this base class's, so every learner is evaluated and logged by t
 
 from __future__ import annotations
 
+import random
 from abc import ABC, abstractmethod
 from collections.abc import Callable
 from dataclasses import dataclass, field
@@ -38,6 +39,23 @@ class EpochStats:
 
     def add(self, name: str, value: float, into: dict[str, float]) -> None:
         into[name] = into.get(name, 0.0) + value
+
+
+def rng_states(eval_generator: torch.Generator) -> dict:
+    """The global RNGs' states and the evaluation generator's, for a checkpoint."""
+    return {
+        "torch": torch.get_rng_state(),
+        "numpy": np.random.get_state(),
+        "python": random.getstate(),
+        "eval": eval_generator.get_state(),
+    }
+
+
+def load_rng_states(states: dict, eval_generator: torch.Generator) -> None:
+    torch.set_rng_state(states["torch"])
+    np.random.set_state(states["numpy"])
+    random.setstate(states["python"])
+    eval_generator.set_state(states["eval"])
 
 
 class Learner(ABC):

@@ -19,7 +19,7 @@ import torch
 from omegaconf import DictConfig
 
 from mpac.envs import make_eval_env, make_train_env
-from mpac.learner import EpochStats, Learner, NonFiniteError
+from mpac.learner import EpochStats, Learner, NonFiniteError, load_rng_states, rng_states
 from mpac.networks import ActorCritic
 from mpac.objective import LagrangeMultipliers, a2c_loss, mpac_loss
 from mpac.preferences import Preference, PreferenceContext, build_preference
@@ -277,12 +277,7 @@ class Trainer(Learner):
             "env_steps": self.env_steps,
             "updates": self.updates,
             "eval_seeded": self.eval_seeded,
-            "rng": {
-                "torch": torch.get_rng_state(),
-                "numpy": np.random.get_state(),
-                "python": random.getstate(),
-                "eval": self.eval_generator.get_state(),
-            },  # fmt: skip
+            "rng": rng_states(self.eval_generator),
             "env_state": self.env.get_state(),
             "eval_env_state": self.eval_env.get_state(),
             "obs": self.obs,
@@ -305,11 +300,7 @@ class Trainer(Learner):
         self.multipliers.load_state_dict(state["multipliers"])
         self.optimizer.load_state_dict(state["optimizer"])
         self.env_steps, self.updates = state["env_steps"], state["updates"]
-        rng = state["rng"]
-        torch.set_rng_state(rng["torch"])
-        np.random.set_state(rng["numpy"])
-        random.setstate(rng["python"])
-        self.eval_generator.set_state(rng["eval"])
+        load_rng_states(state["rng"], self.eval_generator)
         exact = state["env_state"] is not None and state["eval_env_state"] is not None
         if exact:
             self.env.set_state(state["env_state"])

@@ -59,7 +59,6 @@ Stable-Baselines3 is an optional dependency (``pip install -e '.[bench]'``); ``b
 from __future__ import annotations
 
 import math
-import random
 from collections.abc import Callable
 from importlib import metadata
 from typing import Any
@@ -77,7 +76,7 @@ from torch import nn
 
 from mpac.envs import make_eval_env, make_train_env
 from mpac.envs.base import VectorEnv
-from mpac.learner import EpochStats, Learner, NonFiniteError
+from mpac.learner import EpochStats, Learner, NonFiniteError, load_rng_states, rng_states
 from mpac.networks import FEATURES, ActorCritic
 from mpac.runio import library_versions
 from mpac.trainer import pick_device, seed_everything
@@ -289,12 +288,7 @@ class SB3A2C(Learner):
             "last_obs": model._last_obs,
             "last_episode_starts": model._last_episode_starts,
             "eval_seeded": self.eval_seeded,
-            "rng": {
-                "torch": torch.get_rng_state(),
-                "numpy": np.random.get_state(),
-                "python": random.getstate(),
-                "eval": self.eval_generator.get_state(),
-            },  # fmt: skip
+            "rng": rng_states(self.eval_generator),
             "env_state": self.venv.env.get_state(),
             "eval_env_state": self.eval_env.get_state(),
         }
@@ -306,11 +300,7 @@ class SB3A2C(Learner):
         model.policy.load_state_dict(state["policy"])
         model.policy.optimizer.load_state_dict(state["optimizer"])
         model.num_timesteps, model._n_updates = state["num_timesteps"], state["n_updates"]
-        rng = state["rng"]
-        torch.set_rng_state(rng["torch"])
-        np.random.set_state(rng["numpy"])
-        random.setstate(rng["python"])
-        self.eval_generator.set_state(rng["eval"])
+        load_rng_states(state["rng"], self.eval_generator)
         exact = state["env_state"] is not None and state["eval_env_state"] is not None
         if exact:
             self.venv.env.set_state(state["env_state"])
