@@ -1,0 +1,558 @@
+"""The paper's claims as data: what each one reads, the rule each of its parts must meet, and its
+wording (the paper's, and ours around the numbers).
+
+A claim is built from three kinds of declaration, each computed by one function of
+:mod:`mpac.report.reproduction` and rendered by one of :mod:`mpac.report.render`:
+
+- a **measure** (``Compare``, ``Constraints``, ``LambdaGaps``, ...) reads runs and gives numbers;
+  the claim names it by an id, so tables, parts and text can all refer to it;
+- a **part** (``Expect``, ``NoneWorse``, ``ShareAtLeast``, ...) is one statement of the paper and
+  the rule that decides whether the measures bear it out;
+- a **block** (``Text``, ``Table``, ...) is evidence printed under the claim. ``Text`` is a
+  template: ``{id}`` or ``{id.field:spec}`` is filled from the measures, and the spec names how
+  :mod:`mpac.report.render` prints it (``est``, ``rel``, ``num``, ...).
+
+A new rule is one new part type here plus one check function registered for it
+(``reproduction.RULES``); a new measurement is one measure type plus one function
+(``reproduction.MEASURES``). Results (:class:`ClaimResult`) are plain dataclasses, written to
+``claims.json`` beside the report, so tests read verdicts and numbers rather than prose.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Any
+
+from mpac.report.scores import Comparison
+
+SUPPORTED = "supported"
+NOT_SUPPORTED = "not supported"
+NOT_TESTABLE = "not testable at this scale"
+PENDING = "pending: runs missing"
+
+MIN_SEEDS = 5  # a claim waits until every group it reads has this many finished seeds
+CONSTRAINT_TOLERANCE = 0.10  # a constraint is met when its final value <= threshold * 1.10
+MIN_SHARE = 0.9  # share of (run, preference) pairs or epochs that must meet a claim-1 rule
+
+# how the text names a multiplier
+LAMBDA_NAMES = {"gail": "lambda_GAIL", "reference": "lambda_reference"}
+
+# --- measures -----------------------------------------------------------------------------------
+
+
+@dataclass(frozen=True)
+class Group:
+    """The runs (seeds) of one variant of one artefact's sweep, on one env."""
+
+    artefact: str
+    variant: str
+    env: str = "pendulum"
+
+
+@dataclass(frozen=True)
+class Compare:
+    """X against Y on one score (a name of :data:`mpac.report.scores.SCORE_TEXT`). Without Y: X's
+    final evaluations against the same runs' step-0 ones, i.e. did X learn at all."""
+
+    x: Group
+    y: Group | None = None
+    score: str = "area_all"
+    x_name: str = ""
+    y_name: str = ""
+
+
+@dataclass(frozen=True)
+class Compares:
+    """Several comparisons, shown and judged together."""
+
+    rows: tuple[Compare, ...]
+
+
+@dataclass(frozen=True)
+class EachEnv:
+    """One comparison per env of an artefact; ``{env}`` in a name is the env."""
+
+    artefact: str
+    x: str
+    y: str | None = None
+    score: str = "final_score"
+    x_name: str = ""
+    y_name: str = ""
+
+
+@dataclass(frozen=True)
+class Constraints:
+    """Per group and preference: the final constraint value against its threshold, the final
+    lambda, and the epochs where lambda moved as projected gradient ascent says."""
+
+    groups: tuple[Group, ...]
+    tolerance: float = CONSTRAINT_TOLERANCE
+
+
+@dataclass(frozen=True)
+class LambdaGaps:
+    """lambda_a - lambda_b over the first and last 10% of evaluations, and lambda_a's path."""
+
+    group: Group
+    a: str
+    b: str
+
+
+@dataclass(frozen=True)
+class LargestLambda:
+    """The largest multiplier of ``pref`` logged in any run of the groups."""
+
+    groups: tuple[Group, ...]
+    pref: str
+
+
+@dataclass(frozen=True)
+class ExpertBeside:
+    """The expert behind an env's demonstrations, beside the final-evaluation IQM of a group."""
+
+    env: str
+    artefact: str
+    group: Group
+
+
+@dataclass(frozen=True)
+class BudgetShare:
+    """An artefact's training steps at its reproduction scale, as a share of the paper's."""
+
+    artefact: str
+
+
+@dataclass(frozen=True)
+class PublishedTally:
+    """The paper's own Table 1: M-PAC against the better of its A2C and PPO columns."""
+
+
+# --- parts: a statement of the paper and the rule that decides it ------------------------------
+
+
+@dataclass(frozen=True)
+class Expect:
+    """The comparison ``fact`` comes out ``relation`` (``{x}`` in the text is X's name)."""
+
+    text: str
+    fact: str
+    relation: str = "better"
+
+
+@dataclass(frozen=True)
+class NoneWorse:
+    """No comparison of the list ``fact`` comes out worse."""
+
+    text: str
+    fact: str
+
+
+@dataclass(frozen=True)
+class ShareAtLeast:
+    """At least ``min_share`` of the Constraints ``fact``'s ``count`` ("met": (run, preference)
+    pairs meeting their threshold; "moved": epochs where lambda followed the rule)."""
+
+    text: str
+    fact: str
+    count: str
+    min_share: float = MIN_SHARE
+
+
+@dataclass(frozen=True)
+class EarlyGain:
+    """X is better than Y early, and by a larger IQM gap early than late."""
+
+    text: str
+    early: str
+    late: str
+
+
+@dataclass(frozen=True)
+class EndsAbove:
+    """lambda_a ends above lambda_b (the interval of the last-10% gap above 0), having climbed."""
+
+    text: str
+    fact: str
+
+
+@dataclass(frozen=True)
+class StaysZero:
+    """The LargestLambda ``fact`` is 0: the multiplier never left 0."""
+
+    text: str
+    fact: str
+
+
+@dataclass(frozen=True)
+class AtScale:
+    """The artefact was run at the named scale (claims about a budget we did not run)."""
+
+    text: str
+    artefact: str
+    scale: str = "paper"
+
+
+@dataclass(frozen=True)
+class AleTally:
+    """Per game, M-PAC beats, ties or loses against both our A2C and the paper's PPO (see
+    ``reproduction.ale_outcome``); the counts must be the paper's."""
+
+    text: str
+    fact: str  # EachEnv: M-PAC against our A2C on each game of ``artefact``
+    artefact: str
+    variant: str  # M-PAC's variant there (its mean score is set against PPO's)
+    expected: tuple[tuple[str, int], ...]
+    id: str = "tally"  # the name its result has in the claim's ``why``
+
+
+Part = Expect | NoneWorse | ShareAtLeast | EarlyGain | EndsAbove | StaysZero | AtScale | AleTally
+
+
+@dataclass(frozen=True)
+class Gate:
+    """A precondition: when its rule fails the claim is *not testable at this scale*, because
+    ``why`` (a template, like Text)."""
+
+    rule: Part
+    why: str
+
+
+# --- blocks: evidence printed under a claim ----------------------------------------------------
+
+
+@dataclass(frozen=True)
+class Text:
+    """A template filled from the measures; left out when the measure ``needs`` has no value."""
+
+    template: str
+    needs: str = ""
+
+
+@dataclass(frozen=True)
+class Table:
+    """The comparisons (or lists of them) named, in one table."""
+
+    facts: tuple[str, ...]
+
+
+@dataclass(frozen=True)
+class ConstraintTable:
+    fact: str
+
+
+@dataclass(frozen=True)
+class PublishedTable:
+    fact: str
+
+
+Block = Text | Table | ConstraintTable | PublishedTable
+
+
+@dataclass(frozen=True)
+class Claim:
+    number: int
+    statement: str  # the paper's claim, as we test it
+    artefacts: tuple[str, ...]  # figures linked below it
+    facts: dict[str, Any]
+    evidence: tuple[Block, ...]
+    parts: tuple[Part, ...]
+    gates: tuple[Gate, ...] = ()
+    # the verdict's reason when it is decided: by default the parts; a claim of one part may
+    # word it itself (templates, like Text), and then lists no parts block
+    why: tuple[Text, ...] = ()
+
+
+# --- results ------------------------------------------------------------------------------------
+
+
+@dataclass
+class Compared:
+    """A computed comparison, with the seeds each side had."""
+
+    comparison: Comparison
+    n: tuple[int, int]
+
+    @property
+    def relation(self) -> str:
+        return self.comparison.relation
+
+
+@dataclass
+class PartResult:
+    kind: str  # the part's type name, which the renderer dispatches on
+    text: str  # what the paper says (with the part's own numbers filled in)
+    holds: bool
+    values: dict[str, Any]  # the numbers behind the verdict
+
+
+@dataclass
+class ClaimResult:
+    number: int
+    statement: str
+    artefacts: tuple[str, ...]
+    verdict: str
+    facts: dict[str, Any]
+    parts: list[PartResult] = field(default_factory=list)
+    pending: list[dict[str, Any]] = field(default_factory=list)  # groups short of MIN_SEEDS
+    gate: int | None = None  # index of the gate that failed (verdict: not testable)
+
+
+# --- the claims ---------------------------------------------------------------------------------
+
+
+def _g(artefact: str, variant: str, env: str = "pendulum") -> Group:
+    return Group(artefact, variant, env)
+
+
+FIG1A_ALL = _g("fig1a", "mpac-all")
+FIG1A_A2C = _g("fig1a", "a2c")
+FIG1B_A2C = _g("fig1b", "a2c")
+FIG1B_OURS = tuple(_g("fig1b", v) for v in ("mpac", "mpac-entropy", "mpac-conserve"))
+PACMAN_BASE, PACMAN_DEMOS = _g("fig3", "mpac", "ms_pacman"), _g("fig3", "mpac-all", "ms_pacman")
+
+CLAIM_CONSTRAINTS = Claim(
+    number=1,
+    statement="M-PAC respects the constraints while maximising reward: a preference's lambda "
+    "rises while it is violated beyond its threshold, to a value that holds it there.",
+    artefacts=("fig1a", "fig1b", "fig2"),
+    facts={
+        "constraints": Constraints((FIG1A_ALL, *FIG1B_OURS)),
+        "reward": Compares(
+            (
+                Compare(FIG1A_ALL, FIG1A_A2C, "area_last10"),
+                *(Compare(g, FIG1B_A2C, "area_last10") for g in FIG1B_OURS),
+            )
+        ),
+    },
+    evidence=(
+        Text(
+            "Pendulum, paper budget. *Final* is the mean over the last 10% of evaluations; a "
+            "constraint is *met* when its final value is at most its threshold + "
+            "{constraints.tolerance:.0%} (a binding constraint settles near its threshold, one "
+            "that does not bind stays below it). Lambda *moved as the rule says* in an epoch "
+            "when it rose while the constraint was above its threshold, or fell (or stayed at 0) "
+            "while it was below."
+        ),
+        ConstraintTable("constraints"),
+        Text(
+            "PAPER_NOTES.md adds that lambda *returns to 0 when the preference is satisfied*; the "
+            'paper does not say so (it says the reference and conserve lambdas shoot up "to a '
+            'value where it can control these values according to the threshold"), so that is '
+            "not a part of the verdict; the last column shows it. A satisfied constraint lowers "
+            "lambda by only the learning rate (1e-4) times its slack per update, so a lambda "
+            "that rose far (reference) cannot fall back to 0 within the budget."
+        ),
+        Text(
+            "Reward, while the constraints hold: each group above against the A2C of its figure, "
+            "on the mean of the last 10% of evaluations."
+        ),
+        Table(("reward",)),
+    ),
+    parts=(
+        ShareAtLeast(
+            "the constraints hold at the end (in at least {min_share:.0%} of (run, preference) "
+            "pairs)",
+            "constraints",
+            "met",
+        ),
+        ShareAtLeast(
+            "lambda rises while its preference is violated and falls while it is not (in at "
+            "least {min_share:.0%} of epochs)",
+            "constraints",
+            "moved",
+        ),
+        NoneWorse("reward is not given up for them: no group ends worse than A2C", "reward"),
+    ),
+)
+
+_ABLATION_ROWS = ("faster", "bc_only", "gail_only", "no_ref_early", "no_ref_late")
+CLAIM_DEMONSTRATIONS_PENDULUM = Claim(
+    number=2,
+    statement="With demonstrations on Pendulum, both the reference (behaviour cloning) and the "
+    "GAIL preference guide M-PAC to the optimal behaviour faster than A2C; the reference helps "
+    "most early, and lambda_GAIL keeps climbing until it is weighted more than lambda_reference.",
+    artefacts=("fig1a", "fig2"),
+    facts={
+        "faster": Compare(FIG1A_ALL, FIG1A_A2C),
+        "bc_only": Compare(_g("fig1a", "mpac-all-no-gail"), FIG1A_A2C),
+        "gail_only": Compare(_g("fig1a", "mpac-all-no-reference"), FIG1A_A2C),
+        "no_ref_early": Compare(FIG1A_ALL, _g("fig1a", "mpac-all-no-reference"), "area_early"),
+        "no_ref_late": Compare(FIG1A_ALL, _g("fig1a", "mpac-all-no-reference"), "area_late"),
+        "no_gail_early": Compare(FIG1A_ALL, _g("fig1a", "mpac-all-no-gail"), "area_early"),
+        "no_gail_late": Compare(FIG1A_ALL, _g("fig1a", "mpac-all-no-gail"), "area_late"),
+        "no_entropy": Compare(FIG1A_ALL, _g("fig1a", "mpac-all-no-entropy")),
+        "no_conserve": Compare(FIG1A_ALL, _g("fig1a", "mpac-all-no-conserve")),
+        "gaps": LambdaGaps(FIG1A_ALL, "gail", "reference"),
+    },
+    evidence=(
+        Text(
+            "Pendulum, paper budget, with demonstrations (Fig. 1a). X = M-PAC with all four "
+            "preferences."
+        ),
+        Table((*_ABLATION_ROWS, "no_gail_early", "no_gail_late", "no_entropy", "no_conserve")),
+        Text(
+            "Multipliers of M-PAC (all four), Fig. 2: lambda_GAIL - lambda_reference, mean over "
+            "seeds [95% bootstrap CI]: first 10% of training {gaps.early:est}, last 10% "
+            "{gaps.late:est} (n = {gaps.late.n}). lambda_GAIL itself {gaps:path}."
+        ),
+        Text(
+            'PAPER_NOTES.md reads "GAIL later" as *removing GAIL slows late learning*; the paper '
+            'says it of lambda (Fig. 2: GAIL "is increasingly employed during later stages"), '
+            "so the lambda part is the one checked. The rows without GAIL show the ablation: "
+            "{no_gail_late:rel} on the last third."
+        ),
+    ),
+    parts=(
+        Expect("M-PAC with demonstrations learns faster than A2C", "faster"),
+        Expect("the reference alone (without GAIL) learns faster than A2C", "bc_only"),
+        Expect("GAIL alone (without the reference) learns faster than A2C", "gail_only"),
+        EarlyGain(
+            "removing reference slows early learning, and by more than late learning",
+            "no_ref_early",
+            "no_ref_late",
+        ),
+        EndsAbove(
+            "lambda_GAIL climbs relative to lambda_reference and ends above it "
+            "(the CI of their gap over the last 10% above 0)",
+            "gaps",
+        ),
+    ),
+)
+
+_FASTER = {"ec": FIG1B_OURS[0], "e": FIG1B_OURS[1], "c": FIG1B_OURS[2]}
+CLAIM_ENTROPY_CONSERVE_PENDULUM = Claim(
+    number=3,
+    statement="Entropy and conserve, alone and together, learn faster than A2C on Pendulum; the "
+    "entropy lambda stays 0.",
+    artefacts=("fig1b",),
+    facts={
+        **{k: Compare(g, FIG1B_A2C) for k, g in _FASTER.items()},
+        "finals": Compares(
+            tuple(
+                Compare(g, FIG1B_A2C, score)
+                for score in ("final_score", "area_last10")
+                for g in FIG1B_OURS
+            )
+        ),
+        # the paper says it of Fig. 2 (all four, with demonstrations); PAPER_NOTES puts it here
+        "largest": LargestLambda((*FIG1B_OURS[:2], _g("fig2", "mpac-all")), "entropy"),
+    },
+    evidence=(
+        Text("Pendulum, paper budget, no demonstrations (Fig. 1b)."),
+        Table((*_FASTER, "finals")),
+        Text(
+            "Largest entropy multiplier logged in any run of {largest.labels[0]}, "
+            "{largest.labels[1]} (Fig. 1b) or {largest.labels[2]} (Fig. 2, where the paper says "
+            "it): {largest.value:num}. Our choices make it likely: with 11 torque values the KL "
+            "to the uniform policy is at most log 11 = 2.40 against a threshold of 2, so the "
+            "constraint binds only near a deterministic policy, and M-PAC keeps A2C's entropy "
+            "bonus (paper/CHOICES.md)."
+        ),
+    ),
+    parts=(
+        *(Expect("{x} learns faster than A2C", k) for k in _FASTER),
+        StaysZero("the entropy lambda stays 0 in every run", "largest"),
+    ),
+)
+
+CLAIM_DEMONSTRATIONS_PACMAN = Claim(
+    number=4,
+    statement="Demonstrations accelerate M-PAC on Ms. Pac-Man.",
+    artefacts=("fig3",),
+    facts={
+        "speed": Compare(PACMAN_DEMOS, PACMAN_BASE),
+        "final": Compare(PACMAN_DEMOS, PACMAN_BASE, "final_score"),
+        "check": Compare(PACMAN_BASE, score="final_score"),
+        "expert": ExpertBeside("ms_pacman", "fig3", PACMAN_BASE),
+        "budget": BudgetShare("fig3"),
+    },
+    evidence=(
+        Text("Ms. Pac-Man, {budget:share}."),
+        Table(("speed", "final", "check")),
+        Text(
+            "The demonstrations come from an A2C expert trained by the workflow at this scale; "
+            "it scored {expert.score:num} ± {expert.std:num} (mean ± std over {expert.episodes} "
+            "episodes), against a final-evaluation IQM of {expert.against:num} for M-PAC without "
+            "demonstrations: the demonstrations show play {expert.better:better} than M-PAC "
+            "reaches without them (the paper's came from a human player).",
+            needs="expert",
+        ),
+    ),
+    gates=(
+        Gate(
+            Expect("M-PAC without demonstrations learns at this budget", "check"),
+            "M-PAC without demonstrations did not learn measurably at this budget (its final "
+            "evaluations are not above its step-0 ones), so there is no learning to accelerate",
+        ),
+    ),
+    parts=(Expect("M-PAC with demonstrations learns faster than M-PAC without", "speed"),),
+    why=(
+        Text(
+            "M-PAC with demonstrations against M-PAC without, on the area under the curve: "
+            "{speed:rel}, at {budget:share}"
+        ),
+        Text(
+            ", with demonstrations from an A2C expert scoring {expert.score:num} against "
+            "{expert.against:num} for M-PAC without them (the paper's: a human)",
+            needs="expert",
+        ),
+    ),
+)
+
+CLAIM_ALE = Claim(
+    number=5,
+    statement="On ALE, M-PAC (entropy + conserve) beats A2C and PPO on 3 games, ties on 1, loses "
+    "on 3.",
+    artefacts=("table1", "fig4"),
+    facts={
+        "published": PublishedTally(),
+        "games": EachEnv("table1", "mpac", "a2c", "final_score", "M-PAC, {env}", "A2C, {env}"),
+        "a2c_learned": EachEnv("table1", "a2c", x_name="A2C, {env}"),
+        "budget": BudgetShare("table1"),
+    },
+    evidence=(
+        Text(
+            "The paper's own numbers (Table 1): M-PAC is {published.higher} higher, "
+            "{published.lower} lower than the better of A2C and PPO; the text's tie is Pong "
+            "(20.41 against PPO's 20.7)."
+        ),
+        PublishedTable("published"),
+        Text(
+            "Ours, {budget:share}: M-PAC against our A2C per game (final evaluation), and "
+            "whether our A2C learned at all."
+        ),
+        Table(("games", "a2c_learned")),
+        Text("M-PAC against our A2C: {games:tally}."),
+    ),
+    gates=(
+        Gate(
+            AtScale("the runs have the paper's budget", "table1"),
+            "the claim is about final scores after 10M agent steps against PPO, which is quoted, "
+            "not rerun; our runs have {budget:share}, and our A2C learned measurably on "
+            "{a2c_learned:n_better} of {a2c_learned:len} games",
+        ),
+    ),
+    parts=(
+        AleTally(
+            "M-PAC beats A2C and PPO on 3 games, ties on 1, loses on 3",
+            "games",
+            "table1",
+            "mpac",
+            (("beats", 3), ("ties", 1), ("loses", 3)),
+        ),
+    ),
+    why=(
+        Text(
+            "against the better of our A2C and the paper's PPO, M-PAC {tally.found:outcomes} "
+            "(the paper: {tally.expected:outcomes})"
+        ),
+    ),
+)
+
+CLAIMS: tuple[Claim, ...] = (
+    CLAIM_CONSTRAINTS,
+    CLAIM_DEMONSTRATIONS_PENDULUM,
+    CLAIM_ENTROPY_CONSERVE_PENDULUM,
+    CLAIM_DEMONSTRATIONS_PACMAN,
+    CLAIM_ALE,
+)

@@ -1,0 +1,361 @@
+"""Markdown from computed claims (:class:`mpac.report.claims.ClaimResult`): the only place that
+words numbers. Each part type has one function for what was found; each block type one renderer;
+``Text`` templates are filled through :class:`Shown`, whose format specs are listed in
+:data:`FORMATS`.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable
+from typing import Any
+
+from mpac.report.claims import (
+    LAMBDA_NAMES,
+    MIN_SEEDS,
+    Claim,
+    ClaimResult,
+    Compared,
+    ConstraintTable,
+    PartResult,
+    PublishedTable,
+    Table,
+    Text,
+)
+from mpac.report.scores import SCORE_TEXT
+from mpac.report.stats import Estimate
+
+# --- numbers ------------------------------------------------------------------------------------
+
+
+def fmt(x: float, digits: int = 3) -> str:
+    if math.isnan(x):
+        return "n/a"
+    if abs(x) >= 100:
+        return f"{x:.0f}"
+    return f"{x:.{digits}g}"
+
+
+def fmt_est(e: Estimate, digits: int = 3) -> str:
+    if not e.has_interval:
+        return fmt(e.mean, digits)
+    return f"{fmt(e.mean, digits)} [{fmt(e.low, digits)}, {fmt(e.high, digits)}]"
+
+
+def relation_text(c: Compared) -> str:
+    return f"{c.relation}, P(X > Y) = {fmt_est(c.comparison.poi, 2)}"
+
+
+def by_relation(rows: list[Compared], name: Callable[[Compared], str], joint: str) -> str:
+    """``better: a, b; no detectable difference: c``: comparisons grouped by their relation."""
+    found: dict[str, list[str]] = {}
+    for c in rows:
+        found.setdefault(c.relation, []).append(name(c))
+    return "; ".join(f"{r}{joint}{', '.join(xs)}" for r, xs in sorted(found.items()))
+
+
+def tally(rows: list[Compared]) -> str:
+    counts: dict[str, int] = {}
+    for c in rows:
+        counts[c.relation] = counts.get(c.relation, 0) + 1
+    return ", ".join(f"{r} on {n}" for r, n in sorted(counts.items()))
+
+
+def lambda_path(gaps: dict[str, Any]) -> str:
+    if gaps["peak"] is None:
+        return "has no runs"
+    return (
+        f"peaks at {fmt(gaps['peak'])} at step {gaps['peak_step']:,} of {gaps['last_step']:,} "
+        f"(mean over seeds) and is {fmt(gaps['end'])} over the last 10%"
+    )
+
+
+FORMATS: dict[str, Callable[[Any], str]] = {
+    "num": fmt,
+    "est": fmt_est,
+    "rel": relation_text,
+    "tally": tally,
+    "path": lambda_path,
+    "share": lambda b: f"{b['share']:.2%} of the paper's training steps ({b['scale']} scale)",
+    "better": lambda better: "better" if better else "no better",
+    "n_better": lambda rows: str(sum(c.relation == "better" for c in rows)),
+    "len": lambda rows: str(len(rows)),
+    "outcomes": lambda counts: ", ".join(f"{o} on {n}" for o, n in dict(counts).items()),
+}
+
+
+class Shown:
+    """A computed value as a template sees it: fields and keys by ``.`` and ``[]``, printed by
+    the spec's entry of :data:`FORMATS` (or Python's own format spec)."""
+
+    __slots__ = ("_shown",)  # the one attribute of its own, so that any other name is a field
+
+    def __init__(self, value: Any):
+        self._shown = value
+
+    def __getattr__(self, name: str) -> Shown:
+        value = self._shown
+        return Shown(value[name] if isinstance(value, dict) else getattr(value, name))
+
+    def __getitem__(self, key: Any) -> Shown:
+        return Shown(self._shown[key])
+
+    def __format__(self, spec: str) -> str:
+        if spec in FORMATS:
+            return FORMATS[spec](self._shown)
+        return format(self._shown, spec)
+
+
+def fill(template: str, result: ClaimResult) -> str:
+    names = {k: Shown(v) for k, v in result.facts.items()}
+    names.update({p.values["id"]: Shown(p.values) for p in result.parts if "id" in p.values})
+    return template.format_map(names)
+
+
+# --- tables ------------------------------------------------------------------------------------
+
+COMPARISON_HEADER = (
+    "| X | Y | score | IQM of X [95% CI] | IQM of Y [95% CI] | P(X > Y) [95% CI] | n (X, Y) "
+    "| X is |\n|---|---|---|---:|---:|---:|---:|---|"
+)
+
+
+def comparison_row(row: Compared) -> str:
+    c, n = row.comparison, row.n
+    return (
+        f"| {c.x} | {c.y} | {SCORE_TEXT.get(c.score, c.score)} | {fmt_est(c.x_iqm)} "
+        f"| {fmt_est(c.y_iqm)} | {fmt_est(c.poi, 2)} | {n[0]}, {n[1]} | **{row.relation}** |"
+    )
+
+
+def comparison_table(rows: list[Compared]) -> str:
+    return "\n".join([COMPARISON_HEADER, *(comparison_row(r) for r in rows)])
+
+
+def constraint_table(found: dict[str, Any]) -> str:
+    lines = [
+        "| run group | preference | threshold | final constraint value, IQM [95% CI] "
+        "| runs meeting it | final lambda, IQM [95% CI] | epochs where lambda moved as the "
+        "rule says | runs where lambda rose, then fell back to 0 |",
+        "|---|---|---:|---:|---:|---:|---:|---:|",
+    ]
+    for r in found["rows"]:
+        a, t = r["agree"], r["total"]
+        lines.append(
+            f"| {r['group']} | {r['preference']} | {fmt(r['threshold'])} "
+            f"| {fmt_est(r['final_value'])} | {r['met']} of {r['n']} "
+            f"| {fmt_est(r['final_lambda'], 2)} | {a} of {t} "
+            f"({100 * a / max(t, 1):.1f}%) | {r['returned']} of {r['n']} |"
+        )
+    return "\n".join(lines)
+
+
+def published_table(found: dict[str, Any]) -> str:
+    lines = [
+        f"| {r['game']} | {r['mpac']} | {r['best']} | {r['rel']:+.1%} "
+        f"| {'higher' if r['rel'] > 0 else 'lower'} |"
+        for r in found["rows"]
+    ]
+    return "\n".join(
+        [
+            "| game | M-PAC (paper) | best of A2C, PPO (paper) | M-PAC vs best | |",
+            "|---|---:|---:|---:|---|",
+            *lines,
+        ]
+    )
+
+
+def _rows(result: ClaimResult, ids: tuple[str, ...]) -> list[Compared]:
+    out: list[Compared] = []
+    for i in ids:
+        fact = result.facts[i]
+        out += fact if isinstance(fact, list) else [fact]
+    return out
+
+
+def block(b: Any, result: ClaimResult) -> str | None:
+    if isinstance(b, Text):
+        return None if b.needs and result.facts.get(b.needs) is None else fill(b.template, result)
+    if isinstance(b, Table):
+        return comparison_table(_rows(result, b.facts))
+    if isinstance(b, ConstraintTable):
+        return constraint_table(result.facts[b.fact])
+    if isinstance(b, PublishedTable):
+        return published_table(result.facts[b.fact])
+    raise TypeError(f"no renderer for {type(b).__name__}")
+
+
+# --- parts: what was found, per part type ------------------------------------------------------
+
+
+def _found_share(v: dict[str, Any]) -> str:
+    if v["count"] == "moved":
+        return f"{v['hits']} of {v['total']} epochs ({v['share']:.1%})"
+    return f"{v['hits']} of {v['total']} ({v['share']:.0%})"
+
+
+def _found_early_gain(v: dict[str, Any]) -> str:
+    return (
+        f"early {relation_text(v['early'])}; IQM gap {fmt(v['gap_early'])} early, "
+        f"{fmt(v['gap_late'])} late"
+    )
+
+
+def _found_ends_above(v: dict[str, Any]) -> str:
+    g = v["gaps"]
+    a, b = LAMBDA_NAMES.get(g["a"], g["a"]), LAMBDA_NAMES.get(g["b"], g["b"])
+    return (
+        f"{a} - {b} is {fmt_est(g['early'])} over the first 10%, {fmt_est(g['late'])} over the "
+        f"last 10%; {a} {lambda_path(g)}"
+    )
+
+
+FOUND: dict[str, Callable[[dict[str, Any]], str]] = {
+    "Expect": lambda v: relation_text(v["comparison"]),
+    "NoneWorse": lambda v: by_relation(v["comparisons"], lambda c: c.comparison.x, ": "),
+    "ShareAtLeast": _found_share,
+    "EarlyGain": _found_early_gain,
+    "EndsAbove": _found_ends_above,
+    "StaysZero": lambda v: f"the largest logged is {fmt(v['largest'])}",
+    "AtScale": lambda v: f"{v['artefact']} at {v['scale']} scale",
+    "AleTally": lambda v: FORMATS["outcomes"](v["found"]),
+}
+
+
+def part_text(p: PartResult) -> str:
+    return f"*{p.text}* (found: {FOUND[p.kind](p.values)})"
+
+
+def parts_block(result: ClaimResult) -> str:
+    lines = [f"- {'holds' if p.holds else 'does not hold'}: {part_text(p)}" for p in result.parts]
+    return "Parts of the claim:\n\n" + "\n".join(lines)
+
+
+def why(result: ClaimResult, claim: Claim) -> str:
+    """The verdict's reason: what is missing, the failed gate, or the parts (or the claim's own
+    wording of its one part)."""
+    if result.pending:
+        return "; ".join(
+            f"{g['env']} / {g['variant']}: {g['n']} of {g['seeds']} seeds finished"
+            for g in result.pending
+        )
+    if result.gate is not None:
+        return fill(claim.gates[result.gate].why, result)
+    if claim.why:
+        return "".join(block(t, result) or "" for t in claim.why)
+    failed = [part_text(p) for p in result.parts if not p.holds]
+    if failed:
+        return "does not hold: " + "; ".join(failed)
+    return "every part holds: " + "; ".join(part_text(p) for p in result.parts)
+
+
+def claim_section(result: ClaimResult, claim: Claim, figures: list[str]) -> list[str]:
+    """The claim's section of the report, as lines."""
+    out = [f"## Claim {result.number}", "", f"> {result.statement}", ""]
+    out += [f"**Verdict: {result.verdict}** ({why(result, claim)}).", ""]
+    blocks = [block(b, result) for b in claim.evidence]
+    if result.parts and not claim.why:
+        blocks.append(parts_block(result))
+    for b in blocks:
+        if b is not None:
+            out += [b, ""]
+    for artefact in figures:
+        out += [f"![{artefact}](reproduction/{artefact}.png)", ""]
+    return out
+
+
+def verdict_table(results: list[ClaimResult], claims: list[Claim]) -> list[str]:
+    return [
+        "| # | claim | verdict | why |",
+        "|---|---|---|---|",
+        *(
+            f"| {r.number} | {r.statement} | **{r.verdict}** | {why(r, c)} |"
+            for r, c in zip(results, claims, strict=True)
+        ),
+    ]
+
+
+# --- the page ----------------------------------------------------------------------------------
+
+
+def page(
+    results: list[ClaimResult],
+    claims: list[Claim],
+    figures: list[list[str]],
+    table1: str,
+    peers: list[str],
+    largest: str,
+    experts: str,
+    inventory: str,
+    versions: str,
+) -> str:
+    """The whole report: the claims' sections, then Table 1, the peer check and the inventory
+    (made from the runs by :mod:`mpac.report.reproduction`); ``figures`` are each claim's links."""
+    parts = [
+        "# Reproduction report: Multi-Preference Actor Critic",
+        "",
+        "Made by `snakemake --cores 2 report` (`python -m mpac.report reproduction`) from the "
+        "runs committed under `results/`; rebuilding it from the same runs gives this file again. "
+        "Do not edit by hand.",
+        "",
+        "How to read it. Each claim of the paper (as listed in PAPER_NOTES.md) is checked with "
+        "the runs named beside it, at the scale they were made at: the Pendulum figures at the "
+        "paper's own budget, the ALE artefacts at the small budget (10M steps x 140 runs do not "
+        "fit a laptop; docs/WORKFLOW.md). Groups of runs (seeds) are compared by rliable's "
+        "interquartile mean (IQM) and probability of improvement P(X > Y); their 95% intervals "
+        "are a stratified percentile bootstrap over seeds, done as rliable's StratifiedBootstrap "
+        "does (mpac/report/stats.py). X is *better* or *worse* than Y only when "
+        "the interval of P(X > Y) excludes 0.5; otherwise there is *no detectable difference*. "
+        "*Learns faster* means better on the area under the evaluation curve. A claim is "
+        f"*pending* while a group it reads has fewer than {MIN_SEEDS} finished seeds, and *not "
+        "testable at this scale* when the runs it needs did not learn measurably at their "
+        "budget (final against step-0 evaluations of the same seeds, compared as two groups "
+        "rather than paired) or when it is about a budget or a baseline "
+        "that was not run at this scale. Where PAPER_NOTES.md words a claim beyond what the "
+        "paper says, the claim below is the paper's, and the section says what differs.",
+        "",
+        "## Verdicts",
+        "",
+        *verdict_table(results, claims),
+        "",
+    ]
+    for result, claim, linked in zip(results, claims, figures, strict=True):
+        parts += claim_section(result, claim, linked)
+    parts += ["## Table 1, ours beside the paper's", "", table1, ""]
+    parts += [
+        "## The base learner against a peer (Stable-Baselines3 A2C)",
+        "",
+        "Our A2C and Stable-Baselines3's A2C with identical settings (mpac/peers/sb3.py: same "
+        "envs and preprocessing, network, Adam, n-step returns, coefficients, budget) and the "
+        "same evaluation. No detectable difference is what a correct base learner should show. "
+        "Each comparison is at 95%, so one score differing while the others of the same runs do "
+        "not is weak evidence of a difference.",
+        "",
+        *[block + "\n" for block in peers],
+    ]
+    parts += [
+        "## Where ours differ from the paper, as far as we can tell",
+        "",
+        "- ALE runs have a small fraction of the paper's budget, so their scores are those of "
+        "early learning and are not comparable with Table 1's 10M-step numbers.",
+        "- The multipliers stay small at the paper's lambda learning rate (1e-4, from 0): the "
+        f"largest each reached in any Pendulum run is {largest}. A constraint that "
+        "does not bind (entropy, in all but a few epochs) leaves lambda at 0, "
+        "and a small lambda weighs little against the policy gradient, so M-PAC's curves can "
+        "track A2C's closely (runs of one seed share env seeds and initial weights).",
+        "- Pendulum learns from reward x 0.1 (`env.hparams.reward_scale`), a choice not in the "
+        "paper (paper/CHOICES.md): without it our A2C does not learn Pendulum with the paper's "
+        "settings. Returns are reported unscaled.",
+        "- Demonstrations come from an A2C expert trained by the workflow at the artefact's "
+        "scale, not from the paper's human player on Ms. Pac-Man (paper/DEMONSTRATIONS.md). "
+        f"The experts' final evaluation (mean ± std over episodes): {experts}.",
+        "- Every other open point of the paper, and our choice for it, is in paper/CHOICES.md.",
+        "",
+        "## Runs behind this report",
+        "",
+        inventory,
+        "",
+        f"Code versions of the runs (commit, number of runs): {versions}.",
+        "",
+    ]
+    return "\n".join(parts)
