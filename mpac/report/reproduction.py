@@ -82,6 +82,7 @@ from mpac.report.stats import Estimate, bootstrap_ci, iqm_ci
 from mpac.report.sweeps import Plan, describe_budget, load_sweeps
 from mpac.report.table import build_table1, load_published, to_markdown
 
+
 @dataclass
 class Context:
     """Every sweep's runs at its reproduction scale, and the paper's published Table 1."""
