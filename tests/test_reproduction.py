@@ -8,6 +8,7 @@ multiplier overtakes BC's, and multipliers follow projected gradient ascent; on 
 
 from __future__ import annotations
 
+import dataclasses
 import json
 from pathlib import Path
 
@@ -18,7 +19,18 @@ import yaml
 from rliable import metrics
 from scipy import stats as scipy_stats
 
+from mpac.report import claims as claims_data
+from mpac.report import render
 from mpac.report import reproduction as rep
+from mpac.report.claims import (
+    NOT_SUPPORTED,
+    NOT_TESTABLE,
+    PENDING,
+    SUPPORTED,
+    ClaimResult,
+    Compared,
+    PartResult,
+)
 from mpac.report.scores import (
     BETTER,
     NO_DIFFERENCE,
@@ -161,21 +173,36 @@ def cache(tmp_path_factory) -> Path:
     return results
 
 
-def claims(results: Path) -> dict[int, rep.Claim]:
-    ctx = rep.load_context(results, SWEEPS)
-    from mpac.report.table import load_published
+def claims(results: Path) -> dict[int, ClaimResult]:
+    return {c.number: c for c in rep.compute_all(rep.load_context(results, SWEEPS, PUBLISHED))}
 
-    made = [make(ctx) for make in rep.CLAIMS] + [rep.claim_ale(ctx, load_published(PUBLISHED))]
-    return {c.number: c for c in made}
+
+def part(claim: ClaimResult, text: str) -> PartResult:
+    (found,) = [p for p in claim.parts if p.text == text]
+    return found
 
 
 def test_verdicts_follow_the_runs(cache):
     found = claims(cache)
     for number in (1, 2, 3):
-        assert found[number].verdict == rep.SUPPORTED, (number, found[number].why)
-    assert found[4].verdict == rep.NOT_TESTABLE  # nothing learned: nothing to accelerate
-    assert found[5].verdict == rep.NOT_TESTABLE and "0 of 7 games" in found[5].why
-    assert "3 higher, 4 lower" in found[5].evidence[0]  # the paper's own Table 1
+        assert found[number].verdict == SUPPORTED, (number, found[number].parts)
+        assert all(p.holds for p in found[number].parts)
+    assert found[4].verdict == NOT_TESTABLE and found[4].gate == 0  # nothing learned
+    assert found[5].verdict == NOT_TESTABLE and found[5].gate == 0  # not at the paper's budget
+    assert sum(c.relation == BETTER for c in found[5].facts["a2c_learned"]) == 0
+    assert found[5].facts["published"]["higher"] == 3  # the paper's own Table 1
+    assert found[5].facts["published"]["lower"] == 4
+
+
+def test_parts_carry_the_numbers_behind_them(cache):
+    found = claims(cache)
+    met, moved, reward = found[1].parts
+    assert (met.values["hits"], met.values["total"]) == (80, 80)
+    assert moved.values["count"] == "moved" and moved.values["share"] >= claims_data.MIN_SHARE
+    assert {c.comparison.x for c in reward.values["comparisons"]} >= {"M-PAC (conserve)"}
+    gaps = found[2].facts["gaps"]
+    assert gaps["late"].low > 0 and gaps["early"].mean <= gaps["late"].mean
+    assert found[3].facts["largest"]["value"] == 0.0
 
 
 def test_a_claim_that_the_runs_contradict_is_not_supported(cache, tmp_path):
@@ -191,8 +218,10 @@ def test_a_claim_that_the_runs_contradict_is_not_supported(cache, tmp_path):
         m["eval_return_mean"] = pd.read_csv(a2c / seed_dir.name / "metrics.csv")["eval_return_mean"]
         m.to_csv(seed_dir / "metrics.csv", index=False)
     claim = claims(results)[3]
-    assert claim.verdict == rep.NOT_SUPPORTED
-    assert "M-PAC (entropy) learns faster than A2C" in claim.why
+    assert claim.verdict == NOT_SUPPORTED
+    failed = part(claim, "M-PAC (entropy) learns faster than A2C")
+    assert not failed.holds and failed.values["comparison"].relation == NO_DIFFERENCE
+    assert part(claim, "M-PAC (conserve) learns faster than A2C").holds
 
 
 def test_constraints_that_cost_reward_do_not_support_claim_1(cache, tmp_path):
@@ -206,8 +235,67 @@ def test_constraints_that_cost_reward_do_not_support_claim_1(cache, tmp_path):
         m["eval_return_mean"] = -1500.0 + m["epoch"]  # no learning
         m.to_csv(seed_dir / "metrics.csv", index=False)
     claim = claims(results)[1]
-    assert claim.verdict == rep.NOT_SUPPORTED
-    assert "no group ends worse than A2C" in claim.why and "worse: M-PAC (conserve)" in claim.why
+    assert claim.verdict == NOT_SUPPORTED
+    met, moved, reward = claim.parts
+    assert met.holds and moved.holds and not reward.holds
+    worse = [c.comparison.x for c in reward.values["comparisons"] if c.relation == WORSE]
+    assert worse == ["M-PAC (conserve)"]
+
+
+def _rewrite(results: Path, variant: str, change) -> None:
+    for seed_dir in (results / "paper" / "runs" / "pendulum" / variant).iterdir():
+        m = pd.read_csv(seed_dir / "metrics.csv")
+        change(m)
+        m.to_csv(seed_dir / "metrics.csv", index=False)
+
+
+def test_a_constraint_violated_at_the_end_fails_its_share(cache, tmp_path):
+    import shutil
+
+    results = tmp_path / "results"
+    shutil.copytree(cache, results)
+
+    def violate(m: pd.DataFrame) -> None:
+        m.loc[m["epoch"] > 1, "violation/conserve"] = 2 * THRESHOLD["conserve"]
+
+    for variant in ("mpac", "mpac-conserve"):
+        _rewrite(results, variant, violate)
+    met = claims(results)[1].parts[0]
+    # 20 of 80 (run, preference) pairs now end above their threshold
+    assert not met.holds and (met.values["hits"], met.values["total"]) == (60, 80)
+
+
+def test_an_entropy_lambda_that_moves_fails_claim_3(cache, tmp_path):
+    import shutil
+
+    results = tmp_path / "results"
+    shutil.copytree(cache, results)
+
+    def nudge(m: pd.DataFrame) -> None:
+        m.loc[m["epoch"] == 3, "lambda/entropy"] = 1e-4
+
+    _rewrite(results, "mpac-entropy", nudge)
+    claim = claims(results)[3]
+    stays = part(claim, "the entropy lambda stays 0 in every run")
+    assert not stays.holds and stays.values["largest"] == pytest.approx(1e-4)
+    assert claim.verdict == NOT_SUPPORTED
+
+
+def test_lambda_gail_below_reference_fails_claim_2(cache, tmp_path):
+    import shutil
+
+    results = tmp_path / "results"
+    shutil.copytree(cache, results)
+
+    def swap(m: pd.DataFrame) -> None:
+        m["lambda/gail"], m["lambda/reference"] = m["lambda/reference"], m["lambda/gail"]
+
+    _rewrite(results, "mpac-all", swap)
+    claim = claims(results)[2]
+    ends = claim.parts[-1]
+    assert ends.kind == "EndsAbove" and not ends.holds
+    assert ends.values["gaps"]["late"].high < 0
+    assert claim.verdict == NOT_SUPPORTED
 
 
 def _comparison(relation: str) -> Comparison:
@@ -230,6 +318,48 @@ def test_an_ale_game_is_won_only_against_both_baselines(relation, mpac, outcome)
     assert rep.ale_outcome(_comparison(relation), Estimate(*mpac, 10), ppo=100.0) == outcome
 
 
+def _compared(relation: str, gap: float) -> Compared:
+    c = _comparison(relation)
+    return Compared(dataclasses.replace(c, x_iqm=Estimate(1.0 + gap, 0.5, 1.5, 10)), (10, 10))
+
+
+@pytest.mark.parametrize(
+    ("early", "late", "holds"),
+    [
+        ((BETTER, 10.0), (BETTER, 2.0), True),
+        ((BETTER, 1.0), (BETTER, 2.0), False),  # the gain grows late
+        ((NO_DIFFERENCE, 10.0), (WORSE, -2.0), False),  # no detectable early gain
+    ],
+)
+def test_an_early_gain_needs_a_better_start_and_a_larger_gap_early(early, late, holds):
+    facts = {"early": _compared(*early), "late": _compared(*late)}
+    found = rep.rule_early_gain(claims_data.EarlyGain("t", "early", "late"), facts, None)
+    assert found.holds is holds and found.values["gap_early"] == early[1]
+
+
+def test_every_declared_part_and_measure_has_its_function_and_renderer():
+    for claim in claims_data.CLAIMS:
+        for m in claim.facts.values():
+            assert type(m) in rep.MEASURES, type(m)
+        for p in (*claim.parts, *(g.rule for g in claim.gates)):
+            assert type(p) in rep.RULES and type(p).__name__ in render.FOUND, type(p)
+
+
+def test_scale_gate_and_ale_tally_read_the_runs(cache):
+    ctx = rep.load_context(cache, SWEEPS, PUBLISHED)
+    assert rep.rule_at_scale(claims_data.AtScale("t", "fig1a"), {}, ctx).holds
+    assert not rep.rule_at_scale(claims_data.AtScale("t", "table1"), {}, ctx).holds
+    facts = {"games": rep.MEASURES[claims_data.EachEnv](claims_data.CLAIM_ALE.facts["games"], ctx)}
+    paper = claims_data.CLAIM_ALE.parts[0]
+    found = rep.rule_ale_tally(paper, facts, ctx)
+    # synthetic ALE scores are ~100 and alike for both algos: below PPO but on Pong (20.7),
+    # where no difference against our A2C makes it a tie
+    assert not found.holds and found.values["found"] == {"beats": 0, "ties": 1, "loses": 6}
+    assert found.values["games"][list(ctx.plan.sweeps["table1"].envs).index("pong")] == "ties"
+    lost = dataclasses.replace(paper, expected=(("beats", 0), ("ties", 1), ("loses", 6)))
+    assert rep.rule_ale_tally(lost, facts, ctx).holds
+
+
 def test_too_few_seeds_leave_a_claim_pending_and_say_which(cache, tmp_path):
     import shutil
 
@@ -238,9 +368,9 @@ def test_too_few_seeds_leave_a_claim_pending_and_say_which(cache, tmp_path):
     for seed in range(6):
         shutil.rmtree(results / "paper" / "runs" / "pendulum" / "mpac-conserve" / f"seed{seed}")
     found = claims(results)
-    assert found[3].verdict == rep.PENDING
-    assert "mpac-conserve: 4 of 10 seeds finished" in found[3].why
-    assert found[2].verdict == rep.SUPPORTED  # Fig. 1a does not read that group
+    assert found[3].verdict == PENDING and not found[3].parts
+    assert {"env": "pendulum", "variant": "mpac-conserve", "n": 4, "seeds": 10} in found[3].pending
+    assert found[2].verdict == SUPPORTED  # Fig. 1a does not read that group
 
 
 def test_lambda_rule_counts_epochs_against_the_violation():
@@ -259,7 +389,7 @@ def test_lambda_rule_counts_epochs_against_the_violation():
 
 
 def test_comparisons_name_better_worse_and_no_difference(cache):
-    ctx = rep.load_context(cache, SWEEPS)
+    ctx = rep.load_context(cache, SWEEPS, PUBLISHED)
     fast = ctx.group("fig1b", "pendulum", "mpac")
     slow = ctx.group("fig1b", "pendulum", "a2c")
     assert compare(fast, slow, area("all")).relation == BETTER
@@ -279,6 +409,10 @@ def test_report_is_written_whole_with_its_figures_and_rebuilds_byte_for_byte(cac
         assert f"](reproduction/{name})" in text
     assert "| 3 | Entropy and conserve" in text and "**supported**" in text
     assert "## Table 1, ours beside the paper's" in text and "2495.22" in text
+    computed = json.loads((out.parent / "reproduction" / "claims.json").read_text())
+    assert [c["verdict"] for c in computed] == [SUPPORTED] * 3 + [NOT_TESTABLE] * 2
+    reward = computed[0]["parts"][2]["values"]["comparisons"][0]
+    assert reward["relation"] == BETTER and reward["poi"]["low"] > 0.5
     rep.make_report(out, cache, SWEEPS, PUBLISHED)
     assert out.read_text() == text
     assert not list(out.parent.glob(".*tmp*"))
