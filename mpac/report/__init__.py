@@ -7,6 +7,9 @@
 - :mod:`mpac.report.runs` loads finished runs and says which are missing.
 - :mod:`mpac.report.table` builds Table 1 (Markdown, LaTeX, CSV) beside the published numbers.
 - :mod:`mpac.report.figures` draws the learning-curve and multiplier figures (PDF and PNG).
+- :mod:`mpac.report.claims` declares the paper's claims as data (what each part reads, its rule,
+  its wording); :mod:`mpac.report.reproduction` computes them into results (``claims.json``) and
+  :mod:`mpac.report.render` writes the report's Markdown from those results.
 
 ``python -m mpac.report --help`` lists the commands the workflow calls.
 """

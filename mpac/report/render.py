@@ -275,6 +275,36 @@ def verdict_table(results: list[ClaimResult], claims: list[Claim]) -> list[str]:
     ]
 
 
+# --- the peer check -----------------------------------------------------------------------------
+
+
+def peer_block(check: dict[str, Any]) -> str:
+    rows, verdicts, idle = [], [], []
+    for e in check["envs"]:
+        rows += [*e["against"], *e["learned"]]
+        scored = by_relation(e["against"], lambda c: SCORE_TEXT[c.comparison.score], " on ")
+        verdicts.append(f"{e['env']}: {scored}")
+        if any(c.relation != "better" for c in e["learned"]):
+            idle.append(e["env"])
+    caveat = (
+        f"\n\nOn {', '.join(idle)} at least one learner did not learn measurably at this "
+        "budget (final against step-0 evaluations), so there the check can only show that "
+        "both start and stay level, not that they learn alike."
+        if idle
+        else ""
+    )
+    artefact = check["artefact"]
+    return (
+        f"**{check['title']}** ({check['scale']} scale: {check['budget']}).\n\n"
+        + comparison_table(rows)
+        + "\n\nOurs against SB3, by score: "
+        + "; ".join(verdicts)
+        + "."
+        + caveat
+        + f"\n\n![{artefact}](reproduction/{artefact}.png)"
+    )
+
+
 # --- the page ----------------------------------------------------------------------------------
 
 
@@ -283,7 +313,7 @@ def page(
     claims: list[Claim],
     figures: list[list[str]],
     table1: str,
-    peers: list[str],
+    peers: list[dict[str, Any]],
     largest: str,
     experts: str,
     inventory: str,
@@ -331,7 +361,7 @@ def page(
         "Each comparison is at 95%, so one score differing while the others of the same runs do "
         "not is weak evidence of a difference.",
         "",
-        *[block + "\n" for block in peers],
+        *[peer_block(check) + "\n" for check in peers],
     ]
     parts += [
         "## Where ours differ from the paper, as far as we can tell",

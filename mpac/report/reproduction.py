@@ -67,7 +67,6 @@ from mpac.report.render import fmt
 from mpac.report.runs import RunSet, collect, left_out_notes, load_run
 from mpac.report.scores import (
     BETTER,
-    SCORE_TEXT,
     WORSE,
     Comparison,
     Score,
@@ -469,13 +468,14 @@ def to_json(value: Any) -> Any:
 # --- peer check and run inventory --------------------------------------------------------------
 
 
-def peer_section(ctx: Context) -> list[str]:
+def peer_checks(ctx: Context) -> list[dict[str, Any]]:
+    """Our A2C against SB3's, per peer sweep: each score per env, and whether each learned."""
     out = []
     for artefact in ("peer_pendulum", "peer_atari"):
         if artefact not in ctx.plan.sweeps:
             continue
         sweep = ctx.plan.sweeps[artefact]
-        rows, verdicts, idle = [], [], []
+        envs = []
         for env in sweep.envs:
             ours, peer = ctx.group(artefact, env, "a2c"), ctx.group(artefact, env, "sb3-a2c")
             against = [
@@ -484,35 +484,20 @@ def peer_section(ctx: Context) -> list[str]:
                 )
                 for score in (final_score, area("last10"), area("all"))
             ]
-            rows += against
-            verdicts.append(
-                f"{env}: "
-                + render.by_relation(against, lambda c: SCORE_TEXT[c.comparison.score], " on ")
-            )
             # a check is only as sharp as the learning it compares: did either learn at all?
             checks = [
                 Compared(learned(g, f"{who}, {env}"), (g.n, g.n))
                 for g, who in ((ours, "ours"), (peer, "SB3"))
             ]
-            rows += checks
-            if any(c.relation != BETTER for c in checks):
-                idle.append(env)
-        budget = describe_budget(sweep.budgets[sweep.reproduce_at])
-        caveat = (
-            f"\n\nOn {', '.join(idle)} at least one learner did not learn measurably at this "
-            "budget (final against step-0 evaluations), so there the check can only show that "
-            "both start and stay level, not that they learn alike."
-            if idle
-            else ""
-        )
+            envs.append({"env": env, "against": against, "learned": checks})
         out.append(
-            f"**{sweep.title}** ({sweep.reproduce_at} scale: {budget}).\n\n"
-            + render.comparison_table(rows)
-            + "\n\nOurs against SB3, by score: "
-            + "; ".join(verdicts)
-            + "."
-            + caveat
-            + f"\n\n![{artefact}](reproduction/{artefact}.png)"
+            {
+                "artefact": artefact,
+                "title": sweep.title,
+                "scale": sweep.reproduce_at,
+                "budget": describe_budget(sweep.budgets[sweep.reproduce_at]),
+                "envs": envs,
+            }
         )
     return out
 
@@ -625,7 +610,7 @@ def report_text(ctx: Context, results: list[ClaimResult]) -> str:
         list(CLAIMS),
         figures=[linked_figures(ctx, c) for c in CLAIMS],
         table1=table1_markdown(ctx),
-        peers=peer_section(ctx),
+        peers=peer_checks(ctx),
         largest=largest_lambdas(ctx),
         experts=experts(ctx),
         inventory=inventory(ctx),
