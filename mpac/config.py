@@ -22,6 +22,7 @@ from omegaconf.errors import OmegaConfBaseException
 from mpac.envs import ENV_KINDS
 from mpac.errors import ConfigError
 from mpac.preferences import REGISTRY, preference_config
+from mpac.seeding import MAX_SEED
 
 
 class Scale(StrEnum):
@@ -180,8 +181,8 @@ def validate(cfg: DictConfig) -> DictConfig:
     for key, allowed in CHOICES.items():
         if checked[key] not in allowed:
             fail(f"{key} must be one of {', '.join(allowed)}, got {checked[key]!r}")
-    if checked.seed < 0:
-        fail(f"seed must be >= 0, got {checked.seed}")
+    if not 0 <= checked.seed <= MAX_SEED:  # the seeds mpac.seeding keeps apart
+        fail(f"seed must be in 0..{MAX_SEED}, got {checked.seed}")
     positive = {
         "budget.epochs": checked.budget.epochs,
         "budget.steps_per_epoch": checked.budget.steps_per_epoch,

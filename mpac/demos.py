@@ -45,6 +45,7 @@ import torch
 from mpac.envs import EnvSpec, VectorEnv
 from mpac.errors import ConfigError
 from mpac.runio import atomic_write
+from mpac.seeding import RunSeeds
 
 FORMAT = "mpac-demos"
 VERSION = 1
@@ -234,7 +235,7 @@ def demo_tensors(demos: Demos, device: torch.device) -> tuple[torch.Tensor, torc
 
 
 class DemoSampler:
-    """Uniform minibatches of demonstrated (s, a), from a generator seeded by the run's seed."""
+    """Uniform minibatches of demonstrated (s, a), from a generator seeded by ``seed``."""
 
     def __init__(self, demos: Demos, device: torch.device, seed: int):
         self.obs, self.actions = demo_tensors(demos, device)
@@ -262,16 +263,18 @@ def play_policy(
 ) -> dict[str, np.ndarray]:
     """Run ``policy`` in a one-env ``env`` for ``transitions`` steps or ``episodes`` whole episodes.
 
-    Actions are sampled (or, greedy, the argmax) with a generator seeded by ``seed``, which also
-    seeds the env, so a recording is reproducible. An episode reaching ``max_steps`` is cut there.
+    Actions are sampled (or, greedy, the argmax) from the ``demo_actions`` stream of ``seed``,
+    the env seeded from its ``demo_env`` stream (:mod:`mpac.seeding`), so a recording is
+    reproducible. An episode reaching ``max_steps`` is cut there.
     """
     if (transitions is None) == (episodes is None):
         raise ValueError("give exactly one of transitions or episodes")
     if env.num_envs != 1:
         raise ValueError(f"play_policy records one env, got {env.num_envs}")
-    generator = torch.Generator().manual_seed(seed)
+    seeds = RunSeeds(seed)
+    generator = seeds.generator("demo_actions")
     policy.eval()
-    obs = env.reset(seeds=[seed])
+    obs = env.reset(seeds=seeds.many("demo_env", 1))
     rows: dict[str, list] = {name: [] for name in ARRAYS}
     steps_in_episode = finished = 0
     while True:

@@ -29,6 +29,7 @@ import numpy as np
 from mpac.demos import Demos, make_demos, save_demos
 from mpac.envs import EnvSpec
 from mpac.errors import ConfigError
+from mpac.seeding import RunSeeds
 
 
 def make_play_env(env_id: str, noop_max: int = 30) -> gym.Env:
@@ -112,7 +113,7 @@ def play_and_record(env: gym.Env, recorder: HumanRecorder, *, seed: int, fps: in
         from gymnasium.utils.play import play
     except ImportError as exc:
         raise ConfigError(f"mpac.record needs pygame ({exc}); pip install pygame") from exc
-    env.reset(seed=seed)
+    env.reset(seed=RunSeeds(seed).one("demo_env"))
     try:
         play(env, fps=fps, zoom=zoom, callback=recorder.callback, noop=0)
     except pygame.error as exc:

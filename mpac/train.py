@@ -23,6 +23,7 @@ import torch
 from omegaconf import DictConfig, OmegaConf
 
 from mpac.config import ConfigError, compose_config, config_hash
+from mpac.numerics import numerics_version
 from mpac.runio import (
     atomic_write,
     code_version,
@@ -89,6 +90,7 @@ def run_summary(cfg: DictConfig, rows: list[dict], *, env_steps: int, updates: i
         "resumed": resumed,
         "config_hash": config_hash(cfg),
         "code_version": code_version(),
+        "numerics_version": numerics_version(),
         "versions": versions,
         "machine": machine_info(),
         "device": device,

@@ -26,6 +26,7 @@ from mpac.objective import LagrangeMultipliers, a2c_loss, mpac_loss
 from mpac.preferences import Preference, PreferenceContext, build_preference
 from mpac.returns import nstep_returns
 from mpac.rollout import Rollout
+from mpac.seeding import RunSeeds
 
 
 def pick_device(name: str) -> torch.device:
@@ -34,12 +35,6 @@ def pick_device(name: str) -> torch.device:
     if name == "cuda" and not torch.cuda.is_available():
         raise RuntimeError("device=cuda but torch sees no CUDA device")
     return torch.device(name)
-
-
-def seed_everything(seed: int) -> None:
-    random.seed(seed)
-    np.random.seed(seed)
-    torch.manual_seed(seed)
 
 
 class LeanAdam(torch.optim.Adam):
@@ -123,7 +118,8 @@ class Trainer:
         self.cfg = cfg
         self.device = pick_device(cfg.device)
         torch.set_num_threads(cfg.threads)
-        seed_everything(cfg.seed)
+        self.seeds = RunSeeds(cfg.seed)
+        self.seeds.seed_globals()
         self.env = make_train_env(cfg.env, num_threads=cfg.threads)
         self.eval_env = make_eval_env(cfg.env, cfg.budget.eval_episodes, num_threads=cfg.threads)
         self.spec = self.env.spec
@@ -150,7 +146,8 @@ class Trainer:
             params += [p for p in pref.parameters() if p.requires_grad]
         self.params = params
         self.optimizer = LeanAdam(params, lr=cfg.algo.lr, eps=cfg.algo.adam_eps)
-        self.eval_generator = torch.Generator().manual_seed(cfg.seed)
+        self.eval_generator = self.seeds.generator("eval_actions")
+        torch.manual_seed(self.seeds.one("actions"))  # networks built: the sampling's own stream
         self.autocast = (
             torch.autocast(self.device.type, dtype=torch.bfloat16)
             if cfg.precision == "bf16"
@@ -159,7 +156,7 @@ class Trainer:
         self.env_steps = 0
         self.updates = 0
         self.eval_seeded = False  # the test env is seeded at its first reset only
-        self.obs = self.env.reset(seeds=[cfg.seed * 1000 + i for i in range(cfg.env.num_envs)])
+        self.obs = self.env.reset(seeds=self.seeds.many("train_envs", cfg.env.num_envs))
 
     # -- experience -------------------------------------------------------------------------
     @torch.no_grad()
@@ -266,7 +263,7 @@ class Trainer:
         result = evaluate(
             self.policy, self.eval_env, self.device, self.cfg.budget.eval_max_steps,
             greedy=self.cfg.eval.greedy,
-            seeds=None if self.eval_seeded else [self.cfg.seed + i for i in range(n)],
+            seeds=None if self.eval_seeded else self.seeds.many("eval_envs", n),
             generator=self.eval_generator,
         )  # fmt: skip
         self.eval_seeded = True
@@ -354,8 +351,8 @@ class Trainer:
             self.obs = state["obs"]
             self.eval_seeded = state["eval_seeded"]
         else:
-            base = self.cfg.seed * 1000 + 100_000 * epoch
-            self.obs = self.env.reset([base + i for i in range(self.cfg.env.num_envs)])
+            n = self.cfg.env.num_envs
+            self.obs = self.env.reset(self.seeds.many("resume_train_envs", n, start=epoch * n))
             self.eval_seeded = False
         return exact
 

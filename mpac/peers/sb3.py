@@ -16,7 +16,8 @@ How each setting maps (ours -> SB3):
 - envs: :func:`mpac.envs.make_train_env` wrapped as an SB3 ``VecEnv`` (:class:`OurVecEnv`), so
   both step the same emulators with the same preprocessing (ALE: ``ale_py.AtariVectorEnv``'s
   DeepMind pipeline, life loss as termination, reward clipped to its sign; Pendulum: 11 torques),
-  ``env.num_envs`` of them (SB3's ``n_envs``), reset with our seeds ``seed * 1000 + i``;
+  ``env.num_envs`` of them (SB3's ``n_envs``), reset with our ``train_envs`` seeds
+  (:mod:`mpac.seeding`);
 - ``algo.reward_scale`` (Pendulum: 0.1): :class:`OurVecEnv` hands SB3 ``reward * reward_scale``;
   training returns (``train_return_mean``) stay our env's unscaled, unclipped episode returns;
 - truncation (a time limit): ours bootstraps ``r + gamma V(final_obs)``; SB3 does the same from
@@ -37,9 +38,10 @@ How each setting maps (ours -> SB3):
   ``mean (R - V)^2``), ``algo.max_grad_norm`` -> ``max_grad_norm`` (over all parameters);
 - budget: one ``learn(steps_per_epoch * num_envs)`` per epoch, continuing
   (``reset_num_timesteps=False``), i.e. ``steps_per_epoch / n_steps`` updates per epoch as ours;
-- ``seed`` -> SB3's ``seed`` (Python, NumPy and torch seeded); ``device``; ``threads`` ->
-  ``torch.set_num_threads``, as ours; ``loss/*`` columns: the epoch's mean of SB3's per-update
-  losses (``loss/entropy`` the mean entropy, i.e. minus SB3's ``entropy_loss``).
+- ``seed`` -> SB3's ``seed``, the run's ``sb3`` stream (Python, NumPy and torch seeded);
+  ``device``; ``threads`` -> ``torch.set_num_threads``, as ours; ``loss/*`` columns: the
+  epoch's mean of SB3's per-update losses (``loss/entropy`` the mean entropy, i.e. minus SB3's
+  ``entropy_loss``).
 
 Not the same: the random streams (SB3 initialises the layers in another order and samples
 actions through ``Categorical.sample``), so one seed gives a different, statistically equivalent
@@ -75,13 +77,13 @@ from mpac.envs import make_eval_env, make_train_env
 from mpac.envs.base import VectorEnv
 from mpac.networks import FEATURES, ActorCritic
 from mpac.runio import library_versions, write_text
+from mpac.seeding import RunSeeds
 from mpac.trainer import (
     EpochStats,
     NonFiniteError,
     Trainer,
     pick_device,
     progress_mode,
-    seed_everything,
 )
 
 
@@ -99,7 +101,7 @@ class OurVecEnv(VecEnv):
             space = gym.spaces.Box(-np.inf, np.inf, spec.obs_shape, np.float32)
         super().__init__(env.num_envs, space, gym.spaces.Discrete(spec.n_actions))
         self.env = env
-        self.seeds = [seed * 1000 + i for i in range(env.num_envs)]
+        self.seeds = RunSeeds(seed).many("train_envs", env.num_envs)
         self.reward_scale = float(reward_scale)
         self.episode_returns: list[float] = []
         self._actions = np.zeros(env.num_envs, dtype=np.int64)
@@ -175,7 +177,7 @@ def make_sb3_a2c(
         n_steps=algo.n_steps, gamma=algo.gamma, gae_lambda=1.0, ent_coef=algo.entropy_coef,
         vf_coef=algo.value_coef, max_grad_norm=algo.max_grad_norm, use_rms_prop=False,
         normalize_advantage=False, policy_kwargs=policy_kwargs, device=str(device),
-        seed=cfg.seed, verbose=0,
+        seed=RunSeeds(cfg.seed).one("sb3"), verbose=0,
     )  # fmt: skip
     # a logger that writes nothing (else every learn() call makes a /tmp/SB3-<time> folder)
     model.set_logger(Logger(folder=None, output_formats=[]))
@@ -255,7 +257,8 @@ class PeerRun:
         self.cfg = cfg
         self.device = pick_device(cfg.device)
         torch.set_num_threads(cfg.threads)
-        seed_everything(cfg.seed)
+        self.seeds = RunSeeds(cfg.seed)
+        self.seeds.seed_globals()
         env = make_train_env(cfg.env, num_threads=cfg.threads)
         self.eval_env = make_eval_env(cfg.env, cfg.budget.eval_episodes, num_threads=cfg.threads)
         self.spec = env.spec
@@ -264,7 +267,7 @@ class PeerRun:
         assert isinstance(self.venv, OurVecEnv)  # SB3 adds no wrapper to channels-first frames
         self.policy = EvalPolicy(self.model.policy)
         self.preferences: dict = {}  # A2C: K = 0 (metrics_row then reads no multipliers)
-        self.eval_generator = torch.Generator().manual_seed(cfg.seed)
+        self.eval_generator = self.seeds.generator("eval_actions")
         self.eval_seeded = False
 
     @property

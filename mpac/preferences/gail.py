@@ -31,6 +31,7 @@ from mpac.networks import FEATURES, PolicyOutput, make_trunk, orthogonal_init
 from mpac.preferences.base import Preference, PreferenceConfig, PreferenceContext
 from mpac.returns import nstep_returns
 from mpac.rollout import Rollout
+from mpac.seeding import RunSeeds
 
 REWARDS = ("neg_log_one_minus_d", "log_d", "logit")
 
@@ -109,11 +110,12 @@ class Gail(Preference):
     def __init__(self, cfg: GailConfig, ctx: PreferenceContext):
         super().__init__(cfg, ctx)
         demos = load_demos(ctx.demos, ctx.spec)  # ConfigError before anything is written
-        self.sampler = DemoSampler(demos, ctx.device, ctx.seed + 1)
+        self.sampler = DemoSampler(demos, ctx.device, RunSeeds(ctx.seed).one("gail.sampler"))
         self.policy = [ctx.policy]  # a list, so that the policy is not a submodule of this one
         self.gamma = ctx.gamma
         with torch.random.fork_rng(devices=[] if ctx.device.type == "cpu" else None):
-            torch.manual_seed(ctx.seed)  # D's init leaves the run's RNG stream as it was
+            # D's init has its own stream and leaves the run's RNG stream as it was
+            torch.manual_seed(RunSeeds(ctx.seed).one("gail.init"))
             self.discriminator = Discriminator(
                 ctx.env_cfg.network, ctx.spec.obs_shape, ctx.spec.n_actions
             ).to(ctx.device)

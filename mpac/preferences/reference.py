@@ -28,6 +28,7 @@ from mpac.networks import FEATURES, PolicyOutput, make_trunk, orthogonal_init
 from mpac.preferences.base import Preference, PreferenceConfig, PreferenceContext
 from mpac.preferences.conserve import categorical_kl
 from mpac.rollout import Rollout
+from mpac.seeding import RunSeeds
 
 
 @dataclass
@@ -114,7 +115,8 @@ class Reference(Preference):
                 nn.Dropout(cfg.dropout),
                 orthogonal_init(nn.Linear(FEATURES, ctx.spec.n_actions), 0.01),
             )
-            self.sampler = DemoSampler(demos, ctx.device, ctx.seed)
+            seed = RunSeeds(ctx.seed).one("reference.sampler")
+            self.sampler = DemoSampler(demos, ctx.device, seed)
         else:
             self.reference = self._pretrain(demos, ctx)
             self.reference.requires_grad_(False)
@@ -122,17 +124,17 @@ class Reference(Preference):
     def _pretrain(self, demos: Demos, ctx: PreferenceContext) -> BCPolicy:
         """Classic control: clone the demonstrations into a separate network before the run.
 
-        Its own RNG stream (seeded by the run's seed), so that the run's stream does not depend on
-        whether this preference is used."""
+        Its own RNG streams (the run's ``reference.*`` seeds), so that the run's stream does not
+        depend on whether this preference is used."""
         cfg = self.cfg
         with torch.random.fork_rng(devices=[] if ctx.device.type == "cpu" else None):
-            torch.manual_seed(ctx.seed)
+            torch.manual_seed(RunSeeds(ctx.seed).one("reference.init"))
             model = BCPolicy(ctx.env_cfg.network, ctx.spec.obs_shape, ctx.spec.n_actions,
                              cfg.dropout).to(ctx.device)  # fmt: skip
             obs, actions = demo_tensors(demos, ctx.device)
             self.bc_losses = behaviour_clone(
                 model, obs, actions, epochs=cfg.bc_epochs, batch_size=cfg.bc_batch_size,
-                lr=cfg.bc_lr, seed=ctx.seed,
+                lr=cfg.bc_lr, seed=RunSeeds(ctx.seed).one("reference.bc"),
             )  # fmt: skip
         with torch.no_grad():
             self.bc_agreement = float((model(obs).argmax(-1) == actions).float().mean())

@@ -1,0 +1,67 @@
+"""The numerics version: changes with the code and configs a run uses, not with the report."""
+
+import shutil
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+from mpac.numerics import EXCLUDED, PACKAGE, compute_numerics_version, numerics_version
+
+LIBS = {"torch": "1.0"}
+
+
+@pytest.fixture
+def package(tmp_path) -> Path:
+    """A copy of the package (no caches), beside a copy's tests/ and docs/."""
+    copy = tmp_path / "mpac"
+    shutil.copytree(PACKAGE, copy, ignore=shutil.ignore_patterns("__pycache__"))
+    for other in ("tests", "docs"):
+        (tmp_path / other).mkdir()
+        (tmp_path / other / "x.py").write_text("x = 1\n")
+    (copy / "plan").mkdir(exist_ok=True)  # the planning code (another module) may not exist yet
+    (copy / "plan" / "sweeps.py").write_text("x = 1\n")
+    return copy
+
+
+def version_after(package: Path, rel: str, text: str = "\n# edited\n") -> str:
+    with (package / rel).open("a") as f:
+        f.write(text)
+    return compute_numerics_version(package, LIBS)
+
+
+@pytest.mark.parametrize("rel", ["trainer.py", "conf/algo/mpac.yaml", "conf/env/_atari.yaml"])
+def test_a_change_to_what_a_run_runs_changes_it(package, rel):
+    before = compute_numerics_version(package, LIBS)
+    assert version_after(package, rel) != before
+
+
+@pytest.mark.parametrize("rel", ["report/__init__.py", "plan/sweeps.py", "record.py",
+                                 "../tests/x.py", "../docs/x.py"])  # fmt: skip
+def test_a_change_elsewhere_leaves_it(package, rel):
+    before = compute_numerics_version(package, LIBS)
+    assert version_after(package, rel) == before
+
+
+def test_a_library_version_changes_it(package):
+    assert compute_numerics_version(package, LIBS) != compute_numerics_version(
+        package, {"torch": "1.1"}
+    )
+
+
+def test_it_is_this_checkout_s():
+    assert numerics_version() == compute_numerics_version()
+    assert len(numerics_version()) == 16
+
+
+def test_no_run_imports_what_is_left_out():
+    """The argument for each exclusion: the modules a run can run never import it."""
+    entry = ["mpac.train", "mpac.expert", "mpac.demos", "mpac.trainer", "mpac.peers.sb3"]
+    code = (f"import sys; import {', '.join(entry)}\n"
+            "print('\\n'.join(m for m in sys.modules if m.startswith('mpac')))")  # fmt: skip
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True,
+                         cwd=PACKAGE.parent).stdout.split()  # fmt: skip
+    left_out = {"mpac." + name.removesuffix(".py") for name in EXCLUDED}
+    assert "mpac.trainer" in out
+    assert not [m for m in out if any(m == x or m.startswith(x + ".") for x in left_out)]

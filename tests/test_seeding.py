@@ -1,0 +1,83 @@
+"""The seeding scheme: no two runs, and no two streams of a run, share a seed (mpac.seeding)."""
+
+import pytest
+import torch
+from gymnasium.utils import seeding as gym_seeding
+
+from mpac.config import compose_config
+from mpac.errors import ConfigError
+from mpac.seeding import BLOCK, MAX_SEED, STREAMS, RunSeeds
+from mpac.trainer import Trainer
+
+INT32_MAX = 2**31 - 1  # ale-py's seeds are int32; -1 means unseeded
+
+
+def every_seed(seed: int) -> list[int]:
+    """Every seed run ``seed`` can hand out, every index of every stream."""
+    seeds = RunSeeds(seed)
+    return [s for name, (_, size) in STREAMS.items() for s in seeds.many(name, size)]
+
+
+def test_seeds_0_to_9_never_coincide():
+    values = [s for seed in range(10) for s in every_seed(seed)]
+    assert len(set(values)) == len(values) == 10 * sum(size for _, size in STREAMS.values())
+
+
+def test_streams_tile_the_block_without_overlap():
+    """The argument for every seed up to MAX_SEED: slots of one block are distinct and below
+    BLOCK, so seed * BLOCK + slot is injective (division by BLOCK recovers both), and the
+    largest seed's block still fits in ale-py's int32."""
+    flat = [slot for first, size in STREAMS.values() for slot in range(first, first + size)]
+    assert len(flat) == len(set(flat)) and min(flat) >= 0 and max(flat) < BLOCK
+    assert (MAX_SEED + 1) * BLOCK - 1 <= INT32_MAX
+    assert max(every_seed(MAX_SEED)) <= INT32_MAX
+    assert max(every_seed(MAX_SEED - 1)) < min(every_seed(MAX_SEED))
+
+
+def test_out_of_range_seeds_and_indices_are_refused():
+    with pytest.raises(ValueError, match="seed must be in"):
+        RunSeeds(MAX_SEED + 1)
+    with pytest.raises(ValueError, match="train_envs has 128 seeds"):
+        RunSeeds(0).many("train_envs", 129)
+    with pytest.raises(ConfigError, match="seed must be in"):
+        compose_config(["env=pendulum", f"seed={MAX_SEED + 1}"])
+
+
+def test_torch_keeps_only_32_bits_of_a_seed():
+    """Why the scheme is a block per seed, not hashes: torch's CPU generator ignores bit 32 on."""
+    draw = [torch.rand(3, generator=torch.Generator().manual_seed(s)) for s in (1, 1 + 2**32)]
+    assert torch.equal(*draw)
+
+
+def test_ale_paper_resume_fits():
+    """ALE re-seeds its 16 training envs at a resume, up to epoch 100 of the paper's budget."""
+    first, size = STREAMS["resume_train_envs"]
+    assert size >= 100 * 16
+
+
+def env_seeds_of_a_run(seed: int, monkeypatch) -> dict[str, list[int]]:
+    """The seeds gymnasium's np_random gets while run ``seed`` starts and evaluates once."""
+    seen: list[int] = []
+    real = gym_seeding.np_random
+
+    def logged(value=None):
+        if value is not None:  # None: an env's placeholder generator, made at construction
+            seen.append(value)
+        return real(value)
+
+    monkeypatch.setattr(gym_seeding, "np_random", logged)
+    cfg = compose_config(["env=pendulum", "algo=mpac", "preferences=[entropy]", "scale=smoke",
+                          f"seed={seed}", "budget.eval_max_steps=2", "threads=1"])  # fmt: skip
+    trainer = Trainer(cfg)
+    train = list(seen)
+    trainer.evaluate()
+    return {"train": train, "eval": seen[len(train) :]}
+
+
+def test_runs_reach_their_envs_with_distinct_seeds(monkeypatch):
+    runs = [env_seeds_of_a_run(seed, monkeypatch) for seed in (0, 1)]
+    for run, seed in zip(runs, (0, 1), strict=True):
+        assert run["train"] == RunSeeds(seed).many("train_envs", 8)
+        assert run["eval"] == RunSeeds(seed).many("eval_envs", 3)
+    values = [s for run in runs for stream in run.values() for s in stream]
+    assert len(set(values)) == len(values)
