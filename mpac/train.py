@@ -54,7 +54,7 @@ CHECKPOINT = "checkpoint.pt"
 
 
 def load_checkpoint(run_dir: Path, cfg_hash: str) -> dict | None:
-    """The run's last checkpoint, if it is of this very config; else None (start afresh)."""
+    """The run's last checkpoint, if it is of this very config and code; else None (afresh)."""
     path = run_dir / CHECKPOINT
     if not path.exists():
         return None
@@ -64,7 +64,7 @@ def load_checkpoint(run_dir: Path, cfg_hash: str) -> dict | None:
         print(f"mpac.train: ignoring unreadable checkpoint {path}: {exc}", file=sys.stderr)
         return None
     if state.get("config_hash") != cfg_hash:
-        print(f"mpac.train: {path} is of another config; starting afresh", file=sys.stderr)
+        print(f"mpac.train: {path} is of another config or code; starting afresh", file=sys.stderr)
         return None
     return state
 
@@ -135,7 +135,8 @@ def train(cfg: DictConfig) -> dict:
     started = time.perf_counter()
     trainer = Trainer(cfg)  # builds envs and networks before anything is written
     run_dir = Path(cfg.run_dir)
-    cfg_hash = config_hash(cfg)
+    # a checkpoint of other code is not resumed: a run is made by one numerics version
+    cfg_hash = f"{config_hash(cfg)}+{numerics_version()}"
     checkpoint = load_checkpoint(run_dir, cfg_hash)
     run_dir.mkdir(parents=True, exist_ok=True)
     for stale in ("summary.json", "policy.pt"):
