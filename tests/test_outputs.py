@@ -5,6 +5,7 @@ import json
 import torch
 import yaml
 
+from mpac.numerics import numerics_version
 from tests.conftest import run_training
 
 
@@ -28,6 +29,7 @@ def test_run_dir_has_config_metrics_summary_and_checkpoint(tmp_path):
     for key in ("config_hash", "code_version", "wall_s", "versions", "machine"):
         assert summary[key]
     assert {"torch", "gymnasium", "ale-py"} <= set(summary["versions"])
+    assert summary["numerics_version"] == numerics_version()
     state = torch.load(tmp_path / "policy.pt", weights_only=False)
     assert state["meta"]["n_actions"] == 11 and "policy" in state
     assert not list(tmp_path.glob(".*.tmp"))  # no half-written leftovers
