@@ -21,6 +21,7 @@ from torch import nn
 from mpac.envs import VectorEnv
 from mpac.evaluate import evaluate
 from mpac.runio import library_versions
+from mpac.seeding import RunSeeds
 
 
 class NonFiniteError(RuntimeError):
@@ -64,7 +65,8 @@ class Learner(ABC):
     A subclass sets, in its constructor (which builds envs and networks, and writes nothing):
     ``cfg``, ``device``, ``eval_env`` (:func:`mpac.envs.make_eval_env`), ``policy`` (a module
     with ``logits(obs)``, what :func:`mpac.evaluate.evaluate` samples from),
-    ``eval_generator = torch.Generator().manual_seed(cfg.seed)`` and ``eval_seeded = False``
+    ``seeds`` (:class:`mpac.seeding.RunSeeds`),
+    ``eval_generator = seeds.generator("eval_actions")`` and ``eval_seeded = False``
     (the test env is seeded at its first reset only); and it counts ``env_steps`` and
     ``updates``."""
 
@@ -72,6 +74,7 @@ class Learner(ABC):
     device: torch.device
     eval_env: VectorEnv
     policy: nn.Module
+    seeds: RunSeeds
     eval_generator: torch.Generator
     eval_seeded: bool
     env_steps: int
@@ -111,7 +114,7 @@ class Learner(ABC):
         result = evaluate(
             self.policy, self.eval_env, self.device, self.cfg.budget.eval_max_steps,
             greedy=self.cfg.eval.greedy,
-            seeds=None if self.eval_seeded else [self.cfg.seed + i for i in range(n)],
+            seeds=None if self.eval_seeded else self.seeds.many("eval_envs", n),
             generator=self.eval_generator,
         )  # fmt: skip
         self.eval_seeded = True

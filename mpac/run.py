@@ -15,6 +15,7 @@ from omegaconf import DictConfig
 
 from mpac.config import config_hash
 from mpac.learner import EpochStats, Learner
+from mpac.numerics import numerics_version
 from mpac.runfiles import (
     load_checkpoint,
     publish,
@@ -42,7 +43,8 @@ def run(learner: Learner, cfg: DictConfig, *, started: float | None = None) -> d
     began, so that the summary's ``wall_s`` counts it."""
     started = time.perf_counter() if started is None else started
     run_dir = Path(cfg.run_dir)
-    cfg_hash = config_hash(cfg)
+    # a checkpoint of other code is not resumed: a run is made by one numerics version
+    cfg_hash = f"{config_hash(cfg)}+{numerics_version()}"
     checkpoint = load_checkpoint(run_dir, cfg_hash)
     run_dir.mkdir(parents=True, exist_ok=True)
     for stale in ("summary.json", "policy.pt"):

@@ -24,6 +24,7 @@ import torch
 from omegaconf import DictConfig, OmegaConf
 
 from mpac.config import config_hash
+from mpac.numerics import numerics_version
 from mpac.runio import atomic_write, code_version, machine_info, write_json, write_text
 
 CHECKPOINT = "checkpoint.pt"
@@ -57,7 +58,7 @@ def save_checkpoint(run_dir: Path, state: dict) -> None:
 
 
 def load_checkpoint(run_dir: Path, cfg_hash: str) -> dict | None:
-    """The run's last checkpoint, if it is of this very config; else None (start afresh)."""
+    """The run's last checkpoint, if it is of this very config and code; else None (afresh)."""
     path = run_dir / CHECKPOINT
     if not path.exists():
         return None
@@ -67,7 +68,7 @@ def load_checkpoint(run_dir: Path, cfg_hash: str) -> dict | None:
         print(f"mpac.train: ignoring unreadable checkpoint {path}: {exc}", file=sys.stderr)
         return None
     if state.get("config_hash") != cfg_hash:
-        print(f"mpac.train: {path} is of another config; starting afresh", file=sys.stderr)
+        print(f"mpac.train: {path} is of another config or code; starting afresh", file=sys.stderr)
         return None
     return state
 
@@ -93,6 +94,7 @@ def run_summary(cfg: DictConfig, rows: list[dict], *, env_steps: int, updates: i
         "resumed": resumed,
         "config_hash": config_hash(cfg),
         "code_version": code_version(),
+        "numerics_version": numerics_version(),
         "versions": versions,
         "machine": machine_info(),
         "device": device,

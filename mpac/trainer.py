@@ -10,7 +10,6 @@ from __future__ import annotations
 
 import contextlib
 import math
-import random
 from collections.abc import Callable
 from dataclasses import dataclass
 
@@ -25,6 +24,7 @@ from mpac.objective import LagrangeMultipliers, a2c_loss, mpac_loss
 from mpac.preferences import Preference, PreferenceContext, build_preference
 from mpac.returns import nstep_returns
 from mpac.rollout import Rollout
+from mpac.seeding import RunSeeds
 
 
 def pick_device(name: str) -> torch.device:
@@ -34,11 +34,6 @@ def pick_device(name: str) -> torch.device:
         raise RuntimeError("device=cuda but torch sees no CUDA device")
     return torch.device(name)
 
-
-def seed_everything(seed: int) -> None:
-    random.seed(seed)
-    np.random.seed(seed)
-    torch.manual_seed(seed)
 
 
 class LeanAdam(torch.optim.Adam):
@@ -104,7 +99,8 @@ class Trainer(Learner):
         self.cfg = cfg
         self.device = pick_device(cfg.device)
         torch.set_num_threads(cfg.threads)
-        seed_everything(cfg.seed)
+        self.seeds = RunSeeds(cfg.seed)
+        self.seeds.seed_globals()
         self.env = make_train_env(cfg.env, num_threads=cfg.threads)
         self.eval_env = make_eval_env(cfg.env, cfg.budget.eval_episodes, num_threads=cfg.threads)
         self.spec = self.env.spec
@@ -131,7 +127,8 @@ class Trainer(Learner):
             params += [p for p in pref.parameters() if p.requires_grad]
         self.params = params
         self.optimizer = LeanAdam(params, lr=cfg.algo.lr, eps=cfg.algo.adam_eps)
-        self.eval_generator = torch.Generator().manual_seed(cfg.seed)
+        self.eval_generator = self.seeds.generator("eval_actions")
+        torch.manual_seed(self.seeds.one("actions"))  # networks built: the sampling's own stream
         self.autocast = (
             torch.autocast(self.device.type, dtype=torch.bfloat16)
             if cfg.precision == "bf16"
@@ -140,7 +137,7 @@ class Trainer(Learner):
         self.env_steps = 0
         self.updates = 0
         self.eval_seeded = False  # the test env is seeded at its first reset only
-        self.obs = self.env.reset(seeds=[cfg.seed * 1000 + i for i in range(cfg.env.num_envs)])
+        self.obs = self.env.reset(seeds=self.seeds.many("train_envs", cfg.env.num_envs))
 
     # -- experience -------------------------------------------------------------------------
     @torch.no_grad()
@@ -308,7 +305,7 @@ class Trainer(Learner):
             self.obs = state["obs"]
             self.eval_seeded = state["eval_seeded"]
         else:
-            base = self.cfg.seed * 1000 + 100_000 * epoch
-            self.obs = self.env.reset([base + i for i in range(self.cfg.env.num_envs)])
+            n = self.cfg.env.num_envs
+            self.obs = self.env.reset(self.seeds.many("resume_train_envs", n, start=epoch * n))
             self.eval_seeded = False
         return exact

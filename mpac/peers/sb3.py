@@ -17,7 +17,8 @@ How each setting maps (ours -> SB3):
 - envs: :func:`mpac.envs.make_train_env` wrapped as an SB3 ``VecEnv`` (:class:`OurVecEnv`), so
   both step the same emulators with the same preprocessing (ALE: ``ale_py.AtariVectorEnv``'s
   DeepMind pipeline, life loss as termination, reward clipped to its sign; Pendulum: 11 torques),
-  ``env.num_envs`` of them (SB3's ``n_envs``), reset with our seeds ``seed * 1000 + i``;
+  ``env.num_envs`` of them (SB3's ``n_envs``), reset with our ``train_envs`` seeds
+  (:mod:`mpac.seeding`);
 - ``algo.reward_scale`` (Pendulum: 0.1): :class:`OurVecEnv` hands SB3 ``reward * reward_scale``;
   training returns (``train_return_mean``) stay our env's unscaled, unclipped episode returns;
 - truncation (a time limit): ours bootstraps ``r + gamma V(final_obs)``; SB3 does the same from
@@ -79,7 +80,8 @@ from mpac.envs.base import VectorEnv
 from mpac.learner import EpochStats, Learner, NonFiniteError, load_rng_states, rng_states
 from mpac.networks import FEATURES, ActorCritic
 from mpac.runio import library_versions
-from mpac.trainer import pick_device, seed_everything
+from mpac.seeding import RunSeeds
+from mpac.trainer import pick_device
 
 
 class OurVecEnv(VecEnv):
@@ -96,7 +98,7 @@ class OurVecEnv(VecEnv):
             space = gym.spaces.Box(-np.inf, np.inf, spec.obs_shape, np.float32)
         super().__init__(env.num_envs, space, gym.spaces.Discrete(spec.n_actions))
         self.env = env
-        self.seeds = [seed * 1000 + i for i in range(env.num_envs)]
+        self.seeds = RunSeeds(seed).many("train_envs", env.num_envs)
         self.reward_scale = float(reward_scale)
         self.episode_returns: list[float] = []
         self._actions = np.zeros(env.num_envs, dtype=np.int64)
@@ -172,7 +174,7 @@ def make_sb3_a2c(
         n_steps=algo.n_steps, gamma=algo.gamma, gae_lambda=1.0, ent_coef=algo.entropy_coef,
         vf_coef=algo.value_coef, max_grad_norm=algo.max_grad_norm, use_rms_prop=False,
         normalize_advantage=False, policy_kwargs=policy_kwargs, device=str(device),
-        seed=cfg.seed, verbose=0,
+        seed=RunSeeds(cfg.seed).one("sb3"), verbose=0,
     )  # fmt: skip
     # a logger that writes nothing (else every learn() call makes a /tmp/SB3-<time> folder)
     model.set_logger(Logger(folder=None, output_formats=[]))
@@ -249,7 +251,8 @@ class SB3A2C(Learner):
         self.cfg = cfg
         self.device = pick_device(cfg.device)
         torch.set_num_threads(cfg.threads)
-        seed_everything(cfg.seed)
+        self.seeds = RunSeeds(cfg.seed)
+        self.seeds.seed_globals()
         env = make_train_env(cfg.env, num_threads=cfg.threads)
         self.eval_env = make_eval_env(cfg.env, cfg.budget.eval_episodes, num_threads=cfg.threads)
         self.spec = env.spec
@@ -257,7 +260,7 @@ class SB3A2C(Learner):
         self.venv = self.model.get_env()
         assert isinstance(self.venv, OurVecEnv)  # SB3 adds no wrapper to channels-first frames
         self.policy = EvalPolicy(self.model.policy)
-        self.eval_generator = torch.Generator().manual_seed(cfg.seed)
+        self.eval_generator = self.seeds.generator("eval_actions")
         self.eval_seeded = False
 
     @property
@@ -309,8 +312,8 @@ class SB3A2C(Learner):
             model._last_episode_starts = state["last_episode_starts"]
             self.eval_seeded = state["eval_seeded"]
         else:  # SB3's next learn() resets the envs, with these seeds
-            base = self.cfg.seed * 1000 + 100_000 * epoch
-            self.venv.seeds = [base + i for i in range(self.cfg.env.num_envs)]
+            n = self.cfg.env.num_envs
+            self.venv.seeds = self.seeds.many("resume_train_envs", n, start=epoch * n)
             model._last_obs = None
             self.eval_seeded = False
         return exact
