@@ -22,6 +22,7 @@ from omegaconf.errors import OmegaConfBaseException
 from mpac.envs import ENV_KINDS
 from mpac.errors import ConfigError
 from mpac.preferences import REGISTRY, preference_config
+from mpac.tracking import LOGGERS
 
 
 class Scale(StrEnum):
@@ -94,6 +95,7 @@ class TrainConfig:
     eval: EvalConfig = field(default_factory=EvalConfig)
     demos: str | None = None
     progress: str = "auto"
+    logger: list[str] = field(default_factory=lambda: ["csv"])
 
 
 ALGOS = ("a2c", "mpac", "sb3_a2c")  # sb3_a2c: Stable-Baselines3's A2C as ours (mpac.peers.sb3)
@@ -164,6 +166,8 @@ def validate(cfg: DictConfig) -> DictConfig:
                 f"scale {scale!r} has no budget for env {cfg.env.name}; known: {known}"
             )
         resolved = OmegaConf.create(OmegaConf.to_container(cfg, resolve=True))
+        if isinstance(resolved.get("logger"), str):  # logger=tensorboard: a list of one
+            resolved.logger = [resolved.logger]
         checked = OmegaConf.merge(OmegaConf.structured(TrainConfig), resolved)
     except ConfigError:
         raise
@@ -180,6 +184,11 @@ def validate(cfg: DictConfig) -> DictConfig:
     for key, allowed in CHOICES.items():
         if checked[key] not in allowed:
             fail(f"{key} must be one of {', '.join(allowed)}, got {checked[key]!r}")
+    for i, name in enumerate(checked.logger):
+        if name not in LOGGERS:
+            fail(f"unknown logger {name!r}; known: {', '.join(LOGGERS)}")
+        if name in checked.logger[:i]:
+            fail(f"logger lists {name} twice")
     if checked.seed < 0:
         fail(f"seed must be >= 0, got {checked.seed}")
     positive = {
@@ -240,7 +249,8 @@ def config_hash(cfg: DictConfig, ignore_seed: bool = False) -> str:
     import hashlib
 
     data = OmegaConf.to_container(cfg, resolve=True, enum_to_str=True)
-    for key in ("run_dir", "progress", "threads", "device", *(("seed",) if ignore_seed else ())):
+    shown = ("run_dir", "progress", "threads", "device", "logger")  # where and how, not what
+    for key in (*shown, *(("seed",) if ignore_seed else ())):
         data.pop(key, None)
     text = OmegaConf.to_yaml(OmegaConf.create(data))
     return hashlib.sha256(text.encode()).hexdigest()[:12]

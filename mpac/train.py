@@ -31,6 +31,7 @@ from mpac.runio import (
     write_json,
     write_text,
 )
+from mpac.tracking import open_trackers
 from mpac.trainer import NonFiniteError, Trainer, progress_mode, run_epochs
 
 TIMING_COLUMNS = ("wall_s", "sps")
@@ -149,18 +150,26 @@ def train(cfg: DictConfig) -> dict:
     else:
         (run_dir / "metrics.csv").unlink(missing_ok=True)
     write_text(run_dir / "config.yaml", OmegaConf.to_yaml(cfg, resolve=True))
+    # tracking (mpac.tracking): mirrors metrics.csv, plus per-update scalars if a tracker wants
+    tracker = open_trackers(cfg, run_dir, resume_step=rows[-1]["env_steps"] if rows else None)
+    if tracker.wants_updates:
+        trainer.on_update = tracker.log_update
 
     def on_row(row: dict) -> None:
         rows.append(row)
         write_text(run_dir / "metrics.csv", metrics_csv(rows))
+        tracker.log_row(row, row["env_steps"])  # tracking: after metrics.csv, its source
 
     def on_epoch_end(epoch: int, wall_s: float) -> None:
         state = {"config_hash": cfg_hash, "epoch": epoch, "rows": rows, "wall_s": wall_s,
                  "trainer": trainer.state_dict()}  # fmt: skip
         atomic_write(run_dir / CHECKPOINT, lambda f: torch.save(state, f), mode="wb")
 
-    run_epochs(trainer, on_row, on_epoch_end, progress_mode(cfg.progress), start_epoch,
-               wall_s_before)  # fmt: skip
+    try:
+        run_epochs(trainer, on_row, on_epoch_end, progress_mode(cfg.progress), start_epoch,
+                   wall_s_before)  # fmt: skip
+    finally:
+        tracker.close()  # tracking: flush what was logged, even of a failed run
     final = trainer.state_dict()
     final = {k: final[k] for k in ("meta", "policy", "preferences", "multipliers")}
     summary = run_summary(

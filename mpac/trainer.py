@@ -26,6 +26,7 @@ from mpac.objective import LagrangeMultipliers, a2c_loss, mpac_loss
 from mpac.preferences import Preference, PreferenceContext, build_preference
 from mpac.returns import nstep_returns
 from mpac.rollout import Rollout
+from mpac.tracking import update_scalars
 
 
 def pick_device(name: str) -> torch.device:
@@ -159,6 +160,8 @@ class Trainer:
         self.env_steps = 0
         self.updates = 0
         self.eval_seeded = False  # the test env is seeded at its first reset only
+        # tracking (mpac.tracking): called with each update's scalars when a tracker wants them
+        self.on_update: Callable[[dict[str, float], int], None] | None = None
         self.obs = self.env.reset(seeds=[cfg.seed * 1000 + i for i in range(cfg.env.num_envs)])
 
     # -- experience -------------------------------------------------------------------------
@@ -246,9 +249,13 @@ class Trainer:
         stats.updates += 1
         for k, d in mean_violations.items():
             stats.add(k, d, stats.violation_sum)
-        for key, value in (("policy", base.policy), ("value", base.value),
-                           ("entropy", base.entropy)):  # fmt: skip
-            stats.add(key, float(value.detach()), stats.loss_sums)
+        losses = {"policy": float(base.policy.detach()), "value": float(base.value.detach()),
+                  "entropy": float(base.entropy.detach())}  # fmt: skip
+        for key, value in losses.items():
+            stats.add(key, value, stats.loss_sums)
+        if self.on_update is not None:  # tracking: floats already read above, so cheap
+            self.on_update(update_scalars(losses, mean_violations, self.multipliers.values),
+                           self.env_steps)  # fmt: skip
 
     def _check_finite(self, terms: dict[str, torch.Tensor]) -> None:
         """Raise NonFiniteError naming the first NaN or infinite term (one sync for all)."""

@@ -21,3 +21,4 @@ eval:
   greedy: false  # the paper does not say; we sample from the policy
 demos: null  # a demonstration file, for the reference and gail preferences
 progress: auto  # auto (a bar on a terminal, log lines otherwise) | bar | log | none
+logger: [csv]  # add tensorboard and/or wandb (offline) to mirror metrics.csv; see mpac/tracking.py
