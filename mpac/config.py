@@ -222,6 +222,9 @@ def validate(cfg: DictConfig) -> DictConfig:
     if checked.algo.name == "sb3_a2c" and checked.precision != "fp32":
         fail(f"algo=sb3_a2c trains in fp32 only (SB3 has no autocast), got precision="
              f"{checked.precision}")  # fmt: skip
+    if checked.algo.name == "sb3_a2c" and set(checked.logger) - {"csv"}:
+        # tracking is hooked into mpac.train's own loop only (see mpac/tracking.py)
+        fail(f"algo=sb3_a2c writes metrics.csv only, got logger={list(checked.logger)}")
     if checked.algo.name == "mpac" and not len(checked.preferences):
         fail("algo=mpac needs at least one preference, e.g. preferences=[entropy,conserve]")
     for name, pref_cfg in checked.preferences.items():

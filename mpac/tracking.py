@@ -94,9 +94,16 @@ class WandbTracker:
             config=OmegaConf.to_container(cfg, resolve=True, enum_to_str=True),
             mode=os.environ["WANDB_MODE"],
             # no git, code, system stats or machine probes (some ask a cloud metadata server)
-            settings=wandb.Settings(disable_git=True, disable_code=True, save_code=False,
-                                    console="off", x_disable_stats=True, x_disable_meta=True,
-                                    x_disable_machine_info=True, quiet=True),  # fmt: skip
+            settings=wandb.Settings(
+                disable_git=True,
+                disable_code=True,
+                save_code=False,
+                console="off",
+                x_disable_stats=True,
+                x_disable_meta=True,
+                x_disable_machine_info=True,
+                quiet=True,
+            ),
             reinit="create_new",
         )
         self.run.define_metric("*", step_metric="env_steps")  # charts over env steps

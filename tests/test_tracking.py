@@ -35,11 +35,12 @@ def test_logger_defaults_to_csv_and_takes_one_name(tmp_path):
     [
         ("[csv,mlflow]", "unknown logger 'mlflow'; known: csv, tensorboard, wandb"),
         ("[csv,csv]", "logger lists csv twice"),
+        ("wandb algo=sb3_a2c", "algo=sb3_a2c writes metrics.csv only, got logger=['wandb']"),
     ],
 )
 def test_bad_logger_is_one_line(tmp_path, value, message):
     with pytest.raises(ConfigError) as err:
-        compose_config([*SMOKE, f"run_dir={tmp_path}", f"logger={value}"])
+        compose_config([*SMOKE, f"run_dir={tmp_path}", *f"logger={value}".split()])
     assert str(err.value) == message
 
 
@@ -147,3 +148,35 @@ def test_wandb_leaves_an_offline_run_and_no_network_connection(tracked_run):
         pytest.skip("strace is not available here: connections not checked")
     addresses = [a or b for a, b in INET.findall(trace)]
     assert not [a for a in addresses if not a.startswith(LOCAL)], addresses
+
+
+def read_events(run_dir: Path):
+    from tensorboard.backend.event_processing.event_accumulator import EventAccumulator
+
+    events = EventAccumulator(str(run_dir / "tensorboard"), size_guidance={"scalars": 0})
+    events.Reload()
+    return events
+
+
+def test_a_killed_and_resumed_run_logs_each_point_once(tmp_path):
+    """The resumed process purges what the killed one logged past its checkpoint, so each
+    metrics row and each update window has one point; a changed logger still resumes."""
+    from tests.test_resume import ARGS, kill_mid_epoch, start
+
+    run_dir = tmp_path / "run"
+    kill_mid_epoch(start(run_dir, *ARGS, "logger=[csv,tensorboard]"), run_dir, after_epoch=2)
+    cfg = compose_config([*ARGS, f"run_dir={run_dir}", "progress=none", "logger=tensorboard"])
+    from mpac.train import train
+
+    assert train(cfg)["resumed"]
+    metrics = pd.read_csv(run_dir / "metrics.csv")
+    assert list(metrics.epoch) == [0, 1, 2, 3, 4]
+    events = read_events(run_dir)
+    assert len(list((run_dir / "tensorboard").glob("events.out.tfevents.*"))) == 2
+    for column in ("eval_return_mean", "updates", "lambda/entropy"):
+        logged = [(e.step, e.value) for e in events.Scalars(column)]
+        assert [s for s, _ in logged] == list(metrics.env_steps), column
+        assert [v for _, v in logged] == pytest.approx(list(metrics[column]), rel=1e-6), column
+    steps = [e.step for e in events.Scalars("update/loss/policy")]
+    assert steps == sorted(set(steps))
+    assert len(steps) == int(metrics.updates.iloc[-1]) // UPDATE_WINDOW

@@ -4,7 +4,8 @@
 ``peer_pendulum``, ``peer_atari``). A table writes ``P.md``, ``P.tex`` and ``P.csv``; a figure
 writes ``P.pdf`` and ``P.png``. Without ``--scale`` an artefact is made at its sweep's
 ``reproduce_at``. ``reproduction`` writes the whole report (``--out paper/REPRODUCTION.md``, the
-figures beside it in ``reproduction/``), every sweep at its ``reproduce_at``.
+figures beside it in ``reproduction/``), every sweep at its ``reproduce_at``. ``ale_aggregate``
+draws Table 1's runs aggregated over its games as rliable does (:mod:`mpac.report.aggregate`).
 Runs that are missing or made at another scale or budget are left out and listed (on stderr and
 in the artefact), never averaged in. ``--require-all`` makes that an error instead.
 """
@@ -15,6 +16,14 @@ import argparse
 import sys
 from pathlib import Path
 
+from mpac.report.aggregate import (
+    ARTEFACT,
+    RANDOM_HUMAN,
+    SWEEP,
+    ale_aggregate_figures,
+    load_random_human,
+    normalised_matrix,
+)
 from mpac.report.figures import curves_figure, lambdas_figure, write_figure
 from mpac.report.reproduction import make_report
 from mpac.report.runs import RunSet, collect, left_out_notes
@@ -49,20 +58,25 @@ def make_artefact(
     seeds: tuple[int, ...] | None = None,
     published: str | Path = "paper/published_table1.csv",
     require_all: bool = False,
+    random_human: str | Path = RANDOM_HUMAN,
 ) -> tuple[list[Path], list[str]]:
     """Write one artefact; returns the paths written and the notes on runs left out."""
     plan = load_sweeps(sweeps)
-    if artefact not in plan.sweeps:
+    sweep_name = SWEEP if artefact == ARTEFACT else artefact
+    if sweep_name not in plan.sweeps:
         raise SweepError(f"unknown artefact {artefact!r}; known: {', '.join(plan.sweeps)}")
-    sweep = plan.sweeps[artefact]
-    scale = plan.scale_of(artefact, scale)
+    sweep = plan.sweeps[sweep_name]
+    scale = plan.scale_of(sweep_name, scale)
     seeds = sweep.seeds[scale] if seeds is None else seeds
-    runsets = gather(plan, artefact, results, scale, seeds)
+    runsets = gather(plan, sweep_name, results, scale, seeds)
     notes = left_out_notes(list(runsets.values()))
     if require_all and notes:
         raise SweepError(f"{artefact}: runs left out: " + "; ".join(notes))
     num_envs = next((rs.num_envs() for rs in runsets.values() if rs.num_envs()), None)
     budget = describe_budget(sweep.budgets[scale], num_envs)
+    if artefact == ARTEFACT:  # not a sweep of its own: Table 1's runs, aggregated
+        agg = normalised_matrix(runsets, list(sweep.envs), load_random_human(random_human))
+        return ale_aggregate_figures(agg, scale, budget, out), agg.notes
     if sweep.kind == "table":
         table = build_table1(
             runsets, load_published(published), list(sweep.envs), scale, budget, seeds

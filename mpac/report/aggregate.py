@@ -1,0 +1,168 @@
+"""Table 1's runs aggregated over its seven ALE games, as rliable draws them (Agarwal et al. 2021).
+
+``python -m mpac.report ale_aggregate --scale small --out P`` writes ``P.png``/``P.pdf`` (interval
+estimates of the median, IQM, mean and optimality gap) and ``P-profile.png``/``.pdf`` (the
+performance profile), from the final scores (``summary.json``) of Table 1's A2C and M-PAC runs.
+
+Scores are human-normalised, ``(score - random) / (human - random)``, with the standard Atari-57
+random and human scores in ``paper/atari_random_human.csv`` (its ``source`` column says where each
+comes from); the paper reports raw scores only, so there is no paper score to normalise by.
+The intervals are stratified bootstrap 95% CIs over runs, as rliable's; a variant's runs are the
+seeds it has on every game (rliable needs a runs x games matrix), the others are left out and
+listed.
+"""
+
+from __future__ import annotations
+
+import textwrap
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+
+from mpac.report.figures import write_figure
+from mpac.report.runs import RunSet, left_out_notes, seeds_text
+from mpac.report.sweeps import SweepError
+
+ARTEFACT = "ale_aggregate"
+SWEEP = "table1"  # its runs: the seven games, A2C and M-PAC
+RANDOM_HUMAN = "paper/atari_random_human.csv"
+METRICS = ("Median", "IQM", "Mean", "Optimality Gap")
+REPS = 5000  # bootstrap replications (rliable's own examples use 2000 to 50000)
+
+
+def load_random_human(path: str | Path = RANDOM_HUMAN) -> pd.DataFrame:
+    """``random`` and ``human`` scores by env name (``ms_pacman``, ...)."""
+    return pd.read_csv(path).set_index("env")
+
+
+def human_normalised(scores: np.ndarray, envs: list[str], table: pd.DataFrame) -> np.ndarray:
+    """``(score - random) / (human - random)`` per game: columns of ``scores`` follow ``envs``."""
+    random = table.loc[envs, "random"].to_numpy(dtype=np.float64)
+    human = table.loc[envs, "human"].to_numpy(dtype=np.float64)
+    return (scores - random) / (human - random)
+
+
+@dataclass
+class Aggregate:
+    envs: list[str]
+    labels: dict[str, str]  # variant id -> label
+    scores: dict[str, np.ndarray]  # variant id -> normalised final scores, runs x games
+    seeds: dict[str, list[int]]  # variant id -> the seeds used (rows of scores)
+    notes: list[str]  # runs left out, and why
+
+
+def normalised_matrix(
+    runsets: dict[tuple[str, str], RunSet], envs: list[str], table: pd.DataFrame
+) -> Aggregate:
+    """Each variant's human-normalised final scores over the seeds it has on every game."""
+    notes = left_out_notes(list(runsets.values()))
+    labels, scores, used = {}, {}, {}
+    for vid in dict.fromkeys(v for _, v in runsets):
+        groups = [runsets[(env, vid)] for env in envs]
+        labels[vid] = groups[0].variant.label
+        common = sorted(set.intersection(*(set(rs.runs) for rs in groups)))
+        partial = sorted(set.union(*(set(rs.runs) for rs in groups)) - set(common))
+        if partial:
+            notes.append(f"{vid}: seeds {seeds_text(partial)} left out (not finished on all "
+                         f"{len(envs)} games)")  # fmt: skip
+        raw = np.array([[rs.runs[s].final_score for rs in groups] for s in common])
+        scores[vid] = human_normalised(raw.reshape(len(common), len(envs)), envs, table)
+        used[vid] = common
+    return Aggregate(envs, labels, scores, used, notes)
+
+
+def aggregate_func(x: np.ndarray) -> np.ndarray:
+    """rliable's aggregates of a runs x games matrix, in :data:`METRICS` order."""
+    from rliable import metrics
+
+    return np.array([metrics.aggregate_median(x), metrics.aggregate_iqm(x),
+                     metrics.aggregate_mean(x), metrics.aggregate_optimality_gap(x)])  # fmt: skip
+
+
+def bootstrap_samples(x: np.ndarray, reps: int, seed: int) -> np.ndarray:
+    """``reps`` resamples of a runs x games matrix, the runs of each game drawn with replacement
+    on their own: rliable's stratified bootstrap (``StratifiedBootstrap``, tasks kept)."""
+    n, m = x.shape
+    rows = np.random.default_rng(seed).integers(0, n, size=(reps, n, m))
+    return x[rows, np.arange(m)]
+
+
+def interval_estimates(
+    scores: dict[str, np.ndarray], reps: int = REPS, seed: int = 0
+) -> tuple[dict[str, np.ndarray], dict[str, np.ndarray]]:
+    """Point estimates of :data:`METRICS` and their stratified bootstrap 95% percentile CIs, in
+    the shapes ``rliable.library.get_interval_estimates`` returns (``(2, metrics)`` per key).
+
+    rliable's own ``library`` needs ``arch`` < 8, which does not import under pandas 3, so the
+    bootstrap is done here; the aggregates and the plots are rliable's."""
+    points, intervals = {}, {}
+    for name, x in scores.items():
+        stats = np.array([aggregate_func(s) for s in bootstrap_samples(x, reps, seed)])
+        points[name] = aggregate_func(x)
+        intervals[name] = np.percentile(stats, [2.5, 97.5], axis=0)
+    return points, intervals
+
+
+def performance_profiles(
+    scores: dict[str, np.ndarray], taus: np.ndarray, reps: int = 2000, seed: int = 0
+) -> tuple[dict[str, np.ndarray], dict[str, np.ndarray]]:
+    """The fraction of runs (over all games) scoring above each tau, with stratified bootstrap
+    95% CIs: ``rliable.library.create_performance_profile``'s score distributions."""
+    profiles, cis = {}, {}
+    for name, x in scores.items():
+        profiles[name] = (x[..., None] > taus).mean(axis=(0, 1))
+        boot = (bootstrap_samples(x, reps, seed)[..., None] > taus).mean(axis=(1, 2))
+        cis[name] = np.percentile(boot, [2.5, 97.5], axis=0)
+    return profiles, cis
+
+
+def _footer(fig, text: str) -> None:
+    width = int(fig.get_figwidth() * 17)  # characters of 7 pt text across the figure
+    text = "\n".join(textwrap.fill(line, width) for line in text.splitlines())
+    fig.text(0.01, 0.01, text, fontsize=7, color="0.25", ha="left", va="bottom")
+
+
+def ale_aggregate_figures(agg: Aggregate, scale: str, budget: str, out: str | Path) -> list[Path]:
+    """``out.png/.pdf`` (interval estimates) and ``out-profile.png/.pdf`` (performance profile)."""
+    import matplotlib.pyplot as plt
+    from rliable import plot_utils
+
+    scores = {agg.labels[v]: s for v, s in agg.scores.items() if len(s)}
+    if not scores:
+        raise SweepError(f"{ARTEFACT}: no variant has a finished run on all {len(agg.envs)} games")
+    colors = dict(zip(scores, ["black", plt.get_cmap("tab10").colors[0]], strict=False))
+    n_runs = ", ".join(f"{agg.labels[v]} {len(s)}" for v, s in agg.seeds.items())
+    footer = (f"scale '{scale}': {budget}; {len(agg.envs)} games; runs (seeds on every game): "
+              f"{n_runs}; human-normalised final scores ({RANDOM_HUMAN}); stratified "
+              "bootstrap 95% CIs (rliable)")  # fmt: skip
+    if agg.notes:
+        more = "; ..." if len(agg.notes) > 4 else ""
+        footer += "\nleft out: " + "; ".join(agg.notes[:4]) + more
+
+    points, intervals = interval_estimates(scores)
+    fig, _ = plot_utils.plot_interval_estimates(
+        points, intervals, metric_names=list(METRICS), algorithms=list(scores),
+        colors=colors, xlabel="Human Normalized Score", xlabel_y_coordinate=0.2,
+        subfigure_width=3.4, row_height=1.5, max_ticks=3,
+    )  # fmt: skip
+    fig.subplots_adjust(left=0.08, right=0.98, bottom=0.42, top=0.8, wspace=0.2)
+    fig.suptitle("Table 1's seven games, aggregated: A2C vs M-PAC", fontsize="xx-large")
+    _footer(fig, footer)
+    paths = write_figure(fig, out)
+
+    pooled = np.concatenate([s.ravel() for s in scores.values()])
+    taus = np.linspace(min(0.0, pooled.min()), max(pooled.max(), 0.05) * 1.05, 101)
+    profiles, profile_cis = performance_profiles(scores, taus)
+    fig, ax = plt.subplots(figsize=(7, 4.5))
+    plot_utils.plot_performance_profiles(
+        profiles, taus, performance_profile_cis=profile_cis, colors=colors, ax=ax,
+        xlabel=r"Human Normalized Score $(\tau)$",
+    )  # fmt: skip
+    ax.legend([plt.Line2D([], [], color=c) for c in colors.values()], list(colors), loc="best")
+    ax.set_title("Performance profile over runs and games", fontsize="large")
+    fig.subplots_adjust(left=0.14, right=0.97, bottom=0.3, top=0.92)
+    _footer(fig, footer)
+    prefix = Path(out)
+    return paths + write_figure(fig, prefix.with_name(prefix.name + "-profile"))
