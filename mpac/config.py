@@ -22,7 +22,7 @@ from omegaconf.errors import OmegaConfBaseException
 from mpac.envs import ENV_KINDS
 from mpac.errors import ConfigError
 from mpac.preferences import REGISTRY, preference_config
-from mpac.tracking import LOGGERS
+from mpac.tracking import INSTALL, LOGGERS, missing_package
 
 
 class Scale(StrEnum):
@@ -189,6 +189,8 @@ def validate(cfg: DictConfig) -> DictConfig:
             fail(f"unknown logger {name!r}; known: {', '.join(LOGGERS)}")
         if name in checked.logger[:i]:
             fail(f"logger lists {name} twice")
+        if missing := missing_package(name):
+            fail(f"logger={name} needs {missing}, which is not installed: {INSTALL}")
     if checked.seed < 0:
         fail(f"seed must be >= 0, got {checked.seed}")
     positive = {

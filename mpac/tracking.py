@@ -16,6 +16,7 @@ TensorBoard on is the same run, and it resumes from a checkpoint made without.
 
 from __future__ import annotations
 
+import importlib.util
 import math
 import os
 from pathlib import Path
@@ -24,6 +25,8 @@ from typing import Protocol
 from omegaconf import DictConfig, OmegaConf
 
 LOGGERS = ("csv", "tensorboard", "wandb")
+PACKAGES = {"tensorboard": "tensorboard", "wandb": "wandb"}  # logger -> what it imports
+INSTALL = "pip install -e '.[tracking]'"
 UPDATE_WINDOW = 10  # updates averaged into one logged point
 
 
@@ -35,6 +38,12 @@ def scalars_of(row: dict) -> dict[str, float]:
         for k, v in row.items()
         if k != "env_steps" and isinstance(v, int | float) and math.isfinite(v)
     }
+
+
+def missing_package(logger: str) -> str | None:
+    """The package ``logger`` needs that is not installed, if any (checked before a run)."""
+    package = PACKAGES.get(logger)
+    return package if package and importlib.util.find_spec(package) is None else None
 
 
 class Tracker(Protocol):

@@ -103,6 +103,8 @@ LOCAL = ("127.", "::1", "::ffff:127.")
 def tracked_run(tmp_path_factory) -> tuple[Path, str | None]:
     """A Pendulum smoke run with every tracker, in a subprocess; under ``strace`` where it can
     be, which sees every process's connect(), wandb's own service binary's too."""
+    pytest.importorskip("tensorboard")  # the optional extra: pip install -e '.[tracking]'
+    pytest.importorskip("wandb")
     run_dir = tmp_path_factory.mktemp("tracked") / "run"
     command = [sys.executable, "-m", "mpac.train", *SMOKE, "logger=[csv,tensorboard,wandb]",
                f"run_dir={run_dir}"]  # fmt: skip
@@ -163,6 +165,7 @@ def test_a_killed_and_resumed_run_logs_each_point_once(tmp_path):
     metrics row and each update window has one point; a changed logger still resumes."""
     from tests.test_resume import ARGS, kill_mid_epoch, start
 
+    pytest.importorskip("tensorboard")
     run_dir = tmp_path / "run"
     kill_mid_epoch(start(run_dir, *ARGS, "logger=[csv,tensorboard]"), run_dir, after_epoch=2)
     cfg = compose_config([*ARGS, f"run_dir={run_dir}", "progress=none", "logger=tensorboard"])
@@ -180,3 +183,14 @@ def test_a_killed_and_resumed_run_logs_each_point_once(tmp_path):
     steps = [e.step for e in events.Scalars("update/loss/policy")]
     assert steps == sorted(set(steps))
     assert len(steps) == int(metrics.updates.iloc[-1]) // UPDATE_WINDOW
+
+
+def test_a_logger_whose_package_is_missing_is_one_line(tmp_path, monkeypatch):
+    import mpac.tracking
+
+    monkeypatch.setitem(mpac.tracking.PACKAGES, "wandb", "wandb_not_installed_here")
+    with pytest.raises(ConfigError) as err:
+        compose_config([*SMOKE, f"run_dir={tmp_path / 'run'}", "logger=[csv,wandb]"])
+    assert str(err.value) == ("logger=wandb needs wandb_not_installed_here, which is not "
+                              "installed: pip install -e '.[tracking]'")  # fmt: skip
+    assert not (tmp_path / "run").exists()
