@@ -23,6 +23,7 @@ from mpac.envs import ENV_KINDS
 from mpac.errors import ConfigError
 from mpac.preferences import REGISTRY, preference_config
 from mpac.seeding import MAX_SEED
+from mpac.tracking import INSTALL, LOGGERS, missing_package
 
 
 class Scale(StrEnum):
@@ -95,6 +96,7 @@ class TrainConfig:
     eval: EvalConfig = field(default_factory=EvalConfig)
     demos: str | None = None
     progress: str = "auto"
+    logger: list[str] = field(default_factory=lambda: ["csv"])
 
 
 ALGOS = ("a2c", "mpac", "sb3_a2c")  # sb3_a2c: Stable-Baselines3's A2C as ours (mpac.peers.sb3)
@@ -165,6 +167,8 @@ def validate(cfg: DictConfig) -> DictConfig:
                 f"scale {scale!r} has no budget for env {cfg.env.name}; known: {known}"
             )
         resolved = OmegaConf.create(OmegaConf.to_container(cfg, resolve=True))
+        if isinstance(resolved.get("logger"), str):  # logger=tensorboard: a list of one
+            resolved.logger = [resolved.logger]
         checked = OmegaConf.merge(OmegaConf.structured(TrainConfig), resolved)
     except ConfigError:
         raise
@@ -183,6 +187,13 @@ def validate(cfg: DictConfig) -> DictConfig:
             fail(f"{key} must be one of {', '.join(allowed)}, got {checked[key]!r}")
     if not 0 <= checked.seed <= MAX_SEED:  # the seeds mpac.seeding keeps apart
         fail(f"seed must be in 0..{MAX_SEED}, got {checked.seed}")
+    for i, name in enumerate(checked.logger):
+        if name not in LOGGERS:
+            fail(f"unknown logger {name!r}; known: {', '.join(LOGGERS)}")
+        if name in checked.logger[:i]:
+            fail(f"logger lists {name} twice")
+        if missing := missing_package(name):
+            fail(f"logger={name} needs {missing}, which is not installed: {INSTALL}")
     positive = {
         "budget.epochs": checked.budget.epochs,
         "budget.steps_per_epoch": checked.budget.steps_per_epoch,
@@ -241,7 +252,8 @@ def config_hash(cfg: DictConfig, ignore_seed: bool = False) -> str:
     import hashlib
 
     data = OmegaConf.to_container(cfg, resolve=True, enum_to_str=True)
-    for key in ("run_dir", "progress", "threads", "device", *(("seed",) if ignore_seed else ())):
+    shown = ("run_dir", "progress", "threads", "device", "logger")  # where and how, not what
+    for key in (*shown, *(("seed",) if ignore_seed else ())):
         data.pop(key, None)
     text = OmegaConf.to_yaml(OmegaConf.create(data))
     return hashlib.sha256(text.encode()).hexdigest()[:12]

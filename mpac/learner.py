@@ -79,6 +79,8 @@ class Learner(ABC):
     eval_seeded: bool
     env_steps: int
     updates: int
+    # tracking (mpac.tracking): called with each update's scalars, where the learner has them
+    on_update: Callable[[dict[str, float], int], None] | None = None
 
     @abstractmethod
     def train_epoch(self, stats: EpochStats, advance: Callable[[int], None]) -> None:

@@ -24,6 +24,7 @@ from mpac.runfiles import (
     write_config,
     write_metrics,
 )
+from mpac.tracking import Trackers, open_trackers
 
 
 def progress_mode(requested: str) -> str:
@@ -60,13 +61,39 @@ def run(learner: Learner, cfg: DictConfig, *, started: float | None = None) -> d
     else:
         (run_dir / "metrics.csv").unlink(missing_ok=True)
     write_config(run_dir, cfg)
+    # tracking (mpac.tracking): mirrors metrics.csv, plus per-update scalars if a tracker wants
+    tracker = open_trackers(cfg, run_dir, resume_step=rows[-1]["env_steps"] if rows else None)
+    if tracker.wants_updates:
+        learner.on_update = tracker.log_update
+    try:
+        _train_epochs(learner, cfg, run_dir, rows, start_epoch, wall_s_before, cfg_hash, tracker)
+    finally:
+        tracker.close()  # flush what was logged, even of a failed run
+    summary = run_summary(
+        cfg, rows, env_steps=learner.env_steps, updates=learner.updates,
+        wall_s=wall_s_before + time.perf_counter() - started, resumed=checkpoint is not None,
+        device=str(learner.device), versions=learner.versions(),
+    )  # fmt: skip
+    publish(run_dir, learner.final_policy(), summary)
+    return summary
+
+
+def _train_epochs(learner: Learner, cfg: DictConfig, run_dir: Path, rows: list[dict],
+                  start_epoch: int, wall_s_before: float, cfg_hash: str,
+                  tracker: Trackers) -> None:  # fmt: skip
+    """The epochs from ``start_epoch``: each ends with its metrics row (in ``metrics.csv``,
+    then the trackers) and a checkpoint."""
+
+    def add_row(row: dict) -> None:
+        rows.append(row)
+        write_metrics(run_dir, rows)
+        tracker.log_row(row, row["env_steps"])  # after metrics.csv, its source
 
     epochs = cfg.budget.epochs
     progress = progress_mode(cfg.progress)
     start = time.perf_counter() - wall_s_before
     if start_epoch == 1:
-        rows.append(learner.metrics_row(0, EpochStats(), 0.0, 0.0))
-        write_metrics(run_dir, rows)
+        add_row(learner.metrics_row(0, EpochStats(), 0.0, 0.0))
     bar = None
     if progress == "bar":
         from tqdm import tqdm
@@ -80,8 +107,7 @@ def run(learner: Learner, cfg: DictConfig, *, started: float | None = None) -> d
         learner.train_epoch(stats, bar.update if bar is not None else lambda n: None)
         sps = (learner.env_steps - steps_before) / max(time.perf_counter() - epoch_start, 1e-9)
         row = learner.metrics_row(epoch, stats, time.perf_counter() - start, sps)
-        rows.append(row)
-        write_metrics(run_dir, rows)
+        add_row(row)
         save_checkpoint(run_dir, {"config_hash": cfg_hash, "epoch": epoch, "rows": rows,
                                   "wall_s": time.perf_counter() - start,
                                   "trainer": learner.state_dict()})  # fmt: skip
@@ -96,10 +122,3 @@ def run(learner: Learner, cfg: DictConfig, *, started: float | None = None) -> d
             )  # fmt: skip
     if bar is not None:
         bar.close()
-    summary = run_summary(
-        cfg, rows, env_steps=learner.env_steps, updates=learner.updates,
-        wall_s=wall_s_before + time.perf_counter() - started, resumed=checkpoint is not None,
-        device=str(learner.device), versions=learner.versions(),
-    )  # fmt: skip
-    publish(run_dir, learner.final_policy(), summary)
-    return summary
