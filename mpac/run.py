@@ -62,7 +62,8 @@ def run(learner: Learner, cfg: DictConfig, *, started: float | None = None) -> d
         (run_dir / "metrics.csv").unlink(missing_ok=True)
     write_config(run_dir, cfg)
     # tracking (mpac.tracking): mirrors metrics.csv, plus per-update scalars if a tracker wants
-    tracker = open_trackers(cfg, run_dir, resume_step=rows[-1]["env_steps"] if rows else None)
+    tracker = open_trackers(cfg, run_dir, resume_step=rows[-1]["env_steps"] if rows else None,
+                            group=config_hash(cfg, ignore_seed=True))  # fmt: skip
     if tracker.wants_updates:
         learner.on_update = tracker.log_update
     try:

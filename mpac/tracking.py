@@ -87,19 +87,17 @@ class TensorBoardTracker:
 
 
 class WandbTracker:
-    def __init__(self, cfg: DictConfig, run_dir: Path):
+    def __init__(self, cfg: DictConfig, run_dir: Path, group: str):
         os.environ.setdefault("WANDB_MODE", "offline")  # the user's own choice wins
         os.environ.setdefault("WANDB_ERROR_REPORTING", "false")  # no crash reports (Sentry)
         import wandb
-
-        from mpac.config import config_hash
 
         self.wandb = wandb
         self.run = wandb.init(
             project="mpac",
             dir=str(run_dir),
             name=str(run_dir),
-            group=config_hash(cfg, ignore_seed=True),  # the seeds of one variant together
+            group=group,  # the seeds of one variant together
             config=OmegaConf.to_container(cfg, resolve=True, enum_to_str=True),
             mode=os.environ["WANDB_MODE"],
             # no git, code, system stats or machine probes (some ask a cloud metadata server)
@@ -161,9 +159,11 @@ class Trackers:
             tracker.close()
 
 
-def open_trackers(cfg: DictConfig, run_dir: Path, resume_step: int | None = None) -> Trackers:
+def open_trackers(cfg: DictConfig, run_dir: Path, resume_step: int | None = None,
+                  group: str = "") -> Trackers:  # fmt: skip
     """The trackers of ``cfg.logger`` (validated by :mod:`mpac.config`), writing in ``run_dir``;
-    ``resume_step``: the env step of the last row of the checkpoint a run resumes from."""
+    ``resume_step``: the env step of the last row of the checkpoint a run resumes from;
+    ``group``: what groups runs in W&B (the run driver passes the config hash without the seed)."""
     made: list[Tracker] = []
     for name in cfg.logger:
         if name == "csv":
@@ -171,7 +171,7 @@ def open_trackers(cfg: DictConfig, run_dir: Path, resume_step: int | None = None
         elif name == "tensorboard":
             made.append(TensorBoardTracker(run_dir, resume_step))
         elif name == "wandb":
-            made.append(WandbTracker(cfg, run_dir))
+            made.append(WandbTracker(cfg, run_dir, group))
         else:  # mpac.config refuses it first
             raise ValueError(f"unknown logger {name!r}; known: {', '.join(LOGGERS)}")
     return Trackers(made)

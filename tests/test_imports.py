@@ -3,7 +3,7 @@
 The layers, lowest first (a module may import its own layer and those below):
 
 0. foundations: ``errors``, ``runio`` (atomic writes, provenance), ``networks``, ``returns``,
-   ``rollout``, the package itself;
+   ``rollout``, ``seeding``, ``numerics``, ``tracking``, the package itself;
 1. ``envs``;
 2. ``objective``, ``evaluate`` (on networks and envs);
 3. ``demos`` (demonstration files: networks, envs);
@@ -27,7 +27,8 @@ from pathlib import Path
 PACKAGE = Path(__file__).resolve().parent.parent / "mpac"
 
 LAYERS = [
-    ["mpac", "mpac.errors", "mpac.runio", "mpac.networks", "mpac.returns", "mpac.rollout"],
+    ["mpac", "mpac.errors", "mpac.runio", "mpac.networks", "mpac.returns", "mpac.rollout",
+     "mpac.seeding", "mpac.numerics", "mpac.tracking"],
     ["mpac.envs"],
     ["mpac.objective", "mpac.evaluate"],
     ["mpac.demos"],
