@@ -19,6 +19,7 @@ from hydra.errors import HydraException, MissingConfigException
 from omegaconf import MISSING, DictConfig, OmegaConf
 from omegaconf.errors import OmegaConfBaseException
 
+from mpac.conf import group_names
 from mpac.envs import ENV_KINDS
 from mpac.errors import ConfigError
 from mpac.preferences import REGISTRY, preference_config
@@ -96,7 +97,7 @@ class TrainConfig:
     progress: str = "auto"
 
 
-ALGOS = ("a2c", "mpac", "sb3_a2c")  # sb3_a2c: Stable-Baselines3's A2C as ours (mpac.peers.sb3)
+ALGOS = group_names("algo")  # mpac/conf/algo/<name>.yaml; sb3_a2c: SB3's A2C (mpac.peers.sb3)
 NO_PREFERENCES = ("a2c", "sb3_a2c")
 CHOICES = {"device": ("auto", "cpu", "cuda"), "precision": ("fp32", "bf16"),
            "progress": ("auto", "bar", "log", "none")}  # fmt: skip

@@ -8,10 +8,7 @@ envs:
       seed: 0
       # any mpac.train override that makes a better expert (the paper's scored about -195)
       overrides: []
-      budgets:
-        paper: {epochs: 100, steps_per_epoch: 1000, eval_episodes: 10, eval_max_steps: 1000}
-        small: {epochs: 100, steps_per_epoch: 1000, eval_episodes: 10, eval_max_steps: 1000}
-        smoke: {epochs: 2, steps_per_epoch: 100, eval_episodes: 3, eval_max_steps: 500}
+      # no budgets: the expert trains at the env's (mpac/conf/env/), as the runs do
     demos:
       seed: 0
       size:
@@ -23,10 +20,10 @@ envs:
       seed: 0
       overrides: []
       # The paper's demonstrations were a non-expert person's; ours are an agent of modest strength.
+      # budgets: what the expert changes in the env's budget (mpac/conf/env/_atari.yaml) at a
+      # scale; at small it trains longer than the runs (10 x 1000 steps, not 6 x 400)
       budgets:
-        paper: {epochs: 100, steps_per_epoch: 6250, eval_episodes: 20, eval_max_steps: 27000}
-        small: {epochs: 10, steps_per_epoch: 1000, eval_episodes: 4, eval_max_steps: 4500}
-        smoke: {epochs: 2, steps_per_epoch: 10, eval_episodes: 2, eval_max_steps: 100}
+        small: {epochs: 10, steps_per_epoch: 1000, eval_episodes: 4}
     demos:
       seed: 0
       size:

@@ -28,8 +28,5 @@ variants:
     algo: mpac
     preferences: [entropy, conserve, reference]
 seeds: {paper: 0-9, small: 0-9, smoke: 0-2}
-# Classic control: the paper's budget, 100 x 1000 x 8 envs = 800k env steps, also at small scale.
-budgets:
-  paper: {epochs: 100, steps_per_epoch: 1000, eval_episodes: 10, eval_max_steps: 1000}
-  small: {epochs: 100, steps_per_epoch: 1000, eval_episodes: 10, eval_max_steps: 1000}
-  smoke: {epochs: 2, steps_per_epoch: 100, eval_episodes: 3, eval_max_steps: 500}
+# Budgets are the env's (mpac/conf/env/_classic.yaml): the paper's 100 x 1000 x 8 envs = 800k
+# env steps, also at small scale.

@@ -11,7 +11,3 @@ variants:
     algo: mpac
     preferences: [entropy, conserve, reference, gail]
 seeds: {paper: 0-9, small: 0-9, smoke: 0-2}
-budgets:
-  paper: {epochs: 100, steps_per_epoch: 1000, eval_episodes: 10, eval_max_steps: 1000}
-  small: {epochs: 100, steps_per_epoch: 1000, eval_episodes: 10, eval_max_steps: 1000}
-  smoke: {epochs: 2, steps_per_epoch: 100, eval_episodes: 3, eval_max_steps: 500}

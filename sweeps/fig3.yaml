@@ -12,7 +12,3 @@ variants:
     algo: mpac
     preferences: [entropy, conserve, reference, gail]
 seeds: {paper: 0-9, small: 0-9, smoke: 0-2}
-budgets:
-  paper: {epochs: 100, steps_per_epoch: 6250, eval_episodes: 20, eval_max_steps: 27000}
-  small: {epochs: 6, steps_per_epoch: 400, eval_episodes: 3, eval_max_steps: 4500}
-  smoke: {epochs: 2, steps_per_epoch: 10, eval_episodes: 2, eval_max_steps: 100}

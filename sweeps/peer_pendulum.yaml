@@ -10,7 +10,3 @@ variants:
   - {id: a2c, label: "A2C (ours)", algo: a2c}
   - {id: sb3-a2c, label: "A2C (Stable-Baselines3)", algo: sb3_a2c}
 seeds: {paper: 0-9, small: 0-9, smoke: 0-2}
-budgets:
-  paper: {epochs: 100, steps_per_epoch: 1000, eval_episodes: 10, eval_max_steps: 1000}
-  small: {epochs: 100, steps_per_epoch: 1000, eval_episodes: 10, eval_max_steps: 1000}
-  smoke: {epochs: 2, steps_per_epoch: 100, eval_episodes: 3, eval_max_steps: 500}

@@ -10,9 +10,5 @@ variants:
   - {id: a2c, label: A2C, algo: a2c}
   - {id: mpac, label: M-PAC, algo: mpac, preferences: [entropy, conserve]}
 seeds: {paper: 0-9, small: 0-9, smoke: 0-2}
-# Steps are steps of all 16 parallel envs; the paper: 100 x 6250 x 16 = 10M agent steps (40M frames).
-# small: sized so that `snakemake --cores 2 all` fits 8 hours on 2 cores (docs/WORKFLOW.md).
-budgets:
-  paper: {epochs: 100, steps_per_epoch: 6250, eval_episodes: 20, eval_max_steps: 27000}
-  small: {epochs: 6, steps_per_epoch: 400, eval_episodes: 3, eval_max_steps: 4500}
-  smoke: {epochs: 2, steps_per_epoch: 10, eval_episodes: 2, eval_max_steps: 100}
+# Budgets are the env's (mpac/conf/env/_atari.yaml): the paper's 100 x 6250 x 16 = 10M agent steps
+# (40M frames); small sized so that `snakemake --cores 2 all` fits 8 hours on 2 cores.

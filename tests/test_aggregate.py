@@ -12,10 +12,10 @@ import pandas as pd
 import pytest
 import yaml
 
+from mpac.plan.sweeps import Plan, load_sweeps
 from mpac.report.__main__ import make_artefact
 from mpac.report.runs import seeds_text
 from mpac.report.stats import bootstrap_ci
-from mpac.report.sweeps import Plan, load_sweeps
 
 ROOT = Path(__file__).resolve().parent.parent
 SWEEPS = ROOT / "sweeps"

@@ -20,7 +20,7 @@ from mpac.demos import load_policy  # noqa: E402
 from mpac.envs import make_train_env  # noqa: E402
 from mpac.networks import ActorCritic  # noqa: E402
 from mpac.peers import sb3  # noqa: E402
-from mpac.report.sweeps import Cell, SweepError, Variant, load_sweeps, train_overrides  # noqa: E402
+from mpac.plan.sweeps import Cell, SweepError, Variant, load_sweeps, train_overrides  # noqa: E402
 from mpac.train import main  # noqa: E402
 from tests.conftest import TIMING_COLUMNS, run_training  # noqa: E402
 

@@ -62,3 +62,39 @@ def test_conserve_copy_is_frozen_and_follows_the_policy():
 
 def test_preferences_are_discovered_by_name():
     assert {"entropy", "conserve"} <= set(REGISTRY)
+
+
+def test_torque_violation_is_the_expected_abs_torque_of_the_policy():
+    """Pendulum's 11 torques are -2, -1.6, ..., 2: a uniform policy spends 12/11 on average."""
+    import pytest
+    from omegaconf import OmegaConf
+
+    from mpac.envs import EnvSpec
+    from mpac.networks import PolicyOutput
+    from mpac.preferences import PreferenceContext, build_preference
+
+    policy = ActorCritic("mlp", (3,), 11)
+    env_cfg = OmegaConf.create({"torque_bins": 11})
+    ctx = PreferenceContext(
+        EnvSpec("Pendulum-v1", (3,), "float32", 11), env_cfg, policy, torch.device("cpu"), 0.99
+    )
+    torque = build_preference("torque", {"threshold": 1.0}, ctx)
+    assert REGISTRY["torque"].needs_demonstrations is False
+    logits = torch.zeros(4, 11)
+    logits[1, 10] = logits[2, 5] = 50.0  # all but surely full torque; all but surely none
+    logits[3, [0, 9]] = 50.0  # -2 and +1.6, half each: 1.8
+    out = PolicyOutput(logits.requires_grad_(), torch.zeros(4), torch.zeros(4, 1))
+    d = torque.violation(None, out)
+    torch.testing.assert_close(d, torch.tensor([12 / 11, 2.0, 0.0, 1.8]))
+    d.sum().backward()  # differentiable in the policy's logits
+    assert logits.grad.abs().sum() > 0
+    cartpole = PreferenceContext(
+        EnvSpec("CartPole-v1", (4,), "float32", 2), OmegaConf.create({}), policy, "cpu", 0.99
+    )
+    with pytest.raises(ValueError, match="torque_bins"):
+        build_preference("torque", {"threshold": 1.0}, cartpole)
+
+
+def test_only_the_demonstration_preferences_need_demonstrations():
+    needs = {name for name, cls in REGISTRY.items() if cls.needs_demonstrations}
+    assert needs == {"reference", "gail"}

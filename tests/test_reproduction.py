@@ -18,6 +18,7 @@ import yaml
 from rliable import metrics
 from scipy import stats as scipy_stats
 
+from mpac.plan.sweeps import load_sweeps
 from mpac.report import reproduction as rep
 from mpac.report.scores import (
     BETTER,
@@ -36,7 +37,6 @@ from mpac.report.stats import (
     poi_ci,
     probability_of_improvement,
 )
-from mpac.report.sweeps import load_sweeps
 
 ROOT = Path(__file__).resolve().parent.parent
 SWEEPS = ROOT / "sweeps"

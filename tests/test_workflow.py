@@ -20,13 +20,13 @@ from pathlib import Path
 import pytest
 import yaml
 
-from mpac.report.sweeps import SCALES, SweepError, load_sweeps, parse_seeds
+from mpac.plan.sweeps import SCALES, SweepError, load_sweeps, parse_seeds
 from tests.test_aggregate import write_run
 
 ROOT = Path(__file__).resolve().parent.parent
 SNAKEMAKE = [sys.executable, "-m", "snakemake"]
 ATARI = ["ms_pacman", "beam_rider", "breakout", "pong", "seaquest", "space_invaders", "qbert"]
-TRAIN_RULES = ("train_classic", "train_atari", "expert", "demos")
+TRAIN_RULES = ("train", "expert", "demos")
 WILDCARDS = re.compile(r"wildcards: scale=(\w+), env=(\w+), variant=([\w-]+), seed=(\d+)")
 
 
@@ -75,7 +75,7 @@ def training(counts: Counter) -> dict[str, int]:
 
 def test_table1_at_paper_scale_plans_7_games_x_2_variants_x_10_seeds(tmp_path):
     counts, cells = plan(["table1"], tmp_path, scale="paper")
-    assert training(counts) == {"train_atari": 7 * 2 * 10}
+    assert training(counts) == {"train": 7 * 2 * 10}
     assert cells == {("paper", g, v, s) for g in ATARI for v in ("a2c", "mpac") for s in range(10)}
     assert counts["table1"] == 1
 
@@ -83,11 +83,11 @@ def test_table1_at_paper_scale_plans_7_games_x_2_variants_x_10_seeds(tmp_path):
 @pytest.mark.parametrize(
     ("target", "jobs"),
     [
-        ("fig1a", {"train_classic": 6 * 10, "expert": 1, "demos": 1}),
-        ("fig1b", {"train_classic": 4 * 10}),
-        ("fig2", {"train_classic": 10, "expert": 1, "demos": 1}),
-        ("fig3", {"train_atari": 2 * 10, "expert": 1, "demos": 1}),
-        ("fig4", {"train_atari": 7 * 2 * 10}),
+        ("fig1a", {"train": 6 * 10, "expert": 1, "demos": 1}),
+        ("fig1b", {"train": 4 * 10}),
+        ("fig2", {"train": 10, "expert": 1, "demos": 1}),
+        ("fig3", {"train": 2 * 10, "expert": 1, "demos": 1}),
+        ("fig4", {"train": 7 * 2 * 10}),
     ],
 )
 def test_each_figure_plans_exactly_its_cells_for_seeds_0_to_9(tmp_path, target, jobs):
@@ -95,7 +95,7 @@ def test_each_figure_plans_exactly_its_cells_for_seeds_0_to_9(tmp_path, target, 
     assert training(counts) == jobs
     assert cells == expected_cells([target], "paper")
     assert {seed for *_, seed in cells} == set(range(10))
-    assert counts[f"make_{target}"] == 1
+    assert counts[target] == 1
 
 
 def test_all_runs_a_cell_shared_by_two_artefacts_once(tmp_path):
@@ -103,13 +103,10 @@ def test_all_runs_a_cell_shared_by_two_artefacts_once(tmp_path):
     # pendulum: 6 (Fig. 1a) + 4 (Fig. 1b) - 1 shared (A2C) variants; Fig. 2 reuses Fig. 1a's
     # ALE: 7 x 2 (Table 1 = Fig. 4) + 1 (Fig. 3's demonstration variant on Ms. Pac-Man)
     # The peer checks add SB3 A2C only (their A2C is the runs above): 10 pendulum, 2 games x 5.
-    assert training(counts) == {
-        "train_classic": 9 * 10 + 10,
-        "train_atari": 15 * 10 + 2 * 5,
-        "expert": 2,
-        "demos": 2,
-    }
+    assert training(counts) == {"train": 260, "expert": 2, "demos": 2}
     assert len(cells) == 260
+    by_env = Counter(env for _, env, *_ in cells)
+    assert by_env["pendulum"] == 9 * 10 + 10 and sum(by_env.values()) - by_env["pendulum"] == 160
 
 
 def test_default_scale_makes_each_artefact_at_its_reproduce_at(tmp_path):
@@ -118,26 +115,19 @@ def test_default_scale_makes_each_artefact_at_its_reproduce_at(tmp_path):
     by_env = {(env, scale) for scale, env, *_ in cells}
     assert {scale for env, scale in by_env if env == "pendulum"} == {"paper"}
     assert {scale for env, scale in by_env if env != "pendulum"} == {"small"}
-    assert training(counts) == {
-        "train_classic": 9 * 10 + 10,
-        "train_atari": 15 * 10 + 2 * 5,
-        "expert": 2,
-        "demos": 2,
-    }
+    assert training(counts) == {"train": 260, "expert": 2, "demos": 2}
     counts, cells = plan(["report"], tmp_path)  # the report reads every artefact's runs
     assert len(cells) == 260 and counts["report"] == 1
 
 
 def test_seeds_narrow_and_scales_have_their_own_defaults(tmp_path):
-    assert training(plan(["table1"], tmp_path, scale="paper", seeds="0-4")[0]) == {
-        "train_atari": 70
-    }
+    assert training(plan(["table1"], tmp_path, scale="paper", seeds="0-4")[0]) == {"train": 70}
     counts, cells = plan(["fig1b"], tmp_path, scale="small", seeds="[3,7]")
-    assert {seed for *_, seed in cells} == {3, 7} and training(counts) == {"train_classic": 8}
+    assert {seed for *_, seed in cells} == {3, 7} and training(counts) == {"train": 8}
     counts, cells = plan(["table1"], tmp_path)  # default scale: small, seeds 0-9
-    assert {s for s, *_ in cells} == {"small"} and training(counts) == {"train_atari": 140}
+    assert {s for s, *_ in cells} == {"small"} and training(counts) == {"train": 140}
     counts, cells = plan(["table1"], tmp_path, scale="smoke")  # smoke: seeds 0-2
-    assert training(counts) == {"train_atari": 7 * 2 * 3}
+    assert training(counts) == {"train": 7 * 2 * 3}
 
 
 def test_shell_commands_follow_the_training_and_demonstration_contracts(tmp_path):
@@ -180,7 +170,7 @@ def test_slurm_profile_gives_each_rule_its_resources(tmp_path):
     )  # fmt: skip
     jobs = re.findall(r"rule (\w+):\n(.*?)(?=\n\[|\Z)", out.stdout + out.stderr, re.S)
     resources = {rule: body for rule, body in jobs}
-    atari = resources["train_atari"]
+    atari = resources["train"]  # fig3 trains Ms. Pac-Man only
     assert "mem_mb=8000" in atari and "slurm_account=acct" in atari and " threads=2 " in atari
     assert "slurm_partition=part" in resources["expert"]
     runtime = int(re.search(r"runtime=(\d+)", atari).group(1))
@@ -210,10 +200,10 @@ def test_a_complete_cache_plans_no_training_and_a_gap_plans_only_the_gap(tmp_pat
     fill_cache(results)
     counts, _ = plan(["all"], results, scale="smoke")
     assert training(counts) == {}  # no run, no expert, no demonstrations: they are not there
-    assert counts["table1"] == 1 and counts["make_fig4"] == 1
+    assert counts["table1"] == 1 and counts["fig4"] == 1
     shutil.rmtree(results / "smoke" / "runs" / "pendulum" / "mpac-all" / "seed1")
     counts, cells = plan(["all"], results, scale="smoke")
-    assert training(counts) == {"train_classic": 1, "expert": 1, "demos": 1}
+    assert training(counts) == {"train": 1, "expert": 1, "demos": 1}
     assert cells == {("smoke", "pendulum", "mpac-all", 1)}
     counts, _ = plan(["table1"], results, scale="smoke")
     assert training(counts) == {}
@@ -243,14 +233,14 @@ def test_a_fresh_clone_with_committed_runs_plans_no_training(tmp_path):
     out = snakemake("-n", "all", "--config", "scale=smoke", cwd=clone)
     text = out.stdout + out.stderr
     assert not [rule for rule in TRAIN_RULES if f"rule {rule}:" in text], text[-3000:]
-    assert "rule table1:" in text and "rule make_fig1a:" in text
+    assert "rule table1:" in text and "rule fig1a:" in text
 
 
 # -- the sweeps ----------------------------------------------------------------------------------
 
 
-def test_sweep_budgets_are_the_package_defaults():
-    """sweeps/ drive the workflow; mpac/conf drives a bare `python -m mpac.train`: they agree."""
+def test_planned_budgets_are_what_a_bare_run_composes():
+    """The planner reads the env configs' budgets without Hydra; Hydra's composition agrees."""
     from mpac.config import compose_config
 
     sweeps = load_sweeps(ROOT / "sweeps")
@@ -288,16 +278,23 @@ def edit(path: Path, change) -> None:
         ),
         (
             "fig3.yaml",
-            lambda d: d["budgets"]["small"].update(epochs=3),
-            "env ms_pacman at scale small has one budget",
+            lambda d: d.update(budgets={"small": {"epochs": 3}}),
+            "Additional properties",  # budgets live in mpac/conf/env/ only
+        ),
+        ("fig4.yaml", lambda d: d["envs"].append("cartpole"), "different budgets"),
+        ("fig1b.yaml", lambda d: d["envs"].append("lunar"), "unknown env 'lunar'"),
+        (
+            "fig1b.yaml",
+            lambda d: d["variants"][1].update(preferences=["entropy", "speed"]),
+            "unknown preference 'speed'",
         ),
         (
             "fig1b.yaml",
             lambda d: d["variants"].append(dict(d["variants"][0])),
             "variant 'a2c' is named twice",
         ),
-        ("fig1b.yaml", lambda d: d["variants"][0].update(algo="ppo"), "variants/0/algo"),
-        ("fig1b.yaml", lambda d: d["budgets"].pop("smoke"), "smoke"),
+        ("fig1b.yaml", lambda d: d["variants"][0].update(algo="ppo"), "unknown algo 'ppo'"),
+        ("fig1b.yaml", lambda d: d["seeds"].pop("smoke"), "seeds: .* is not valid"),
         ("fig2.yaml", lambda d: d.update(seeds="3-1"), "runs backwards"),
         (
             "demonstrations.yaml",
@@ -312,6 +309,44 @@ def test_a_bad_sweep_is_refused_with_a_clear_message(tmp_path, file, change, mes
     edit(sweeps / file, change)
     with pytest.raises(SweepError, match=message):
         load_sweeps(sweeps)
+
+
+def readme_torque_sweep() -> str:
+    """The sweep of the README's worked example ("Adding a preference"), as printed there."""
+    readme = (ROOT / "README.md").read_text()
+    block = re.search(r"<!-- torque sweep:.*?-->\n```yaml\n(.*?)```", readme, re.S)
+    assert block, "README.md lost its torque sweep"
+    return block.group(1)
+
+
+def test_a_sweep_with_a_new_preference_is_planned_with_no_other_edit(tmp_path):
+    """The README's torque sweep, added to a copy of the repository with its committed runs:
+    only its torque runs are planned, and the sweep file is the only change to the tree."""
+    listed = subprocess.run(
+        ["git", "ls-files", "-z", "--cached", "--others", "--exclude-standard"],
+        cwd=ROOT,
+        capture_output=True,
+        check=True,
+    ).stdout.decode()
+    repo = tmp_path / "repo"
+    for name in filter(None, listed.split("\0")):
+        if (ROOT / name).is_file():
+            (repo / name).parent.mkdir(parents=True, exist_ok=True)
+            shutil.copy2(ROOT / name, repo / name)
+    assert (repo / "mpac" / "preferences" / "torque.py").exists()  # committed with the code
+    subprocess.run([*GIT, "init", "-q"], cwd=repo, check=True)
+    commit_all(repo, "the repository as committed")
+    (repo / "sweeps" / "torque_pendulum.yaml").write_text(readme_torque_sweep())
+    out = snakemake("-n", "-p", "torque_pendulum", cwd=repo)
+    text = out.stdout + out.stderr
+    cells = {(s, e, v, int(seed)) for s, e, v, seed in WILDCARDS.findall(text)}
+    assert cells == {("paper", "pendulum", "mpac-entropy-torque", s) for s in range(10)}
+    assert "'preferences=[entropy,torque]'" in text and "rule torque_pendulum:" in text
+    assert "rule expert:" not in text  # torque needs no demonstrations
+    status = subprocess.run(
+        ["git", "status", "--porcelain"], cwd=repo, capture_output=True, text=True, check=True
+    ).stdout
+    assert status.splitlines() == ["?? sweeps/torque_pendulum.yaml"]
 
 
 def test_parse_seeds():
@@ -368,8 +403,15 @@ def test_report_is_rebuilt_from_a_complete_cache_without_training(tmp_path):
     assert "## Verdicts" in text and "**pending" not in text
     assert (work / "paper" / "reproduction" / "fig1a.png").stat().st_size > 5000
     first = report.stat().st_mtime_ns
-    snakemake("--cores", "1", "report", cwd=work)  # no outputs: it always runs, from the cache
-    assert report.stat().st_mtime_ns > first and report.read_text() == text
+    snakemake("--cores", "1", "report", cwd=work)  # the same runs and code: it is up to date
+    assert report.stat().st_mtime_ns == first
+    summary = next((work / "results").glob("paper/runs/pendulum/a2c/seed0/summary.json"))
+    summary.write_text(summary.read_text() + "\n")  # a run it reads changed: it is remade
+    snakemake("--cores", "1", "report", cwd=work)
+    second = report.stat().st_mtime_ns
+    assert second > first and report.read_text() == text
+    snakemake("--cores", "1", "--forcerun", "report", "report", cwd=work)  # remade on request
+    assert report.stat().st_mtime_ns > second
 
 
 @pytest.mark.slow

@@ -47,10 +47,14 @@ class PreferenceContext:
 
 
 class Preference(nn.Module):
-    """Base class. Set ``name`` (the config key) and, if it has knobs, ``Config``."""
+    """Base class. Set ``name`` (the config key) and, if it has knobs, ``Config``.
+
+    ``needs_demonstrations``: the preference reads ``ctx.demos``; the workflow then makes an
+    env's demonstrations (``sweeps/demonstrations.yaml``) before any run that uses it."""
 
     name: ClassVar[str]
     Config: ClassVar[type[PreferenceConfig]] = PreferenceConfig
+    needs_demonstrations: ClassVar[bool] = False
 
     def __init__(self, cfg: PreferenceConfig, ctx: PreferenceContext):
         super().__init__()

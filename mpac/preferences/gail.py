@@ -104,6 +104,7 @@ class GailConfig(PreferenceConfig):
 
 class Gail(Preference):
     name = "gail"
+    needs_demonstrations = True  # the workflow records an expert's for every run of it
     Config = GailConfig
 
     def __init__(self, cfg: GailConfig, ctx: PreferenceContext):

@@ -101,6 +101,7 @@ def behaviour_clone(
 
 class Reference(Preference):
     name = "reference"
+    needs_demonstrations = True  # the workflow records an expert's for every run of it
     Config = ReferenceConfig
 
     def __init__(self, cfg: ReferenceConfig, ctx: PreferenceContext):

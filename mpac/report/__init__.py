@@ -1,6 +1,6 @@
 """The paper's artefacts from many runs: sweeps (what to run), tables and figures (what it showed).
 
-- :mod:`mpac.report.sweeps` reads ``sweeps/*.yaml`` into the cells (env, variant, seed) that the
+- :mod:`mpac.plan.sweeps` reads ``sweeps/*.yaml`` into the cells (env, variant, seed) that the
   Snakemake workflow trains, with the budget of each scale, and checks that a cell shared by two
   artefacts is defined the same way in both (so it runs once).
 - :mod:`mpac.report.stats` is the bootstrap confidence interval used everywhere.

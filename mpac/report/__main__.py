@@ -15,10 +15,7 @@ import argparse
 import sys
 from pathlib import Path
 
-from mpac.report.figures import curves_figure, lambdas_figure, write_figure
-from mpac.report.reproduction import make_report
-from mpac.report.runs import RunSet, collect, left_out_notes
-from mpac.report.sweeps import (
+from mpac.plan.sweeps import (
     REPRODUCTION,
     Plan,
     SweepError,
@@ -26,6 +23,9 @@ from mpac.report.sweeps import (
     load_sweeps,
     parse_seeds,
 )
+from mpac.report.figures import curves_figure, lambdas_figure, write_figure
+from mpac.report.reproduction import make_report
+from mpac.report.runs import RunSet, collect, left_out_notes
 from mpac.report.table import build_table1, load_published, write_table1
 
 

@@ -17,9 +17,9 @@ matplotlib.use("Agg")  # files only; never a display
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
+from mpac.plan.sweeps import Sweep  # noqa: E402
 from mpac.report.runs import RunSet, left_out_notes, seeds_text  # noqa: E402
 from mpac.report.stats import bootstrap_curve  # noqa: E402
-from mpac.report.sweeps import Sweep  # noqa: E402
 
 ENV_TITLES = {
     "pendulum": "Pendulum",

@@ -24,6 +24,7 @@ from pathlib import Path
 
 import numpy as np
 
+from mpac.plan.sweeps import Plan, describe_budget, load_sweeps
 from mpac.report.figures import curves_figure, lambdas_figure, plt
 from mpac.report.runs import RunSet, collect, left_out_notes, load_run
 from mpac.report.scores import (
@@ -39,7 +40,6 @@ from mpac.report.scores import (
     scores,
 )
 from mpac.report.stats import Estimate, bootstrap_ci, iqm_ci
-from mpac.report.sweeps import Plan, describe_budget, load_sweeps
 from mpac.report.table import build_table1, load_published, to_markdown
 
 MIN_SEEDS = 5

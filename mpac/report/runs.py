@@ -19,7 +19,8 @@ import yaml
 from omegaconf import OmegaConf
 
 from mpac.config import config_hash
-from mpac.report.sweeps import Variant
+from mpac.plan.layout import run_dir
+from mpac.plan.sweeps import Variant
 
 
 @dataclass
@@ -118,9 +119,8 @@ def collect(
 ) -> RunSet:
     """Load the finished runs of ``(env, variant)``; the others are missing or stale."""
     runset = RunSet(env, variant, tuple(seeds))
-    base = Path(results) / scale / "runs" / env / variant.id
     for seed in seeds:
-        run = load_run(base / f"seed{seed}", seed)
+        run = load_run(run_dir(results, scale, env, variant.id, seed), seed)
         if run is None:
             continue
         reason = stale_reason(run, env, scale, budget)

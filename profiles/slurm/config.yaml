@@ -4,8 +4,8 @@
 #   snakemake --workflow-profile profiles/slurm all --config scale=paper
 #
 # Every job is an sbatch job with the resources below; `threads` becomes --cpus-per-task and
-# `runtime` (minutes) --time. Each training rule sets its own runtime from the cost model in
-# mpac/report/cost.py (twice the estimate on one core of the project's 2-core machine, plus 10
+# `runtime` (minutes) --time. The training rule sets each job's runtime from the cost model in
+# mpac/plan/cost.py (twice the estimate on one core of the project's 2-core machine, plus 10
 # minutes); override a rule's runtime here if your cores are slower. Tables and figures run on
 # the submitting node (localrule). See docs/WORKFLOW.md.
 executor: slurm
@@ -21,18 +21,16 @@ default-resources:
   slurm_partition: $SLURM_PARTITION
   mem_mb: 2000
   runtime: 60
+# Memory comes from the rules, by env kind (workflow/rules/common.smk: MEM_MB): 2 GB for
+# classic control, 8 GB for ALE.
 set-threads:
-  train_atari: 2               # the 16 ALE envs step in a thread pool; torch gets the same threads
+  # The 16 ALE envs step in a thread pool and torch gets the same threads; a classic-control run
+  # gets 2 as well (one rule trains both kinds; --set-threads takes one number per rule).
+  train: 2
   expert: 2
 set-resources:
-  train_classic:
-    mem_mb: 2000
-  train_atari:
-    mem_mb: 8000
-    # on a GPU partition: run with --config device=cuda and uncomment
-    # slurm_extra: "'--gres=gpu:1'"
-  expert:
-    mem_mb: 8000
+  # on a GPU partition: run with --config device=cuda and uncomment
+  # train:
+  #   slurm_extra: "'--gres=gpu:1'"
   demos:
-    mem_mb: 8000
     runtime: 60

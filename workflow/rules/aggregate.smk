@@ -1,61 +1,41 @@
 # Tables and figures from finished runs (python -m mpac.report); cheap, so always local.
+# One rule per artefact of sweeps/, named after it: `snakemake table1`, `snakemake fig1a`, ...
 
 
-rule table1:
-    input:
-        runs=cell_files("table1"),
-        sweep=f"{config['sweeps']}/table1.yaml",
-        published="paper/published_table1.csv",
-    output:
-        table_files("table1"),
-    params:
-        **report_params("table1"),
-        results=lambda wildcards, output: str(Path(output[0]).parents[2]),
-        sweeps=lambda wildcards, input: str(Path(input.sweep).parent),
-        prefix=lambda wildcards, output: str(Path(output[0]).with_suffix("")),
-    log:
-        f"{RESULTS}/{artefact_scale('table1')}/logs/tables/table1.log",
-    localrule: True
-    conda:
-        "../envs/mpac.yaml"
-    shell:
-        "python -m mpac.report table1 --scale {params.scale} --seeds {params.seeds} "
-        "--results {params.results} --sweeps {params.sweeps} --published {input.published} "
-        "--out {params.prefix} > {log} 2>&1"
+def artefact_files(artefact):
+    return table_files(artefact) if artefact in TABLES else figure_files(artefact)
 
 
-for _figure in FIGURES:
+for _artefact in PLAN.sweeps:
 
     rule:
         name:
-            f"make_{_figure}"
+            _artefact
         input:
-            runs=cell_files(_figure),
-            sweep=f"{config['sweeps']}/{_figure}.yaml",
+            runs=cell_files(_artefact),
+            sweep=str(PLAN.sweeps[_artefact].path),
+            # a table sits beside the published numbers; a figure reads none
+            published=["paper/published_table1.csv"] if _artefact in TABLES else [],
         output:
-            figure_files(_figure),
+            artefact_files(_artefact),
         params:
-            **report_params(_figure),
-            artefact=_figure,
-            results=lambda wildcards, output: str(Path(output[0]).parents[2]),
-            sweeps=lambda wildcards, input: str(Path(input.sweep).parent),
-            prefix=lambda wildcards, output: str(Path(output[0]).with_suffix("")),
+            **report_params(_artefact),
+            artefact=_artefact,
+            results=RESULTS,
+            sweeps=config["sweeps"],
+            prefix=str(Path(artefact_files(_artefact)[0]).with_suffix("")),
+            published=lambda wildcards, input: (
+                f"--published {input.published[0]}" if input.published else ""
+            ),
         log:
-            f"{RESULTS}/{artefact_scale(_figure)}/logs/figures/{_figure}.log",
+            f"{RESULTS}/{artefact_scale(_artefact)}/logs/{'tables' if _artefact in TABLES else 'figures'}/{_artefact}.log",
         localrule: True
         conda:
             "../envs/mpac.yaml"
         shell:
             "python -m mpac.report {params.artefact} --scale {params.scale} "
             "--seeds {params.seeds} --results {params.results} --sweeps {params.sweeps} "
-            "--out {params.prefix} > {log} 2>&1"
-
-    rule:
-        name:
-            _figure
-        input:
-            figure_files(_figure),
-        localrule: True
+            "{params.published} --out {params.prefix} > {log} 2>&1"
 
 
 rule figures:
@@ -65,23 +45,27 @@ rule figures:
 
 
 # The reproduction report: every sweep at its reproduce_at scale, whatever --config scale says.
-# It has no output files on purpose, so that `snakemake report` always rebuilds it (from the
-# cached runs: seconds) and the committed paper/REPRODUCTION.md never looks up to date by mistake.
+# It is remade when what it is made from changes: the params hold a digest of its input files and
+# of the report's code (mpac/report/), since the profiles' rerun triggers look at params, not at
+# mtimes. `snakemake --cores 2 --forcerun report report` remakes it anyway (seconds, from the
+# cached runs).
 rule report:
     input:
         runs=[f for a in PLAN.sweeps for f in cell_files(a, REPRODUCTION)],
         sweeps=[str(sweep.path) for sweep in PLAN.sweeps.values()],
         published="paper/published_table1.csv",
+    output:
+        report=REPORT,
+        figures=directory(REPORT_FIGURES),
     params:
-        # results/<scale>/runs/<env>/<variant>/seed<s>/<file> -> results
-        results=lambda wildcards, input: str(Path(input.runs[0]).parents[5]),
-        sweeps=lambda wildcards, input: str(Path(input.sweeps[0]).parent),
-        out=REPORT,
+        results=RESULTS,
+        sweeps=config["sweeps"],
+        made_from=lambda wildcards, input: digest([*input, *REPORT_CODE]),
     log:
         f"{RESULTS}/logs/report.log",
     localrule: True
     conda:
         "../envs/mpac.yaml"
     shell:
-        "python -m mpac.report reproduction --out {params.out} --results {params.results} "
+        "python -m mpac.report reproduction --out {output.report} --results {params.results} "
         "--sweeps {params.sweeps} --published {input.published} > {log} 2>&1"

@@ -1,9 +1,12 @@
-# Cells, paths and arguments: everything here comes from sweeps/*.yaml via mpac.report.sweeps.
+# Cells, paths and arguments: everything here comes from sweeps/*.yaml via mpac.plan, and every
+# path from mpac.plan.layout.
+import hashlib
 import shlex
 from pathlib import Path
 
-from mpac.report.cost import env_info, run_seconds, runtime_minutes
-from mpac.report.sweeps import (
+from mpac.plan import layout
+from mpac.plan.cost import env_info, run_seconds, runtime_minutes
+from mpac.plan.sweeps import (
     REPRODUCTION,
     Cell,
     budget_overrides,
@@ -19,12 +22,14 @@ SEEDS = None if config.get("seeds") is None else parse_seeds(config["seeds"])
 DEVICE = config["device"]
 FIGURES = [name for name, sweep in PLAN.sweeps.items() if sweep.kind != "table"]
 TABLES = [name for name, sweep in PLAN.sweeps.items() if sweep.kind == "table"]
-RUN_FILES = ("metrics.csv", "summary.json", "config.yaml")
-ALL_ENVS = sorted({env for sweep in PLAN.sweeps.values() for env in sweep.envs})
-CLASSIC_ENVS = [e for e in ALL_ENVS if env_info(e)[0] == "classic"]
-ATARI_ENVS = [e for e in ALL_ENVS if env_info(e)[0] == "atari"]
-MEM_MB = {"classic": 2000, "atari": 6000}
+MEM_MB = {"classic": 2000, "atari": 8000}  # per job, by env kind (16 ALE envs and their frames)
 REPORT = "paper/REPRODUCTION.md"  # committed, with its figures in paper/reproduction/
+REPORT_FIGURES = "paper/reproduction"
+REPORT_CODE = sorted(str(p) for p in Path(workflow.basedir, "mpac", "report").glob("*.py"))
+# Path patterns of the rules, from the one function per path (the wildcards fill them)
+RUN = layout.run_dir(RESULTS, "{scale}", "{env}", "{variant}", "{seed}")
+EXPERT = layout.expert_dir(RESULTS, "{scale}", "{env}")
+DEMOS = layout.demos_file(RESULTS, "{scale}", "{env}")
 
 
 wildcard_constraints:
@@ -38,47 +43,44 @@ def artefact_scale(artefact, scale=SCALE):
     return PLAN.scale_of(artefact, scale)
 
 
-def run_dir(env, variant, seed, scale):
-    return f"{RESULTS}/{scale}/runs/{env}/{variant}/seed{seed}"
+def run_dir(wildcards):
+    return layout.run_dir(RESULTS, wildcards.scale, wildcards.env, wildcards.variant, wildcards.seed)
 
 
 def cell_files(artefact, scale=SCALE):
     """The run files an artefact reads, for its scale and the configured seeds."""
     scale = artefact_scale(artefact, scale)
-    return [f"{run_dir(c.env, c.variant.id, c.seed, scale)}/{name}"
-            for c in PLAN.cells(scale, SEEDS, [artefact]) for name in RUN_FILES]
+    return [f"{layout.run_dir(RESULTS, scale, c.env, c.variant.id, c.seed)}/{name}"
+            for c in PLAN.cells(scale, SEEDS, [artefact]) for name in layout.RUN_FILES]
 
 
-def demos_file(env, scale):
-    return f"{RESULTS}/{scale}/demos/{env}/demos.npz"
-
-
-def expert_policy(env, scale):
-    return f"{RESULTS}/{scale}/experts/{env}/policy.pt"
-
-
-def run_is_complete(wildcards):
-    base = Path(run_dir(wildcards.env, wildcards.variant, wildcards.seed, wildcards.scale))
-    return all((base / name).exists() for name in RUN_FILES)
+def env_mem_mb(wildcards):
+    """Memory by env kind (classic control or ALE); profiles/slurm may raise it per rule."""
+    return MEM_MB[env_info(wildcards.env)[0]]
 
 
 def train_demos(wildcards):
     """A finished run does not depend on its demonstration file (which is not committed).
 
-    Without this, a fresh clone would plan the expert and the demonstrations again, and with
-    them every run that used them. A run that is still to do depends on the file as usual.
+    Snakemake plans the producer of any missing input (`ancient()` and rerun-triggers only
+    relax inputs that exist), so without this a fresh clone would plan the expert and the
+    demonstrations again, and with them every run that used them. A run that is still to do
+    depends on the file as usual.
     """
     variant = PLAN.variant(wildcards.variant)
-    if not variant.needs_demos or run_is_complete(wildcards):
+    done = all(Path(run_dir(wildcards), name).exists() for name in layout.RUN_FILES)
+    if not variant.needs_demos or done:
         return []
-    return [demos_file(wildcards.env, wildcards.scale)]
+    return [layout.demos_file(RESULTS, wildcards.scale, wildcards.env)]
 
 
 def train_args(wildcards):
     """mpac.train overrides that determine the result: the params that trigger a rerun."""
     variant = PLAN.variant(wildcards.variant)
     cell = Cell(wildcards.env, variant, int(wildcards.seed))
-    demos = demos_file(wildcards.env, wildcards.scale) if variant.needs_demos else None
+    demos = None
+    if variant.needs_demos:
+        demos = layout.demos_file(RESULTS, wildcards.scale, wildcards.env)
     budget = PLAN.budget(wildcards.env, wildcards.scale)
     return shlex.join(train_overrides(cell, wildcards.scale, budget, demos))
 
@@ -107,6 +109,14 @@ def demo_args(wildcards):
     args = [f"env={wildcards.env}", f"seed={source.demo_seed}",
             *[f"{key}={value}" for key, value in size.items()]]
     return shlex.join(args)
+
+
+def digest(paths):
+    """A short hash of the files' contents: a params value that changes when they do."""
+    h = hashlib.sha256()
+    for path in paths:
+        h.update(Path(path).read_bytes())
+    return h.hexdigest()[:16]
 
 
 def table_files(artefact="table1"):

@@ -5,7 +5,7 @@
 
 rule expert:
     output:
-        policy=f"{RESULTS}/{{scale}}/experts/{{env}}/policy.pt",
+        policy=f"{EXPERT}/policy.pt",
     params:
         overrides=expert_args,
         run_dir=lambda wildcards, output: str(Path(output.policy).parent),
@@ -13,7 +13,7 @@ rule expert:
         f"{RESULTS}/{{scale}}/logs/experts/{{env}}.log",
     threads: config["threads"]
     resources:
-        mem_mb=lambda wildcards: MEM_MB[env_info(wildcards.env)[0]],
+        mem_mb=env_mem_mb,
         runtime=expert_runtime,
     conda:
         "../envs/mpac.yaml"
@@ -24,16 +24,16 @@ rule expert:
 
 rule demos:
     input:
-        policy=f"{RESULTS}/{{scale}}/experts/{{env}}/policy.pt",
+        policy=f"{EXPERT}/policy.pt",
     output:
-        demos=f"{RESULTS}/{{scale}}/demos/{{env}}/demos.npz",
+        demos=DEMOS,
     params:
         args=demo_args,
     log:
         f"{RESULTS}/{{scale}}/logs/demos/{{env}}.log",
     threads: 1
     resources:
-        mem_mb=lambda wildcards: MEM_MB[env_info(wildcards.env)[0]],
+        mem_mb=env_mem_mb,
         runtime=30,
     conda:
         "../envs/mpac.yaml"

@@ -5,9 +5,9 @@ additionalProperties: false
 required: [envs]
 $defs:
   budget:
+    description: the keys of the env's budget (mpac/conf/env/) that the expert changes
     type: object
     additionalProperties: false
-    required: [epochs, steps_per_epoch, eval_episodes, eval_max_steps]
     properties:
       epochs: {type: integer, minimum: 1}
       steps_per_epoch: {type: integer, minimum: 1}
@@ -38,14 +38,13 @@ properties:
         expert:
           type: object
           additionalProperties: false
-          required: [seed, budgets]
+          required: [seed]
           properties:
             seed: {type: integer, minimum: 0}
             overrides: {type: array, items: {type: string, pattern: "^[A-Za-z_][A-Za-z0-9_.]*=.*$"}}
             budgets:
               type: object
               additionalProperties: false
-              required: [paper, small, smoke]
               properties:
                 paper: {$ref: "#/$defs/budget"}
                 small: {$ref: "#/$defs/budget"}

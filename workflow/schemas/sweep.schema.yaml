@@ -1,23 +1,14 @@
 $schema: "https://json-schema.org/draft/2020-12/schema"
-description: One artefact of the paper (sweeps/<artefact>.yaml); read by mpac.report.sweeps.
+description: One artefact of the paper (sweeps/<artefact>.yaml); read by mpac.plan.sweeps.
 type: object
 additionalProperties: false
 $defs:
-  budget:
-    type: object
-    additionalProperties: false
-    required: [epochs, steps_per_epoch, eval_episodes, eval_max_steps]
-    properties:
-      epochs: {type: integer, minimum: 1}
-      steps_per_epoch: {type: integer, minimum: 1}
-      eval_episodes: {type: integer, minimum: 1}
-      eval_max_steps: {type: integer, minimum: 1}
   seeds:
     oneOf:
       - {type: integer, minimum: 0}
       - {type: array, items: {type: integer, minimum: 0}, minItems: 1}
       - {type: string, pattern: "^\\s*\\d+(\\s*-\\s*\\d+)?(\\s*,\\s*\\d+(\\s*-\\s*\\d+)?)*\\s*$"}
-required: [artefact, title, kind, envs, variants, seeds, budgets]
+required: [artefact, title, kind, envs, variants, seeds]
 properties:
   artefact: {type: string, pattern: "^[a-z0-9_]+$"}
   title: {type: string}
@@ -31,9 +22,8 @@ properties:
   envs:
     type: array
     minItems: 1
-    items:
-      enum: [pendulum, acrobot, cartpole, ms_pacman, beam_rider, breakout, pong, seaquest,
-             space_invaders, qbert]
+    description: env configs (mpac/conf/env/<name>.yaml), checked by mpac.plan.sweeps
+    items: {type: string}
   variants:
     type: array
     minItems: 1
@@ -44,11 +34,14 @@ properties:
       properties:
         id: {type: string, pattern: "^[a-z0-9][a-z0-9-]*$"}
         label: {type: string}
-        algo: {enum: [a2c, mpac, sb3_a2c]}
+        algo:
+          description: an algo config (mpac/conf/algo/<name>.yaml), checked by mpac.plan.sweeps
+          type: string
         preferences:
           type: array
           uniqueItems: true
-          items: {enum: [entropy, conserve, reference, gail]}
+          description: preferences of mpac.preferences.REGISTRY, checked by mpac.plan.sweeps
+          items: {type: string}
         overrides:
           description: further mpac.train overrides, e.g. preferences.conserve.eta=0.05
           type: array
@@ -64,11 +57,3 @@ properties:
           paper: {$ref: "#/$defs/seeds"}
           small: {$ref: "#/$defs/seeds"}
           smoke: {$ref: "#/$defs/seeds"}
-  budgets:
-    type: object
-    additionalProperties: false
-    required: [paper, small, smoke]
-    properties:
-      paper: {$ref: "#/$defs/budget"}
-      small: {$ref: "#/$defs/budget"}
-      smoke: {$ref: "#/$defs/budget"}

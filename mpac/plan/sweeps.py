@@ -1,14 +1,25 @@
 """Sweeps: the declarative description of every artefact, and the cells it needs.
 
 A sweep file (``sweeps/<artefact>.yaml``) names its envs, its variants (algo, preferences,
-overrides), its seeds and its budget at each scale. A *cell* is one training run,
-``(env, variant id, seed)``, and lives in ``results/<scale>/runs/<env>/<variant>/seed<s>/``.
-A variant used by two artefacts (A2C on pendulum serves Figs. 1a and 1b) has one id and so one
-directory: it runs once. :func:`load_sweeps` refuses sweeps that would make that ambiguous: one id
-defined two ways, two ids defined the same way, or two budgets for one env at one scale.
+overrides) and its seeds at each scale. A *cell* is one training run, ``(env, variant id,
+seed)``, and lives in :func:`mpac.plan.layout.run_dir`. A variant used by two artefacts (A2C on
+pendulum serves Figs. 1a and 1b) has one id and so one directory: it runs once.
+:func:`load_sweeps` refuses sweeps that would make that ambiguous (one id defined two ways, two
+ids defined the same way) and any name that its registry does not know: envs and algos are the
+files of ``mpac/conf/env/`` and ``mpac/conf/algo/``, preferences :data:`mpac.preferences.REGISTRY`.
+A sweep that uses a new preference therefore needs no edit anywhere else.
+
+Budgets have one home, the env configs (``mpac/conf/env/*.yaml``, ``budgets.<scale>``), and a
+sweep only names a scale. Not the sweeps, because a bare ``python -m mpac.train env=pong
+scale=small`` reads its budget from the env config, and that config (``env.budgets`` included) is
+part of every run's ``config_hash``: a second copy in the sweeps could only agree with it or be
+wrong. The planner still passes the budget to ``mpac.train`` explicitly (``budget.*=``), so a
+job's command line (its rerun trigger) says what it trains.
 
 ``sweeps/demonstrations.yaml`` is not an artefact: it says how the expert and the demonstration
-file of each env that needs one are made (expert budget, demonstration size), per scale.
+file of each env that needs one are made (expert seed, where the expert trains longer than the
+env's budget, demonstration size), per scale. Which variants need one is the preferences' own
+say (:attr:`mpac.preferences.Preference.needs_demonstrations`).
 """
 
 from __future__ import annotations
@@ -22,9 +33,13 @@ from typing import Any
 
 import yaml
 
+from mpac.conf import group_names, group_option
+from mpac.config import ALGOS, NO_PREFERENCES
+from mpac.plan.layout import run_dir
+from mpac.preferences import REGISTRY
+
 SCALES = ("smoke", "small", "paper")
 REPRODUCTION = "reproduction"  # the workflow's default scale: each sweep at its own reproduce_at
-DEMO_PREFERENCES = frozenset({"reference", "gail"})
 BUDGET_KEYS = ("epochs", "steps_per_epoch", "eval_episodes", "eval_max_steps")
 ARTEFACT_KINDS = ("table", "curves", "lambdas")
 DEMOS_FILE = "demonstrations.yaml"
@@ -51,7 +66,7 @@ class Variant:
 
     @property
     def needs_demos(self) -> bool:
-        return bool(DEMO_PREFERENCES & set(self.preferences))
+        return any(REGISTRY[p].needs_demonstrations for p in self.preferences)
 
 
 @dataclass(frozen=True)
@@ -63,7 +78,7 @@ class Cell:
     seed: int
 
     def run_dir(self, results: str | Path, scale: str) -> Path:
-        return Path(results) / scale / "runs" / self.env / self.variant.id / f"seed{self.seed}"
+        return Path(run_dir(results, scale, self.env, self.variant.id, self.seed))
 
 
 @dataclass(frozen=True)
@@ -76,7 +91,7 @@ class Sweep:
     envs: tuple[str, ...]
     variants: tuple[Variant, ...]
     seeds: dict[str, tuple[int, ...]]
-    budgets: dict[str, dict[str, int]]
+    budgets: dict[str, dict[str, int]]  # per scale, its envs' (one budget: the artefact says it)
     reproduce_at: str = "small"  # the scale the committed reproduction (paper/) uses
     path: Path = field(default=Path(), compare=False)
 
@@ -155,14 +170,31 @@ def _schema_check(data: Any, path: Path) -> None:
         raise SweepError(f"{path}: {where}: {error.message}")
 
 
-def _budgets(raw: dict, path: Path, what: str) -> dict[str, dict[str, int]]:
-    missing = [s for s in SCALES if s not in raw]
-    if missing:
-        raise SweepError(f"{path}: {what} has no budget for scale {', '.join(missing)}")
-    budgets = {}
-    for scale in SCALES:
-        budgets[scale] = {k: int(raw[scale][k]) for k in BUDGET_KEYS}
-    return budgets
+def env_budgets(env: str) -> dict[str, dict[str, int]]:
+    """An env's budget at each scale, from its config (``mpac/conf/env/<env>.yaml``)."""
+    budgets = group_option("env", env)["budgets"]
+    return {scale: {k: int(budgets[scale][k]) for k in BUDGET_KEYS} for scale in SCALES}
+
+
+def _known(path: Path, what: str, name: str, known: Iterable[str], where: str) -> None:
+    if name not in known:
+        raise SweepError(
+            f"{path}: unknown {what} {name!r} (known: {', '.join(sorted(known))}; {where})"
+        )
+
+
+def _sweep_budgets(envs: tuple[str, ...], path: Path) -> dict[str, dict[str, int]]:
+    """The one budget per scale of an artefact's envs, which a table or figure prints."""
+    budgets = {env: env_budgets(env) for env in envs}
+    first = envs[0]
+    for env in envs[1:]:
+        for scale in SCALES:
+            if budgets[env][scale] != budgets[first][scale]:
+                raise SweepError(
+                    f"{path}: envs {first} and {env} have different budgets at scale {scale} "
+                    "(mpac/conf/env/); an artefact is made at one budget"
+                )
+    return budgets[first]
 
 
 def load_sweep(path: str | Path) -> Sweep:
@@ -172,6 +204,9 @@ def load_sweep(path: str | Path) -> Sweep:
     _schema_check(data, path)
     if data["artefact"] != path.stem:
         raise SweepError(f"{path}: artefact {data['artefact']!r} must match the file name")
+    envs = tuple(data["envs"])
+    for env in envs:
+        _known(path, "env", env, group_names("env"), "mpac/conf/env/")
     variants = []
     for raw in data["variants"]:
         variant = Variant(
@@ -181,7 +216,10 @@ def load_sweep(path: str | Path) -> Sweep:
             preferences=tuple(raw.get("preferences", [])),
             overrides=tuple(raw.get("overrides", [])),
         )
-        if variant.algo in ("a2c", "sb3_a2c") and variant.preferences:
+        _known(path, "algo", variant.algo, ALGOS, "mpac/conf/algo/")
+        for name in variant.preferences:
+            _known(path, "preference", name, REGISTRY, "mpac/preferences/")
+        if variant.algo in NO_PREFERENCES and variant.preferences:
             raise SweepError(
                 f"{path}: variant {variant.id}: algo {variant.algo} takes no preferences"
             )
@@ -192,7 +230,6 @@ def load_sweep(path: str | Path) -> Sweep:
     twice = sorted({i for i in ids if ids.count(i) > 1})
     if twice:
         raise SweepError(f"{path}: variant {twice[0]!r} is named twice")
-    envs = tuple(data["envs"])
     if len(set(envs)) != len(envs):
         raise SweepError(f"{path}: an env is named twice in {list(envs)}")
     seeds_raw = data["seeds"]
@@ -207,10 +244,17 @@ def load_sweep(path: str | Path) -> Sweep:
         envs=envs,
         variants=tuple(variants),
         seeds=seeds,
-        budgets=_budgets(data["budgets"], path, "budgets"),
+        budgets=_sweep_budgets(envs, path),
         reproduce_at=data.get("reproduce_at", "small"),
         path=path,
     )
+
+
+def _expert_budgets(env: str, longer: dict) -> dict[str, dict[str, int]]:
+    """The env's budgets, with the keys the expert changes at some scale (it may train longer)."""
+    return {
+        scale: {**budget, **longer.get(scale, {})} for scale, budget in env_budgets(env).items()
+    }
 
 
 def load_demo_sources(path: str | Path) -> dict[str, DemoSource]:
@@ -227,7 +271,7 @@ def load_demo_sources(path: str | Path) -> dict[str, DemoSource]:
         sources[env] = DemoSource(
             env=env,
             expert_seed=int(raw["expert"]["seed"]),
-            expert_budgets=_budgets(raw["expert"]["budgets"], path, f"{env}.expert.budgets"),
+            expert_budgets=_expert_budgets(env, raw["expert"].get("budgets", {})),
             expert_overrides=tuple(raw["expert"].get("overrides", [])),
             demo_seed=int(raw["demos"]["seed"]),
             demo_size=size,
@@ -254,10 +298,7 @@ class Plan:
         return list(seen.values())
 
     def budget(self, env: str, scale: str) -> dict[str, int]:
-        for sweep in self.sweeps.values():
-            if env in sweep.envs:
-                return sweep.budgets[scale]
-        raise KeyError(f"no sweep runs env {env!r}")
+        return env_budgets(env)[scale]
 
     def scale_of(self, artefact: str, scale: str) -> str:
         """The scale ``artefact`` is made at: ``scale``, or for REPRODUCTION its reproduce_at."""
@@ -278,10 +319,9 @@ class Plan:
 
 
 def check_consistent(sweeps: dict[str, Sweep]) -> None:
-    """One id, one definition; one definition, one id; one budget per (env, scale)."""
+    """One id, one definition; one definition, one id."""
     by_id: dict[str, tuple[Variant, str]] = {}
     by_identity: dict[tuple, tuple[Variant, str]] = {}
-    budget_of: dict[tuple[str, str], tuple[dict, str]] = {}
     for name, sweep in sweeps.items():
         for v in sweep.variants:
             if v.id in by_id and by_id[v.id][0].identity != v.identity:
@@ -296,15 +336,6 @@ def check_consistent(sweeps: dict[str, Sweep]) -> None:
                 )
             by_id.setdefault(v.id, (v, name))
             by_identity.setdefault(v.identity, (v, name))
-        for env in sweep.envs:
-            for scale in SCALES:
-                key = (env, scale)
-                if key in budget_of and budget_of[key][0] != sweep.budgets[scale]:
-                    raise SweepError(
-                        f"env {env} at scale {scale} has one budget in "
-                        f"{budget_of[key][1]} and another in {name}"
-                    )
-                budget_of.setdefault(key, (sweep.budgets[scale], name))
 
 
 def load_sweeps(directory: str | Path = "sweeps") -> Plan:
@@ -323,7 +354,7 @@ def load_sweeps(directory: str | Path = "sweeps") -> Plan:
     if lacking:
         raise SweepError(
             f"{demos_path}: no demonstration source for env {', '.join(lacking)}, "
-            "which a variant with reference or gail runs on"
+            "which a variant with a preference that needs demonstrations runs on"
         )
     return plan
 

@@ -2,7 +2,7 @@
 
 It sizes the ``small`` scale (``snakemake --cores 2 all`` within 8 hours on 2 cores), gives each
 training job a ``runtime`` resource for SLURM, and prints what a scale will cost
-(``python -m mpac.report.cost --scale small``). The constants are measurements, one thread per
+(``python -m mpac.plan.cost --scale small``). The constants are measurements, one thread per
 job, fp32, on an otherwise idle 2-core x86 VM (2026-12); see docs/WORKFLOW.md for how to remeasure.
 A faster trainer only makes the estimates pessimistic.
 """
@@ -16,7 +16,7 @@ from importlib import resources
 
 import yaml
 
-from mpac.report.sweeps import Plan, load_sweeps, parse_seeds
+from mpac.plan.sweeps import Plan, load_sweeps, parse_seeds
 
 # env steps per second of one training job (all parallel envs counted), A2C, 1 thread
 TRAIN_SPS = {"classic": 5700.0, "atari": 575.0}
@@ -83,7 +83,7 @@ def plan_seconds(plan: Plan, scale: str, seeds: tuple[int, ...] | None = None) -
 
 
 def main(argv: list[str] | None = None) -> int:
-    parser = argparse.ArgumentParser(prog="python -m mpac.report.cost", description=__doc__)
+    parser = argparse.ArgumentParser(prog="python -m mpac.plan.cost", description=__doc__)
     parser.add_argument("--scale", default="small", choices=("smoke", "small", "paper"))
     parser.add_argument("--seeds", default=None)
     parser.add_argument("--cores", type=int, default=2)
