@@ -12,6 +12,7 @@ import pandas as pd
 import pytest
 import yaml
 
+from mpac.plan.layout import run_dir
 from mpac.plan.sweeps import Plan, load_sweeps
 from mpac.report.__main__ import make_artefact
 from mpac.report.runs import seeds_text
@@ -83,7 +84,7 @@ def write_run(
     """A run folder as mpac.train leaves it, with a rising curve that ends at ``score``."""
     budget = budget or plan.budget(env, SCALE)
     prefs = list(plan.variant(variant).preferences)
-    run = results / SCALE / "runs" / env / variant / f"seed{seed}"
+    run = Path(run_dir(results, SCALE, env, variant, seed))
     run.mkdir(parents=True, exist_ok=True)
     num_envs = 8 if env == "pendulum" else 16
     epochs = budget["epochs"]

@@ -33,6 +33,8 @@ from pathlib import Path
 
 import pytest
 
+from mpac.plan.layout import run_dir
+
 pytestmark = [
     pytest.mark.cluster,
     pytest.mark.skipif(
@@ -43,7 +45,7 @@ pytestmark = [
 
 REPO = Path(__file__).resolve().parents[1]
 SCALE = "smoke"
-TRAIN_RULE = "train_atari"  # Table 1 is all ALE (workflow/rules/train.smk)
+TRAIN_RULE = "train"  # workflow/rules/train.smk
 PROFILE = "profiles/slurm-local-test"
 TARGET = ["table1", "--config", f"scale={SCALE}"]
 TIMING_COLUMNS = {"wall_s", "sps"}  # metrics.csv columns that depend on the machine's load
@@ -151,12 +153,12 @@ def squeue(env: dict) -> list[tuple[str, str, str]]:
 
 
 def run_dir_of(comment: str, workdir: Path) -> Path:
-    """The run folder of a training job, from ``rule_train_atari_wildcards_smoke_ms_pacman_a2c_3``
+    """The run folder of a training job, from ``rule_train_wildcards_smoke_ms_pacman_a2c_3``
     (scale, env, variant, seed: only env may contain '_')."""
     values = comment.removeprefix(f"rule_{TRAIN_RULE}_wildcards_")
     scale_env, variant, seed = values.rsplit("_", 2)
     scale, env = scale_env.split("_", 1)
-    return workdir / "results" / scale / "runs" / env / variant / f"seed{seed}"
+    return Path(run_dir(workdir / "results", scale, env, variant, seed))
 
 
 def cancel_one_running_training_job(proc: subprocess.Popen, workdir: Path, env: dict):

@@ -11,11 +11,8 @@ from __future__ import annotations
 
 import argparse
 import math
-from functools import cache
-from importlib import resources
 
-import yaml
-
+from mpac.conf import group_option
 from mpac.plan.sweeps import Plan, load_sweeps, parse_seeds
 
 # env steps per second of one training job (all parallel envs counted), A2C, 1 thread
@@ -39,17 +36,10 @@ STARTUP_S = {"classic": 4.0, "atari": 6.0}  # python, torch, hydra, envs
 DEMO_STEP_S = {"classic": 1 / 2000.0, "atari": 1 / 400.0}  # recording one transition
 
 
-@cache
 def env_info(env: str) -> tuple[str, int]:
     """``(kind, num_envs)`` of an env, read from the package's Hydra config."""
-    conf = resources.files("mpac") / "conf" / "env"
-    data = yaml.safe_load((conf / f"{env}.yaml").read_text())
-    merged: dict = {}
-    for parent in data.get("defaults", []):
-        if isinstance(parent, str) and parent != "_self_":
-            merged.update(yaml.safe_load((conf / f"{parent}.yaml").read_text()))
-    merged.update({k: v for k, v in data.items() if k != "defaults"})
-    return merged["kind"], int(merged["num_envs"])
+    conf = group_option("env", env)
+    return conf["kind"], int(conf["num_envs"])
 
 
 def run_seconds(env: str, budget: dict[str, int], preferences: tuple[str, ...] = ()) -> float:

@@ -1,8 +1,7 @@
-"""The paper's artefacts from many runs: sweeps (what to run), tables and figures (what it showed).
+"""The paper's artefacts from many runs: tables, figures and the reproduction report.
 
-- :mod:`mpac.plan.sweeps` reads ``sweeps/*.yaml`` into the cells (env, variant, seed) that the
-  Snakemake workflow trains, with the budget of each scale, and checks that a cell shared by two
-  artefacts is defined the same way in both (so it runs once).
+What was run, and where it lives, is :mod:`mpac.plan` (the sweeps); this package reads it.
+
 - :mod:`mpac.report.stats` is the bootstrap confidence interval used everywhere.
 - :mod:`mpac.report.runs` loads finished runs and says which are missing.
 - :mod:`mpac.report.table` builds Table 1 (Markdown, LaTeX, CSV) beside the published numbers.

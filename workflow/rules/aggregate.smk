@@ -2,10 +2,6 @@
 # One rule per artefact of sweeps/, named after it: `snakemake table1`, `snakemake fig1a`, ...
 
 
-def artefact_files(artefact):
-    return table_files(artefact) if artefact in TABLES else figure_files(artefact)
-
-
 for _artefact in PLAN.sweeps:
 
     rule:
@@ -21,9 +17,9 @@ for _artefact in PLAN.sweeps:
         params:
             **report_params(_artefact),
             artefact=_artefact,
-            results=RESULTS,
-            sweeps=config["sweeps"],
-            prefix=str(Path(artefact_files(_artefact)[0]).with_suffix("")),
+            results=results_dir,
+            sweeps=lambda wildcards, input: str(Path(input.sweep).parent),
+            prefix=lambda wildcards, output: str(Path(output[0]).with_suffix("")),
             published=lambda wildcards, input: (
                 f"--published {input.published[0]}" if input.published else ""
             ),
@@ -58,8 +54,8 @@ rule report:
         report=REPORT,
         figures=directory(REPORT_FIGURES),
     params:
-        results=RESULTS,
-        sweeps=config["sweeps"],
+        results=results_dir,
+        sweeps=lambda wildcards, input: str(Path(input.sweeps[0]).parent),
         made_from=lambda wildcards, input: digest([*input, *REPORT_CODE]),
     log:
         f"{RESULTS}/logs/report.log",

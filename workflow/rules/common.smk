@@ -119,6 +119,16 @@ def digest(paths):
     return h.hexdigest()[:16]
 
 
+def results_dir(wildcards):
+    """The results folder the runs are read from: config["results"], as a function, since the
+    report rules run where the runs are (localrule) and are not to pass for a file prefix."""
+    return RESULTS
+
+
+def artefact_files(artefact):
+    return table_files(artefact) if artefact in TABLES else figure_files(artefact)
+
+
 def table_files(artefact="table1"):
     scale = artefact_scale(artefact)
     return [f"{RESULTS}/{scale}/tables/{artefact}.{ext}" for ext in ("md", "tex", "csv")]
