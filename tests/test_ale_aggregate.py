@@ -9,6 +9,7 @@ import pandas as pd
 import pytest
 from scipy import stats as scipy_stats
 
+from mpac.plan.sweeps import load_sweeps
 from mpac.report.__main__ import main, make_artefact
 from mpac.report.aggregate import (
     METRICS,
@@ -20,7 +21,6 @@ from mpac.report.aggregate import (
     performance_profiles,
 )
 from mpac.report.runs import collect
-from mpac.report.sweeps import load_sweeps
 from tests.test_aggregate import PUBLISHED, ROOT, SCALE, SWEEPS, score, write_run
 
 TABLE = load_random_human(ROOT / RANDOM_HUMAN)

@@ -16,6 +16,14 @@ import argparse
 import sys
 from pathlib import Path
 
+from mpac.plan.sweeps import (
+    REPRODUCTION,
+    Plan,
+    SweepError,
+    describe_budget,
+    load_sweeps,
+    parse_seeds,
+)
 from mpac.report.aggregate import (
     ARTEFACT,
     RANDOM_HUMAN,
@@ -27,14 +35,6 @@ from mpac.report.aggregate import (
 from mpac.report.figures import curves_figure, lambdas_figure, write_figure
 from mpac.report.reproduction import make_report
 from mpac.report.runs import RunSet, collect, left_out_notes
-from mpac.report.sweeps import (
-    REPRODUCTION,
-    Plan,
-    SweepError,
-    describe_budget,
-    load_sweeps,
-    parse_seeds,
-)
 from mpac.report.table import build_table1, load_published, write_table1
 
 

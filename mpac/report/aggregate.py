@@ -21,9 +21,9 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
+from mpac.plan.sweeps import SweepError
 from mpac.report.figures import write_figure
 from mpac.report.runs import RunSet, left_out_notes, seeds_text
-from mpac.report.sweeps import SweepError
 
 ARTEFACT = "ale_aggregate"
 SWEEP = "table1"  # its runs: the seven games, A2C and M-PAC

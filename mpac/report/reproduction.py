@@ -31,6 +31,7 @@ from typing import Any
 
 import numpy as np
 
+from mpac.plan.sweeps import Plan, describe_budget, load_sweeps
 from mpac.report import render
 from mpac.report.claims import (
     CLAIMS,
@@ -78,7 +79,6 @@ from mpac.report.scores import (
     scores,
 )
 from mpac.report.stats import Estimate, bootstrap_ci, iqm_ci
-from mpac.report.sweeps import Plan, describe_budget, load_sweeps
 from mpac.report.table import build_table1, load_published, to_markdown
 
 

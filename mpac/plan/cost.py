@@ -2,7 +2,7 @@
 
 It sizes the ``small`` scale (``snakemake --cores 2 all`` within 8 hours on 2 cores), gives each
 training job a ``runtime`` resource for SLURM, and prints what a scale will cost
-(``python -m mpac.report.cost --scale small``). The constants are measurements, one thread per
+(``python -m mpac.plan.cost --scale small``). The constants are measurements, one thread per
 job, fp32, on an otherwise idle 2-core x86 VM (2026-12); see docs/WORKFLOW.md for how to remeasure.
 A faster trainer only makes the estimates pessimistic.
 """
@@ -11,12 +11,9 @@ from __future__ import annotations
 
 import argparse
 import math
-from functools import cache
-from importlib import resources
 
-import yaml
-
-from mpac.report.sweeps import Plan, load_sweeps, parse_seeds
+from mpac.conf import group_option
+from mpac.plan.sweeps import Plan, load_sweeps, parse_seeds
 
 # env steps per second of one training job (all parallel envs counted), A2C, 1 thread
 TRAIN_SPS = {"classic": 5700.0, "atari": 575.0}
@@ -39,17 +36,10 @@ STARTUP_S = {"classic": 4.0, "atari": 6.0}  # python, torch, hydra, envs
 DEMO_STEP_S = {"classic": 1 / 2000.0, "atari": 1 / 400.0}  # recording one transition
 
 
-@cache
 def env_info(env: str) -> tuple[str, int]:
     """``(kind, num_envs)`` of an env, read from the package's Hydra config."""
-    conf = resources.files("mpac") / "conf" / "env"
-    data = yaml.safe_load((conf / f"{env}.yaml").read_text())
-    merged: dict = {}
-    for parent in data.get("defaults", []):
-        if isinstance(parent, str) and parent != "_self_":
-            merged.update(yaml.safe_load((conf / f"{parent}.yaml").read_text()))
-    merged.update({k: v for k, v in data.items() if k != "defaults"})
-    return merged["kind"], int(merged["num_envs"])
+    conf = group_option("env", env)
+    return conf["kind"], int(conf["num_envs"])
 
 
 def run_seconds(env: str, budget: dict[str, int], preferences: tuple[str, ...] = ()) -> float:
@@ -83,7 +73,7 @@ def plan_seconds(plan: Plan, scale: str, seeds: tuple[int, ...] | None = None) -
 
 
 def main(argv: list[str] | None = None) -> int:
-    parser = argparse.ArgumentParser(prog="python -m mpac.report.cost", description=__doc__)
+    parser = argparse.ArgumentParser(prog="python -m mpac.plan.cost", description=__doc__)
     parser.add_argument("--scale", default="small", choices=("smoke", "small", "paper"))
     parser.add_argument("--seeds", default=None)
     parser.add_argument("--cores", type=int, default=2)
