@@ -12,8 +12,9 @@ The layers, lowest first (a module may import its own layer and those below):
 6. ``runfiles`` (a run's files) and ``learner`` (the interface and the shared evaluation);
 7. learners: ``trainer``, ``peers``;
 8. the run driver, ``run``;
-9. command lines: ``train``, ``expert``, ``record``;
-10. ``report`` (reads finished runs), above everything.
+9. ``plan`` (sweeps into cells: checks names against the registries and config);
+10. command lines: ``train``, ``expert``, ``record``;
+11. ``report`` (reads finished runs and the plan), above everything.
 
 Imports inside functions count too: a lazy import is still a dependency. The one exception,
 ``LAZY_UPWARD``, is a command line living in a library module.
@@ -37,6 +38,7 @@ LAYERS = [
     ["mpac.runfiles", "mpac.learner"],
     ["mpac.trainer", "mpac.peers"],
     ["mpac.run"],
+    ["mpac.plan"],
     ["mpac.train", "mpac.expert", "mpac.record"],
     ["mpac.report"],
 ]
