@@ -22,6 +22,9 @@ configfile: "workflow/config/config.yaml"
 validate(config, "workflow/schemas/config.schema.yaml")
 
 
+report: "workflow/report/workflow.rst"
+
+
 include: "workflow/rules/common.smk"
 include: "workflow/rules/train.smk"
 include: "workflow/rules/demos.smk"
@@ -33,3 +36,4 @@ rule all:
     input:
         table_files(),
         [figure_files(f) for f in FIGURES],
+        ale_aggregate_files(),

@@ -1,5 +1,36 @@
 # Tables and figures from finished runs (python -m mpac.report); cheap, so always local.
 # One rule per artefact of sweeps/, named after it: `snakemake table1`, `snakemake fig1a`, ...
+# Their PNGs and Table 1's .md/.csv are marked for Snakemake's HTML report (`snakemake --report
+# report.html`), captioned from workflow/report/ (common.smk: in_report).
+
+from mpac.report.aggregate import ARTEFACT as ALE_AGGREGATE, SWEEP as ALE_AGGREGATE_OF
+
+CAPTIONS = Path(workflow.basedir, "workflow", "report")  # one <artefact>.rst per artefact
+# In the HTML report: a figure's PNG (its PDF is the same picture), a table's .md and .csv
+IN_REPORT = (".png", ".md", ".csv")
+
+
+def report_category(artefact):
+    if artefact in TABLES or artefact == ALE_AGGREGATE:
+        return "Table 1"
+    return "Peer checks" if artefact.startswith("peer_") else "Figures"
+
+
+def in_report(artefact, files):
+    """The files, those the HTML report shows marked with report() and the artefact's caption
+    (workflow/report/<artefact>.rst, or the generic artefact.rst for a sweep that has none)."""
+    caption = CAPTIONS / f"{artefact}.rst"
+    caption = str(caption if caption.exists() else CAPTIONS / "artefact.rst")
+    scale = artefact_scale(ALE_AGGREGATE_OF if artefact == ALE_AGGREGATE else artefact)
+    return [report(f, caption=caption, category=report_category(artefact),
+                   subcategory=f"scale {scale}") if f.endswith(IN_REPORT) else f
+            for f in files]  # fmt: skip
+
+
+def ale_aggregate_files():
+    scale = artefact_scale(ALE_AGGREGATE_OF)
+    prefix = f"{RESULTS}/{scale}/figures/{ALE_AGGREGATE}"
+    return [f"{prefix}{part}.{ext}" for part in ("", "-profile") for ext in ("pdf", "png")]
 
 
 for _artefact in PLAN.sweeps:
@@ -13,7 +44,7 @@ for _artefact in PLAN.sweeps:
             # a table sits beside the published numbers; a figure reads none
             published=["paper/published_table1.csv"] if _artefact in TABLES else [],
         output:
-            artefact_files(_artefact),
+            in_report(_artefact, artefact_files(_artefact)),
         params:
             **report_params(_artefact),
             artefact=_artefact,
@@ -34,9 +65,35 @@ for _artefact in PLAN.sweeps:
             "{params.published} --out {params.prefix} > {log} 2>&1"
 
 
+# Table 1's runs aggregated over its seven games as rliable draws them (mpac/report/aggregate.py):
+# no runs of its own, so it is made wherever Table 1 can be.
+rule ale_aggregate:
+    input:
+        runs=cell_files(ALE_AGGREGATE_OF),
+        sweep=str(PLAN.sweeps[ALE_AGGREGATE_OF].path),
+        random_human="paper/atari_random_human.csv",
+    output:
+        in_report(ALE_AGGREGATE, ale_aggregate_files()),
+    params:
+        **report_params(ALE_AGGREGATE_OF),
+        results=results_dir,
+        sweeps=lambda wildcards, input: str(Path(input.sweep).parent),
+        prefix=lambda wildcards, output: str(Path(output[0]).with_suffix("")),
+    log:
+        f"{RESULTS}/{artefact_scale(ALE_AGGREGATE_OF)}/logs/figures/{ALE_AGGREGATE}.log",
+    localrule: True
+    conda:
+        "../envs/mpac.yaml"
+    shell:
+        f"python -m mpac.report {ALE_AGGREGATE} --scale {{params.scale}} "
+        "--seeds {params.seeds} --results {params.results} --sweeps {params.sweeps} "
+        "--out {params.prefix} > {log} 2>&1"
+
+
 rule figures:
     input:
         [figure_files(f) for f in FIGURES],
+        ale_aggregate_files(),
     localrule: True
 
 
