@@ -26,6 +26,7 @@ report: "workflow/report/workflow.rst"
 
 
 include: "workflow/rules/common.smk"
+include: "workflow/rules/report_files.smk"
 include: "workflow/rules/train.smk"
 include: "workflow/rules/demos.smk"
 include: "workflow/rules/aggregate.smk"

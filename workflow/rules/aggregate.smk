@@ -1,36 +1,7 @@
 # Tables and figures from finished runs (python -m mpac.report); cheap, so always local.
 # One rule per artefact of sweeps/, named after it: `snakemake table1`, `snakemake fig1a`, ...
 # Their PNGs and Table 1's .md/.csv are marked for Snakemake's HTML report (`snakemake --report
-# report.html`), captioned from workflow/report/ (common.smk: in_report).
-
-from mpac.report.aggregate import ARTEFACT as ALE_AGGREGATE, SWEEP as ALE_AGGREGATE_OF
-
-CAPTIONS = Path(workflow.basedir, "workflow", "report")  # one <artefact>.rst per artefact
-# In the HTML report: a figure's PNG (its PDF is the same picture), a table's .md and .csv
-IN_REPORT = (".png", ".md", ".csv")
-
-
-def report_category(artefact):
-    if artefact in TABLES or artefact == ALE_AGGREGATE:
-        return "Table 1"
-    return "Peer checks" if artefact.startswith("peer_") else "Figures"
-
-
-def in_report(artefact, files):
-    """The files, those the HTML report shows marked with report() and the artefact's caption
-    (workflow/report/<artefact>.rst, or the generic artefact.rst for a sweep that has none)."""
-    caption = CAPTIONS / f"{artefact}.rst"
-    caption = str(caption if caption.exists() else CAPTIONS / "artefact.rst")
-    scale = artefact_scale(ALE_AGGREGATE_OF if artefact == ALE_AGGREGATE else artefact)
-    return [report(f, caption=caption, category=report_category(artefact),
-                   subcategory=f"scale {scale}") if f.endswith(IN_REPORT) else f
-            for f in files]  # fmt: skip
-
-
-def ale_aggregate_files():
-    scale = artefact_scale(ALE_AGGREGATE_OF)
-    prefix = f"{RESULTS}/{scale}/figures/{ALE_AGGREGATE}"
-    return [f"{prefix}{part}.{ext}" for part in ("", "-profile") for ext in ("pdf", "png")]
+# report.html`), captioned from workflow/report/ (report_files.smk: in_report).
 
 
 for _artefact in PLAN.sweeps:

@@ -20,6 +20,10 @@ SCALE = config["scale"]
 RESULTS = config["results"]
 SEEDS = None if config.get("seeds") is None else parse_seeds(config["seeds"])
 DEVICE = config["device"]
+# mpac.train's logger= override: csv always (metrics.csv is the source of truth), then what
+# --config logger= adds; in the shell line, not in params, so not part of a run's identity.
+_loggers = [config["logger"]] if isinstance(config["logger"], str) else config["logger"]
+LOGGER = shlex.quote("logger=[" + ",".join(dict.fromkeys(["csv", *_loggers])) + "]")
 FIGURES = [name for name, sweep in PLAN.sweeps.items() if sweep.kind != "table"]
 TABLES = [name for name, sweep in PLAN.sweeps.items() if sweep.kind == "table"]
 MEM_MB = {"classic": 2000, "atari": 8000}  # per job, by env kind (16 ALE envs and their frames)

@@ -22,4 +22,4 @@ rule train:
         "../envs/mpac.yaml"
     shell:
         f"python -m mpac.train {{params.overrides}} run_dir={{params.run_dir}} "
-        f"threads={{threads}} device={DEVICE} progress=log > {{log}} 2>&1"
+        f"threads={{threads}} device={DEVICE} {LOGGER} progress=log > {{log}} 2>&1"

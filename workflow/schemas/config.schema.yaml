@@ -39,6 +39,17 @@ properties:
     type: string
     enum: [auto, cpu, cuda]
     default: cpu
+  logger:
+    description: >-
+      experiment tracking for training jobs, passed to mpac.train logger= with csv always first
+      (metrics.csv is the source of truth): one name or a list; not part of a run's identity
+    oneOf:
+      - {type: string, enum: [csv, tensorboard, wandb]}
+      - type: array
+        items: {type: string, enum: [csv, tensorboard, wandb]}
+        minItems: 1
+        uniqueItems: true
+    default: csv
   results:
     description: the results folder (runs, demonstrations, tables and figures per scale)
     type: string
@@ -47,4 +58,4 @@ properties:
     description: the folder of sweep files
     type: string
     default: sweeps
-required: [scale, threads, device, results, sweeps]
+required: [scale, threads, device, logger, results, sweeps]
