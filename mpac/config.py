@@ -30,6 +30,7 @@ from mpac.tracking import INSTALL, LOGGERS, missing_package
 class Scale(StrEnum):
     smoke = "smoke"
     small = "small"
+    medium = "medium"  # ALE: 1M agent steps, where A2C first learns Seaquest and Ms. Pac-Man
     paper = "paper"
 
 

@@ -13,6 +13,7 @@ envs:
       seed: 0
       size:
         paper: {transitions: 10000}
+        medium: {transitions: 10000}
         small: {transitions: 10000}
         smoke: {transitions: 1000}
   ms_pacman:
@@ -28,5 +29,6 @@ envs:
       seed: 0
       size:
         paper: {episodes: 6}
+        medium: {episodes: 6}
         small: {episodes: 6}
         smoke: {episodes: 1, max_steps: 200}

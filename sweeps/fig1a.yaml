@@ -27,6 +27,6 @@ variants:
     label: "M-PAC without GAIL"
     algo: mpac
     preferences: [entropy, conserve, reference]
-seeds: {paper: 0-9, small: 0-9, smoke: 0-2}
+seeds: {paper: 0-9, medium: 0-9, small: 0-9, smoke: 0-2}
 # Budgets are the env's (mpac/conf/env/_classic.yaml): the paper's 100 x 1000 x 8 envs = 800k
 # env steps, also at small scale.

@@ -10,4 +10,4 @@ variants:
   - {id: mpac, label: "M-PAC (entropy + conserve)", algo: mpac, preferences: [entropy, conserve]}
   - {id: mpac-entropy, label: "M-PAC (entropy)", algo: mpac, preferences: [entropy]}
   - {id: mpac-conserve, label: "M-PAC (conserve)", algo: mpac, preferences: [conserve]}
-seeds: {paper: 0-9, small: 0-9, smoke: 0-2}
+seeds: {paper: 0-9, medium: 0-9, small: 0-9, smoke: 0-2}

@@ -10,4 +10,4 @@ variants:
     label: "M-PAC (all four)"
     algo: mpac
     preferences: [entropy, conserve, reference, gail]
-seeds: {paper: 0-9, small: 0-9, smoke: 0-2}
+seeds: {paper: 0-9, medium: 0-9, small: 0-9, smoke: 0-2}

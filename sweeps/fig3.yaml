@@ -11,4 +11,4 @@ variants:
     label: "M-PAC + demonstrations (reference, GAIL)"
     algo: mpac
     preferences: [entropy, conserve, reference, gail]
-seeds: {paper: 0-9, small: 0-9, smoke: 0-2}
+seeds: {paper: 0-9, medium: 0-9, small: 0-9, smoke: 0-2}

@@ -8,4 +8,4 @@ envs: [beam_rider, space_invaders, ms_pacman, seaquest, qbert, pong, breakout]
 variants:
   - {id: mpac, label: M-PAC, algo: mpac, preferences: [entropy, conserve]}
   - {id: a2c, label: A2C, algo: a2c}
-seeds: {paper: 0-9, small: 0-9, smoke: 0-2}
+seeds: {paper: 0-9, medium: 0-9, small: 0-9, smoke: 0-2}

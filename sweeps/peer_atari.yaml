@@ -8,4 +8,4 @@ envs: [pong, breakout]
 variants:
   - {id: a2c, label: "A2C (ours)", algo: a2c}
   - {id: sb3-a2c, label: "A2C (Stable-Baselines3)", algo: sb3_a2c}
-seeds: {paper: 0-4, small: 0-4, smoke: 0-1}
+seeds: {paper: 0-4, medium: 0-4, small: 0-4, smoke: 0-1}

@@ -9,4 +9,4 @@ envs: [pendulum]
 variants:
   - {id: a2c, label: "A2C (ours)", algo: a2c}
   - {id: sb3-a2c, label: "A2C (Stable-Baselines3)", algo: sb3_a2c}
-seeds: {paper: 0-9, small: 0-9, smoke: 0-2}
+seeds: {paper: 0-9, medium: 0-9, small: 0-9, smoke: 0-2}

@@ -9,6 +9,6 @@ envs: [ms_pacman, beam_rider, breakout, pong, seaquest, space_invaders, qbert]
 variants:
   - {id: a2c, label: A2C, algo: a2c}
   - {id: mpac, label: M-PAC, algo: mpac, preferences: [entropy, conserve]}
-seeds: {paper: 0-9, small: 0-9, smoke: 0-2}
+seeds: {paper: 0-9, medium: 0-9, small: 0-9, smoke: 0-2}
 # Budgets are the env's (mpac/conf/env/_atari.yaml): the paper's 100 x 6250 x 16 = 10M agent steps
 # (40M frames); small sized so that `snakemake --cores 2 all` fits 8 hours on 2 cores.

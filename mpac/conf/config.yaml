@@ -6,7 +6,7 @@ defaults:
   - _self_
 
 seed: 0
-# smoke | small | paper: picks the budget in env.budgets (override budget.* to set one by hand)
+# smoke | small | medium | paper: picks the budget in env.budgets (override budget.* to set one by hand)
 scale: small
 budget:
   epochs: ${env.budgets.${scale}.epochs}

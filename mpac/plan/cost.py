@@ -13,7 +13,7 @@ import argparse
 import math
 
 from mpac.conf import group_option
-from mpac.plan.sweeps import Plan, load_sweeps, parse_seeds
+from mpac.plan.sweeps import SCALES, Plan, load_sweeps, parse_seeds
 
 # env steps per second of one training job (all parallel envs counted), A2C, 1 thread
 TRAIN_SPS = {"classic": 5700.0, "atari": 575.0}
@@ -74,7 +74,7 @@ def plan_seconds(plan: Plan, scale: str, seeds: tuple[int, ...] | None = None) -
 
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(prog="python -m mpac.plan.cost", description=__doc__)
-    parser.add_argument("--scale", default="small", choices=("smoke", "small", "paper"))
+    parser.add_argument("--scale", default="small", choices=SCALES)
     parser.add_argument("--seeds", default=None)
     parser.add_argument("--cores", type=int, default=2)
     parser.add_argument("--sweeps", default="sweeps")

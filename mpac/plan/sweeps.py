@@ -38,7 +38,7 @@ from mpac.config import ALGOS, NO_PREFERENCES
 from mpac.plan.layout import run_dir
 from mpac.preferences import REGISTRY
 
-SCALES = ("smoke", "small", "paper")
+SCALES = ("smoke", "small", "medium", "paper")  # mpac.config.Scale
 REPRODUCTION = "reproduction"  # the workflow's default scale: each sweep at its own reproduce_at
 BUDGET_KEYS = ("epochs", "steps_per_epoch", "eval_episodes", "eval_max_steps")
 ARTEFACT_KINDS = ("table", "curves", "lambdas")

@@ -18,6 +18,7 @@ from pathlib import Path
 
 from mpac.plan.sweeps import (
     REPRODUCTION,
+    SCALES,
     Plan,
     SweepError,
     describe_budget,
@@ -94,7 +95,7 @@ def main(argv: list[str] | None = None) -> int:
     )
     parser.add_argument("artefact")
     parser.add_argument(
-        "--scale", default=REPRODUCTION, choices=(REPRODUCTION, "smoke", "small", "paper")
+        "--scale", default=REPRODUCTION, choices=(REPRODUCTION, *SCALES)
     )
     parser.add_argument("--out", required=True, help="output path without suffix")
     parser.add_argument("--results", default="results")

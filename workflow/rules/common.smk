@@ -8,6 +8,7 @@ from mpac.plan import layout
 from mpac.plan.cost import env_info, run_seconds, runtime_minutes
 from mpac.plan.sweeps import (
     REPRODUCTION,
+    SCALES,
     Cell,
     budget_overrides,
     load_sweeps,
@@ -37,7 +38,7 @@ DEMOS = layout.demos_file(RESULTS, "{scale}", "{env}")
 
 
 wildcard_constraints:
-    scale="smoke|small|paper",
+    scale="|".join(SCALES),
     variant="[a-z0-9][a-z0-9-]*",
     seed=r"\d+",
 

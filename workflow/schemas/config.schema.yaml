@@ -10,7 +10,7 @@ properties:
       which budget of each sweep to run (sweeps/*.yaml); `reproduction` runs each sweep at its
       own reproduce_at, the scales of the committed reproduction (paper/REPRODUCTION.md)
     type: string
-    enum: [reproduction, smoke, small, paper]
+    enum: [reproduction, smoke, small, medium, paper]
     default: reproduction
   seeds:
     description: >-

@@ -47,6 +47,7 @@ properties:
               additionalProperties: false
               properties:
                 paper: {$ref: "#/$defs/budget"}
+                medium: {$ref: "#/$defs/budget"}
                 small: {$ref: "#/$defs/budget"}
                 smoke: {$ref: "#/$defs/budget"}
         demos:
@@ -58,8 +59,9 @@ properties:
             size:
               type: object
               additionalProperties: false
-              required: [paper, small, smoke]
+              required: [paper, medium, small, smoke]
               properties:
                 paper: {$ref: "#/$defs/size"}
+                medium: {$ref: "#/$defs/size"}
                 small: {$ref: "#/$defs/size"}
                 smoke: {$ref: "#/$defs/size"}

@@ -17,7 +17,7 @@ properties:
     description: >-
       the scale at which the committed reproduction (paper/REPRODUCTION.md) makes this artefact;
       the workflow's default scale, `reproduction`, picks it
-    enum: [smoke, small, paper]
+    enum: [smoke, small, medium, paper]
     default: small
   envs:
     type: array
@@ -52,8 +52,9 @@ properties:
       - $ref: "#/$defs/seeds"
       - type: object
         additionalProperties: false
-        required: [paper, small, smoke]
+        required: [paper, medium, small, smoke]
         properties:
           paper: {$ref: "#/$defs/seeds"}
+          medium: {$ref: "#/$defs/seeds"}
           small: {$ref: "#/$defs/seeds"}
           smoke: {$ref: "#/$defs/seeds"}

@@ -9,5 +9,6 @@ hparams:
   reward_scale: 1.0  # the agent learns from reward * reward_scale (not in the paper)
 budgets:
   paper: {epochs: 100, steps_per_epoch: 1000, eval_episodes: 10, eval_max_steps: 1000}
+  medium: {epochs: 100, steps_per_epoch: 1000, eval_episodes: 10, eval_max_steps: 1000}  # = paper
   small: {epochs: 100, steps_per_epoch: 1000, eval_episodes: 10, eval_max_steps: 1000}
   smoke: {epochs: 2, steps_per_epoch: 100, eval_episodes: 3, eval_max_steps: 500}
