@@ -153,11 +153,48 @@ def test_shell_commands_follow_the_training_and_demonstration_contracts(tmp_path
     assert run in text
 
 
+def test_table1_at_medium_scale_is_planned_at_1m_agent_steps(tmp_path):
+    counts, cells = plan(["table1"], tmp_path, scale="medium")
+    assert training(counts) == {"train": 7 * 2 * 10}
+    assert cells == {("medium", g, v, s) for g in ATARI for v in ("a2c", "mpac") for s in range(10)}
+    out = snakemake("-n", "-p", *config_args(tmp_path, scale="medium"), "--", "table1")
+    budget = "budget.epochs=100 budget.steps_per_epoch=625 budget.eval_episodes=5"
+    assert (out.stdout + out.stderr).count(budget) == 140
+
+
+@pytest.mark.parametrize(
+    "logger, passed",
+    [
+        (None, "'logger=[csv]'"),
+        ("tensorboard", "'logger=[csv,tensorboard]'"),
+        ("[tensorboard,wandb]", "'logger=[csv,tensorboard,wandb]'"),
+        ("[csv,wandb]", "'logger=[csv,wandb]'"),
+    ],
+)
+def test_the_logger_is_passed_to_every_training_job(tmp_path, logger, passed):
+    config = {"scale": "smoke"} if logger is None else {"scale": "smoke", "logger": logger}
+    out = snakemake("-n", "-p", *config_args(tmp_path, **config), "--", "peer_pendulum")
+    commands = [line for line in out.stdout.splitlines() if "python -m mpac.train" in line]
+    assert len(commands) == 2 * 3 and all(passed in line for line in commands), commands
+
+
+def test_the_logger_is_not_part_of_a_runs_identity(tmp_path):
+    """A run made by the workflow (so with Snakemake's metadata) is not redone for another logger."""
+    work = working_tree_copy(tmp_path / "work")
+    target = "results/smoke/runs/pendulum/a2c/seed0/metrics.csv"
+    snakemake("--cores", "1", target, "--config", "scale=smoke", cwd=work)
+    for logger in ("tensorboard", "[tensorboard,wandb]"):
+        out = snakemake("-n", target, "--config", "scale=smoke", f"logger={logger}", cwd=work)
+        assert "Nothing to be done" in out.stdout + out.stderr, out.stdout[-2000:]
+
+
 def test_a_bad_config_is_refused_before_planning(tmp_path):
     out = snakemake("-n", *config_args(tmp_path, scale="huge"), "--", "table1", check=False)
     assert out.returncode != 0 and "huge" in out.stdout + out.stderr
     out = snakemake("-n", *config_args(tmp_path, seeds="nine"), "--", "table1", check=False)
     assert out.returncode != 0 and "seeds" in out.stdout + out.stderr
+    out = snakemake("-n", *config_args(tmp_path, logger="mlflow"), "--", "table1", check=False)
+    assert out.returncode != 0 and "mlflow" in out.stdout + out.stderr
 
 
 def test_slurm_profile_gives_each_rule_its_resources(tmp_path):
@@ -412,6 +449,50 @@ def test_report_is_rebuilt_from_a_complete_cache_without_training(tmp_path):
     assert second > first and report.read_text() == text
     snakemake("--cores", "1", "--forcerun", "report", "report", cwd=work)  # remade on request
     assert report.stat().st_mtime_ns > second
+
+
+def write_artefacts(results: Path, scale: str) -> None:
+    """Stand-ins for what `snakemake all` makes from the runs (a PNG per figure, Table 1's files):
+    the HTML report only collects files, and making them is tested above and in test_reproduction."""
+    import matplotlib.pyplot as plt
+
+    plan_ = load_sweeps(ROOT / "sweeps")
+    figures = [a for a, s in plan_.sweeps.items() if s.kind != "table"]
+    for name in [*figures, "ale_aggregate", "ale_aggregate-profile"]:
+        for ext in ("png", "pdf"):
+            path = results / scale / "figures" / f"{name}.{ext}"
+            path.parent.mkdir(parents=True, exist_ok=True)
+            plt.imsave(path, [[0.0, 1.0], [1.0, 0.0]])
+    tables = results / scale / "tables"
+    tables.mkdir(parents=True)
+    (tables / "table1.md").write_text("| game | A2C |\n|---|---|\n| Pong | -20.5 |\n")
+    (tables / "table1.tex").write_text("\\begin{tabular}{ll}\\end{tabular}\n")
+    (tables / "table1.csv").write_text("game,ours_a2c_mean\nPongGame,-20.5\n")
+
+
+def test_snakemakes_html_report_shows_the_figures_and_tables(tmp_path):
+    """`snakemake --report` from a complete cache: each figure's PNG and Table 1, captioned."""
+    results = tmp_path / "results"
+    fill_cache(results)
+    write_artefacts(results, "smoke")
+    html = tmp_path / "report.html"
+    start = time.monotonic()
+    snakemake("--report", str(html), *config_args(results, scale="smoke"))
+    assert time.monotonic() - start < 60
+    text = html.read_text()
+    for name in [*load_sweeps(ROOT / "sweeps").sweeps, "ale_aggregate", "ale_aggregate-profile"]:
+        suffix = "csv" if name == "table1" else "png"
+        assert f"{name}.{suffix}" in text, name
+    for caption in ("Pendulum ablation with demonstrations", "performance profile"):
+        assert caption in text
+    assert "<td>PongGame</td>" in text  # Table 1's caption renders the table itself
+    assert all(category in text for category in ("Figures", "Peer checks", "Table 1"))
+
+
+def test_every_artefact_has_a_caption():
+    captions = ROOT / "workflow" / "report"
+    for name in [*load_sweeps(ROOT / "sweeps").sweeps, "ale_aggregate"]:
+        assert (captions / f"{name}.rst").read_text().strip(), name
 
 
 @pytest.mark.slow
