@@ -179,7 +179,7 @@ def test_the_logger_is_passed_to_every_training_job(tmp_path, logger, passed):
 
 
 def test_the_logger_is_not_part_of_a_runs_identity(tmp_path):
-    """A run made by the workflow (so with Snakemake's metadata) is not redone for another logger."""
+    """A run the workflow made (so with Snakemake's metadata) is not redone for another logger."""
     work = working_tree_copy(tmp_path / "work")
     target = "results/smoke/runs/pendulum/a2c/seed0/metrics.csv"
     snakemake("--cores", "1", target, "--config", "scale=smoke", cwd=work)
@@ -453,7 +453,7 @@ def test_report_is_rebuilt_from_a_complete_cache_without_training(tmp_path):
 
 def write_artefacts(results: Path, scale: str) -> None:
     """Stand-ins for what `snakemake all` makes from the runs (a PNG per figure, Table 1's files):
-    the HTML report only collects files, and making them is tested above and in test_reproduction."""
+    the HTML report only collects files; making them is tested above and in test_reproduction."""
     import matplotlib.pyplot as plt
 
     plan_ = load_sweeps(ROOT / "sweeps")

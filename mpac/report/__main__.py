@@ -94,9 +94,7 @@ def main(argv: list[str] | None = None) -> int:
         formatter_class=argparse.RawDescriptionHelpFormatter,
     )
     parser.add_argument("artefact")
-    parser.add_argument(
-        "--scale", default=REPRODUCTION, choices=(REPRODUCTION, *SCALES)
-    )
+    parser.add_argument("--scale", default=REPRODUCTION, choices=(REPRODUCTION, *SCALES))
     parser.add_argument("--out", required=True, help="output path without suffix")
     parser.add_argument("--results", default="results")
     parser.add_argument("--sweeps", default="sweeps")
