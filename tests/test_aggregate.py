@@ -130,7 +130,7 @@ def cache(tmp_path: Path, plan: Plan) -> Path:
 def table(cache: Path, tmp_path: Path, **kwargs) -> tuple[pd.DataFrame, str, str]:
     out = tmp_path / "out" / "table1"
     paths, _ = make_artefact("table1", SCALE, out, cache, SWEEPS, published=PUBLISHED, **kwargs)
-    assert sorted(p.suffix for p in paths) == [".csv", ".md", ".tex"]
+    assert sorted(p.suffix for p in paths) == [".csv", ".html", ".md", ".tex"]
     md, tex = out.with_suffix(".md").read_text(), out.with_suffix(".tex").read_text()
     as_text = {f"ours_{v}_left_out": str for v in ("a2c", "mpac")}
     return pd.read_csv(out.with_suffix(".csv"), dtype=as_text, keep_default_na=False), md, tex

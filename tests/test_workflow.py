@@ -8,6 +8,7 @@ jobs: minutes on 2 idle cores) and meant as a CI step of its own:
 
 from __future__ import annotations
 
+import base64
 import os
 import re
 import shutil
@@ -451,6 +452,9 @@ def test_report_is_rebuilt_from_a_complete_cache_without_training(tmp_path):
     assert report.stat().st_mtime_ns > second
 
 
+TABLE1_HTML = "<table><tr><td>Pong</td><td>-20.5</td></tr></table>\n"
+
+
 def write_artefacts(results: Path, scale: str) -> None:
     """Stand-ins for what `snakemake all` makes from the runs (a PNG per figure, Table 1's files):
     the HTML report only collects files; making them is tested above and in test_reproduction."""
@@ -467,7 +471,8 @@ def write_artefacts(results: Path, scale: str) -> None:
     tables.mkdir(parents=True)
     (tables / "table1.md").write_text("| game | A2C |\n|---|---|\n| Pong | -20.5 |\n")
     (tables / "table1.tex").write_text("\\begin{tabular}{ll}\\end{tabular}\n")
-    (tables / "table1.csv").write_text("game,ours_a2c_mean\nPongGame,-20.5\n")
+    (tables / "table1.csv").write_text("game,ours_a2c_mean\nPong,-20.5\n")
+    (tables / "table1.html").write_text(TABLE1_HTML)
 
 
 def test_snakemakes_html_report_shows_the_figures_and_tables(tmp_path):
@@ -481,11 +486,11 @@ def test_snakemakes_html_report_shows_the_figures_and_tables(tmp_path):
     assert time.monotonic() - start < 60
     text = html.read_text()
     for name in [*load_sweeps(ROOT / "sweeps").sweeps, "ale_aggregate", "ale_aggregate-profile"]:
-        suffix = "csv" if name == "table1" else "png"
-        assert f"{name}.{suffix}" in text, name
+        suffixes = ("html", "md", "csv") if name == "table1" else ("png",)
+        assert all(f"{name}.{suffix}" in text for suffix in suffixes), name
     for caption in ("Pendulum ablation with demonstrations", "performance profile"):
         assert caption in text
-    assert "<td>PongGame</td>" in text  # Table 1's caption renders the table itself
+    assert base64.b64encode(TABLE1_HTML.encode()).decode() in text  # table1.html, embedded
     assert all(category in text for category in ("Figures", "Peer checks", "Table 1"))
 
 

@@ -163,6 +163,35 @@ def to_markdown(table: Table1, title: bool = True) -> str:
     return "\n".join(lines) + "\n"
 
 
+def to_html(table: Table1) -> str:
+    """Table 1 as one HTML page, the Markdown's content: what Snakemake's HTML report shows."""
+    import html
+    import re
+
+    def text(line: str) -> str:  # the Markdown's **bold**, escaped
+        return re.sub(r"\*\*(.+?)\*\*", r"<b>\1</b>", html.escape(line))
+
+    lines = to_markdown(table, title=False).splitlines()
+    rows = [line.strip("|").split(" | ") for line in lines if line.startswith("| ")]
+    notes = [line for line in lines[1:] if line and not line.startswith("|")]
+    head = "".join(f"<th>{text(c.strip())}</th>" for c in rows[0])
+    body = "".join(
+        "<tr>" + "".join(f"<td>{text(c.strip())}</td>" for c in row) + "</tr>" for row in rows[1:]
+    )
+    style = (
+        "body{font-family:sans-serif;font-size:14px}table{border-collapse:collapse}"
+        "td,th{border-bottom:1px solid #ccc;padding:4px 8px;text-align:center}"
+        "td:first-child{text-align:left}"
+    )
+    return (
+        f"<!DOCTYPE html><html><head><meta charset='utf-8'><style>{style}</style></head><body>"
+        f"<h3>Table 1: Comparison on ALE</h3><p>{text(lines[0])}</p>"
+        f"<table><tr>{head}</tr>{body}</table>"
+        + "".join(f"<p>{text(line.lstrip('- '))}</p>" for line in notes)
+        + "</body></html>\n"
+    )
+
+
 def a2c_sources_differ(table: Table1) -> list[str]:
     """Games where the M-PAC paper's A2C is not the PPO paper's (PAPER_NOTES: shown, not hidden)."""
     rows = table.rows
@@ -224,7 +253,7 @@ def to_csv(table: Table1) -> str:
 
 
 def write_table1(table: Table1, prefix: str | Path) -> list[Path]:
-    """``prefix.md``, ``prefix.tex`` and ``prefix.csv``; returns the paths written."""
+    """``prefix.md``, ``.tex``, ``.csv`` and ``.html``; returns the paths written."""
     from mpac.runio import write_text
 
     prefix = Path(prefix)
@@ -233,6 +262,7 @@ def write_table1(table: Table1, prefix: str | Path) -> list[Path]:
         (".md", to_markdown(table)),
         (".tex", to_latex(table)),
         (".csv", to_csv(table)),
+        (".html", to_html(table)),
     ):
         path = prefix.with_suffix(suffix)
         write_text(path, text)

@@ -136,7 +136,7 @@ def artefact_files(artefact):
 
 def table_files(artefact="table1"):
     scale = artefact_scale(artefact)
-    return [f"{RESULTS}/{scale}/tables/{artefact}.{ext}" for ext in ("md", "tex", "csv")]
+    return [f"{RESULTS}/{scale}/tables/{artefact}.{ext}" for ext in ("md", "tex", "csv", "html")]
 
 
 def figure_files(artefact):

@@ -6,8 +6,9 @@ from pathlib import Path
 from mpac.report.aggregate import ARTEFACT as ALE_AGGREGATE, SWEEP as ALE_AGGREGATE_OF
 
 CAPTIONS = Path(workflow.basedir, "workflow", "report")  # one <artefact>.rst per artefact
-# In the HTML report: a figure's PNG (its PDF is the same picture), a table's .md and .csv
-IN_REPORT = (".png", ".md", ".csv")
+# In the HTML report: a figure's PNG (its PDF is the same picture); a table's .html, shown as it
+# is, and its .md and .csv, to download
+IN_REPORT = (".png", ".html", ".md", ".csv")
 
 
 def report_category(artefact):
