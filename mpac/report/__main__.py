@@ -5,7 +5,8 @@
 ``P.html``; a figure writes ``P.pdf`` and ``P.png``. Without ``--scale`` an artefact is made
 at its sweep's ``reproduce_at``. ``reproduction`` writes the whole report (``--out
 paper/REPRODUCTION.md``, the figures beside it in ``reproduction/``), every sweep at its
-``reproduce_at``. ``ale_aggregate`` draws Table 1's runs aggregated over its games as rliable does (:mod:`mpac.report.aggregate`).
+``reproduce_at``. ``ale_aggregate`` draws Table 1's runs aggregated over its games as rliable
+does (:mod:`mpac.report.aggregate`).
 Runs that are missing or made at another scale or budget are left out and listed (on stderr and
 in the artefact), never averaged in. ``--require-all`` makes that an error instead.
 """
