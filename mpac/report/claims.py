@@ -23,16 +23,23 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 from typing import Any
 
-from mpac.report.scores import Comparison
+from mpac.report.scores import Comparison, Paired
 
 SUPPORTED = "supported"
 NOT_SUPPORTED = "not supported"
 NOT_TESTABLE = "not testable at this scale"
+UNTESTABLE = (
+    "untestable under this reading"  # a part whose multiplier never engaged, or identical arms
+)
 PENDING = "pending: runs missing"
 
 MIN_SEEDS = 5  # a claim waits until every group it reads has this many finished seeds
-CONSTRAINT_TOLERANCE = 0.10  # a constraint is met when its final value <= threshold * 1.10
+CONSTRAINT_TOLERANCE = 0.10  # a constraint is met when its value <= threshold * 1.10
 MIN_SHARE = 0.9  # share of (run, preference) pairs or epochs that must meet a claim-1 rule
+# lambda "at a value where it can control" its constraint: the constraint term lambda * d reaches
+# this share of the policy's entropy term (entropy_coef * H, the term A2C already adds) in some
+# epoch (seed means); an order of magnitude below it, lambda weighs too little to steer
+MIN_WEIGHT = 0.1
 
 # how the text names a multiplier
 LAMBDA_NAMES = {"gail": "lambda_GAIL", "reference": "lambda_reference"}
@@ -87,6 +94,17 @@ class Constraints:
 
     groups: tuple[Group, ...]
     tolerance: float = CONSTRAINT_TOLERANCE
+    prefs: tuple[str, ...] = ()  # only these preferences (all of each group's when empty)
+
+
+@dataclass(frozen=True)
+class LambdaWeight:
+    """Per preference of ``group``: the seed mean of lambda * d (the constraint's term in the
+    loss) against the entropy term entropy_coef * H, at the epoch where their ratio peaks."""
+
+    group: Group
+    prefs: tuple[str, ...]
+    entropy_coef: float = 0.1  # the paper's A2C entropy factor (and our config's)
 
 
 @dataclass(frozen=True)
@@ -113,6 +131,14 @@ class ExpertBeside:
     env: str
     artefact: str
     group: Group
+
+
+@dataclass(frozen=True)
+class PendingSweep:
+    """A sweep kept out of the plan under ``sweeps/pending/`` until its runs are made: whether
+    any of them are committed yet."""
+
+    file: str
 
 
 @dataclass(frozen=True)
@@ -156,6 +182,78 @@ class ShareAtLeast:
     fact: str
     count: str
     min_share: float = MIN_SHARE
+
+
+@dataclass(frozen=True)
+class NotWorse:
+    """Non-inferiority: for every comparison of the list ``fact``, the interval of the median
+    paired difference X - Y lies above -margin (the margin is stated with each comparison)."""
+
+    text: str
+    fact: str
+
+
+@dataclass(frozen=True)
+class HeldThroughout:
+    """Every (group, preference) of the Constraints ``fact`` is within its threshold (+ the
+    tolerance) in at least ``min_share`` of all training epochs, over the group's runs."""
+
+    text: str
+    fact: str
+    min_share: float = MIN_SHARE
+
+
+@dataclass(frozen=True)
+class LambdaFollows:
+    """Lambda moved as projected gradient ascent says in at least ``min_share`` of the epochs
+    where its multiplier was in play (above 0, or its constraint violated), counted only for the
+    preferences whose multiplier engaged; *untestable under this reading* when none engaged."""
+
+    text: str
+    fact: str
+    min_share: float = MIN_SHARE
+
+
+@dataclass(frozen=True)
+class UsedThroughout:
+    """``pref``'s lambda is above 0 in at least ``min_share`` of the epochs of the Constraints
+    ``fact`` (its first group)."""
+
+    text: str
+    fact: str
+    pref: str
+    min_share: float = MIN_SHARE
+
+
+@dataclass(frozen=True)
+class Controls:
+    """``pref``'s lambda reaches a value where it can control its constraint: lambda * d at least
+    ``min_weight`` of the entropy term in some epoch (LambdaWeight ``fact``)."""
+
+    text: str
+    fact: str
+    pref: str
+    min_weight: float = MIN_WEIGHT
+
+
+@dataclass(frozen=True)
+class Engaged:
+    """The constraints ``prefs`` of the Constraints ``fact`` came under control: in a majority of
+    runs the multiplier engaged (rose above 0 while violated) and the constraint then stayed met
+    up to the end of training."""
+
+    text: str
+    fact: str
+    prefs: tuple[str, ...]
+
+
+@dataclass(frozen=True)
+class StartsAbove:
+    """lambda_b is above lambda_a over the first 10% (the LambdaGaps ``fact``'s early interval of
+    a - b below 0)."""
+
+    text: str
+    fact: str
 
 
 @dataclass(frozen=True)
@@ -205,7 +303,23 @@ class AleTally:
     id: str = "tally"  # the name its result has in the claim's ``why``
 
 
-Part = Expect | NoneWorse | ShareAtLeast | EarlyGain | EndsAbove | StaysZero | AtScale | AleTally
+Part = (
+    Expect
+    | NoneWorse
+    | NotWorse
+    | ShareAtLeast
+    | HeldThroughout
+    | LambdaFollows
+    | UsedThroughout
+    | Controls
+    | Engaged
+    | StartsAbove
+    | EarlyGain
+    | EndsAbove
+    | StaysZero
+    | AtScale
+    | AleTally
+)
 
 
 @dataclass(frozen=True)
@@ -245,7 +359,14 @@ class PublishedTable:
     fact: str
 
 
-Block = Text | Table | ConstraintTable | PublishedTable
+@dataclass(frozen=True)
+class WeightTable:
+    """A LambdaWeight measure: lambda * d against the entropy term, per preference."""
+
+    fact: str
+
+
+Block = Text | Table | ConstraintTable | PublishedTable | WeightTable
 
 
 @dataclass(frozen=True)
@@ -267,14 +388,16 @@ class Claim:
 
 @dataclass
 class Compared:
-    """A computed comparison, with the seeds each side had."""
+    """A computed comparison, with the seeds each side had, and its paired test where the groups
+    share seeds (then the primary one: its relation is the comparison's)."""
 
     comparison: Comparison
     n: tuple[int, int]
+    paired: Paired | None = None
 
     @property
     def relation(self) -> str:
-        return self.comparison.relation
+        return self.paired.relation if self.paired is not None else self.comparison.relation
 
 
 @dataclass
@@ -283,6 +406,7 @@ class PartResult:
     text: str  # what the paper says (with the part's own numbers filled in)
     holds: bool
     values: dict[str, Any]  # the numbers behind the verdict
+    untestable: bool = False  # the reading has nothing to test (identical arms, idle multiplier)
 
 
 @dataclass
@@ -326,42 +450,52 @@ CLAIM_CONSTRAINTS = Claim(
     },
     evidence=(
         Text(
-            "Pendulum, paper budget. *Final* is the mean over the last 10% of evaluations; a "
-            "constraint is *met* when its final value is at most its threshold + "
-            "{constraints.tolerance:.0%} (a binding constraint settles near its threshold, one "
-            "that does not bind stays below it). Lambda *moved as the rule says* in an epoch "
-            "when it rose while the constraint was above its threshold, or fell (or stayed at 0) "
-            "while it was below."
+            "Pendulum, paper budget. A constraint is *within* its threshold in an epoch when the "
+            "epoch's mean constraint value is at most its threshold + {constraints.tolerance:.0%}; "
+            "it is judged over all of training (every epoch of every run), not at the end only. "
+            "*Settles from*: the median over runs of the first epoch after which it stays within "
+            "(the runs that do, of all). A multiplier *engaged* in a run when it rose above 0 "
+            "in an epoch whose constraint was violated. *Final* is the mean over the last 10% of "
+            "evaluations. Lambda *moved as the rule says* in an epoch when it rose while the "
+            "constraint was above its threshold, or fell (or stayed at 0) while it was below; "
+            "epochs where the multiplier sat at 0 with its constraint met are not counted (they "
+            "agree with any rule)."
         ),
         ConstraintTable("constraints"),
         Text(
             "PAPER_NOTES.md adds that lambda *returns to 0 when the preference is satisfied*; the "
             'paper does not say so (it says the reference and conserve lambdas shoot up "to a '
-            'value where it can control these values according to the threshold"), so that is '
-            "not a part of the verdict; the last column shows it. A satisfied constraint lowers "
-            "lambda by only the learning rate (1e-4) times its slack per update, so a lambda "
-            "that rose far (reference) cannot fall back to 0 within the budget."
+            'value where it can control these values according to the threshold", claim 6), so '
+            "that is not a part of the verdict; the last column shows it. A satisfied constraint "
+            "lowers lambda by only the learning rate (1e-4) times its slack per update, so a "
+            "lambda that rose far (reference) cannot fall back to 0 within the budget."
         ),
         Text(
             "Reward, while the constraints hold: each group above against the A2C of its figure, "
-            "on the mean of the last 10% of evaluations."
+            "on the mean of the last 10% of evaluations. *Not worse* is tested as "
+            "non-inferiority: the 95% interval of the median paired difference (X - Y, seed by "
+            "seed) lies above minus the margin, 5% of the observed range (from the step-0 IQM "
+            "of both groups' runs to the better group's IQM)."
         ),
         Table(("reward",)),
     ),
     parts=(
-        ShareAtLeast(
-            "the constraints hold at the end (in at least {min_share:.0%} of (run, preference) "
-            "pairs)",
+        HeldThroughout(
+            "each constraint holds over training: within its threshold + 10% in at least "
+            "{min_share:.0%} of epochs, in every group",
             "constraints",
-            "met",
         ),
-        ShareAtLeast(
+        LambdaFollows(
             "lambda rises while its preference is violated and falls while it is not (in at "
-            "least {min_share:.0%} of epochs)",
+            "least {min_share:.0%} of the epochs where its multiplier is in play, over the "
+            "multipliers that engaged)",
             "constraints",
-            "moved",
         ),
-        NoneWorse("reward is not given up for them: no group ends worse than A2C", "reward"),
+        NotWorse(
+            "reward is not given up for them: no group is worse than A2C by more than the margin "
+            "(non-inferiority, paired)",
+            "reward",
+        ),
     ),
 )
 
@@ -436,9 +570,18 @@ CLAIM_ENTROPY_CONSERVE_PENDULUM = Claim(
         ),
         # the paper says it of Fig. 2 (all four, with demonstrations); PAPER_NOTES puts it here
         "largest": LargestLambda((*FIG1B_OURS[:2], _g("fig2", "mpac-all")), "entropy"),
+        "acrobot": PendingSweep("fig1b_acrobot.yaml"),
     },
     evidence=(
-        Text("Pendulum, paper budget, no demonstrations (Fig. 1b)."),
+        Text(
+            "Pendulum, paper budget, no demonstrations (Fig. 1b). *Learns faster* is tested as "
+            "superiority, paired by seed (variants of one seed share initial weights and env "
+            "seeds): the 95% interval of the median per-seed difference of areas above 0, with "
+            "the Wilcoxon signed-rank p beside it; rliable's unpaired IQMs and P(X > Y) are "
+            "shown too. Arms whose evaluation curves are equal seed for seed (in at least 80% "
+            "of seeds: an entropy multiplier that never leaves 0 makes M-PAC's loss A2C's) are "
+            "*identical*, and a part about them is untestable under this reading."
+        ),
         Table((*_FASTER, "finals")),
         Text(
             "Largest entropy multiplier logged in any run of {largest.labels[0]}, "
@@ -448,9 +591,13 @@ CLAIM_ENTROPY_CONSERVE_PENDULUM = Claim(
             "constraint binds only near a deterministic policy, and M-PAC keeps A2C's entropy "
             "bonus (paper/CHOICES.md)."
         ),
+        Text(
+            "Acrobot, the appendix's alternative reading of the no-demonstration ablation (its "
+            "hyper-parameters are listed under an Acrobot heading): {acrobot:pending}."
+        ),
     ),
     parts=(
-        *(Expect("{x} learns faster than A2C", k) for k in _FASTER),
+        *(Expect("{x} learns faster than A2C (superiority, paired)", k) for k in _FASTER),
         StaysZero("the entropy lambda stays 0 in every run", "largest"),
     ),
 )
@@ -465,10 +612,16 @@ CLAIM_DEMONSTRATIONS_PACMAN = Claim(
         "check": Compare(PACMAN_BASE, score="final_score"),
         "expert": ExpertBeside("ms_pacman", "fig3", PACMAN_BASE),
         "budget": BudgetShare("fig3"),
+        "constraints": Constraints((PACMAN_DEMOS,), prefs=("reference", "gail")),
     },
     evidence=(
         Text("Ms. Pac-Man, {budget:share}."),
         Table(("speed", "final", "check")),
+        Text(
+            "The demonstration constraints of M-PAC with demonstrations, over all of training "
+            "(read as in claim 1; the gate needs each to engage and settle in most runs):"
+        ),
+        ConstraintTable("constraints"),
         Text(
             "The demonstrations come from an A2C expert trained by the workflow at this scale; "
             "it scored {expert.score:num} ± {expert.std:num} (mean ± std over {expert.episodes} "
@@ -483,6 +636,17 @@ CLAIM_DEMONSTRATIONS_PACMAN = Claim(
             Expect("M-PAC without demonstrations learns at this budget", "check"),
             "M-PAC without demonstrations did not learn measurably at this budget (its final "
             "evaluations are not above its step-0 ones), so there is no learning to accelerate",
+        ),
+        Gate(
+            Engaged(
+                "the demonstration constraints came under control at this budget",
+                "constraints",
+                ("reference", "gail"),
+            ),
+            "the demonstration constraints did not come under control at this budget (in a "
+            "majority of runs their multiplier engaged and they then stayed within threshold up "
+            "to the end): {constraints:control}; a demonstration effect is not testable before "
+            "its preferences steer the policy",
         ),
     ),
     parts=(Expect("M-PAC with demonstrations learns faster than M-PAC without", "speed"),),
@@ -549,10 +713,70 @@ CLAIM_ALE = Claim(
     ),
 )
 
+FIG2 = _g("fig2", "mpac-all")
+CLAIM_MULTIPLIERS = Claim(
+    number=6,
+    statement="Fig. 2: the reference (BC) and conserve multipliers shoot up to a value where "
+    "they control their constraints; BC is heavily used near the beginning, GAIL increasingly "
+    "later; conservative updates are used throughout, while entropy is not needed.",
+    artefacts=("fig2",),
+    facts={
+        "lambdas": Constraints((FIG2,)),
+        "weight": LambdaWeight(FIG2, ("reference", "conserve")),
+        "gaps": LambdaGaps(FIG2, "gail", "reference"),
+        "largest": LargestLambda((FIG2,), "entropy"),
+    },
+    evidence=(
+        Text(
+            "Pendulum, paper budget, M-PAC with all four preferences (Fig. 2). Each sentence the "
+            "paper says of Fig. 2 is one part. Readings: *heavily used near the beginning* is "
+            "lambda_reference above lambda_GAIL over the first 10% of training; *increasingly "
+            "employed later* is lambda_GAIL ending above lambda_reference (claim 2's part); "
+            "*used throughout* is lambda_conserve above 0 in at least 90% of epochs; *a value "
+            "where it can control* is the constraint's term in the loss, lambda * d (seed means), "
+            "reaching at least 10% of the entropy term A2C adds (entropy_coef "
+            "{weight.entropy_coef} x the policy's entropy H) in some epoch: an order of magnitude "
+            "below that, lambda "
+            "weighs too little against the policy's other terms to steer it."
+        ),
+        ConstraintTable("lambdas"),
+        WeightTable("weight"),
+    ),
+    parts=(
+        StartsAbove(
+            '"Behavior cloning is heavily used near the beginning of learning": lambda_reference '
+            "is above lambda_GAIL over the first 10%",
+            "gaps",
+        ),
+        EndsAbove(
+            '"GAIL is increasingly employed during later stages": lambda_GAIL ends above '
+            "lambda_reference",
+            "gaps",
+        ),
+        UsedThroughout(
+            '"Conservative updates are used throughout": lambda_conserve above 0 in at least '
+            "{min_share:.0%} of epochs",
+            "lambdas",
+            "conserve",
+        ),
+        StaysZero('"entropy isn\'t needed": lambda_entropy never leaves 0', "largest"),
+        *(
+            Controls(
+                f'the {name} lambda "shoots up to a value where it can control" its constraint: '
+                "lambda * d reaches {min_weight:.0%} of the entropy term",
+                "weight",
+                pref,
+            )
+            for pref, name in (("reference", "BC (reference)"), ("conserve", "conserve"))
+        ),
+    ),
+)
+
 CLAIMS: tuple[Claim, ...] = (
     CLAIM_CONSTRAINTS,
     CLAIM_DEMONSTRATIONS_PENDULUM,
     CLAIM_ENTROPY_CONSERVE_PENDULUM,
     CLAIM_DEMONSTRATIONS_PACMAN,
     CLAIM_ALE,
+    CLAIM_MULTIPLIERS,
 )

@@ -21,6 +21,7 @@ from mpac.report.claims import (
     PublishedTable,
     Table,
     Text,
+    WeightTable,
 )
 from mpac.report.scores import SCORE_TEXT
 from mpac.report.stats import Estimate
@@ -42,8 +43,25 @@ def fmt_est(e: Estimate, digits: int = 3) -> str:
     return f"{fmt(e.mean, digits)} [{fmt(e.low, digits)}, {fmt(e.high, digits)}]"
 
 
+def fmt_p(p: float) -> str:
+    return "n/a" if math.isnan(p) else f"{p:.2g}"
+
+
+def paired_text(c: Compared) -> str:
+    """The paired test in words: the median difference [CI] and the Wilcoxon p."""
+    pr = c.paired
+    if pr is None:
+        return ""
+    if pr.identical:
+        return f"identical evaluation curves in {pr.same} of {pr.n} seeds"
+    return f"median paired difference {fmt_est(pr.diff)}, Wilcoxon p = {fmt_p(pr.p)}"
+
+
 def relation_text(c: Compared) -> str:
-    return f"{c.relation}, P(X > Y) = {fmt_est(c.comparison.poi, 2)}"
+    unpaired = f"P(X > Y) = {fmt_est(c.comparison.poi, 2)}"
+    if c.paired is None:
+        return f"{c.relation}, {unpaired}"
+    return f"{c.relation}: {paired_text(c)}; unpaired {unpaired}"
 
 
 def by_relation(rows: list[Compared], name: Callable[[Compared], str], joint: str) -> str:
@@ -81,7 +99,24 @@ FORMATS: dict[str, Callable[[Any], str]] = {
     "n_better": lambda rows: str(sum(c.relation == "better" for c in rows)),
     "len": lambda rows: str(len(rows)),
     "outcomes": lambda counts: ", ".join(f"{o} on {n}" for o, n in dict(counts).items()),
+    "pending": lambda s: (
+        f"{s['file']} is not in the plan yet and has no runs yet"
+        if s["exists"] and not s["runs"]
+        else f"{s['file']}: {s['runs']} runs committed"
+        if s["exists"]
+        else "no sweep file yet"
+    ),
+    "control": lambda found: "; ".join(control_text(r) for r in found["rows"]),
 }
+
+
+def control_text(r: dict[str, Any]) -> str:
+    name = LAMBDA_NAMES.get(r["preference"], f"lambda_{r['preference']}")
+    return (
+        f"{name} ends at {fmt(r['final_lambda'].mean)} with its constraint at "
+        f"{fmt(r['final_value'].mean)} against a threshold of {fmt(r['threshold'])}, within it in "
+        f"{r['within_share']:.0%} of epochs, settled in {r['settled_runs']} of {r['n']} runs"
+    )
 
 
 class Shown:
@@ -115,37 +150,71 @@ def fill(template: str, result: ClaimResult) -> str:
 # --- tables ------------------------------------------------------------------------------------
 
 COMPARISON_HEADER = (
-    "| X | Y | score | IQM of X [95% CI] | IQM of Y [95% CI] | P(X > Y) [95% CI] | n (X, Y) "
-    "| X is |\n|---|---|---|---:|---:|---:|---:|---|"
+    "| X | Y | score | paired: median X - Y [95% CI] | Wilcoxon p | same curve (seeds) "
+    "| margin | IQM of X [95% CI] | IQM of Y [95% CI] | P(X > Y) [95% CI] | n (X, Y) | X is |\n"
+    "|---|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---|"
 )
 
 
 def comparison_row(row: Compared) -> str:
-    c, n = row.comparison, row.n
+    c, n, pr = row.comparison, row.n, row.paired
+    if pr is None:
+        paired_cells = "unpaired | | | "
+    else:
+        same = f"{pr.same} of {pr.n}" + (" (identical)" if pr.identical else "")
+        paired_cells = f"{fmt_est(pr.diff)} | {fmt_p(pr.p)} | {same} | {fmt(pr.margin)}"
     return (
-        f"| {c.x} | {c.y} | {SCORE_TEXT.get(c.score, c.score)} | {fmt_est(c.x_iqm)} "
-        f"| {fmt_est(c.y_iqm)} | {fmt_est(c.poi, 2)} | {n[0]}, {n[1]} | **{row.relation}** |"
+        f"| {c.x} | {c.y} | {SCORE_TEXT.get(c.score, c.score)} | {paired_cells} "
+        f"| {fmt_est(c.x_iqm)} | {fmt_est(c.y_iqm)} | {fmt_est(c.poi, 2)} | {n[0]}, {n[1]} "
+        f"| **{row.relation}** |"
     )
 
 
 def comparison_table(rows: list[Compared]) -> str:
-    return "\n".join([COMPARISON_HEADER, *(comparison_row(r) for r in rows)])
+    note = (
+        "\n\n*X is*: the paired test where the groups share seeds (the interval of the median "
+        "per-seed difference above or below 0; *identical* when the curves are equal seed for "
+        "seed, not compared), else rliable's unpaired P(X > Y). *Margin*: the non-inferiority "
+        "margin, 5% of the observed range."
+    )
+    return "\n".join([COMPARISON_HEADER, *(comparison_row(r) for r in rows)]) + note
 
 
 def constraint_table(found: dict[str, Any]) -> str:
     lines = [
-        "| run group | preference | threshold | final constraint value, IQM [95% CI] "
-        "| runs meeting it | final lambda, IQM [95% CI] | epochs where lambda moved as the "
-        "rule says | runs where lambda rose, then fell back to 0 |",
-        "|---|---|---:|---:|---:|---:|---:|---:|",
+        "| run group | preference | threshold | epochs within it (all of training) "
+        "| settles from epoch (runs) | multiplier engaged (runs) | epochs with lambda > 0 "
+        "| final constraint value, IQM [95% CI] | runs meeting it at the end "
+        "| final lambda, IQM [95% CI] | epochs where lambda moved as the rule says "
+        "| runs where lambda rose, then fell back to 0 |",
+        "|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|",
     ]
     for r in found["rows"]:
         a, t = r["agree"], r["total"]
+        settled = "never" if r["settled"] is None else f"{r['settled']:g}"
+        moved = f"{a} of {t} ({100 * a / max(t, 1):.1f}%)" if r["engaged"] else "untestable"
         lines.append(
             f"| {r['group']} | {r['preference']} | {fmt(r['threshold'])} "
-            f"| {fmt_est(r['final_value'])} | {r['met']} of {r['n']} "
-            f"| {fmt_est(r['final_lambda'], 2)} | {a} of {t} "
-            f"({100 * a / max(t, 1):.1f}%) | {r['returned']} of {r['n']} |"
+            f"| {r['within']} of {r['epochs']} ({r['within_share']:.0%}) "
+            f"| {settled} ({r['settled_runs']} of {r['n']}) | {r['engaged']} of {r['n']} "
+            f"| {r['active_share']:.0%} | {fmt_est(r['final_value'])} | {r['met']} of {r['n']} "
+            f"| {fmt_est(r['final_lambda'], 2)} | {moved} | {r['returned']} of {r['n']} |"
+        )
+    return "\n".join(lines)
+
+
+def weight_table(found: dict[str, Any]) -> str:
+    lines = [
+        "| preference | largest lambda (seed mean of run maxima) "
+        "| epoch where lambda * d / entropy term peaks | lambda * d there | entropy term there "
+        "| ratio |",
+        "|---|---:|---:|---:|---:|---:|",
+    ]
+    for pref, w in found["prefs"].items():
+        epoch = "n/a" if w["epoch"] is None else str(w["epoch"])
+        lines.append(
+            f"| {pref} | {fmt(w.get('lambda', math.nan))} | {epoch} | {fmt(w['term'])} "
+            f"| {fmt(w['entropy'])} | {fmt(w['ratio'])} |"
         )
     return "\n".join(lines)
 
@@ -182,6 +251,8 @@ def block(b: Any, result: ClaimResult) -> str | None:
         return constraint_table(result.facts[b.fact])
     if isinstance(b, PublishedTable):
         return published_table(result.facts[b.fact])
+    if isinstance(b, WeightTable):
+        return weight_table(result.facts[b.fact])
     raise TypeError(f"no renderer for {type(b).__name__}")
 
 
@@ -210,8 +281,53 @@ def _found_ends_above(v: dict[str, Any]) -> str:
     )
 
 
+def _found_not_worse(v: dict[str, Any]) -> str:
+    rows = [
+        f"{c.comparison.x}: {fmt_est(c.paired.diff)} against a margin of -{fmt(c.paired.margin)}"
+        if c.paired is not None
+        else f"{c.comparison.x}: unpaired"
+        for c in v["comparisons"]
+    ]
+    verdict = "worse by more than the margin possible for " + ", ".join(v["failing"])
+    return "; ".join(rows) + ("; " + verdict if v["failing"] else "")
+
+
+def _found_held(v: dict[str, Any]) -> str:
+    rows = v["short"] or v["rows"]
+    shown = ", ".join(f"{r['group']} / {r['preference']} {r['within_share']:.0%}" for r in rows)
+    return ("below the share: " if v["short"] else "all rows: ") + shown
+
+
+def _found_follows(v: dict[str, Any]) -> str:
+    if not v["total"]:
+        return "no multiplier engaged: untestable under this reading"
+    idle = f"; never engaged, so not counted: {', '.join(v['idle'])}" if v["idle"] else ""
+    return f"{v['hits']} of {v['total']} epochs in play ({v['share']:.1%}){idle}"
+
+
+def _found_controls(v: dict[str, Any]) -> str:
+    w = v["weight"]
+    if w["epoch"] is None:
+        return "no entropy term logged"
+    return (
+        f"lambda * d peaks at {fmt(w['ratio'])} of the entropy term (epoch {w['epoch']}: "
+        f"{fmt(w['term'])} against {fmt(w['entropy'])})"
+    )
+
+
+def _found_engaged(v: dict[str, Any]) -> str:
+    return "; ".join(control_text(r) for r in v["rows"]) or "no such constraint"
+
+
 FOUND: dict[str, Callable[[dict[str, Any]], str]] = {
     "Expect": lambda v: relation_text(v["comparison"]),
+    "NotWorse": _found_not_worse,
+    "HeldThroughout": _found_held,
+    "LambdaFollows": _found_follows,
+    "UsedThroughout": lambda v: f"lambda_{v['pref']} above 0 in {v['share']:.0%} of epochs",
+    "Controls": _found_controls,
+    "Engaged": _found_engaged,
+    "StartsAbove": lambda v: _found_ends_above(v),
     "NoneWorse": lambda v: by_relation(v["comparisons"], lambda c: c.comparison.x, ": "),
     "ShareAtLeast": _found_share,
     "EarlyGain": _found_early_gain,
@@ -226,8 +342,14 @@ def part_text(p: PartResult) -> str:
     return f"*{p.text}* (found: {FOUND[p.kind](p.values)})"
 
 
+def holds_text(p: PartResult) -> str:
+    return (
+        "holds" if p.holds else "untestable under this reading" if p.untestable else "does not hold"
+    )
+
+
 def parts_block(result: ClaimResult) -> str:
-    lines = [f"- {'holds' if p.holds else 'does not hold'}: {part_text(p)}" for p in result.parts]
+    lines = [f"- {holds_text(p)}: {part_text(p)}" for p in result.parts]
     return "Parts of the claim:\n\n" + "\n".join(lines)
 
 
@@ -243,9 +365,15 @@ def why(result: ClaimResult, claim: Claim) -> str:
         return fill(claim.gates[result.gate].why, result)
     if claim.why:
         return "".join(block(t, result) or "" for t in claim.why)
-    failed = [part_text(p) for p in result.parts if not p.holds]
-    if failed:
-        return "does not hold: " + "; ".join(failed)
+    failed = [part_text(p) for p in result.parts if not p.holds and not p.untestable]
+    idle = [part_text(p) for p in result.parts if p.untestable]
+    if failed or idle:
+        return "; ".join(
+            [
+                *(["does not hold: " + "; ".join(failed)] if failed else []),
+                *(["untestable under this reading: " + "; ".join(idle)] if idle else []),
+            ]
+        )
     return "every part holds: " + "; ".join(part_text(p) for p in result.parts)
 
 
@@ -331,18 +459,28 @@ def page(
         "How to read it. Each claim of the paper (as listed in PAPER_NOTES.md) is checked with "
         "the runs named beside it, at the scale they were made at: the Pendulum figures at the "
         "paper's own budget, the ALE artefacts at the small budget (10M steps x 140 runs do not "
-        "fit a laptop; docs/WORKFLOW.md). Groups of runs (seeds) are compared by rliable's "
-        "interquartile mean (IQM) and probability of improvement P(X > Y); their 95% intervals "
-        "are a stratified percentile bootstrap over seeds, done as rliable's StratifiedBootstrap "
-        "does (mpac/report/stats.py). X is *better* or *worse* than Y only when "
-        "the interval of P(X > Y) excludes 0.5; otherwise there is *no detectable difference*. "
-        "*Learns faster* means better on the area under the evaluation curve. A claim is "
+        "fit a laptop; docs/WORKFLOW.md). Variants of one seed share initial weights and env "
+        "seeds, so groups that share seeds are compared *paired*, and that is the primary test: "
+        "X is *better* (*worse*) than Y when the 95% percentile bootstrap interval of the median "
+        "per-seed difference X - Y is above (below) 0, with a Wilcoxon signed-rank p beside it; "
+        "arms whose evaluation curves are equal seed for seed are *identical* and not compared. "
+        "*Learns faster* and *better* are superiority; *not worse* is non-inferiority: the "
+        "interval's low end above minus a margin of 5% of the observed range (from the step-0 "
+        "IQM to the better group's IQM). Beside the paired test, groups are compared as "
+        "rliable's interquartile mean (IQM) and probability of improvement P(X > Y), with a "
+        "stratified percentile bootstrap over seeds (mpac/report/stats.py); where the seeds are "
+        "not shared, X differs from Y only when the interval of P(X > Y) excludes 0.5. "
+        "*Learns faster* means better on the area under the evaluation curve. Constraints are "
+        "judged over all of training (the share of epochs within threshold, when they settle, "
+        "whether the multiplier engaged), and a part about a multiplier that never engaged, or "
+        "about identical arms, is *untestable under this reading*. A claim is "
         f"*pending* while a group it reads has fewer than {MIN_SEEDS} finished seeds, and *not "
         "testable at this scale* when the runs it needs did not learn measurably at their "
-        "budget (final against step-0 evaluations of the same seeds, compared as two groups "
-        "rather than paired) or when it is about a budget or a baseline "
-        "that was not run at this scale. Where PAPER_NOTES.md words a claim beyond what the "
-        "paper says, the claim below is the paper's, and the section says what differs.",
+        "budget (final against step-0 evaluations of the same seeds, paired), when the "
+        "constraints it is about never came under control, or when it is about a budget or a "
+        "baseline that was not run at this scale. Where PAPER_NOTES.md words a claim beyond "
+        "what the paper says, the claim below is the paper's, and the section says what "
+        "differs.",
         "",
         "## Verdicts",
         "",

@@ -8,8 +8,16 @@ This module is the compute step: each measure and each part type of a claim has 
 :mod:`mpac.report.render` turns into Markdown and :func:`make_report` also writes as
 ``reproduction/claims.json``. A verdict follows from numbers printed next to it:
 
-- two groups differ only when the bootstrap interval of rliable's probability of improvement
-  excludes 1/2 (:mod:`.scores`);
+- where two groups share seeds (variants of one seed share initial weights and env seeds), they
+  are compared paired: X is better (worse) when the bootstrap interval of the median per-seed
+  difference is above (below) 0, with a Wilcoxon signed-rank p beside it; *not worse* is
+  non-inferiority against a margin of 5% of the observed range; arms whose evaluation curves
+  are equal seed for seed are named *identical* and not compared (:mod:`.scores`);
+- otherwise two groups differ only when the bootstrap interval of rliable's probability of
+  improvement excludes 1/2; the unpaired IQMs and P(X > Y) are shown beside the paired test;
+- a constraint is judged over all of training: the share of epochs within its threshold, the
+  first epoch after which it stays met, and whether its multiplier engaged (rose above 0 while
+  violated); a part about a multiplier that never engaged is *untestable under this reading*;
 - a claim needs at least :data:`MIN_SEEDS` finished seeds in every group it reads; with fewer
   it is *pending* and names what is missing;
 - a claim about learning is *not testable at this scale* when the runs it reads did not learn
@@ -30,6 +38,7 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
+import yaml
 
 from mpac.report import render
 from mpac.report.claims import (
@@ -39,6 +48,7 @@ from mpac.report.claims import (
     NOT_TESTABLE,
     PENDING,
     SUPPORTED,
+    UNTESTABLE,
     AleTally,
     AtScale,
     BudgetShare,
@@ -48,25 +58,35 @@ from mpac.report.claims import (
     Compared,
     Compares,
     Constraints,
+    Controls,
     EachEnv,
     EarlyGain,
     EndsAbove,
+    Engaged,
     Expect,
     ExpertBeside,
     Group,
+    HeldThroughout,
+    LambdaFollows,
     LambdaGaps,
+    LambdaWeight,
     LargestLambda,
     NoneWorse,
+    NotWorse,
     PartResult,
+    PendingSweep,
     PublishedTally,
     ShareAtLeast,
+    StartsAbove,
     StaysZero,
+    UsedThroughout,
 )
 from mpac.report.figures import curves_figure, lambdas_figure, plt
 from mpac.report.render import fmt
 from mpac.report.runs import RunSet, collect, left_out_notes, load_run
 from mpac.report.scores import (
     BETTER,
+    IDENTICAL,
     WORSE,
     Comparison,
     Score,
@@ -75,6 +95,8 @@ from mpac.report.scores import (
     compare,
     final_score,
     learned,
+    paired,
+    paired_learned,
     scores,
 )
 from mpac.report.stats import Estimate, bootstrap_ci, iqm_ci
@@ -90,6 +112,7 @@ class Context:
     results: Path
     runsets: dict[str, dict[tuple[str, str], RunSet]]
     published: Any = None
+    sweeps: Path = Path("sweeps")
 
     def group(self, artefact: str, env: str, variant: str) -> RunSet:
         return self.runsets[artefact][(env, variant)]
@@ -115,7 +138,7 @@ def load_context(
             for env in sweep.envs
             for v in sweep.variants
         }
-    return Context(plan, Path(results), runsets, load_published(published))
+    return Context(plan, Path(results), runsets, load_published(published), Path(sweeps))
 
 
 def score_of(name: str) -> Score:
@@ -126,12 +149,18 @@ def score_of(name: str) -> Score:
 # --- measures: one function per measure type of mpac.report.claims -----------------------------
 
 
+def compared(x: RunSet, y: RunSet, score: Score, x_name: str = "", y_name: str = "") -> Compared:
+    """X against Y, unpaired (rliable's) and, on the seeds both have, paired."""
+    c = compare(x, y, score, x_name, y_name)
+    pair = paired(x, y, score, c) if set(x.runs) & set(y.runs) else None
+    return Compared(c, (x.n, y.n), pair)
+
+
 def measure_compare(m: Compare, ctx: Context) -> Compared:
     x = ctx.of(m.x)
-    if m.y is None:
-        return Compared(learned(x, m.x_name), (x.n, x.n))
-    y = ctx.of(m.y)
-    return Compared(compare(x, y, score_of(m.score), m.x_name, m.y_name), (x.n, y.n))
+    if m.y is None:  # final against step-0 evaluations of the same runs: paired by run
+        return Compared(learned(x, m.x_name), (x.n, x.n), paired_learned(x) if x.n else None)
+    return compared(x, ctx.of(m.y), score_of(m.score), m.x_name, m.y_name)
 
 
 def measure_compares(m: Compares, ctx: Context) -> list[Compared]:
@@ -163,6 +192,8 @@ def lambda_follows_violation(run, pref: str) -> tuple[int, int]:
     for t in range(1, len(m)):
         if np.isnan(value[t]) or value[t] == threshold[t]:
             continue
+        if value[t] < threshold[t] and lam[t] == 0.0 and lam[t - 1] == 0.0:
+            continue  # an idle multiplier: agreeing here says nothing about the rule
         delta = lam[t] - lam[t - 1]
         total += 1
         if value[t] > threshold[t]:
@@ -170,6 +201,34 @@ def lambda_follows_violation(run, pref: str) -> tuple[int, int]:
         else:
             agree += delta < 0 or lam[t] == 0.0
     return agree, total
+
+
+def constraint_over_training(run, pref: str, tolerance: float) -> dict[str, Any]:
+    """One run's constraint over all of training: epochs within threshold * (1 + tolerance),
+    the first epoch after which it stays within, whether lambda engaged (rose above 0 in an
+    epoch whose constraint was violated), and the epochs with lambda above 0."""
+    m = run.metrics[run.metrics["env_steps"] > 0]
+    lam_all = run.metrics[f"lambda/{pref}"].to_numpy(dtype=np.float64)
+    lam = m[f"lambda/{pref}"].to_numpy(dtype=np.float64)
+    value = m[f"violation/{pref}"].to_numpy(dtype=np.float64)
+    threshold = m[f"threshold/{pref}"].to_numpy(dtype=np.float64)
+    epochs = m["epoch"].to_numpy()
+    within = value <= threshold * (1 + tolerance)
+    outside = np.flatnonzero(~within)
+    if not len(outside):
+        settled = int(epochs[0]) if len(epochs) else None
+    elif outside[-1] + 1 < len(epochs):
+        settled = int(epochs[outside[-1] + 1])
+    else:
+        settled = None  # still outside at the end
+    rose = np.diff(lam_all)[-len(lam) :] > 0 if len(lam) else np.array([], dtype=bool)
+    return {
+        "within": int(within.sum()),
+        "epochs": len(within),
+        "settled": settled,
+        "engaged": bool(np.any(rose & (lam > 0) & (value > threshold))),
+        "active": int((lam > 0).sum()),
+    }
 
 
 def iqm_or_nan(values: np.ndarray) -> Estimate:
@@ -182,7 +241,7 @@ def measure_constraints(m: Constraints, ctx: Context) -> dict[str, Any]:
     for g in map(ctx.of, m.groups):
         if not g.n:
             continue
-        for pref in g.variant.preferences:
+        for pref in (p for p in g.variant.preferences if not m.prefs or p in m.prefs):
             final_value = scores(g, column_window(f"violation/{pref}"))
             threshold = float(next(iter(g.runs.values())).metrics[f"threshold/{pref}"].iloc[0])
             counts = [lambda_follows_violation(r, pref) for r in g.runs.values()]
@@ -191,6 +250,9 @@ def measure_constraints(m: Constraints, ctx: Context) -> dict[str, Any]:
                 lam = r.metrics[f"lambda/{pref}"].to_numpy()
                 first = np.flatnonzero(lam > 0)
                 returned += bool(len(first) and (lam[first[0] :] == 0).any())
+            over = [constraint_over_training(r, pref, m.tolerance) for r in g.runs.values()]
+            settled = [o["settled"] for o in over if o["settled"] is not None]
+            epochs = sum(o["epochs"] for o in over)
             rows.append(
                 {
                     "group": g.variant.label,
@@ -203,6 +265,14 @@ def measure_constraints(m: Constraints, ctx: Context) -> dict[str, Any]:
                     "agree": sum(c[0] for c in counts),
                     "total": sum(c[1] for c in counts),
                     "returned": returned,
+                    "within": sum(o["within"] for o in over),
+                    "epochs": epochs,
+                    "within_share": sum(o["within"] for o in over) / max(epochs, 1),
+                    # median over the runs that settle; how many settle
+                    "settled": float(np.median(settled)) if settled else None,
+                    "settled_runs": len(settled),
+                    "engaged": sum(o["engaged"] for o in over),
+                    "active_share": sum(o["active"] for o in over) / max(epochs, 1),
                 }
             )
     return {
@@ -236,6 +306,47 @@ def measure_lambda_gaps(m: LambdaGaps, ctx: Context) -> dict[str, Any]:
         "last_step": int(steps[-1]),
         "end": float(np.mean(scores(group, column_window(f"lambda/{m.a}")))),
     }
+
+
+def measure_lambda_weight(m: LambdaWeight, ctx: Context) -> dict[str, Any]:
+    """Per preference: the epoch where the seed mean of lambda * d is largest against the entropy
+    term entropy_coef * H (``loss/entropy`` is H), with both terms there."""
+    group = ctx.of(m.group)
+    runs = [r.metrics[r.metrics["env_steps"] > 0] for r in group.runs.values()]
+    out = {}
+    for pref in m.prefs:
+        if not runs or any("loss/entropy" not in r for r in runs):
+            out[pref] = {"ratio": math.nan, "term": math.nan, "entropy": math.nan, "epoch": None}
+            continue
+        term = np.mean([(r[f"lambda/{pref}"] * r[f"violation/{pref}"]).to_numpy() for r in runs], 0)
+        entropy = m.entropy_coef * np.mean([r["loss/entropy"].to_numpy() for r in runs], 0)
+        ratio = term / entropy
+        top = int(np.nanargmax(ratio))
+        out[pref] = {
+            "ratio": float(ratio[top]),
+            "term": float(term[top]),
+            "entropy": float(entropy[top]),
+            "epoch": int(runs[0]["epoch"].iloc[top]),
+            "lambda": float(np.mean([r[f"lambda/{pref}"].max() for r in runs])),
+        }
+    return {"entropy_coef": m.entropy_coef, "prefs": out}
+
+
+def measure_pending_sweep(m: PendingSweep, ctx: Context) -> dict[str, Any]:
+    """A sweep file kept out of the plan (sweeps/pending/): whether it is there and how many of
+    its runs are committed."""
+    path = ctx.sweeps / "pending" / m.file
+    if not path.exists():
+        return {"file": f"sweeps/pending/{m.file}", "exists": False, "runs": 0}
+    data = yaml.safe_load(path.read_text())
+    scale = data["reproduce_at"]
+    runs = sum(
+        1
+        for env in data["envs"]
+        for v in data["variants"]
+        for _ in (ctx.results / scale / "runs" / env / v["id"]).glob("seed*/summary.json")
+    )
+    return {"file": f"sweeps/pending/{m.file}", "exists": True, "runs": runs, "envs": data["envs"]}
 
 
 def measure_largest_lambda(m: LargestLambda, ctx: Context) -> dict[str, Any]:
@@ -299,6 +410,8 @@ MEASURES: dict[type, Callable[[Any, Context], Any]] = {
     EachEnv: measure_each_env,
     Constraints: measure_constraints,
     LambdaGaps: measure_lambda_gaps,
+    LambdaWeight: measure_lambda_weight,
+    PendingSweep: measure_pending_sweep,
     LargestLambda: measure_largest_lambda,
     ExpertBeside: measure_expert,
     BudgetShare: measure_budget,
@@ -317,7 +430,7 @@ def groups_read(m: Any, ctx: Context) -> list[Group]:
         return [g for env in envs for g in groups_read(each_env(m, env), ctx)]
     if isinstance(m, Constraints | LargestLambda):
         return list(m.groups)
-    if isinstance(m, LambdaGaps | ExpertBeside):
+    if isinstance(m, LambdaGaps | ExpertBeside | LambdaWeight):
         return [m.group]
     return []
 
@@ -325,15 +438,75 @@ def groups_read(m: Any, ctx: Context) -> list[Group]:
 # --- rules: one function per part type of mpac.report.claims -----------------------------------
 
 
-def _part(part: Any, holds: bool, **values: Any) -> PartResult:
+def _part(part: Any, holds: bool, untestable: bool = False, **values: Any) -> PartResult:
     fields = {f.name: getattr(part, f.name) for f in dataclasses.fields(part)}
     text = part.text.format(**{**fields, **values.pop("names", {})})
-    return PartResult(type(part).__name__, text, bool(holds), values)
+    return PartResult(type(part).__name__, text, bool(holds), values, bool(untestable))
 
 
 def rule_expect(p: Expect, facts: dict[str, Any], ctx: Context) -> PartResult:
+    """Superiority (or the named relation), paired where the groups share seeds; identical arms
+    are untestable, not compared."""
     c = facts[p.fact]
-    return _part(p, c.relation == p.relation, comparison=c, names={"x": c.comparison.x})
+    untestable = c.relation == IDENTICAL
+    holds = c.relation == p.relation and not untestable
+    return _part(p, holds, untestable, comparison=c, names={"x": c.comparison.x})
+
+
+def rule_not_worse(p: NotWorse, facts: dict[str, Any], ctx: Context) -> PartResult:
+    """Non-inferiority: each paired interval's low end above minus its margin."""
+    rows = facts[p.fact]
+    failing = [c for c in rows if c.paired is None or not c.paired.non_inferior]
+    return _part(p, not failing, comparisons=rows, failing=[c.comparison.x for c in failing])
+
+
+def rule_held_throughout(p: HeldThroughout, facts: dict[str, Any], ctx: Context) -> PartResult:
+    rows = facts[p.fact]["rows"]
+    short = [r for r in rows if r["within_share"] < p.min_share]
+    return _part(p, bool(rows) and not short, rows=rows, short=short)
+
+
+def rule_lambda_follows(p: LambdaFollows, facts: dict[str, Any], ctx: Context) -> PartResult:
+    rows = [r for r in facts[p.fact]["rows"] if r["engaged"]]
+    idle = [f"{r['group']} / {r['preference']}" for r in facts[p.fact]["rows"] if not r["engaged"]]
+    hits, total = sum(r["agree"] for r in rows), sum(r["total"] for r in rows)
+    share = hits / max(total, 1)
+    return _part(
+        p,
+        bool(rows) and share >= p.min_share,
+        not rows,
+        hits=hits,
+        total=total,
+        share=share,
+        idle=idle,
+    )
+
+
+def _rows_of(found: dict[str, Any], pref: str) -> list[dict[str, Any]]:
+    return [r for r in found["rows"] if r["preference"] == pref]
+
+
+def rule_used_throughout(p: UsedThroughout, facts: dict[str, Any], ctx: Context) -> PartResult:
+    rows = _rows_of(facts[p.fact], p.pref)
+    share = rows[0]["active_share"] if rows else math.nan
+    return _part(p, share >= p.min_share, pref=p.pref, share=share)
+
+
+def rule_controls(p: Controls, facts: dict[str, Any], ctx: Context) -> PartResult:
+    w = facts[p.fact]["prefs"][p.pref]
+    return _part(p, w["ratio"] >= p.min_weight, pref=p.pref, weight=w)
+
+
+def rule_engaged(p: Engaged, facts: dict[str, Any], ctx: Context) -> PartResult:
+    """Every named constraint: engaged and settled (met up to the end) in a majority of runs."""
+    rows = [r for pref in p.prefs for r in _rows_of(facts[p.fact], pref)]
+    off = [r for r in rows if 2 * min(r["engaged"], r["settled_runs"]) <= r["n"]]
+    return _part(p, bool(rows) and not off, rows=rows, off=[r["preference"] for r in off])
+
+
+def rule_starts_above(p: StartsAbove, facts: dict[str, Any], ctx: Context) -> PartResult:
+    early = facts[p.fact]["early"]
+    return _part(p, early.has_interval and early.high < 0, gaps=facts[p.fact])
 
 
 def rule_none_worse(p: NoneWorse, facts: dict[str, Any], ctx: Context) -> PartResult:
@@ -377,8 +550,9 @@ def rule_at_scale(p: AtScale, facts: dict[str, Any], ctx: Context) -> PartResult
     return _part(p, scale == p.scale, artefact=p.artefact, scale=scale)
 
 
-def ale_outcome(against_a2c: Comparison, mpac_mean: Estimate, ppo: float) -> str:
-    """M-PAC on one game against both baselines: our A2C (rerun, compared by P(X > Y)) and PPO
+def ale_outcome(against_a2c: Compared | Comparison, mpac_mean: Estimate, ppo: float) -> str:
+    """M-PAC on one game against both baselines: our A2C (rerun, compared paired where the seeds
+    are shared, else by P(X > Y); identical arms tie) and PPO
     (quoted, so compared with the interval of M-PAC's mean score). It beats them when it is
     better than both, loses when it is worse than either, and ties otherwise."""
     if against_a2c.relation == WORSE or mpac_mean.high < ppo:
@@ -394,7 +568,7 @@ def rule_ale_tally(p: AleTally, facts: dict[str, Any], ctx: Context) -> PartResu
     for env, row in zip(ctx.plan.sweeps[p.artefact].envs, games, strict=True):
         mpac_mean = bootstrap_ci(ctx.group(p.artefact, env, p.variant).final_scores())
         ppo = float(ctx.published.loc[env, "mpac_paper_ppo"])
-        outcomes.append(ale_outcome(row.comparison, mpac_mean, ppo))
+        outcomes.append(ale_outcome(row, mpac_mean, ppo))
     expected = dict(p.expected)
     found = {o: outcomes.count(o) for o in expected}
     return _part(p, found == expected, id=p.id, found=found, expected=expected, games=outcomes)
@@ -403,7 +577,14 @@ def rule_ale_tally(p: AleTally, facts: dict[str, Any], ctx: Context) -> PartResu
 RULES: dict[type, Callable[[Any, dict[str, Any], Context], PartResult]] = {
     Expect: rule_expect,
     NoneWorse: rule_none_worse,
+    NotWorse: rule_not_worse,
     ShareAtLeast: rule_share_at_least,
+    HeldThroughout: rule_held_throughout,
+    LambdaFollows: rule_lambda_follows,
+    UsedThroughout: rule_used_throughout,
+    Controls: rule_controls,
+    Engaged: rule_engaged,
+    StartsAbove: rule_starts_above,
     EarlyGain: rule_early_gain,
     EndsAbove: rule_ends_above,
     StaysZero: rule_stays_zero,
@@ -437,8 +618,18 @@ def compute(claim: Claim, ctx: Context) -> ClaimResult:
             result.verdict, result.gate = NOT_TESTABLE, i
             return result
     result.parts = [RULES[type(p)](p, facts, ctx) for p in claim.parts]
-    result.verdict = SUPPORTED if all(p.holds for p in result.parts) else NOT_SUPPORTED
+    result.verdict = verdict(result.parts)
     return result
+
+
+def verdict(parts: list[PartResult]) -> str:
+    """Supported when every part holds; not supported when a testable part fails; untestable
+    under this reading when the only parts that fail have nothing to test."""
+    if all(p.holds for p in parts):
+        return SUPPORTED
+    if any(not p.holds and not p.untestable for p in parts):
+        return NOT_SUPPORTED
+    return UNTESTABLE
 
 
 def compute_all(ctx: Context) -> list[ClaimResult]:
@@ -448,7 +639,20 @@ def compute_all(ctx: Context) -> list[ClaimResult]:
 def to_json(value: Any) -> Any:
     """A result as JSON: dataclasses as objects (a comparison with its relation), NaN as null."""
     if isinstance(value, Compared):
-        return {**to_json(value.comparison), "n": list(value.n)}
+        paired_json = None
+        if value.paired is not None:
+            pr = value.paired
+            paired_json = to_json(pr) | {
+                "relation": pr.relation,
+                "identical": pr.identical,
+                "non_inferior": pr.non_inferior,
+            }
+        return {
+            **to_json(value.comparison),
+            "n": list(value.n),
+            "paired": paired_json,
+            "primary_relation": value.relation,
+        }
     if isinstance(value, Comparison):
         fields = {f.name: to_json(getattr(value, f.name)) for f in dataclasses.fields(value)}
         return fields | {"relation": value.relation}

@@ -4,7 +4,10 @@ A *score* maps one finished run to one number. Learning speed is the area under 
 curve (the mean evaluation return over the evaluations after step 0, or over the first or last
 third of them); the final score is the last evaluation, as in Table 1. Two groups are compared by
 rliable's probability of improvement with a stratified bootstrap interval (:mod:`.stats`); a
-difference counts only when the interval excludes 1/2.
+difference counts only when the interval excludes 1/2. Groups that share seeds (variants of one seed
+share initial weights and env seeds) are also compared *paired* (:func:`paired`): the median of the
+per-seed differences with a bootstrap interval and a Wilcoxon signed-rank p, which is the primary
+test wherever it applies.
 """
 
 from __future__ import annotations
@@ -15,11 +18,18 @@ from dataclasses import dataclass
 import numpy as np
 
 from mpac.report.runs import Run, RunSet
-from mpac.report.stats import Estimate, iqm_ci, poi_ci
+from mpac.report.stats import Estimate, iqm_ci, paired_ci, poi_ci, wilcoxon_p
 
 Score = Callable[[Run], float]
 BETTER, WORSE, NO_DIFFERENCE = "better", "worse", "no detectable difference"
 TOO_FEW = "too few runs to tell"
+IDENTICAL = "identical"  # equal evaluation curves seed for seed: not compared
+
+# arms whose evaluation curves are equal in at least this share of their shared seeds are named
+# identical (a multiplier that never leaves 0 makes M-PAC's loss A2C's; a seed or two may still
+# differ by run-to-run numerics)
+IDENTICAL_SHARE = 0.8
+MARGIN_SHARE = 0.05  # non-inferiority margin: 5% of the observed step-0-to-best range
 
 
 def _evaluations(run: Run) -> np.ndarray:
@@ -124,3 +134,66 @@ def learned(runset: RunSet, name: str = "") -> Comparison:
         y_iqm=iqm_ci(sy),
         poi=poi_ci(sx, sy),
     )
+
+
+@dataclass(frozen=True)
+class Paired:
+    """X - Y per shared seed: the median difference [95% bootstrap CI], the Wilcoxon p, how many
+    seeds have identical evaluation curves, and the non-inferiority margin on this score."""
+
+    diff: Estimate
+    p: float
+    same: int  # shared seeds whose evaluation curves are equal
+    margin: float  # MARGIN_SHARE of the observed range (step-0 IQM to the better group's IQM)
+
+    @property
+    def n(self) -> int:
+        return self.diff.n
+
+    @property
+    def identical(self) -> bool:
+        return self.n > 0 and self.same >= IDENTICAL_SHARE * self.n
+
+    @property
+    def relation(self) -> str:
+        """Superiority: better (worse) when the interval of the median difference is above
+        (below) 0; identical arms are not compared."""
+        if self.identical:
+            return IDENTICAL
+        if not self.diff.has_interval:
+            return TOO_FEW
+        if self.diff.low > 0:
+            return BETTER
+        if self.diff.high < 0:
+            return WORSE
+        return NO_DIFFERENCE
+
+    @property
+    def non_inferior(self) -> bool:
+        """X is not worse than Y by more than the margin: the interval's low end above -margin."""
+        return self.diff.has_interval and self.diff.low > -self.margin
+
+
+def _curve(run: Run) -> np.ndarray:
+    return run.metrics["eval_return_mean"].to_numpy(dtype=np.float64)
+
+
+def paired(x: RunSet, y: RunSet, score: Score, comparison: Comparison | None = None) -> Paired:
+    """X against Y on the seeds both have. The margin is MARGIN_SHARE of the distance from the
+    step-0 IQM of both groups' runs to the better group's IQM on ``score`` (the observed range of
+    learning), so it is stated in the score's own units."""
+    shared = sorted(set(x.runs) & set(y.runs))
+    diffs = np.array([score(x.runs[s]) - score(y.runs[s]) for s in shared], dtype=np.float64)
+    same = sum(np.array_equal(_curve(x.runs[s]), _curve(y.runs[s])) for s in shared)
+    margin = float("nan")
+    if comparison is not None and shared:
+        start = iqm_ci(np.concatenate([scores(x, initial_score), scores(y, initial_score)])).mean
+        best = max(comparison.x_iqm.mean, comparison.y_iqm.mean)
+        margin = MARGIN_SHARE * abs(best - start)
+    return Paired(paired_ci(diffs), wilcoxon_p(diffs), int(same), margin)
+
+
+def paired_learned(runset: RunSet) -> Paired:
+    """Final against step-0 evaluations of the same runs, paired by run."""
+    d = scores(runset, final_score) - scores(runset, initial_score)
+    return Paired(paired_ci(d), wilcoxon_p(d), 0, float("nan"))

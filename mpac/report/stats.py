@@ -164,3 +164,54 @@ def poi_ci(
     rng = np.random.default_rng(seed)
     samples = _poi(_resample(a, rng, n_boot), _resample(b, rng, n_boot))
     return _interval(probability_of_improvement(a, b), samples, n, confidence)
+
+
+# --- paired comparisons: variants of one seed share initial weights and env seeds --------------
+
+
+def paired_ci(
+    diffs: Sequence[float] | np.ndarray,
+    confidence: float = CONFIDENCE,
+    n_boot: int = N_BOOT,
+    seed: int = 0,
+) -> Estimate:
+    """Median of per-seed differences X - Y with a percentile bootstrap interval of the median
+    (seeds resampled as pairs, so what the seeds share cancels out of the difference)."""
+    d = np.asarray(diffs, dtype=np.float64)
+    d = d[~np.isnan(d)]
+    n = len(d)
+    if n < 2:
+        return Estimate(float(d[0]) if n else math.nan, math.nan, math.nan, n)
+    rng = np.random.default_rng(seed)
+    medians = np.median(d[rng.integers(0, n, size=(n_boot, n))], axis=1)
+    return _interval(float(np.median(d)), medians, n, confidence)
+
+
+def wilcoxon_p(diffs: Sequence[float] | np.ndarray) -> float:
+    """Two-sided Wilcoxon signed-rank p of per-seed differences (exact for small n); 1 when every
+    difference is 0 (nothing to rank), NaN with fewer than two pairs."""
+    d = np.asarray(diffs, dtype=np.float64)
+    d = d[~np.isnan(d)]
+    if len(d) < 2:
+        return math.nan
+    if not np.any(d):
+        return 1.0
+    return float(scipy_stats.wilcoxon(d, zero_method="wilcox").pvalue)
+
+
+def false_positive_rate(rule: str, n: int, trials: int = 400, n_boot: int = 2_000) -> float:
+    """How often a rule calls two groups of ``n`` seeds different when they are not: both drawn
+    from one normal distribution. ``rule`` is ``"poi"`` (the interval of P(X > Y) excludes 1/2,
+    unpaired) or ``"paired"`` (the interval of the median paired difference excludes 0). Fixed
+    RNG, so a report prints the same rate on every rebuild."""
+    rng = np.random.default_rng(12345)
+    hits = 0
+    for t in range(trials):
+        x, y = rng.normal(size=n), rng.normal(size=n)
+        if rule == "poi":
+            e = poi_ci(x, y, n_boot=n_boot, seed=t)
+            hits += e.low > 0.5 or e.high < 0.5
+        else:
+            e = paired_ci(x - y, n_boot=n_boot, seed=t)
+            hits += e.low > 0 or e.high < 0
+    return hits / trials

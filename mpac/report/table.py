@@ -2,20 +2,27 @@
 
 One row per game, in the paper's order. Columns: our A2C and M-PAC; the M-PAC paper's A2C, PPO and
 M-PAC (its Table 1); the PPO paper's A2C (its Table 6), which differs from the M-PAC paper's on
-MsPacman and Qbert. Bold, as in the paper, marks the best of a row within a group: among ours, and
-among the M-PAC paper's three columns (ours are at another budget, so the groups are not mixed).
+MsPacman and Qbert. Bold among the M-PAC paper's three columns marks the best of a row, as in the
+paper; among ours it marks the better of M-PAC and A2C only where the difference is detectable, by
+the claim tables' primary test (paired by seed: the interval of the median per-seed difference
+excludes 0; rliable's P(X > Y) where the seeds are not shared). The notes give the rate at which
+that rule, and rliable's unpaired one, call a difference between groups that do not differ, at
+n = 5 (the ALE peer check) and n = 10, by simulation.
 """
 
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 
 import pandas as pd
 
 from mpac.report.runs import RunSet, left_out_notes, seeds_text
-from mpac.report.stats import Estimate, bootstrap_ci
+from mpac.report.scores import BETTER, WORSE, compare, final_score, paired
+from mpac.report.stats import Estimate, bootstrap_ci, false_positive_rate
+
+ERROR_RATE_N = (5, 10)  # seeds per group at which the false-positive rate is shown
 
 OURS = (("a2c", "A2C"), ("mpac", "M-PAC"))
 PUBLISHED = (
@@ -40,6 +47,8 @@ class Table1:
     budget: str
     seeds: tuple[int, ...]
     notes: list[str]
+    # rule -> n -> share of null simulations (two groups of one distribution) called different
+    error_rates: dict[str, dict[int, float]] = field(default_factory=dict)
 
     def caption(self) -> str:
         return (
@@ -79,12 +88,31 @@ def build_table1(
                     else "",
                 }
             )
+        row["ours_relation"] = ours_relation(runsets[(env, "mpac")], runsets[(env, "a2c")])
         for column, _, _ in PUBLISHED:
             row[column] = float(published.loc[env, column])
             row[f"{column}_text"] = published.loc[env, column]
         rows.append(row)
     notes = left_out_notes([runsets[(e, v)] for e in envs for v, _ in OURS])
-    return Table1(pd.DataFrame(rows), scale, budget, tuple(seeds), notes)
+    rates = {rule: {n: false_positive_rate(rule, n) for n in ERROR_RATE_N} for rule in RULES}
+    return Table1(pd.DataFrame(rows), scale, budget, tuple(seeds), notes, rates)
+
+
+# the detection rules whose false-positive rate the table states (mpac.report.stats)
+RULES = {
+    "paired": "the interval of the median paired difference excludes 0",
+    "poi": "the interval of P(X > Y) excludes 0.5 (unpaired)",
+}
+
+
+def ours_relation(mpac: RunSet, a2c: RunSet) -> str:
+    """Our M-PAC against our A2C on the final evaluation, by the claim tables' primary test."""
+    if not mpac.n or not a2c.n:
+        return ""
+    c = compare(mpac, a2c, final_score)
+    if set(mpac.runs) & set(a2c.runs):
+        return paired(mpac, a2c, final_score, c).relation
+    return c.relation
 
 
 def _best(values: list[float]) -> set[int]:
@@ -121,8 +149,8 @@ def _ours_text(est: Estimate, latex: bool, bold: bool) -> str:
 
 def _cells(row: pd.Series, latex: bool) -> list[str]:
     ours = [_estimate(row, v) for v, _ in OURS]
-    # bold what the reader sees: means that print alike tie
-    ours_best = _best([float(_fmt(e.mean)) if e.n else math.nan for e in ours])
+    # bold only a detectable difference: M-PAC better or worse than A2C (OURS is A2C, M-PAC)
+    ours_best = {BETTER: {1}, WORSE: {0}}.get(row.get("ours_relation", ""), set())
     cells = [_ours_text(est, latex, i in ours_best) for i, est in enumerate(ours)]
     paper_cols = [c for c, _, src in PUBLISHED if src == 1]
     paper_best = {paper_cols[i] for i in _best([row[c] for c in paper_cols])}
@@ -150,8 +178,13 @@ def to_markdown(table: Table1, title: bool = True) -> str:
         lines.append("| " + " | ".join([row["game"], *_cells(row, latex=False)]) + " |")
     lines += [
         "",
-        "Bold: the best of a row among ours, and among the M-PAC paper's three columns "
-        "(as in the paper).",
+        "Bold: among the M-PAC paper's three columns, the best of a row (as in the paper); "
+        "among ours, the better of M-PAC and A2C only where the difference is detectable "
+        "(paired by seed: the 95% interval of the median per-seed difference of final scores "
+        "excludes 0), so a row without bold shows no detectable difference. Ours are means "
+        "[95% bootstrap CI of the mean], as the paper prints means; the claim tables show "
+        "IQMs (rliable's interquartile mean) of the same runs.",
+        *error_rate_notes(table),
     ]
     lines += [f"[{k}] {v}." for k, v in SOURCE_NOTES.items()]
     differ = a2c_sources_differ(table)
@@ -161,6 +194,23 @@ def to_markdown(table: Table1, title: bool = True) -> str:
         lines += ["", "Runs left out (a cell shows fewer seeds, never a silent average):"]
         lines += [f"- {note}" for note in table.notes]
     return "\n".join(lines) + "\n"
+
+
+def error_rate_notes(table: Table1) -> list[str]:
+    """Each detection rule's false-positive rate at the seeds shown, by simulation."""
+    if not table.error_rates:
+        return []
+    rates = "; ".join(
+        f"{RULES[rule]}: " + ", ".join(f"{rate:.1%} at n = {n}" for n, rate in sorted(by_n.items()))
+        for rule, by_n in table.error_rates.items()
+    )
+    return [
+        "",
+        "Error rate of the 95% rules, by simulation (400 pairs of groups drawn from one normal "
+        f"distribution, mpac.report.stats.false_positive_rate): {rates}. Nominal is 5%; at n = 5 "
+        "(the ALE peer check) a bootstrap interval is too narrow, so a single difference "
+        "there is weak evidence.",
+    ]
 
 
 def a2c_sources_differ(table: Table1) -> list[str]:
