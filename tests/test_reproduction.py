@@ -2,8 +2,10 @@
 
 The runs are written for every cell of the real sweeps at their ``reproduce_at`` scale, with
 curves chosen so that each claim's answer is known: on Pendulum every M-PAC variant learns faster
-than A2C, removing reference slows early learning and removing GAIL late learning, the GAIL
-multiplier overtakes BC's, and multipliers follow projected gradient ascent; on ALE nothing learns.
+than A2C (seed for seed: one seed's noise is shared by its variants, as its env seeds are),
+removing reference slows early learning and removing GAIL late learning, the GAIL multiplier
+overtakes BC's, multipliers follow projected gradient ascent, constraints are violated only in the
+first 5% of training, and conserve's multiplier stays above 0 throughout; on ALE nothing learns.
 """
 
 from __future__ import annotations
@@ -33,6 +35,7 @@ from mpac.report.claims import (
 )
 from mpac.report.scores import (
     BETTER,
+    IDENTICAL,
     NO_DIFFERENCE,
     WORSE,
     Comparison,
@@ -118,14 +121,16 @@ def lambdas(values: np.ndarray, threshold: float, lr: float = 0.5) -> np.ndarray
 
 
 def constraint_values(pref: str, epochs: int) -> np.ndarray:
-    """Violated early, satisfied after: lambda rises, then falls back to 0."""
+    """Violated in the first 5% of training, satisfied after: lambda rises, then falls."""
     c = THRESHOLD[pref]
     t = np.arange(epochs + 1)
     if pref == "entropy":
         return np.full(epochs + 1, 0.5 * c)  # never violated: lambda stays 0
-    if pref == "gail":  # violated later and for longer: lambda climbs late, stays above BC's
-        return np.where((t >= 2 * epochs // 5) & (t < 17 * epochs // 20), 1.4 * c, 0.9 * c)
-    return np.where(t < epochs // 5, 1.5 * c, 0.8 * c)
+    if pref == "gail":  # above its threshold later, within the tolerance: lambda climbs late
+        return np.where((t >= 2 * epochs // 5) & (t < 17 * epochs // 20), 1.05 * c, 0.9 * c)
+    if pref == "conserve":  # settles just below: lambda falls slowly, above 0 throughout
+        return np.where(t < epochs // 20, 1.5 * c, 0.99 * c)
+    return np.where(t < epochs // 20, 1.5 * c, 0.8 * c)
 
 
 def write_run(results: Path, scale: str, env: str, variant, seed: int, budget: dict) -> None:
@@ -142,6 +147,7 @@ def write_run(results: Path, scale: str, env: str, variant, seed: int, budget: d
         "env_steps": np.arange(epochs + 1) * budget["steps_per_epoch"] * num_envs,
         "epoch": np.arange(epochs + 1),
         "eval_return_mean": returns,
+        "loss/entropy": 0.01,  # the policy's entropy H: an entropy term of 0.001
     }
     for pref in variant.preferences:
         values = constraint_values(pref, epochs)
@@ -184,7 +190,7 @@ def part(claim: ClaimResult, text: str) -> PartResult:
 
 def test_verdicts_follow_the_runs(cache):
     found = claims(cache)
-    for number in (1, 2, 3):
+    for number in (1, 2, 3, 6):
         assert found[number].verdict == SUPPORTED, (number, found[number].parts)
         assert all(p.holds for p in found[number].parts)
     assert found[4].verdict == NOT_TESTABLE and found[4].gate == 0  # nothing learned
@@ -196,10 +202,15 @@ def test_verdicts_follow_the_runs(cache):
 
 def test_parts_carry_the_numbers_behind_them(cache):
     found = claims(cache)
-    met, moved, reward = found[1].parts
-    assert (met.values["hits"], met.values["total"]) == (80, 80)
-    assert moved.values["count"] == "moved" and moved.values["share"] >= claims_data.MIN_SHARE
+    held, moved, reward = found[1].parts
+    # per group and preference, the share of all epochs within threshold: 96 of 100 per run
+    shares = {(r["group"], r["preference"]): r["within_share"] for r in held.values["rows"]}
+    assert shares[("M-PAC (conserve)", "conserve")] == pytest.approx(0.96)
+    assert shares[("M-PAC (all four)", "gail")] == 1.0  # above threshold, within the tolerance
+    assert moved.values["share"] >= claims_data.MIN_SHARE
+    assert "M-PAC (all four) / entropy" in moved.values["idle"]  # never engaged: not counted
     assert {c.comparison.x for c in reward.values["comparisons"]} >= {"M-PAC (conserve)"}
+    assert all(c.paired.non_inferior for c in reward.values["comparisons"])
     gaps = found[2].facts["gaps"]
     assert gaps["late"].low > 0 and gaps["early"].mean <= gaps["late"].mean
     assert found[3].facts["largest"]["value"] == 0.0
@@ -218,10 +229,13 @@ def test_a_claim_that_the_runs_contradict_is_not_supported(cache, tmp_path):
         m["eval_return_mean"] = pd.read_csv(a2c / seed_dir.name / "metrics.csv")["eval_return_mean"]
         m.to_csv(seed_dir / "metrics.csv", index=False)
     claim = claims(results)[3]
-    assert claim.verdict == NOT_SUPPORTED
-    failed = part(claim, "M-PAC (entropy) learns faster than A2C")
-    assert not failed.holds and failed.values["comparison"].relation == NO_DIFFERENCE
-    assert part(claim, "M-PAC (conserve) learns faster than A2C").holds
+    # identical arms are named identical, not compared: the part is untestable, the claim too
+    assert claim.verdict == claims_data.UNTESTABLE
+    failed = part(claim, "M-PAC (entropy) learns faster than A2C (superiority, paired)")
+    assert not failed.holds and failed.untestable
+    assert failed.values["comparison"].relation == IDENTICAL
+    assert failed.values["comparison"].paired.same == 10
+    assert part(claim, "M-PAC (conserve) learns faster than A2C (superiority, paired)").holds
 
 
 def test_constraints_that_cost_reward_do_not_support_claim_1(cache, tmp_path):
@@ -236,8 +250,9 @@ def test_constraints_that_cost_reward_do_not_support_claim_1(cache, tmp_path):
         m.to_csv(seed_dir / "metrics.csv", index=False)
     claim = claims(results)[1]
     assert claim.verdict == NOT_SUPPORTED
-    met, moved, reward = claim.parts
-    assert met.holds and moved.holds and not reward.holds
+    held, moved, reward = claim.parts
+    assert held.holds and moved.holds and not reward.holds
+    assert reward.values["failing"] == ["M-PAC (conserve)"]
     worse = [c.comparison.x for c in reward.values["comparisons"] if c.relation == WORSE]
     assert worse == ["M-PAC (conserve)"]
 
@@ -249,20 +264,24 @@ def _rewrite(results: Path, variant: str, change) -> None:
         m.to_csv(seed_dir / "metrics.csv", index=False)
 
 
-def test_a_constraint_violated_at_the_end_fails_its_share(cache, tmp_path):
+def test_a_constraint_violated_for_a_fifth_of_training_fails_claim_1(cache, tmp_path):
+    """Held at the end is not enough: conserve above its threshold + 10% in epochs 1-20."""
     import shutil
 
     results = tmp_path / "results"
     shutil.copytree(cache, results)
 
     def violate(m: pd.DataFrame) -> None:
-        m.loc[m["epoch"] > 1, "violation/conserve"] = 2 * THRESHOLD["conserve"]
+        m.loc[m["epoch"].between(1, 20), "violation/conserve"] = 2 * THRESHOLD["conserve"]
 
-    for variant in ("mpac", "mpac-conserve"):
-        _rewrite(results, variant, violate)
-    met = claims(results)[1].parts[0]
-    # 20 of 80 (run, preference) pairs now end above their threshold
-    assert not met.holds and (met.values["hits"], met.values["total"]) == (60, 80)
+    _rewrite(results, "mpac-conserve", violate)
+    claim = claims(results)[1]
+    held = claim.parts[0]
+    assert not held.holds and claim.verdict == NOT_SUPPORTED
+    (short,) = held.values["short"]
+    assert (short["group"], short["preference"]) == ("M-PAC (conserve)", "conserve")
+    assert short["within_share"] == pytest.approx(0.80)
+    assert short["settled"] == 21 and short["final_value"].mean < THRESHOLD["conserve"]
 
 
 def test_an_entropy_lambda_that_moves_fails_claim_3(cache, tmp_path):
@@ -410,9 +429,11 @@ def test_report_is_written_whole_with_its_figures_and_rebuilds_byte_for_byte(cac
     assert "| 3 | Entropy and conserve" in text and "**supported**" in text
     assert "## Table 1, ours beside the paper's" in text and "2495.22" in text
     computed = json.loads((out.parent / "reproduction" / "claims.json").read_text())
-    assert [c["verdict"] for c in computed] == [SUPPORTED] * 3 + [NOT_TESTABLE] * 2
+    assert [c["verdict"] for c in computed] == [SUPPORTED] * 3 + [NOT_TESTABLE] * 2 + [SUPPORTED]
     reward = computed[0]["parts"][2]["values"]["comparisons"][0]
     assert reward["relation"] == BETTER and reward["poi"]["low"] > 0.5
+    assert reward["paired"]["relation"] == BETTER and reward["paired"]["non_inferior"]
+    assert reward["primary_relation"] == BETTER
     rep.make_report(out, cache, SWEEPS, PUBLISHED)
     assert out.read_text() == text
     assert not list(out.parent.glob(".*tmp*"))

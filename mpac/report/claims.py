@@ -6,7 +6,7 @@ A claim is built from three kinds of declaration, each computed by one function 
 
 - a **measure** (``Compare``, ``Constraints``, ``LambdaGaps``, ...) reads runs and gives numbers;
   the claim names it by an id, so tables, parts and text can all refer to it;
-- a **part** (``Expect``, ``NoneWorse``, ``ShareAtLeast``, ...) is one statement of the paper and
+- a **part** (``Expect``, ``NotWorse``, ``HeldThroughout``, ...) is one statement of the paper and
   the rule that decides whether the measures bear it out;
 - a **block** (``Text``, ``Table``, ...) is evidence printed under the claim. ``Text`` is a
   template: ``{id}`` or ``{id.field:spec}`` is filled from the measures, and the spec names how
@@ -166,25 +166,6 @@ class Expect:
 
 
 @dataclass(frozen=True)
-class NoneWorse:
-    """No comparison of the list ``fact`` comes out worse."""
-
-    text: str
-    fact: str
-
-
-@dataclass(frozen=True)
-class ShareAtLeast:
-    """At least ``min_share`` of the Constraints ``fact``'s ``count`` ("met": (run, preference)
-    pairs meeting their threshold; "moved": epochs where lambda followed the rule)."""
-
-    text: str
-    fact: str
-    count: str
-    min_share: float = MIN_SHARE
-
-
-@dataclass(frozen=True)
 class NotWorse:
     """Non-inferiority: for every comparison of the list ``fact``, the interval of the median
     paired difference X - Y lies above -margin (the margin is stated with each comparison)."""
@@ -305,9 +286,7 @@ class AleTally:
 
 Part = (
     Expect
-    | NoneWorse
     | NotWorse
-    | ShareAtLeast
     | HeldThroughout
     | LambdaFollows
     | UsedThroughout

@@ -259,12 +259,6 @@ def block(b: Any, result: ClaimResult) -> str | None:
 # --- parts: what was found, per part type ------------------------------------------------------
 
 
-def _found_share(v: dict[str, Any]) -> str:
-    if v["count"] == "moved":
-        return f"{v['hits']} of {v['total']} epochs ({v['share']:.1%})"
-    return f"{v['hits']} of {v['total']} ({v['share']:.0%})"
-
-
 def _found_early_gain(v: dict[str, Any]) -> str:
     return (
         f"early {relation_text(v['early'])}; IQM gap {fmt(v['gap_early'])} early, "
@@ -328,8 +322,6 @@ FOUND: dict[str, Callable[[dict[str, Any]], str]] = {
     "Controls": _found_controls,
     "Engaged": _found_engaged,
     "StartsAbove": lambda v: _found_ends_above(v),
-    "NoneWorse": lambda v: by_relation(v["comparisons"], lambda c: c.comparison.x, ": "),
-    "ShareAtLeast": _found_share,
     "EarlyGain": _found_early_gain,
     "EndsAbove": _found_ends_above,
     "StaysZero": lambda v: f"the largest logged is {fmt(v['largest'])}",

@@ -71,12 +71,10 @@ from mpac.report.claims import (
     LambdaGaps,
     LambdaWeight,
     LargestLambda,
-    NoneWorse,
     NotWorse,
     PartResult,
     PendingSweep,
     PublishedTally,
-    ShareAtLeast,
     StartsAbove,
     StaysZero,
     UsedThroughout,
@@ -509,18 +507,6 @@ def rule_starts_above(p: StartsAbove, facts: dict[str, Any], ctx: Context) -> Pa
     return _part(p, early.has_interval and early.high < 0, gaps=facts[p.fact])
 
 
-def rule_none_worse(p: NoneWorse, facts: dict[str, Any], ctx: Context) -> PartResult:
-    rows = facts[p.fact]
-    return _part(p, all(c.relation != WORSE for c in rows), comparisons=rows)
-
-
-def rule_share_at_least(p: ShareAtLeast, facts: dict[str, Any], ctx: Context) -> PartResult:
-    f = facts[p.fact]
-    hits, total = {"met": (f["met"], f["pairs"]), "moved": (f["agree"], f["total"])}[p.count]
-    share = hits / max(total, 1)
-    return _part(p, share >= p.min_share, count=p.count, hits=hits, total=total, share=share)
-
-
 def gap(c: Comparison) -> float:
     """How much X's IQM exceeds Y's."""
     return c.x_iqm.mean - c.y_iqm.mean
@@ -576,9 +562,7 @@ def rule_ale_tally(p: AleTally, facts: dict[str, Any], ctx: Context) -> PartResu
 
 RULES: dict[type, Callable[[Any, dict[str, Any], Context], PartResult]] = {
     Expect: rule_expect,
-    NoneWorse: rule_none_worse,
     NotWorse: rule_not_worse,
-    ShareAtLeast: rule_share_at_least,
     HeldThroughout: rule_held_throughout,
     LambdaFollows: rule_lambda_follows,
     UsedThroughout: rule_used_throughout,
