@@ -168,7 +168,8 @@ class Expect:
 @dataclass(frozen=True)
 class NotWorse:
     """Non-inferiority: for every comparison of the list ``fact``, the interval of the median
-    paired difference X - Y lies above -margin (the margin is stated with each comparison)."""
+    paired difference X - Y lies above -margin (the margin is stated with each comparison).
+    Identical arms are not compared; untestable when every arm is identical."""
 
     text: str
     fact: str
@@ -450,8 +451,8 @@ CLAIM_CONSTRAINTS = Claim(
             "lambda that rose far (reference) cannot fall back to 0 within the budget."
         ),
         Text(
-            "Reward, while the constraints hold: each group above against the A2C of its figure, "
-            "on the mean of the last 10% of evaluations. *Not worse* is tested as "
+            "Reward: each group above against the A2C of its figure, on the mean of the last 10% "
+            "of evaluations. *Not worse* is tested as "
             "non-inferiority: the 95% interval of the median paired difference (X - Y, seed by "
             "seed) lies above minus the margin, 5% of the observed range (from the step-0 IQM "
             "of both groups' runs to the better group's IQM)."

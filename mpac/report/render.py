@@ -277,7 +277,10 @@ def _found_ends_above(v: dict[str, Any]) -> str:
 
 def _found_not_worse(v: dict[str, Any]) -> str:
     rows = [
-        f"{c.comparison.x}: {fmt_est(c.paired.diff)} against a margin of -{fmt(c.paired.margin)}"
+        f"{c.comparison.x}: identical to {c.comparison.y}, not compared"
+        if c.relation == "identical"
+        else f"{c.comparison.x}: {fmt_est(c.paired.diff)} against a margin of "
+        f"-{fmt(c.paired.margin)}"
         if c.paired is not None
         else f"{c.comparison.x}: unpaired"
         for c in v["comparisons"]

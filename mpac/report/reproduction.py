@@ -454,8 +454,11 @@ def rule_expect(p: Expect, facts: dict[str, Any], ctx: Context) -> PartResult:
 def rule_not_worse(p: NotWorse, facts: dict[str, Any], ctx: Context) -> PartResult:
     """Non-inferiority: each paired interval's low end above minus its margin."""
     rows = facts[p.fact]
-    failing = [c for c in rows if c.paired is None or not c.paired.non_inferior]
-    return _part(p, not failing, comparisons=rows, failing=[c.comparison.x for c in failing])
+    compared_rows = [c for c in rows if c.relation != IDENTICAL]
+    failing = [c for c in compared_rows if c.paired is None or not c.paired.non_inferior]
+    holds = bool(compared_rows) and not failing
+    names = [c.comparison.x for c in failing]
+    return _part(p, holds, not compared_rows, comparisons=rows, failing=names)
 
 
 def rule_held_throughout(p: HeldThroughout, facts: dict[str, Any], ctx: Context) -> PartResult:

@@ -141,7 +141,7 @@ class Paired:
     """X - Y per shared seed: the median difference [95% bootstrap CI], the Wilcoxon p, how many
     seeds have identical evaluation curves, and the non-inferiority margin on this score."""
 
-    diff: Estimate
+    diff: Estimate  # its ``mean`` field holds the median difference (stats.paired_ci)
     p: float
     same: int  # shared seeds whose evaluation curves are equal
     margin: float  # MARGIN_SHARE of the observed range (step-0 IQM to the better group's IQM)
