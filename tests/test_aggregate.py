@@ -176,16 +176,22 @@ def test_table1_bolds_the_best_as_the_paper_and_prints_scale_and_budget(cache, t
         assert needle in tex
 
 
-def test_means_that_print_alike_are_both_bold(cache, tmp_path, plan):
-    """Bold compares what the reader sees: 120.04 and 120.01 both print 120.0, a tie."""
-    for variant, final in (("a2c", 120.04), ("mpac", 120.01)):
+def test_only_a_detectable_difference_is_bold(cache, tmp_path, plan):
+    """M-PAC 0.01 above or below A2C's 120.0, the sign flipping between seeds: nothing is
+    detectable, so neither is bold (the old rule bolded the larger printed mean)."""
+    for variant, final in (("a2c", 120.0), ("mpac", 120.0)):
         for seed_dir in (cache / SCALE / "runs" / "pong" / variant).iterdir():
+            seed = int(seed_dir.name.removeprefix("seed"))
+            shift = 0.01 * (-1) ** seed if variant == "mpac" else 0.0
             summary = json.loads((seed_dir / "summary.json").read_text())
-            (seed_dir / "summary.json").write_text(json.dumps({**summary, "final_score": final}))
-    _, md, _ = table(cache, tmp_path)
+            summary["final_score"] = final + shift
+            (seed_dir / "summary.json").write_text(json.dumps(summary))
+    rows, md, _ = table(cache, tmp_path)
     pong = next(line for line in md.splitlines() if line.startswith("| Pong"))
     cells = [c.strip() for c in pong.strip("|").split("|")]
-    assert cells[1].startswith("**120.0**") and cells[2].startswith("**120.0**")
+    assert not cells[1].startswith("**") and not cells[2].startswith("**")
+    assert rows.set_index("env").loc["pong"].ours_relation == "no detectable difference"
+    assert "only where the difference is detectable" in md and "at n = 5" in md
 
 
 def test_a_missing_seed_shows_as_fewer_seeds(cache, tmp_path, plan):
