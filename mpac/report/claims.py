@@ -35,7 +35,7 @@ PENDING = "pending: runs missing"
 
 MIN_SEEDS = 5  # a claim waits until every group it reads has this many finished seeds
 CONSTRAINT_TOLERANCE = 0.10  # a constraint is met when its value <= threshold * 1.10
-MIN_SHARE = 0.9  # share of (run, preference) pairs or epochs that must meet a claim-1 rule
+MIN_SHARE = 0.9  # share of epochs that must meet a claim-1 or claim-6 rule
 # lambda "at a value where it can control" its constraint: the constraint term lambda * d reaches
 # this share of the policy's entropy term (entropy_coef * H, the term A2C already adds) in some
 # epoch (seed means); an order of magnitude below it, lambda weighs too little to steer

@@ -312,13 +312,17 @@ def measure_lambda_weight(m: LambdaWeight, ctx: Context) -> dict[str, Any]:
     group = ctx.of(m.group)
     runs = [r.metrics[r.metrics["env_steps"] > 0] for r in group.runs.values()]
     out = {}
+    nothing = {"ratio": math.nan, "term": math.nan, "entropy": math.nan, "epoch": None}
     for pref in m.prefs:
         if not runs or any("loss/entropy" not in r for r in runs):
-            out[pref] = {"ratio": math.nan, "term": math.nan, "entropy": math.nan, "epoch": None}
+            out[pref] = nothing
             continue
         term = np.mean([(r[f"lambda/{pref}"] * r[f"violation/{pref}"]).to_numpy() for r in runs], 0)
         entropy = m.entropy_coef * np.mean([r["loss/entropy"].to_numpy() for r in runs], 0)
         ratio = term / entropy
+        if np.isnan(ratio).all():
+            out[pref] = nothing
+            continue
         top = int(np.nanargmax(ratio))
         out[pref] = {
             "ratio": float(ratio[top]),
