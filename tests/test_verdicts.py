@@ -11,6 +11,7 @@ import pandas as pd
 import pytest
 from scipy import stats as scipy_stats
 
+from mpac.plan.sweeps import Variant
 from mpac.report import claims as cd
 from mpac.report import reproduction as rep
 from mpac.report import table
@@ -26,7 +27,6 @@ from mpac.report.scores import (
     paired,
 )
 from mpac.report.stats import false_positive_rate, iqm, paired_ci, wilcoxon_p
-from mpac.report.sweeps import Variant
 
 SEEDS = range(10)
 EPOCHS = 20
