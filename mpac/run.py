@@ -58,8 +58,7 @@ def run(learner: Learner, cfg: DictConfig, *, started: float | None = None) -> d
         rows, start_epoch, wall_s_before = checkpoint["rows"], epoch + 1, checkpoint["wall_s"]
         how = "exactly" if exact else "re-seeding the envs (they cannot be snapshotted)"
         print(f"mpac.train: resuming {run_dir} after epoch {epoch}, {how}", file=sys.stderr)
-    else:
-        (run_dir / "metrics.csv").unlink(missing_ok=True)
+    # afresh: an earlier metrics.csv stays until this run's first row replaces it whole
     write_config(run_dir, cfg)
     # tracking (mpac.tracking): mirrors metrics.csv, plus per-update scalars if a tracker wants
     tracker = open_trackers(cfg, run_dir, resume_step=rows[-1]["env_steps"] if rows else None,

@@ -3,7 +3,10 @@
 - ``config.yaml``: the resolved config, written when the run starts;
 - ``metrics.csv``: a row per evaluation (:func:`metrics_csv`), rewritten whole after each;
 - ``checkpoint.pt``: what a killed run resumes from (:func:`save_checkpoint`,
-  :func:`load_checkpoint`), replaced after every epoch and removed once the run is published;
+  :func:`load_checkpoint`), replaced after every epoch and removed once the run is published.
+  It holds tensors and plain types only (NumPy arrays as tensors, see :func:`to_plain`) and is
+  loaded with ``torch.load(weights_only=True)``: a checkpoint left in a shared directory can
+  carry no code that a resume would run;
 - ``policy.pt`` then ``summary.json`` (:func:`run_summary`): the final policy and score, written
   last by :func:`publish`; ``summary.json``'s presence marks a complete run.
 
@@ -16,10 +19,12 @@ from __future__ import annotations
 import csv
 import io
 import math
+import pickle
 import sys
 from datetime import UTC, datetime
 from pathlib import Path
 
+import numpy as np
 import torch
 from omegaconf import DictConfig, OmegaConf
 
@@ -28,6 +33,8 @@ from mpac.numerics import numerics_version
 from mpac.runio import atomic_write, code_version, machine_info, write_json, write_text
 
 CHECKPOINT = "checkpoint.pt"
+REFUSED = "checkpoint.pt.refused"  # a checkpoint that would not load safely, kept to look at
+NDARRAY = "__ndarray__"  # to_plain's mark of a NumPy array stored as a tensor
 TIMING_COLUMNS = ("wall_s", "sps")  # metrics.csv columns that depend on the machine's load
 
 
@@ -53,17 +60,54 @@ def write_config(run_dir: Path, cfg: DictConfig) -> None:
     write_text(run_dir / "config.yaml", OmegaConf.to_yaml(cfg, resolve=True))
 
 
+def to_plain(obj: object) -> object:
+    """``obj`` with every NumPy array as ``{NDARRAY: tensor}`` and NumPy scalars as Python's,
+    so that ``torch.load(weights_only=True)`` reads it back (it refuses NumPy's own objects);
+    dicts, lists and tuples keep their type. :func:`from_plain` undoes it."""
+    if isinstance(obj, np.ndarray):
+        return {NDARRAY: torch.from_numpy(np.ascontiguousarray(obj).copy())}
+    if isinstance(obj, np.generic):
+        return obj.item()
+    if isinstance(obj, dict):
+        return type(obj)((k, to_plain(v)) for k, v in obj.items())
+    if isinstance(obj, list | tuple):
+        return type(obj)(to_plain(v) for v in obj)
+    return obj
+
+
+def from_plain(obj: object) -> object:
+    if isinstance(obj, dict):
+        if len(obj) == 1 and NDARRAY in obj:
+            return obj[NDARRAY].numpy()
+        return type(obj)((k, from_plain(v)) for k, v in obj.items())
+    if isinstance(obj, list | tuple):
+        return type(obj)(from_plain(v) for v in obj)
+    return obj
+
+
 def save_checkpoint(run_dir: Path, state: dict) -> None:
-    atomic_write(run_dir / CHECKPOINT, lambda f: torch.save(state, f), mode="wb")
+    plain = to_plain(state)
+    atomic_write(run_dir / CHECKPOINT, lambda f: torch.save(plain, f), mode="wb")
 
 
 def load_checkpoint(run_dir: Path, cfg_hash: str) -> dict | None:
-    """The run's last checkpoint, if it is of this very config and code; else None (afresh)."""
+    """The run's last checkpoint, if it is of this very config and code; else None (afresh).
+
+    It is loaded with ``weights_only=True``: tensors and plain types, nothing that runs code.
+    A checkpoint holding anything else (a pickled object) is refused, renamed to ``REFUSED``
+    for whoever wants to look at it, and the run starts afresh."""
     path = run_dir / CHECKPOINT
     if not path.exists():
         return None
     try:
-        state = torch.load(path, weights_only=False, map_location="cpu")
+        state = from_plain(torch.load(path, weights_only=True, map_location="cpu"))
+    except pickle.UnpicklingError as exc:  # what weights_only raises for an object
+        first = next((ln for ln in str(exc).splitlines() if "global" in ln.lower()), "")
+        path.replace(run_dir / REFUSED)
+        print(f"mpac.train: refusing checkpoint {path}: it holds objects other than tensors and "
+              f"plain types, which loading would run ({first.strip() or type(exc).__name__}); "
+              f"kept as {REFUSED}, starting afresh", file=sys.stderr)  # fmt: skip
+        return None
     except Exception as exc:  # a checkpoint is renamed into place whole, but be safe
         print(f"mpac.train: ignoring unreadable checkpoint {path}: {exc}", file=sys.stderr)
         return None

@@ -12,6 +12,7 @@ import pandas as pd
 import pytest
 import torch
 
+from mpac.config import compose_config
 from tests.conftest import TIMING_COLUMNS, run_training
 
 ARGS = ["env=pendulum", "algo=mpac", "seed=5", "budget.epochs=4", "budget.steps_per_epoch=1000",
@@ -25,7 +26,7 @@ def start(run_dir: Path, *args: str) -> subprocess.Popen:
 
 
 def checkpoint_epoch(run_dir: Path) -> int:
-    return torch.load(run_dir / "checkpoint.pt", weights_only=False)["epoch"]
+    return torch.load(run_dir / "checkpoint.pt", weights_only=True)["epoch"]
 
 
 def kill_mid_epoch(proc: subprocess.Popen, run_dir: Path, after_epoch: int) -> pd.DataFrame:
@@ -52,7 +53,7 @@ def test_sigkill_then_rerun_gives_the_uninterrupted_curve(tmp_path):
 
     run_dir = tmp_path / "killed"
     seen = kill_mid_epoch(start(run_dir, *ARGS), run_dir, after_epoch=2)
-    checkpoint = torch.load(run_dir / "checkpoint.pt", weights_only=False)
+    checkpoint = torch.load(run_dir / "checkpoint.pt", weights_only=True)
     assert 2 <= checkpoint["epoch"] < 4
     resumed = run_training(run_dir, *ARGS).drop(columns=TIMING_COLUMNS)
 
@@ -79,7 +80,7 @@ def test_atari_resume_continues_with_every_row(game, tmp_path):
             "budget.eval_episodes=2", "budget.eval_max_steps=30"]  # fmt: skip
     run_dir = tmp_path / "run"
     seen = kill_mid_epoch(start(run_dir, *args), run_dir, after_epoch=1)
-    checkpoint = torch.load(run_dir / "checkpoint.pt", weights_only=False)
+    checkpoint = torch.load(run_dir / "checkpoint.pt", weights_only=True)
     resumed = run_training(run_dir, *args)
     assert list(resumed.epoch) == [0, 1, 2, 3]
     assert list(resumed.env_steps) == [0, 800, 1600, 2400]
@@ -103,3 +104,62 @@ def test_a_killed_peer_run_resumes_exactly(tmp_path):
     pd.testing.assert_frame_equal(resumed, reference)
     summary = json.loads((run_dir / "summary.json").read_text())
     assert summary["resumed"] and not (run_dir / "checkpoint.pt").exists()
+
+
+class _Evil:
+    """Unpickling it would create ``path``: code a checkpoint must not get to run."""
+
+    def __init__(self, path: Path):
+        self.path = path
+
+    def __reduce__(self):
+        return (Path.touch, (self.path,))
+
+
+def test_a_checkpoint_carrying_an_object_is_refused_and_the_run_starts_afresh(tmp_path, capfd):
+    from mpac.runfiles import REFUSED, load_checkpoint
+
+    run_dir, marker = tmp_path / "run", tmp_path / "pwned"
+    run_dir.mkdir()
+    (run_dir / "metrics.csv").write_text("epoch\n0\n")  # an earlier run's rows
+    torch.save({"config_hash": "x", "epoch": 1, "trainer": _Evil(marker)}, run_dir / "checkpoint.pt")
+
+    assert load_checkpoint(run_dir, "x") is None
+    message = capfd.readouterr().err.strip()
+    assert len(message.splitlines()) == 1 and "refusing checkpoint" in message, message
+    assert not marker.exists()  # nothing ran
+    assert (run_dir / "metrics.csv").read_text() == "epoch\n0\n"  # nothing lost, yet
+    assert (run_dir / REFUSED).exists() and not (run_dir / "checkpoint.pt").exists()
+
+    torch.save({"config_hash": "x", "trainer": _Evil(marker)}, run_dir / "checkpoint.pt")
+    args = [*ARGS[:3], "budget.epochs=1", "budget.steps_per_epoch=200", "budget.eval_episodes=2"]
+    afresh = run_training(run_dir, *args).drop(columns=TIMING_COLUMNS)
+    assert not marker.exists() and "refusing checkpoint" in capfd.readouterr().err
+    pd.testing.assert_frame_equal(
+        afresh, run_training(tmp_path / "clean", *args).drop(columns=TIMING_COLUMNS)
+    )
+
+
+@pytest.mark.parametrize("env_name", ["pendulum", "cartpole", "acrobot"])
+def test_env_state_loads_without_objects_and_continues_exactly(env_name, tmp_path):
+    """An env's snapshot goes through a weights_only checkpoint and steps on identically."""
+    import numpy as np
+
+    from mpac.envs import make_train_env
+    from mpac.runfiles import load_checkpoint, save_checkpoint
+
+    cfg = compose_config([f"env={env_name}", "algo=a2c", f"run_dir={tmp_path}"])
+    env, twin = make_train_env(cfg.env), make_train_env(cfg.env)
+    env.reset(list(range(cfg.env.num_envs)))
+    twin.reset([99] * cfg.env.num_envs)
+    rng = np.random.default_rng(0)
+    for _ in range(250):  # past a time limit or two
+        env.step(rng.integers(env.spec.n_actions, size=env.num_envs))
+    save_checkpoint(tmp_path, {"config_hash": "h", "env": env.get_state()})
+    twin.set_state(load_checkpoint(tmp_path, "h")["env"])
+    for _ in range(300):
+        actions = rng.integers(env.spec.n_actions, size=env.num_envs)
+        a, b = env.step(actions), twin.step(actions)
+        np.testing.assert_array_equal(a.obs, b.obs)
+        np.testing.assert_array_equal(a.reward, b.reward)
+        assert a.episode_returns == b.episode_returns

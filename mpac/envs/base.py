@@ -45,10 +45,20 @@ class VectorEnv(Protocol):
 
     def step(self, actions: np.ndarray) -> StepResult: ...
 
-    def get_state(self) -> bytes | None:
-        """A snapshot to continue from exactly, or None where the env cannot give one."""
+    def get_state(self) -> dict | None:
+        """A snapshot to continue from exactly, or None where the env cannot give one. Arrays
+        and plain types only (no objects), so that a checkpoint holding it loads with
+        ``torch.load(weights_only=True)`` (:func:`mpac.runfiles.load_checkpoint`)."""
         ...
 
-    def set_state(self, state: bytes) -> None: ...
+    def set_state(self, state: dict) -> None: ...
 
     def close(self) -> None: ...
+
+
+def generator_from_state(state: dict) -> np.random.Generator:
+    """A NumPy generator continuing from ``state`` (``generator.bit_generator.state``, a dict of
+    plain types), of the bit generator it names (PCG64 for gymnasium's)."""
+    bit_generator = getattr(np.random, state["bit_generator"])()
+    bit_generator.state = state
+    return np.random.Generator(bit_generator)

@@ -2,12 +2,10 @@
 
 from __future__ import annotations
 
-import pickle
-
 import gymnasium as gym
 import numpy as np
 
-from mpac.envs.base import EnvSpec, StepResult
+from mpac.envs.base import EnvSpec, StepResult, generator_from_state
 
 
 class DiscretePendulum(gym.ActionWrapper):
@@ -35,6 +33,39 @@ def _make_one(env_id: str, torque_bins: int | None) -> gym.Env:
     if env_id.startswith("Pendulum"):
         env = DiscretePendulum(env, torque_bins or 11)
     return env
+
+
+# What a step or reset changes in gymnasium's classic-control envs and the wrappers gym.make
+# puts around them, besides the generators: the physical state, CartPole's after-the-end counter,
+# TimeLimit's step count and OrderEnforcing's flag. Nothing else of theirs changes after make.
+_MUTABLE = ("state", "steps_beyond_terminated", "_elapsed_steps", "_has_reset")
+
+
+def _layers(env: gym.Env) -> list[gym.Env]:
+    """The wrappers from the outside in, then the env itself."""
+    layers = [env]
+    while isinstance(layers[-1], gym.Wrapper):
+        layers.append(layers[-1].env)
+    return layers
+
+
+def _env_state(env: gym.Env) -> dict:
+    """One env's mutable state, layer by layer, and its generators' states."""
+    copy = lambda v: v.copy() if isinstance(v, np.ndarray) else v  # noqa: E731
+    return {
+        "layers": [{k: copy(v) for k, v in vars(layer).items() if k in _MUTABLE}
+                   for layer in _layers(env)],
+        "np_random": env.unwrapped.np_random.bit_generator.state,
+        "action_space": env.action_space.np_random.bit_generator.state,
+    }  # fmt: skip
+
+
+def _set_env_state(env: gym.Env, state: dict) -> None:
+    for layer, values in zip(_layers(env), state["layers"], strict=True):
+        for key, value in values.items():
+            setattr(layer, key, value.copy() if isinstance(value, np.ndarray) else value)
+    env.unwrapped.np_random = generator_from_state(state["np_random"])
+    env.action_space._np_random = generator_from_state(state["action_space"])
 
 
 class ClassicVectorEnv:
@@ -78,12 +109,16 @@ class ClassicVectorEnv:
             self._obs.copy(), reward, terminated, truncated, final_obs, finished, done
         )
 
-    def get_state(self) -> bytes:
-        """Everything needed to continue exactly where we are (env states and RNGs)."""
-        return pickle.dumps((self.envs, self._returns, self._obs))
+    def get_state(self) -> dict:
+        """Everything needed to continue exactly where we are (env states and RNGs), as arrays
+        and plain types (no pickled objects)."""
+        return {"envs": [_env_state(env) for env in self.envs],
+                "returns": self._returns.copy(), "obs": self._obs.copy()}  # fmt: skip
 
-    def set_state(self, state: bytes) -> None:
-        self.envs, self._returns, self._obs = pickle.loads(state)
+    def set_state(self, state: dict) -> None:
+        for env, env_state in zip(self.envs, state["envs"], strict=True):
+            _set_env_state(env, env_state)
+        self._returns, self._obs = state["returns"].copy(), state["obs"].copy()
 
     def close(self) -> None:
         for env in self.envs:

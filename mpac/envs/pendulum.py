@@ -10,13 +10,11 @@ wrappers (about 30 us each).
 
 from __future__ import annotations
 
-import pickle
-
 import numpy as np
 from gymnasium.envs.classic_control.pendulum import DEFAULT_X, DEFAULT_Y
 from gymnasium.utils import seeding
 
-from mpac.envs.base import EnvSpec, StepResult
+from mpac.envs.base import EnvSpec, StepResult, generator_from_state
 
 # gymnasium's PendulumEnv defaults (g=10.0 as gym.make gives it), and Pendulum-v1's time limit
 MAX_SPEED, MAX_TORQUE, DT, G, M, L = 8.0, 2.0, 0.05, 10.0, 1.0, 1.0
@@ -87,14 +85,19 @@ class PendulumVectorEnv:
             self._obs(), reward, terminated, truncated, final_obs, finished, truncated.copy()
         )
 
-    def get_state(self) -> bytes:
-        """Everything needed to continue exactly where we are (the state and the generators)."""
-        return pickle.dumps((self._rngs, self._theta, self._theta_dot, self._elapsed,
-                             self._returns))  # fmt: skip
+    def get_state(self) -> dict:
+        """Everything needed to continue exactly where we are (the state and the generators),
+        as arrays and plain types: a checkpoint loads it without unpickling objects."""
+        return {
+            "rngs": [rng.bit_generator.state for rng in self._rngs],
+            "theta": self._theta.copy(), "theta_dot": self._theta_dot.copy(),
+            "elapsed": self._elapsed.copy(), "returns": self._returns.copy(),
+        }  # fmt: skip
 
-    def set_state(self, state: bytes) -> None:
-        loaded = pickle.loads(state)
-        self._rngs, self._theta, self._theta_dot, self._elapsed, self._returns = loaded
+    def set_state(self, state: dict) -> None:
+        self._rngs = [generator_from_state(s) for s in state["rngs"]]
+        self._theta, self._theta_dot = state["theta"].copy(), state["theta_dot"].copy()
+        self._elapsed, self._returns = state["elapsed"].copy(), state["returns"].copy()
 
     def close(self) -> None:
         pass
