@@ -6,6 +6,7 @@ preferences and their knobs. A problem raises :class:`ConfigError` with a one-li
 
 from __future__ import annotations
 
+import math
 import re
 import tempfile
 from dataclasses import dataclass, field
@@ -13,6 +14,7 @@ from enum import StrEnum
 from pathlib import Path
 from typing import Any
 
+import torch
 from hydra import compose, initialize_config_module
 from hydra.core.global_hydra import GlobalHydra
 from hydra.errors import HydraException, MissingConfigException
@@ -146,10 +148,15 @@ def compose_config(overrides: list[str]) -> DictConfig:
     for override in overrides:
         chosen = re.match(r"^[+~]*preferences=\[?([^\]]*)\]?$", override)
         unknown = [p for p in (chosen.group(1).split(",") if chosen else []) if p.strip()]
-        unknown = [p.strip() for p in unknown if p.strip() not in REGISTRY]
+        named = [p.strip() for p in unknown]
+        unknown = [p for p in named if p not in REGISTRY]
         if unknown:
             known = ", ".join(sorted(REGISTRY))
             raise ConfigError(f"unknown preference {unknown[0]!r}; known: {known}")
+        # Hydra would merge a twice-named preference into one, silently
+        twice = [p for i, p in enumerate(named) if p in named[:i]]
+        if twice:
+            raise ConfigError(f"preferences lists {twice[0]} twice")
     if not any(re.match(r"^[+~]*preferences=", o) for o in overrides):
         algo_choice = [o for o in overrides if re.match(r"^[+~]*algo=", o)]
         defaults = _compose(algo_choice).algo.get("default_preferences", [])
@@ -185,6 +192,14 @@ def validate(cfg: DictConfig) -> DictConfig:
     for key, allowed in CHOICES.items():
         if checked[key] not in allowed:
             fail(f"{key} must be one of {', '.join(allowed)}, got {checked[key]!r}")
+    if checked.device == "cuda" and not torch.cuda.is_available():
+        fail("device=cuda but torch sees no CUDA device; use device=cpu or device=auto")
+    bins = checked.env.torque_bins
+    if bins is not None and not checked.env.id.startswith("Pendulum"):
+        fail(f"env.torque_bins discretises Pendulum's torque; env {checked.env.name} has "
+             f"discrete actions already")  # fmt: skip
+    if bins is not None and bins < 2:
+        fail(f"env.torque_bins must be at least 2, got {bins}")
     if not 0 <= checked.seed <= MAX_SEED:  # the seeds mpac.seeding keeps apart
         fail(f"seed must be in 0..{MAX_SEED}, got {checked.seed}")
     for i, name in enumerate(checked.logger):
@@ -211,6 +226,9 @@ def validate(cfg: DictConfig) -> DictConfig:
             f"budget.steps_per_epoch ({checked.budget.steps_per_epoch}) must be a multiple of "
             f"algo.n_steps ({checked.algo.n_steps})"
         )
+    for key, value in checked.algo.items():
+        if isinstance(value, float) and not math.isfinite(value):
+            fail(f"algo.{key} must be finite, got {value}")
     for key in ("lr", "adam_eps", "lambda_lr", "reward_scale"):
         if not checked.algo[key] > 0:
             fail(f"algo.{key} must be > 0, got {checked.algo[key]}")
