@@ -60,6 +60,7 @@ class EnvConfig:
     hparams: Hparams = field(default_factory=Hparams)
     budgets: dict[str, Budget] = field(default_factory=dict)
     torque_bins: int | None = None
+    shared_trunk: bool = True
 
 
 @dataclass

@@ -313,7 +313,8 @@ def load_policy(path: str | Path) -> tuple[torch.nn.Module, dict[str, Any]]:
     try:
         state = torch.load(path, map_location="cpu", weights_only=True)
         meta = state["meta"]
-        policy = ActorCritic(meta["network"], tuple(meta["obs_shape"]), int(meta["n_actions"]))
+        policy = ActorCritic(meta["network"], tuple(meta["obs_shape"]), int(meta["n_actions"]),
+                              shared=meta.get("shared_trunk", True))  # fmt: skip
         policy.load_state_dict(state["policy"])
     except Exception as exc:  # torch raises many kinds for a bad file
         detail = str(exc).splitlines()[0] if str(exc) else type(exc).__name__

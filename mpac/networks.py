@@ -68,11 +68,13 @@ def make_trunk(network: str, obs_shape: tuple[int, ...], dropout: float = 0.0) -
 
 @dataclass
 class PolicyOutput:
-    """What one forward pass gives: action logits, state values and the shared features."""
+    """What one forward pass gives: action logits, state values, the actor's features (the
+    shared trunk's) and the critic's (the same tensor where the trunk is shared)."""
 
     logits: torch.Tensor
     value: torch.Tensor
     features: torch.Tensor
+    value_features: torch.Tensor
 
     @property
     def dist(self) -> torch.distributions.Categorical:
@@ -81,19 +83,31 @@ class PolicyOutput:
 
 
 class ActorCritic(nn.Module):
-    """A shared trunk with a policy head and a value head."""
+    """A policy head and a value head on one shared trunk (``shared=True``, the default), or
+    on two trunks of the same architecture (``shared=False``, ``env.shared_trunk=false``), as
+    Stable-Baselines3 builds actor and critic by default: then the value loss shapes only the
+    critic's trunk, and ``trunk`` is the actor's."""
 
-    def __init__(self, network: str, obs_shape: tuple[int, ...], n_actions: int):
+    def __init__(self, network: str, obs_shape: tuple[int, ...], n_actions: int,
+                 shared: bool = True):  # fmt: skip
         super().__init__()
         self.trunk = make_trunk(network, obs_shape)
         self.policy_head = orthogonal_init(nn.Linear(FEATURES, n_actions), 0.01)
         self.value_head = orthogonal_init(nn.Linear(FEATURES, 1), 1.0)
+        # made last, so that a shared network draws its initial weights as before
+        self.value_trunk = None if shared else make_trunk(network, obs_shape)
+
+    def value_features(self, obs: torch.Tensor) -> torch.Tensor:
+        """The critic's features: what V (and GAIL's V_gail) is a linear head on."""
+        return self.trunk(obs) if self.value_trunk is None else self.value_trunk(obs)
 
     def forward(self, obs: torch.Tensor) -> PolicyOutput:
         features = self.trunk(obs)
+        value_features = features if self.value_trunk is None else self.value_trunk(obs)
         return PolicyOutput(
-            self.policy_head(features), self.value_head(features).squeeze(-1), features
-        )
+            self.policy_head(features), self.value_head(value_features).squeeze(-1), features,
+            value_features,
+        )  # fmt: skip
 
     def logits(self, obs: torch.Tensor) -> torch.Tensor:
         return self.policy_head(self.trunk(obs))

@@ -106,7 +106,8 @@ class Trainer(Learner):
         self.eval_env = make_eval_env(cfg.env, cfg.budget.eval_episodes, num_threads=cfg.threads)
         self.spec = self.env.spec
         self.hp = LoopParams.of(cfg)
-        self.policy = ActorCritic(cfg.env.network, self.spec.obs_shape, self.spec.n_actions)
+        self.policy = ActorCritic(cfg.env.network, self.spec.obs_shape, self.spec.n_actions,
+                                   shared=cfg.env.shared_trunk)  # fmt: skip
         self.policy.to(self.device)
         if cfg.precision == "bf16" and cfg.env.network == "cnn":
             # oneDNN's bf16 convolutions are fastest channels-last (before any copy of the policy)
@@ -271,6 +272,7 @@ class Trainer(Learner):
                 "network": self.cfg.env.network,
                 "obs_shape": list(self.spec.obs_shape),
                 "n_actions": self.spec.n_actions,
+                "shared_trunk": self.cfg.env.shared_trunk,
                 "seed": self.cfg.seed,
             },  # fmt: skip
             "policy": self.policy.state_dict(),

@@ -23,7 +23,7 @@ from mpac.demos import play_policy
 from mpac.envs import EnvSpec, make_eval_env
 from mpac.networks import ActorCritic
 from mpac.preferences import PreferenceContext, build_preference
-from mpac.preferences.gail import Discriminator, discriminator_loss, gail_reward
+from mpac.preferences.gail import Discriminator, discriminator_loss, gail_reward, gail_violation
 from mpac.rollout import Rollout
 from tests.conftest import run_training
 from tests.demo_fixtures import PENDULUM, fixed_policy, write_demos
@@ -119,9 +119,11 @@ def test_gail_returns_are_n_step_returns_bootstrapped_with_v_gail(demo_file):
     assert torch.allclose(returns, expected, atol=1e-6)
 
 
-def test_violation_and_its_gradient_match_hand_computation(demo_file):
-    """d = -log pi(a|s) * A_gail and grad d = -A_gail * grad log pi, A_gail detached."""
-    gail = make_gail(demo_file)
+@pytest.mark.parametrize("reading", ["signed", "positive"])
+def test_violation_and_its_gradient_match_hand_computation(reading, demo_file):
+    """d = -log pi(a|s) * A_gail and grad d = -A_gail * grad log pi, A_gail detached; under
+    ``violation=positive`` with max(A_gail, 0) in place of A_gail."""
+    gail = make_gail(demo_file, violation=reading)
     batch, _ = hand_rollout()
     gail.returns = torch.tensor([1.0, -2.0, 0.5, 3.0, -0.25, 0.0])
     out = gail.policy[0](batch.flat_obs)
@@ -130,6 +132,10 @@ def test_violation_and_its_gradient_match_hand_computation(demo_file):
     d = gail.violation(batch, out)
     values = gail.value(out.features).detach()
     advantages = gail.returns - values
+    assert (advantages < 0).any() and (advantages > 0).any()  # the readings differ here
+    if reading == "positive":
+        advantages = advantages.clamp(min=0)
+        assert (d >= 0).all()
     log_pi = torch.log_softmax(logits.detach(), -1)
     a = batch.flat_actions
     assert torch.allclose(d, -log_pi[torch.arange(6), a] * advantages, atol=1e-6)
@@ -139,6 +145,26 @@ def test_violation_and_its_gradient_match_hand_computation(demo_file):
     by_hand = -(advantages[:, None] * (onehot - log_pi.exp())) / len(a)
     assert torch.allclose(logits.grad, by_hand, atol=1e-6)
     assert gail.value_head.weight.grad is None  # A_gail is a constant in d
+
+
+def test_violation_readings_against_numbers_worked_by_hand():
+    """pi(a|s) = 1/2, 1/4, 1/8 with A_gail = 2, -1, 0.5: d = ln 2 * 2, ln 4 * -1, ln 8 * 0.5
+    signed; the negative term is 0 under positive. Their means against the threshold 0.1:
+    signed ln 2 (2 - 2 + 1.5) / 3 = 0.347, positive ln 2 (2 + 1.5) / 3 = 0.809."""
+    log_prob = torch.log(torch.tensor([0.5, 0.25, 0.125]))
+    advantages = torch.tensor([2.0, -1.0, 0.5])
+    ln2 = math.log(2)
+    signed = gail_violation(log_prob, advantages, "signed")
+    positive = gail_violation(log_prob, advantages, "positive")
+    torch.testing.assert_close(signed, torch.tensor([2 * ln2, -2 * ln2, 1.5 * ln2]))
+    torch.testing.assert_close(positive, torch.tensor([2 * ln2, 0.0, 1.5 * ln2]))
+    assert math.isclose(float(signed.mean()), ln2 * 1.5 / 3, rel_tol=1e-6)
+    assert math.isclose(float(positive.mean()), ln2 * 3.5 / 3, rel_tol=1e-6)
+    # all advantages negative: signed d is negative (lambda falls), positive d is 0
+    assert (gail_violation(log_prob, -advantages.abs(), "signed") < 0).all()
+    assert not gail_violation(log_prob, -advantages.abs(), "positive").any()
+    with pytest.raises(ValueError, match="unknown GAIL violation"):
+        gail_violation(log_prob, advantages, "sometimes")
 
 
 def test_prepare_trains_the_discriminator_and_rewards_with_the_trained_one(demo_file):

@@ -122,7 +122,8 @@ def test_a_checkpoint_carrying_an_object_is_refused_and_the_run_starts_afresh(tm
     run_dir, marker = tmp_path / "run", tmp_path / "pwned"
     run_dir.mkdir()
     (run_dir / "metrics.csv").write_text("epoch\n0\n")  # an earlier run's rows
-    torch.save({"config_hash": "x", "epoch": 1, "trainer": _Evil(marker)}, run_dir / "checkpoint.pt")
+    evil = {"config_hash": "x", "epoch": 1, "trainer": _Evil(marker)}
+    torch.save(evil, run_dir / "checkpoint.pt")
 
     assert load_checkpoint(run_dir, "x") is None
     message = capfd.readouterr().err.strip()

@@ -26,7 +26,8 @@ How each setting maps (ours -> SB3):
 - network: ``CnnPolicy`` (SB3's ``NatureCNN``: the same layers as ours, frames / 255 by
   ``normalize_images``) or ``MlpPolicy`` with :class:`SharedMLP` (our 2x512 ReLU trunk), both
   with ``net_arch=[]`` and ``share_features_extractor=True``: one shared trunk, the policy and
-  value heads straight on its 512 features, as :class:`mpac.networks.ActorCritic`;
+  value heads straight on its 512 features, as :class:`mpac.networks.ActorCritic`
+  (``env.shared_trunk=false`` -> ``share_features_extractor=False``: two trunks, as ours then);
 - initialisation: ``ortho_init=True``, SB3's orthogonal init with our gains (sqrt 2 trunk, 0.01
   policy head, 1 value head, zero biases);
 - optimiser: ``torch.optim.Adam`` (``optimizer_class``; not SB3's default RMSprop) with
@@ -70,7 +71,7 @@ import torch
 from omegaconf import DictConfig
 from stable_baselines3 import A2C
 from stable_baselines3.common.logger import Logger
-from stable_baselines3.common.policies import ActorCriticPolicy
+from stable_baselines3.common.policies import ActorCriticPolicy, BaseModel
 from stable_baselines3.common.torch_layers import BaseFeaturesExtractor
 from stable_baselines3.common.vec_env.base_vec_env import VecEnv, VecEnvStepReturn
 from torch import nn
@@ -160,7 +161,8 @@ def make_sb3_a2c(
         "optimizer_class": torch.optim.Adam,
         "optimizer_kwargs": {"eps": algo.adam_eps},
         "net_arch": [],
-        "share_features_extractor": True,
+        # env.shared_trunk=false: separate actor and critic extractors, SB3's own default
+        "share_features_extractor": bool(cfg.env.shared_trunk),
         "ortho_init": True,
         "normalize_images": True,
     }
@@ -191,7 +193,8 @@ class EvalPolicy(nn.Module):
 
     def logits(self, obs: torch.Tensor) -> torch.Tensor:
         p = self.policy
-        features = p.extract_features(obs, p.pi_features_extractor)
+        # BaseModel's: ActorCriticPolicy's own gives both features where they are not shared
+        features = BaseModel.extract_features(p, obs, p.pi_features_extractor)
         return p.action_net(p.mlp_extractor.forward_actor(features))
 
 
@@ -205,9 +208,13 @@ def to_actor_critic(
     """Our :class:`ActorCritic` holding the SB3 policy's weights (they are the same layers)."""
     if list(policy.mlp_extractor.parameters()):
         raise ValueError("the SB3 policy has hidden layers after its trunk (net_arch != [])")
-    ours = ActorCritic(network, obs_shape, n_actions)
-    source = [*_layers(policy.features_extractor), policy.action_net, policy.value_net]
+    shared = policy.share_features_extractor
+    ours = ActorCritic(network, obs_shape, n_actions, shared=shared)
+    source = [*_layers(policy.pi_features_extractor), policy.action_net, policy.value_net]
     target = [*_layers(ours.trunk), ours.policy_head, ours.value_head]
+    if not shared:
+        source += _layers(policy.vf_features_extractor)
+        target += _layers(ours.value_trunk)
     if len(source) != len(target):
         raise ValueError(f"SB3 has {len(source)} layers, ours {len(target)}")
     with torch.no_grad():
@@ -325,7 +332,8 @@ class SB3A2C(Learner):
                                  spec.n_actions)  # fmt: skip
         meta = {"env": self.cfg.env.name, "env_id": spec.env_id, "network": self.cfg.env.network,
                 "obs_shape": list(spec.obs_shape), "n_actions": spec.n_actions,
-                "seed": self.cfg.seed, "peer": "stable-baselines3 A2C"}  # fmt: skip
+                "shared_trunk": self.cfg.env.shared_trunk, "seed": self.cfg.seed,
+                "peer": "stable-baselines3 A2C"}  # fmt: skip
         return {"meta": meta, "policy": policy.state_dict(), "preferences": {}, "multipliers": {}}
 
     def versions(self) -> dict[str, str]:

@@ -14,8 +14,11 @@ the GAIL reward, weighted by lambda_gail. Where the paper is silent (see paper/D
 - D is trained every update, before the policy, by one Adam step of binary cross-entropy on the
   rollout (label 0) against an equal number of demonstrated transitions (label 1);
 - the reward is ``-log(1 - D(s, a))`` (= softplus of the logit; a knob), computed after that step;
-- V_gail is a linear head on the policy's shared 512 features, trained by squared error to the
-  n-step GAIL returns (``auxiliary_loss``), bootstrapped like the task's returns.
+- V_gail is a linear head on the critic's 512 features (the shared trunk's; with
+  ``env.shared_trunk=false`` the value network's, where V is), trained by squared error to the
+  n-step GAIL returns (``auxiliary_loss``), bootstrapped like the task's returns;
+- ``violation: positive`` reads d with ``max(A_gail, 0)``, so that it cannot go negative
+  (:func:`gail_violation`; paper/CHOICES.md).
 """
 
 from __future__ import annotations
@@ -34,6 +37,25 @@ from mpac.rollout import Rollout
 from mpac.seeding import RunSeeds
 
 REWARDS = ("neg_log_one_minus_d", "log_d", "logit")
+VIOLATIONS = ("signed", "positive")
+
+
+def gail_violation(log_prob: torch.Tensor, advantages: torch.Tensor,
+                   reading: str = "signed") -> torch.Tensor:  # fmt: skip
+    """d_gail per transition, ``advantages`` detached (paper/CHOICES.md, "GAIL's violation").
+
+    - ``signed``: ``-log pi(a|s) * A_gail``, as the paper writes it. Negative wherever the
+      action did worse than V_gail expects, so its mean is often below the threshold and
+      lambda_gail falls back to 0;
+    - ``positive``: ``-log pi(a|s) * max(A_gail, 0)``: only transitions whose action the GAIL
+      reward favours, weighted by how little the policy uses it. It cannot go negative, so
+      lambda_gail climbs while the policy under-uses GAIL-advantageous actions.
+    """
+    if reading == "signed":
+        return -log_prob * advantages
+    if reading == "positive":
+        return -log_prob * advantages.clamp(min=0)
+    raise ValueError(f"unknown GAIL violation {reading!r}; known: {', '.join(VIOLATIONS)}")
 
 
 def gail_reward(logits: torch.Tensor, form: str = "neg_log_one_minus_d") -> torch.Tensor:
@@ -89,6 +111,7 @@ class GailConfig(PreferenceConfig):
     disc_steps: int = 1  # BCE steps per update
     demo_batch_size: int | None = None  # None = the rollout's n_steps * num_envs
     value_coef: float = 0.5  # weight of V_gail's squared error in the update
+    violation: str = "signed"  # d = -log pi * A_gail; positive: -log pi * max(A_gail, 0)
 
     def check(self) -> None:
         super().check()
@@ -101,6 +124,9 @@ class GailConfig(PreferenceConfig):
             raise ValueError(f"demo_batch_size must be > 0 or null, got {self.demo_batch_size}")
         if not self.value_coef >= 0:
             raise ValueError(f"value_coef must be >= 0, got {self.value_coef}")
+        if self.violation not in VIOLATIONS:
+            raise ValueError(f"violation must be one of {', '.join(VIOLATIONS)}, got "
+                             f"{self.violation!r}")  # fmt: skip
 
 
 class Gail(Preference):
@@ -127,7 +153,7 @@ class Gail(Preference):
         self.returns: torch.Tensor | None = None  # R_gail of the current batch, (T * N,)
 
     def value(self, features: torch.Tensor) -> torch.Tensor:
-        """V_gail(s) on the policy's shared features."""
+        """V_gail(s) on the critic's features."""
         return self.value_head(features).squeeze(-1).float()
 
     def prepare(self, batch: Rollout) -> dict[str, float]:
@@ -152,12 +178,12 @@ class Gail(Preference):
     @torch.no_grad()
     def gail_returns(self, batch: Rollout, rewards: torch.Tensor) -> torch.Tensor:
         """n-step returns of r_gail, bootstrapped with V_gail as the task's are with V."""
-        trunk = self.policy[0].trunk
-        last_values = self.value(trunk(batch.last_obs))
+        critic = self.policy[0].value_features
+        last_values = self.value(critic(batch.last_obs))
         final_values = torch.zeros_like(rewards)
         cut = batch.truncated & ~batch.terminated
         if cut.any():
-            final_values[cut] = self.value(trunk(batch.final_obs[cut]))
+            final_values[cut] = self.value(critic(batch.final_obs[cut]))
         return nstep_returns(rewards, batch.terminated, batch.truncated, final_values,
                              last_values, self.gamma)  # fmt: skip
 
@@ -165,12 +191,12 @@ class Gail(Preference):
         """A_gail(s, a) = R_gail - V_gail(s), detached."""
         if self.returns is None:
             raise RuntimeError("gail: violation() before prepare() on this batch")
-        return (self.returns - self.value(out.features)).detach()
+        return (self.returns - self.value(out.value_features)).detach()
 
     def violation(self, batch: Rollout, out: PolicyOutput) -> torch.Tensor:
         log_prob = out.dist.log_prob(batch.flat_actions)
-        return -log_prob * self.advantages(out)
+        return gail_violation(log_prob, self.advantages(out), self.cfg.violation)
 
     def auxiliary_loss(self, batch: Rollout, out: PolicyOutput) -> torch.Tensor:
         """V_gail's squared error to R_gail (it also shapes the shared features, as V's does)."""
-        return self.cfg.value_coef * (self.returns - self.value(out.features)).pow(2).mean()
+        return self.cfg.value_coef * (self.returns - self.value(out.value_features)).pow(2).mean()

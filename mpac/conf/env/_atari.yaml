@@ -1,6 +1,7 @@
 # ALE: the paper's appendix. 100 epochs x 6250 steps x 16 envs = 10M agent steps = 40M frames.
 kind: atari
 network: cnn
+shared_trunk: true  # actor and critic on one trunk; false: two trunks, as SB3 builds them
 num_envs: 16
 hparams:
   lr: 7.0e-4

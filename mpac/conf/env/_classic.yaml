@@ -1,6 +1,7 @@
 # Classic control: the paper's appendix ("Acrobot" section; used for Pendulum).
 kind: classic
 network: mlp
+shared_trunk: true  # actor and critic on one trunk; false: two trunks, as SB3 builds them
 num_envs: 8
 hparams:
   lr: 1.0e-4
