@@ -74,7 +74,11 @@ class PolicyOutput:
     logits: torch.Tensor
     value: torch.Tensor
     features: torch.Tensor
-    value_features: torch.Tensor
+    value_features: torch.Tensor | None = None  # None: the shared features
+
+    def __post_init__(self) -> None:
+        if self.value_features is None:
+            self.value_features = self.features
 
     @property
     def dist(self) -> torch.distributions.Categorical:
