@@ -42,44 +42,6 @@ def seed_everything(seed: int) -> None:
     torch.manual_seed(seed)
 
 
-class LeanAdam(torch.optim.Adam):
-    """``torch.optim.Adam`` (defaults but lr and eps), the same operations in the same order as
-    its single-tensor CPU step, so bit for bit the same parameters, but into a reused buffer
-    instead of two new tensors per parameter per step. Its state dict is Adam's."""
-
-    def __init__(self, params, lr: float, eps: float):
-        super().__init__(params, lr=lr, eps=eps)
-        self._denoms: dict[torch.Tensor, torch.Tensor] = {}
-
-    @torch.no_grad()
-    def step(self, closure=None):
-        if closure is not None:
-            raise ValueError("LeanAdam takes no closure")
-        for group in self.param_groups:
-            beta1, beta2 = group["betas"]
-            lr, eps = group["lr"], group["eps"]
-            for p in group["params"]:
-                if p.grad is None:
-                    continue
-                state = self.state[p]
-                if not state:
-                    state["step"] = torch.tensor(0.0, dtype=torch.get_default_dtype())
-                    state["exp_avg"] = torch.zeros_like(p, memory_format=torch.preserve_format)
-                    state["exp_avg_sq"] = torch.zeros_like(p, memory_format=torch.preserve_format)
-                denom = self._denoms.get(p)
-                if denom is None:
-                    denom = self._denoms[p] = torch.empty_like(p)
-                grad, exp_avg, exp_avg_sq = p.grad, state["exp_avg"], state["exp_avg_sq"]
-                state["step"] += 1
-                exp_avg.lerp_(grad, 1 - beta1)
-                exp_avg_sq.mul_(beta2).addcmul_(grad, grad, value=1 - beta2)
-                step = state["step"].item()
-                bias_correction2_sqrt = (1 - beta2**step) ** 0.5
-                torch.sqrt(exp_avg_sq, out=denom)
-                denom.div_(bias_correction2_sqrt).add_(eps)
-                p.addcdiv_(exp_avg, denom, value=-(lr / (1 - beta1**step)))
-
-
 class NonFiniteError(RuntimeError):
     """A loss, gradient or multiplier became NaN or infinite."""
 
@@ -149,7 +111,10 @@ class Trainer:
         for pref in self.preferences.values():
             params += [p for p in pref.parameters() if p.requires_grad]
         self.params = params
-        self.optimizer = LeanAdam(params, lr=cfg.algo.lr, eps=cfg.algo.adam_eps)
+        # fused: one kernel over all parameters; measured faster than foreach and than a
+        # hand-written single-tensor loop (bench/README.md)
+        self.optimizer = torch.optim.Adam(params, lr=cfg.algo.lr, eps=cfg.algo.adam_eps,
+                                          fused=True)  # fmt: skip
         self.eval_generator = torch.Generator().manual_seed(cfg.seed)
         self.autocast = (
             torch.autocast(self.device.type, dtype=torch.bfloat16)
@@ -177,7 +142,7 @@ class Trainer:
         final_values = torch.zeros((T, N))
         for t in range(T):
             obs[t] = self.obs
-            with torch.inference_mode():
+            with torch.inference_mode(), self.autocast:
                 logits = self.policy.logits(torch.from_numpy(obs[t]).to(dev)).float()
                 action = torch.multinomial(logits.softmax(-1), 1)[:, 0].cpu().numpy()
             step = self.env.step(action)
@@ -191,7 +156,9 @@ class Trainer:
             cut = step.truncated & ~step.terminated
             if cut.any():
                 cut_obs = torch.from_numpy(final_obs[t, cut]).to(dev)
-                final_values[t, torch.from_numpy(cut)] = self.policy(cut_obs).value.float().cpu()
+                with self.autocast:
+                    value = self.policy(cut_obs).value.float().cpu()
+                final_values[t, torch.from_numpy(cut)] = value
             stats.train_returns.extend(step.episode_returns)
             self.obs = step.obs
         self.env_steps += T * N
