@@ -56,6 +56,9 @@ class EnvConfig:
     hparams: Hparams = field(default_factory=Hparams)
     budgets: dict[str, Budget] = field(default_factory=dict)
     torque_bins: int | None = None
+    # ALE: the training envs step in this many groups, each while the next one's actions are
+    # computed (mpac.envs.atari); the same trajectories for any grouping
+    env_groups: int = 1
 
 
 @dataclass

@@ -19,7 +19,7 @@ import numpy as np
 import torch
 from omegaconf import DictConfig
 
-from mpac.envs import make_eval_env, make_train_env
+from mpac.envs import StepResult, make_eval_env, make_train_env
 from mpac.evaluate import evaluate
 from mpac.networks import ActorCritic
 from mpac.objective import LagrangeMultipliers, a2c_loss, mpac_loss
@@ -130,45 +130,77 @@ class Trainer:
     @torch.no_grad()
     def collect(self, stats: EpochStats) -> Rollout:
         """T steps of every env, gathered in NumPy buffers (a NumPy row copy costs ~1 us, a
-        torch indexing op ~5 us) and handed over as tensors once; acting in inference mode."""
+        torch indexing op ~5 us) and handed over as tensors once; acting in inference mode.
+
+        Where the env steps in groups (ALE), group g's actions for step t are computed while
+        group g-1 (or the last group, from step t-1) is stepping: every env still steps once per
+        step, the groups in a fixed order, on actions from its own latest observation."""
         T, N = self.hp.n_steps, self.hp.num_envs
-        dev = self.device
         obs = np.empty((T, N, *self.spec.obs_shape), dtype=self.spec.obs_dtype)
-        final_obs = np.zeros_like(obs)
-        actions = np.empty((T, N), dtype=np.int64)
-        rewards = np.empty((T, N), dtype=np.float32)
-        terminated = np.empty((T, N), dtype=np.bool_)
-        truncated = np.empty((T, N), dtype=np.bool_)
-        final_values = torch.zeros((T, N))
-        for t in range(T):
-            obs[t] = self.obs
-            with torch.inference_mode(), self.autocast:
-                logits = self.policy.logits(torch.from_numpy(obs[t]).to(dev)).float()
-                action = torch.multinomial(logits.softmax(-1), 1)[:, 0].cpu().numpy()
-            step = self.env.step(action)
-            actions[t] = action
-            rewards[t] = step.reward
-            terminated[t] = step.terminated
-            truncated[t] = step.truncated
-            ended = step.terminated | step.truncated
-            if ended.any():
-                final_obs[t, ended] = step.final_obs[ended]
-            cut = step.truncated & ~step.terminated
-            if cut.any():
-                cut_obs = torch.from_numpy(final_obs[t, cut]).to(dev)
-                with self.autocast:
-                    value = self.policy(cut_obs).value.float().cpu()
-                final_values[t, torch.from_numpy(cut)] = value
-            stats.train_returns.extend(step.episode_returns)
-            self.obs = step.obs
+        self._buffers = {
+            "obs": obs, "final_obs": np.zeros_like(obs),
+            "actions": np.empty((T, N), dtype=np.int64),
+            "rewards": np.empty((T, N), dtype=np.float32),
+            "terminated": np.empty((T, N), dtype=np.bool_),
+            "truncated": np.empty((T, N), dtype=np.bool_),
+            "final_values": torch.zeros((T, N)),
+        }  # fmt: skip
+        groups = getattr(self.env, "groups", None)
+        if groups is None or len(groups) == 1:
+            for t in range(T):
+                obs[t] = self.obs
+                step = self.env.step(self._act(obs[t], t, slice(None)))
+                self._record(t, slice(None), step, stats)
+                self.obs = step.obs
+        else:
+            for t in range(T):
+                for g, part in enumerate(groups):
+                    if t > 0:
+                        step = self.env.recv(g)
+                        self._record(t - 1, part, step, stats)
+                        obs[t, part] = step.obs
+                    else:
+                        obs[t, part] = self.obs[part]
+                    self.env.send(g, self._act(obs[t, part], t, part))
+            self.obs = np.empty_like(self.obs)
+            for g, part in enumerate(groups):
+                step = self.env.recv(g)
+                self._record(T - 1, part, step, stats)
+                self.obs[part] = step.obs
         self.env_steps += T * N
+        b, dev = self._buffers, self.device
         return Rollout(
-            torch.from_numpy(obs).to(dev), torch.from_numpy(actions).to(dev),
-            (torch.from_numpy(rewards) * self.hp.reward_scale).to(dev),
-            torch.from_numpy(terminated).to(dev), torch.from_numpy(truncated).to(dev),
-            torch.from_numpy(final_obs).to(dev), final_values.to(dev),
+            torch.from_numpy(obs).to(dev), torch.from_numpy(b["actions"]).to(dev),
+            (torch.from_numpy(b["rewards"]) * self.hp.reward_scale).to(dev),
+            torch.from_numpy(b["terminated"]).to(dev), torch.from_numpy(b["truncated"]).to(dev),
+            torch.from_numpy(b["final_obs"]).to(dev), b["final_values"].to(dev),
             torch.from_numpy(self.obs).to(dev),
         )  # fmt: skip
+
+    def _act(self, obs: np.ndarray, t: int, part: slice) -> np.ndarray:
+        """Sample actions for the envs ``part`` from their observations ``obs``."""
+        with torch.inference_mode(), self.autocast:
+            logits = self.policy.logits(torch.from_numpy(obs).to(self.device)).float()
+            action = torch.multinomial(logits.softmax(-1), 1)[:, 0].cpu().numpy()
+        self._buffers["actions"][t, part] = action
+        return action
+
+    def _record(self, t: int, part: slice, step: StepResult, stats: EpochStats) -> None:
+        """Store step ``t`` of the envs ``part``; bootstrap the value of truncated episodes."""
+        b = self._buffers
+        b["rewards"][t, part] = step.reward
+        b["terminated"][t, part] = step.terminated
+        b["truncated"][t, part] = step.truncated
+        ended = step.terminated | step.truncated
+        if ended.any():
+            b["final_obs"][t, part][ended] = step.final_obs[ended]
+        cut = step.truncated & ~step.terminated
+        if cut.any():
+            cut_obs = torch.from_numpy(step.final_obs[cut]).to(self.device)
+            with torch.inference_mode(), self.autocast:
+                value = self.policy(cut_obs).value.float().cpu()
+            b["final_values"][t, part][torch.from_numpy(cut)] = value
+        stats.train_returns.extend(step.episode_returns)
 
     # -- one update -------------------------------------------------------------------------
     def update(self, batch: Rollout, stats: EpochStats) -> None:

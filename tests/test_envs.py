@@ -63,6 +63,39 @@ def test_training_env_clips_rewards_and_ends_on_life_loss_eval_env_does_not():
     assert games_over_test >= 1
 
 
+@pytest.mark.parametrize("drive", ["step", "send/recv"])
+def test_envs_in_groups_step_exactly_as_one_vector_env(drive):
+    """Split into two native vector envs (the trainer's overlap of stepping and acting), the
+    same seeds and actions give the same observations, rewards, ends and game returns."""
+    whole = AtariVectorEnv("ALE/Breakout-v5", 4, training=True)
+    split = AtariVectorEnv("ALE/Breakout-v5", 4, training=True, groups=2)
+    np.testing.assert_array_equal(whole.reset([3, 4, 5, 6]), split.reset([3, 4, 5, 6]))
+    rng = np.random.default_rng(0)
+    returns_whole, returns_split, ends = [], [], 0
+    for _ in range(400):
+        actions = rng.integers(4, size=4)
+        a = whole.step(actions)
+        if drive == "step":
+            b = split.step(actions)
+            parts = [b]
+        else:  # group 1 steps while group 0's result is read, as in Trainer.collect
+            for g, part in enumerate(split.groups):
+                split.send(g, actions[part])
+            parts = [split.recv(g) for g in range(2)]
+        for name in ("obs", "reward", "terminated", "truncated", "final_obs", "episode_done"):
+            got = np.concatenate([getattr(p, name) for p in parts])
+            if name == "final_obs":  # read where an episode was cut only (bootstrapped); on a
+                # life loss ale-py's final_obs is not the shifted stack, in either layout
+                got, want = got[a.truncated], a.final_obs[a.truncated]
+            else:
+                want = getattr(a, name)
+            np.testing.assert_array_equal(want, got, err_msg=name)
+        returns_whole += a.episode_returns
+        returns_split += [r for p in parts for r in p.episode_returns]
+        ends += int(a.terminated.sum())
+    assert ends >= 4 and sorted(returns_whole) == sorted(returns_split)
+
+
 def test_pendulum_is_discretised_into_11_torques():
     env = ClassicVectorEnv("Pendulum-v1", 2, torque_bins=11)
     assert env.spec.n_actions == 11

@@ -20,7 +20,8 @@ def _classic(env_cfg: Any, num_envs: int) -> VectorEnv:
 
 def make_train_env(env_cfg: Any, num_threads: int = 0) -> VectorEnv:
     if env_cfg.kind == "atari":
-        return AtariVectorEnv(env_cfg.id, env_cfg.num_envs, training=True, num_threads=num_threads)
+        return AtariVectorEnv(env_cfg.id, env_cfg.num_envs, training=True, num_threads=num_threads,
+                              groups=env_cfg.get("env_groups", 1))  # fmt: skip
     return _classic(env_cfg, env_cfg.num_envs)
 
 

@@ -2,6 +2,7 @@
 kind: atari
 network: cnn
 num_envs: 16
+env_groups: 2  # step one half of the envs while acting for the other (mpac.envs.atari)
 hparams:
   lr: 7.0e-4
   entropy_coef: 0.01
