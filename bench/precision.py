@@ -1,29 +1,31 @@
 """Does bf16 autocast change learning? fp32 and bf16 learning curves side by side over seeds.
 
-    python -m bench.precision [--env pendulum] [--algo mpac] [--seeds 5] [--epochs 20]
-        [--steps-per-epoch 1000] [--jobs 2] [--runs-dir /tmp/mpac-precision]
+    python -m bench.precision [--env ms_pacman,seaquest] [--algo a2c] [--seeds 10] [--epochs 6]
+        [--steps-per-epoch 400] [--eval-episodes 3] [--jobs 2] [--name precision_ale]
+        [--runs-dir /tmp/mpac-precision] [--finished-only]
 
-Trains ``--seeds`` seeds of each precision with ``python -m mpac.train`` (``threads=1``, ``--jobs``
-at a time), then compares two scores per run: the final return (mean of the last three
-evaluations) and the area under the curve (mean of every evaluation after the first). For each the
-difference of means bf16 - fp32 is reported with a 95% bootstrap interval and an exact
-two-sided permutation test (all splits of the 2n runs into two groups of n; no normality assumed,
-unlike a Welch test), beside the seed-to-seed spread. Writes ``results/bench/precision.{csv,md}``
-(summary) and ``precision_curves.csv`` (every evaluation of every run).
+Trains ``--seeds`` seeds of each precision per env with ``python -m mpac.train`` (``threads=1``,
+``--jobs`` at a time; a finished run is reused), then scores each run twice: ``area``, the mean of
+the evaluations after step 0, and ``final``, the last evaluation. Per env and score: the
+difference bf16 - fp32 paired by seed with its 95% bootstrap interval, and P(bf16 > fp32) with
+its stratified bootstrap interval (:mod:`mpac.report.stats`). ``no_difference`` holds where the
+difference's interval covers 0 and P(bf16 > fp32)'s covers 0.5. ``--finished-only`` trains
+nothing and compares the seeds whose two runs are done. Writes
+``results/bench/<name>.{csv,md}`` and ``<name>_curves.csv`` (every evaluation of every run).
 """
 
 from __future__ import annotations
 
 import argparse
-import itertools
 import subprocess
 import sys
 import time
 from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
 
-import numpy as np
 import pandas as pd
+
+from mpac.report.stats import bootstrap_ci, poi_ci
 
 ROOT = Path(__file__).resolve().parent.parent
 PRECISIONS = ("fp32", "bf16")
@@ -41,101 +43,96 @@ def train(run_dir: Path, overrides: list[str]) -> pd.DataFrame:
 
 def scores(curve: pd.DataFrame) -> dict[str, float]:
     returns = curve.sort_values("epoch").eval_return_mean.to_numpy()
-    return {"final": float(returns[-3:].mean()), "auc": float(returns[1:].mean())}
+    return {"area": float(returns[1:].mean()), "final": float(returns[-1])}
 
 
-def permutation_p(a: np.ndarray, b: np.ndarray) -> float:
-    """Exact two-sided p of |mean(a) - mean(b)| over every relabelling of the pooled runs."""
-    pooled = np.concatenate([a, b])
-    observed = abs(a.mean() - b.mean())
-    count = total = 0
-    for chosen in itertools.combinations(range(len(pooled)), len(a)):
-        mask = np.zeros(len(pooled), dtype=bool)
-        mask[list(chosen)] = True
-        count += abs(pooled[mask].mean() - pooled[~mask].mean()) >= observed - 1e-12
-        total += 1
-    return count / total
-
-
-def bootstrap_ci(
-    a: np.ndarray, b: np.ndarray, n: int = 20_000, seed: int = 0
-) -> tuple[float, float]:
-    """95% percentile interval of mean(b) - mean(a), resampling each group's runs."""
-    rng = np.random.default_rng(seed)
-    diffs = rng.choice(b, (n, len(b))).mean(1) - rng.choice(a, (n, len(a))).mean(1)
-    low, high = np.percentile(diffs, [2.5, 97.5])
-    return float(low), float(high)
-
-
-def compare(table: pd.DataFrame) -> list[dict]:
+def compare(runs: pd.DataFrame) -> list[dict]:
+    """Per env and score: bf16 - fp32 paired by seed, and P(bf16 > fp32), with intervals."""
     out = []
-    for score in ("final", "auc"):
-        a = table[table.precision == "fp32"][score].to_numpy()
-        b = table[table.precision == "bf16"][score].to_numpy()
-        low, high = bootstrap_ci(a, b)
-        out.append({
-            "score": score, "fp32_mean": a.mean(), "fp32_std": a.std(ddof=1),
-            "bf16_mean": b.mean(), "bf16_std": b.std(ddof=1), "diff": b.mean() - a.mean(),
-            "ci95_low": low, "ci95_high": high, "permutation_p": permutation_p(a, b),
-            "within_noise": bool(low <= 0 <= high),
-        })  # fmt: skip
+    for env, group in runs.groupby("env", sort=False):
+        for score in ("area", "final"):
+            table = group.pivot(index="seed", columns="precision", values=score).dropna()
+            a, b = table["fp32"].to_numpy(), table["bf16"].to_numpy()
+            diff = bootstrap_ci(b - a)
+            poi = poi_ci(b, a)
+            out.append({
+                "env": env, "score": score, "seeds": len(table),
+                "fp32_mean": a.mean(), "fp32_std": a.std(ddof=1), "bf16_mean": b.mean(),
+                "bf16_std": b.std(ddof=1), "diff": diff.mean, "diff_low": diff.low,
+                "diff_high": diff.high, "p_bf16_better": poi.mean, "p_low": poi.low,
+                "p_high": poi.high,
+                "no_difference": bool(diff.low <= 0 <= diff.high and poi.low <= 0.5 <= poi.high),
+            })  # fmt: skip
     return out
 
 
 def main(argv: list[str] | None = None) -> pd.DataFrame:
     argv = sys.argv[1:] if argv is None else argv
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--env", default="pendulum")
-    parser.add_argument("--algo", default="mpac")
-    parser.add_argument("--seeds", type=int, default=5)
-    parser.add_argument("--epochs", type=int, default=20)
-    parser.add_argument("--steps-per-epoch", type=int, default=1000)
-    parser.add_argument("--eval-episodes", type=int, default=10)
+    parser.add_argument("--env", default="ms_pacman,seaquest", help="comma-separated")
+    parser.add_argument("--algo", default="a2c")
+    parser.add_argument("--seeds", type=int, default=10)
+    parser.add_argument("--epochs", type=int, default=6)
+    parser.add_argument("--steps-per-epoch", type=int, default=400)
+    parser.add_argument("--eval-episodes", type=int, default=3)
     parser.add_argument("--jobs", type=int, default=2)
+    parser.add_argument("--name", default="precision_ale", help="output file stem")
+    parser.add_argument("--finished-only", action="store_true")
     parser.add_argument("--runs-dir", type=Path, default=Path("/tmp/mpac-precision"))
     parser.add_argument("--out", type=Path, default=ROOT / "results" / "bench")
     args = parser.parse_args(argv)
-    base = [f"env={args.env}", f"algo={args.algo}", f"budget.epochs={args.epochs}",
-            f"budget.steps_per_epoch={args.steps_per_epoch}",
-            f"budget.eval_episodes={args.eval_episodes}"]  # fmt: skip
-    jobs = [(p, s) for s in range(args.seeds) for p in PRECISIONS]
+    envs = args.env.split(",")
+    budget = [f"algo={args.algo}", f"budget.epochs={args.epochs}",
+              f"budget.steps_per_epoch={args.steps_per_epoch}",
+              f"budget.eval_episodes={args.eval_episodes}"]  # fmt: skip
+    jobs = [(e, p, s) for e in envs for s in range(args.seeds) for p in PRECISIONS]
     start = time.perf_counter()
 
-    def run(job: tuple[str, int]) -> pd.DataFrame:
-        precision, seed = job
-        run_dir = args.runs_dir / f"{args.env}-{args.algo}-{precision}-seed{seed}"
-        curve = train(run_dir, [*base, f"seed={seed}", f"precision={precision}"])
-        return curve.assign(precision=precision, seed=seed)
+    def run_dir(job: tuple[str, str, int]) -> Path:
+        env, precision, seed = job
+        return args.runs_dir / f"{env}-{args.algo}-{precision}-seed{seed}"
+
+    if args.finished_only:
+        done = {j for j in jobs if (run_dir(j) / "summary.json").exists()}
+        jobs = [j for j in jobs if all((j[0], p, j[2]) in done for p in PRECISIONS)]
+
+    def run(job: tuple[str, str, int]) -> pd.DataFrame:
+        env, precision, seed = job
+        overrides = [f"env={env}", *budget, f"seed={seed}", f"precision={precision}"]
+        return train(run_dir(job), overrides).assign(env=env, precision=precision, seed=seed)
 
     with ThreadPoolExecutor(args.jobs) as pool:
         curves = pd.concat(list(pool.map(run, jobs)), ignore_index=True)
     runs = pd.DataFrame([
-        {"precision": p, "seed": s, **scores(c), "sps": float(c.sps.iloc[1:].median())}
-        for (p, s), c in curves.groupby(["precision", "seed"])
+        {"env": e, "precision": p, "seed": s, **scores(c), "sps": float(c.sps.iloc[1:].median())}
+        for (e, p, s), c in curves.groupby(["env", "precision", "seed"], sort=False)
     ])  # fmt: skip
     summary = pd.DataFrame(compare(runs))
     args.out.mkdir(parents=True, exist_ok=True)
-    keep = ["precision", "seed", "epoch", "env_steps", "eval_return_mean", "sps"]
-    curves[keep].to_csv(args.out / "precision_curves.csv", index=False)
-    summary.to_csv(args.out / "precision.csv", index=False)
-    sps = runs.groupby("precision").sps.median()
-    mean_curve = curves.groupby(["precision", "epoch"]).eval_return_mean.mean().unstack(0)
-    step = max(1, len(mean_curve) // 10)
+    keep = ["env", "precision", "seed", "epoch", "env_steps", "eval_return_mean", "sps"]
+    curves[keep].to_csv(args.out / f"{args.name}_curves.csv", index=False)
+    summary.to_csv(args.out / f"{args.name}.csv", index=False)
+    sps = runs.groupby(["env", "precision"]).sps.median().unstack()
+    mean_curve = curves.groupby(["env", "precision", "epoch"]).eval_return_mean.mean().unstack()
+    verdict = bool(summary.no_difference.all())
     text = "\n".join([
-        f"# fp32 vs bf16 autocast: {args.env}, {args.algo}, {args.seeds} seeds, "
+        f"# fp32 vs bf16 autocast: {', '.join(envs)}; {args.algo}; seeds 0-{args.seeds - 1}; "
         f"{args.epochs} x {args.steps_per_epoch} steps x envs",
         "", f"Command: `python -m bench.precision {' '.join(argv)}`", "",
-        f"Median training steps/s (threads=1, {args.jobs} jobs at once, shared machine): "
-        f"fp32 {sps.get('fp32', float('nan')):.0f}, bf16 {sps.get('bf16', float('nan')):.0f}. "
-        f"This invocation took {time.perf_counter() - start:.0f} s (finished runs are reused).",
-        "",
-        "Mean evaluation return over seeds, by epoch (how far learning got in this budget):", "",
-        mean_curve.iloc[::step].T.to_markdown(floatfmt=".0f"), "",
-        "Per run:", "", runs.to_markdown(index=False, floatfmt=".1f"), "",
-        "bf16 - fp32 (final: mean of the last 3 evaluations; auc: mean of evaluations 1..):", "",
+        "Scores: area = mean of the evaluations after step 0, final = the last evaluation. "
+        "diff = bf16 - fp32 paired by seed (95% bootstrap interval); P(bf16 > fp32) with its "
+        "stratified bootstrap interval. No difference: 0 in the first and 0.5 in the second.", "",
         summary.to_markdown(index=False, floatfmt=".3f"), "",
+        f"Verdict: {'no detectable difference' if verdict else 'a difference, or too few runs'}"
+        f" ({len(runs)} runs).", "",
+        f"Median training steps/s (threads=1, {args.jobs} jobs at once, shared machine; this "
+        f"invocation {time.perf_counter() - start:.0f} s, finished runs reused):", "",
+        sps.to_markdown(floatfmt=".0f"), "",
+        "Mean evaluation return over seeds, by epoch:", "",
+        mean_curve.to_markdown(floatfmt=".0f"), "",
+        "Per run:", "", runs.to_markdown(index=False, floatfmt=".1f"), "",
     ])  # fmt: skip
-    (args.out / "precision.md").write_text(text)
+    (args.out / f"{args.name}.md").write_text(text)
     print(text)
     return summary
 

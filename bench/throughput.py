@@ -12,9 +12,16 @@ last about ``--seconds``), never evaluation. Rows:
   reference, gail; on a synthetic demonstration file of random play: content does not change the
   cost), ``ours/a2c-bf16`` (``precision=bf16``): :class:`mpac.trainer.Trainer`'s
   ``collect`` + ``update``;
-- the same with ``+patch`` (``bench/trainer_speedups.patch`` applied to a copy) or, once the
-  patch is in, ``-prepatch`` (it reversed: the trainer before it);
+- named switches, each one default turned back: ``ours/a2c-no-overlap`` (``env.env_groups=1``:
+  no env stepping during acting), ``ours/a2c-foreach-adam`` (torch's foreach Adam for the fused
+  one);
+- ``ours/a2c@<tag>`` (``--baseline``, default ``pre-round``): the trainer of that git tag, checked
+  out with ``git worktree`` (a tag that cannot be checked out or imported stops the benchmark), on
+  one group of envs as it was;
 - ``sb3/a2c``: Stable-Baselines3 A2C, same envs, network and optimiser (:mod:`bench.sb3_side`);
+- ``sb3/a2c-user``: Stable-Baselines3 A2C as a user runs it: its defaults, ``make_atari_env`` +
+  ``DummyVecEnv`` + ``VecFrameStack(4)`` with 16 envs and ``CnnPolicy`` (Pong), or
+  ``make_vec_env`` of 8 continuous Pendulums and a 2x512 ``MlpPolicy``;
 - ``floor/env`` (our env adapter stepped with random actions), ``floor/act`` (a forward pass and
   a sampled action per step), ``floor/update`` (the A2C update on one batch: the bootstrap value of
   the last observations, forward + backward, gradient clip, the trainer's Adam) and
@@ -28,7 +35,8 @@ last about ``--seconds``), never evaluation. Rows:
   loop, which our Pendulum adapter replaces by arrays).
 
 Ratios are formed within each round (side by side) and their median reported: ``vs_sb3`` (steps/s
-over SB3 A2C's), ``cost_vs_a2c`` (time per step over our A2C's of the same build) and ``vs_floor``
+over SB3 A2C's on the same settings), ``vs_sb3_user`` (over ``sb3/a2c-user``'s), ``cost_vs_a2c``
+(time per step over our A2C's of the same build) and ``vs_floor``
 (steps/s over the matching floor's). Results go to ``results/bench/throughput.{csv,md,json}``, and
 each env's also to ``throughput_<env>.*`` (so a run of one env leaves the other's in place).
 """
@@ -42,7 +50,6 @@ import importlib.util
 import json
 import os
 import platform
-import shutil
 import subprocess
 import sys
 import tempfile
@@ -62,12 +69,12 @@ from mpac.networks import ActorCritic
 from mpac.objective import a2c_loss
 
 ROOT = Path(__file__).resolve().parent.parent
-PATCH = Path(__file__).resolve().parent / "trainer_speedups.patch"
+BASELINE_TAG = "pre-round"  # the commit before the issue-14 speed-ups
 ENVS = ("pong", "pendulum")
 DEMO_TRANSITIONS = 512
 
 # name -> (columns of the table); the test checks every one is there.
-RATIOS = ("vs_sb3", "cost_vs_a2c", "vs_floor")
+RATIOS = ("vs_sb3", "vs_sb3_user", "cost_vs_a2c", "vs_floor")
 COLUMNS = ("env", "row", "sps", "sps_min", "sps_max", "ms_per_update", "cpu_sps", "updates",
            "repeats", *RATIOS, *(f"{r}_cpu" for r in RATIOS))  # fmt: skip
 
@@ -123,38 +130,24 @@ def make_demo_file(env: str, out: Path, transitions: int = DEMO_TRANSITIONS) -> 
     return out
 
 
-def load_patched_trainer(patch: Path = PATCH, reverse: bool = False) -> ModuleType | None:
-    """``mpac.trainer`` with ``patch`` applied (or reversed) to a temporary copy; None if it
-    does not apply."""
-    import mpac.trainer
-
-    if not patch.exists():
-        return None
-    tmp = Path(tempfile.mkdtemp(prefix="mpac-bench-patch-"))
-    target = tmp / "mpac" / "trainer.py"
-    target.parent.mkdir()
-    shutil.copy(mpac.trainer.__file__, target)
-    direction = "--reverse" if reverse else "--forward"
-    result = subprocess.run(["patch", "-p1", "-d", str(tmp), direction, "-s", "-f", "-i",
-                             str(patch)], capture_output=True, text=True)  # fmt: skip
-    if result.returncode != 0:
-        return None
-    name = f"mpac_trainer_{patch.stem}{'_reversed' if reverse else ''}"
-    spec = importlib.util.spec_from_file_location(name, target)
+def baseline_trainer(tag: str, checkout: Path) -> ModuleType:
+    """``mpac/trainer.py`` as of git tag ``tag``, from a ``git worktree`` at ``checkout`` (the
+    rest of ``mpac`` is this tree's). Raises if the tag cannot be checked out or imported."""
+    result = subprocess.run(["git", "-C", str(ROOT), "worktree", "add", "--detach", "--force",
+                             str(checkout), tag], capture_output=True, text=True)  # fmt: skip
+    if result.returncode:
+        raise RuntimeError(f"bench: cannot check out baseline {tag!r}: {result.stderr.strip()}")
+    name = f"mpac_trainer_at_{tag.replace('-', '_')}"
+    spec = importlib.util.spec_from_file_location(name, checkout / "mpac" / "trainer.py")
     module = importlib.util.module_from_spec(spec)
-    sys.modules[spec.name] = module  # dataclasses look their module up there
+    sys.modules[name] = module
     spec.loader.exec_module(module)
     return module
 
 
-def patch_variant(patch: Path = PATCH) -> tuple[str, ModuleType] | None:
-    """The trainer build to compare ours with: ``+patch`` (the patch applied to a copy) while it
-    is not applied, ``-prepatch`` (it reversed) once it is; None if neither applies."""
-    module = load_patched_trainer(patch)
-    if module is not None:
-        return "+patch", module
-    module = load_patched_trainer(patch, reverse=True)
-    return None if module is None else ("-prepatch", module)
+def remove_worktree(checkout: Path) -> None:
+    subprocess.run(["git", "-C", str(ROOT), "worktree", "remove", "--force", str(checkout)],
+                   capture_output=True)  # fmt: skip
 
 
 def update_row(name: str, overrides: list[str]) -> Row:
@@ -173,8 +166,12 @@ def update_row(name: str, overrides: list[str]) -> Row:
     return Row(name, run, steps)
 
 
-def trainer_row(name: str, trainer_module: ModuleType, overrides: list[str], **kw) -> Row:
+def trainer_row(name: str, trainer_module: ModuleType, overrides: list[str],
+                tweak: Callable | None = None, **kw) -> Row:  # fmt: skip
+    """Our collect + update; ``tweak(trainer)``, if given, switches a default off."""
     trainer = trainer_module.Trainer(compose_config(overrides))
+    if tweak is not None:
+        tweak(trainer)
     stats = trainer_module.EpochStats()
     steps = trainer.cfg.algo.n_steps * trainer.cfg.env.num_envs
 
@@ -200,6 +197,38 @@ def sb3_row(env: str, threads: int) -> Row:
         model.learn(k * steps, reset_num_timesteps=model.num_timesteps == 0)
 
     return Row("sb3/a2c", run, steps, sb3=True)
+
+
+def sb3_user_row(env: str, threads: int) -> Row:
+    """SB3 A2C as its documentation runs it: its own env wrappers and its default settings."""
+    import ale_py
+    import gymnasium as gym
+    from stable_baselines3 import A2C
+    from stable_baselines3.common.env_util import make_atari_env, make_vec_env
+    from stable_baselines3.common.vec_env import VecFrameStack
+
+    torch.set_num_threads(threads)
+    if env == "pong":
+        gym.register_envs(ale_py)
+        vec = VecFrameStack(make_atari_env("PongNoFrameskip-v4", n_envs=16, seed=0), n_stack=4)
+        model = A2C("CnnPolicy", vec, device="cpu", seed=0)
+    else:
+        vec = make_vec_env("Pendulum-v1", n_envs=8, seed=0)
+        model = A2C("MlpPolicy", vec, device="cpu", seed=0,
+                    policy_kwargs={"net_arch": [512, 512]})  # fmt: skip
+    steps = model.n_steps * vec.num_envs
+
+    def run(k: int) -> None:
+        model.learn(k * steps, reset_num_timesteps=model.num_timesteps == 0)
+
+    return Row("sb3/a2c-user", run, steps)
+
+
+def foreach_adam(trainer) -> None:
+    """The switch off torch's fused Adam: its foreach implementation, same settings."""
+    group = trainer.optimizer.param_groups[0]
+    trainer.optimizer = torch.optim.Adam(trainer.params, lr=group["lr"], eps=group["eps"],
+                                         foreach=True)  # fmt: skip
 
 
 # -- floors -----------------------------------------------------------------------------------
@@ -259,11 +288,7 @@ def update_floor(cfg, policy: ActorCritic, batch: torch.Tensor, last: torch.Tens
         last = last.contiguous(memory_format=torch.channels_last)
     algo = cfg.algo
     params = list(net.parameters())
-    import mpac.trainer
-
-    # the trainer's own optimiser class where it has one (bit-identical to, and faster than, Adam)
-    adam = getattr(mpac.trainer, "LeanAdam", torch.optim.Adam)
-    optimizer = adam(params, lr=algo.lr, eps=algo.adam_eps)
+    optimizer = torch.optim.Adam(params, lr=algo.lr, eps=algo.adam_eps, fused=True)  # the trainer's
     autocast = torch.autocast("cpu", dtype=torch.bfloat16) if bf16 else contextlib.nullcontext()
 
     def run(k: int) -> None:
@@ -287,10 +312,11 @@ def raw_env_row(cfg, threads: int) -> Row:
     T, N = cfg.algo.n_steps, cfg.env.num_envs
     rng = np.random.default_rng(1)
     if cfg.env.kind == "atari":
-        adapter = make_train_env(cfg.env, num_threads=threads)
-        raw = adapter.env
+        one_group = cfg.env.copy()
+        one_group.env_groups = 1
+        (raw,) = make_train_env(one_group, num_threads=threads).envs
         raw.reset(seed=np.arange(N, dtype=np.int64))
-        n = adapter.spec.n_actions
+        n = raw.single_action_space.n
 
         def run(k: int) -> None:
             for _ in range(k * T):
@@ -318,7 +344,7 @@ def raw_env_row(cfg, threads: int) -> Row:
 
 
 def build_rows(
-    env: str, threads: int, demos: Path | None, variant: tuple[str, ModuleType] | None
+    env: str, threads: int, demos: Path | None, baseline: tuple[str, ModuleType] | None
 ) -> list[Row]:
     import mpac.trainer
 
@@ -326,24 +352,30 @@ def build_rows(
     a2c = [*base, "algo=a2c"]
     ec = [*base, "algo=mpac", "preferences=[entropy,conserve]"]
     every = [*base, "algo=mpac", "preferences=[entropy,conserve,reference,gail]", f"demos={demos}"]
-    builds = [("", mpac.trainer)] + ([variant] if variant is not None else [])
-    rows: list[Row] = []
-    for suffix, module in builds:
-        baseline = f"ours/a2c{suffix}"
-        rows += [
-            trainer_row(baseline, module, a2c, floor="floor/sum", sb3=True, baseline=baseline),
-            trainer_row(f"ours/mpac-ec{suffix}", module, ec, floor="floor/sum-mpac-ec",
-                        baseline=baseline),
-        ]  # fmt: skip
-        if demos is not None:
-            rows.append(trainer_row(f"ours/mpac-all{suffix}", module, every,
-                                    floor="floor/sum-mpac-all", baseline=baseline))  # fmt: skip
-        rows.append(trainer_row(f"ours/a2c-bf16{suffix}", module, [*a2c, "precision=bf16"],
-                                floor="floor/sum-bf16", sb3=True, baseline=baseline))  # fmt: skip
+    ours = "ours/a2c"
+    rows = [
+        trainer_row(ours, mpac.trainer, a2c, floor="floor/sum", sb3=True, baseline=ours),
+        trainer_row("ours/mpac-ec", mpac.trainer, ec, floor="floor/sum-mpac-ec", baseline=ours),
+    ]
+    if demos is not None:
+        rows.append(trainer_row("ours/mpac-all", mpac.trainer, every, floor="floor/sum-mpac-all",
+                                baseline=ours))  # fmt: skip
+    rows.append(trainer_row("ours/a2c-bf16", mpac.trainer, [*a2c, "precision=bf16"],
+                            floor="floor/sum-bf16", sb3=True, baseline=ours))  # fmt: skip
+    if env == "pong":
+        rows.append(trainer_row("ours/a2c-no-overlap", mpac.trainer, [*a2c, "env.env_groups=1"],
+                                sb3=True, baseline=ours))  # fmt: skip
+    rows.append(trainer_row("ours/a2c-foreach-adam", mpac.trainer, a2c, tweak=foreach_adam,
+                            sb3=True, baseline=ours))  # fmt: skip
+    if baseline is not None:
+        tag, module = baseline
+        old = [*a2c, "env.env_groups=1"] if env == "pong" else a2c
+        rows.append(trainer_row(f"ours/a2c@{tag}", module, old, sb3=True, baseline=ours))
     rows.append(update_row("floor/update-mpac-ec", ec))
     if demos is not None:
         rows.append(update_row("floor/update-mpac-all", every))
     rows.append(sb3_row(env, threads))
+    rows.append(sb3_user_row(env, threads))
     rows += floor_rows(env, threads)
     return rows
 
@@ -396,7 +428,7 @@ def add_floor_sums(rows: list[Row]) -> list[Row]:
 
 def table(env: str, rows: list[Row]) -> list[dict]:
     by = {r.name: r for r in rows}
-    sb3 = by.get("sb3/a2c")
+    sb3, sb3_user = by.get("sb3/a2c"), by.get("sb3/a2c-user")
 
     def paired(num: Row, den: Row, cpu: bool) -> float:
         """Median over rounds of den's time / num's time (= num's steps/s over den's)."""
@@ -417,6 +449,8 @@ def table(env: str, rows: list[Row]) -> list[dict]:
         for suffix, cpu in (("", False), ("_cpu", True)):
             if row.name.startswith("ours/") and sb3 is not None:
                 entry[f"vs_sb3{suffix}"] = paired(row, sb3, cpu)
+            if row.name.startswith("ours/") and sb3_user is not None:
+                entry[f"vs_sb3_user{suffix}"] = paired(row, sb3_user, cpu)
             if row.baseline and row.baseline in by:
                 entry[f"cost_vs_a2c{suffix}"] = 1.0 / paired(row, by[row.baseline], cpu)
             if row.floor and row.floor in by:
@@ -478,14 +512,15 @@ def markdown(entries: list[dict], info: dict) -> str:
         "Ratios from wall-clock time, and [in brackets] from the CPU time this process used (all",
         "its threads): the second is what the code costs, less the other load on the machine.",
         "",
-        "| env | row | steps/s | (min-max) | CPU steps/s | ms/update | vs SB3 | cost vs a2c "
-        "| vs floor |",
-        "|---|---|---:|---:|---:|---:|---:|---:|---:|",
+        "| env | row | steps/s | (min-max) | CPU steps/s | ms/update | vs SB3 | vs SB3 as a user "
+        "| cost vs a2c | vs floor |",
+        "|---|---|---:|---:|---:|---:|---:|---:|---:|---:|",
     ]
     for e in entries:
         lines.append(
             f"| {e['env']} | {e['row']} | {e['sps']:.0f} | {e['sps_min']:.0f}-{e['sps_max']:.0f} "
             f"| {e['cpu_sps']:.0f} | {e['ms_per_update']:.2f} | {pair(e, 'vs_sb3')} "
+            f"| {pair(e, 'vs_sb3_user')} "
             f"| {pair(e, 'cost_vs_a2c')} | {pair(e, 'vs_floor')} |"
         )
     return "\n".join(lines) + "\n"
@@ -513,18 +548,23 @@ def main(argv: list[str] | None = None) -> list[dict]:
     parser.add_argument("--updates", type=int, default=None, help="fixed updates per measurement")
     parser.add_argument("--threads", type=int, default=1)
     parser.add_argument("--envs", default=",".join(ENVS))
-    parser.add_argument("--no-patch", action="store_true", help="skip the +patch/-prepatch rows")
+    parser.add_argument("--baseline", default=BASELINE_TAG,
+                        help="git tag of the trainer to compare with ('' for none)")  # fmt: skip
     parser.add_argument("--no-demos", action="store_true", help="skip the mpac-all rows")
     parser.add_argument("--out", type=Path, default=ROOT / "results" / "bench")
     args = parser.parse_args(argv)
     torch.set_num_threads(args.threads)
     info = machine_info(args.threads, argv)
-    variant = None if args.no_patch else patch_variant()
     entries: list[dict] = []
     with tempfile.TemporaryDirectory(prefix="mpac-bench-") as tmp:
+        checkout = Path(tmp) / "baseline"
+        baseline = None
+        if args.baseline:
+            baseline = (args.baseline, baseline_trainer(args.baseline, checkout))
+            remove_worktree(checkout)  # the module is loaded; the checkout is no longer needed
         for env in args.envs.split(","):
             demos = None if args.no_demos else make_demo_file(env, Path(tmp) / f"{env}.npz")
-            rows = build_rows(env, args.threads, demos, variant)
+            rows = build_rows(env, args.threads, demos, baseline)
             measure(rows, args.repeats, args.seconds, args.threads, args.updates)
             entries += table(env, add_floor_sums(rows))
             del rows
