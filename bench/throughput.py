@@ -312,9 +312,9 @@ def raw_env_row(cfg, threads: int) -> Row:
     T, N = cfg.algo.n_steps, cfg.env.num_envs
     rng = np.random.default_rng(1)
     if cfg.env.kind == "atari":
-        one_group = cfg.env.copy()
-        one_group.env_groups = 1
-        (raw,) = make_train_env(one_group, num_threads=threads).envs
+        from mpac.envs.atari import AtariVectorEnv
+
+        (raw,) = AtariVectorEnv(cfg.env.id, N, training=True, num_threads=threads).envs
         raw.reset(seed=np.arange(N, dtype=np.int64))
         n = raw.single_action_space.n
 
