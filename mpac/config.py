@@ -59,6 +59,7 @@ class EnvConfig:
     # ALE: the training envs step in this many groups, each while the next one's actions are
     # computed (mpac.envs.atari); the same trajectories for any grouping
     env_groups: int = 1
+    precision: str = "fp32"  # the run's default precision (the MLPs stay fp32)
 
 
 @dataclass

@@ -11,18 +11,17 @@ pytest.importorskip("stable_baselines3")
 
 from bench import throughput  # noqa: E402
 
-OURS = ["ours/a2c", "ours/mpac-ec", "ours/mpac-all", "ours/a2c-bf16"]
+OURS = ["ours/a2c", "ours/mpac-ec", "ours/mpac-all", "ours/a2c-bf16", "ours/a2c-foreach-adam",
+        f"ours/a2c@{throughput.BASELINE_TAG}"]  # fmt: skip
 FLOORS = ["floor/env", "floor/act", "floor/update", "floor/update-bf16", "floor/sum",
           "floor/sum-bf16", "floor/update-mpac-ec", "floor/sum-mpac-ec", "floor/update-mpac-all",
-          "floor/sum-mpac-all", "raw/env", "sb3/a2c"]  # fmt: skip
+          "floor/sum-mpac-all", "raw/env", "sb3/a2c", "sb3/a2c-user"]  # fmt: skip
 
 
-def expected_rows(network: str, suffix: str | None) -> set[str]:
+def expected_rows(network: str) -> set[str]:
     rows = set(OURS) | set(FLOORS)
-    if suffix:
-        rows |= {f"{r}{suffix}" for r in OURS}
     if network == "cnn":
-        rows.add("floor/update-bf16-cl")
+        rows |= {"floor/update-bf16-cl", "ours/a2c-no-overlap"}
     return rows
 
 
@@ -35,14 +34,14 @@ def run_tiny(tmp_path, env: str) -> pd.DataFrame:
 
 def check(table: pd.DataFrame, network: str) -> None:
     assert list(table.columns) == list(throughput.COLUMNS)
-    variant = throughput.patch_variant()
-    suffix = variant[0] if variant else None
-    assert set(table.row) == expected_rows(network, suffix)
+    assert set(table.row) == expected_rows(network)
     by = table.set_index("row")
     assert (by.sps > 0).all()
     assert (by.cpu_sps > 0).all()
-    for row in OURS + ([f"{r}{suffix}" for r in OURS] if suffix else []):
+    for row in set(expected_rows(network)) - set(FLOORS) - {"floor/update-bf16-cl"}:
         for ratio in throughput.RATIOS:
+            if ratio == "vs_floor" and row not in OURS[:4]:  # the switch rows have no floor
+                continue
             for column in (ratio, f"{ratio}_cpu"):
                 assert not math.isnan(by.loc[row, column]), (row, column)
     assert by.loc["ours/a2c", "cost_vs_a2c"] == 1.0

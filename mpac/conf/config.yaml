@@ -16,7 +16,7 @@ budget:
 run_dir: runs/${env.name}/${algo.name}/seed${seed}
 device: auto  # auto | cpu | cuda
 threads: 1  # torch threads (and ALE env threads); the workflow sets it from a job's threads
-precision: fp32  # fp32 | bf16 (autocast for the update; see paper/CHOICES.md)
+precision: ${env.precision}  # fp32 | bf16 (autocast for acting and the update; the env's default)
 eval:
   greedy: false  # the paper does not say; we sample from the policy
 demos: null  # a demonstration file, for the reference and gail preferences

@@ -2,6 +2,8 @@
 kind: atari
 network: cnn
 num_envs: 16
+# fp32 until results/bench/precision_ale.md shows bf16 changes nothing measurable (issue 14)
+precision: fp32
 env_groups: 2  # step one half of the envs while acting for the other (mpac.envs.atari)
 hparams:
   lr: 7.0e-4

@@ -2,6 +2,7 @@
 kind: classic
 network: mlp
 num_envs: 8
+precision: fp32  # the MLPs train in fp32 (bf16 autocast does not pay on them)
 hparams:
   lr: 1.0e-4
   entropy_coef: 0.1
