@@ -12,9 +12,9 @@ last about ``--seconds``), never evaluation. Rows:
   reference, gail; on a synthetic demonstration file of random play: content does not change the
   cost), ``ours/a2c-bf16`` (``precision=bf16``): :class:`mpac.trainer.Trainer`'s
   ``collect`` + ``update``;
-- named switches, each one default turned back: ``ours/a2c-no-overlap`` (``env.env_groups=1``:
-  no env stepping during acting), ``ours/a2c-foreach-adam`` (torch's foreach Adam for the fused
-  one);
+- named switches: ``ours/a2c-overlap`` (``env.env_groups=2``: half of the envs step while the
+  other half's actions are computed; off by default), ``ours/a2c-foreach-adam`` (torch's foreach
+  Adam for the default fused one);
 - ``ours/a2c@<tag>`` (``--baseline``, default ``pre-round``): the trainer of that git tag, checked
   out with ``git worktree`` (a tag that cannot be checked out or imported stops the benchmark), on
   one group of envs as it was;
@@ -363,7 +363,7 @@ def build_rows(
     rows.append(trainer_row("ours/a2c-bf16", mpac.trainer, [*a2c, "precision=bf16"],
                             floor="floor/sum-bf16", sb3=True, baseline=ours))  # fmt: skip
     if env == "pong":
-        rows.append(trainer_row("ours/a2c-no-overlap", mpac.trainer, [*a2c, "env.env_groups=1"],
+        rows.append(trainer_row("ours/a2c-overlap", mpac.trainer, [*a2c, "env.env_groups=2"],
                                 sb3=True, baseline=ours))  # fmt: skip
     rows.append(trainer_row("ours/a2c-foreach-adam", mpac.trainer, a2c, tweak=foreach_adam,
                             sb3=True, baseline=ours))  # fmt: skip

@@ -21,7 +21,7 @@ FLOORS = ["floor/env", "floor/act", "floor/update", "floor/update-bf16", "floor/
 def expected_rows(network: str) -> set[str]:
     rows = set(OURS) | set(FLOORS)
     if network == "cnn":
-        rows |= {"floor/update-bf16-cl", "ours/a2c-no-overlap"}
+        rows |= {"floor/update-bf16-cl", "ours/a2c-overlap"}
     return rows
 
 

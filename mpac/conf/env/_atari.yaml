@@ -4,7 +4,9 @@ network: cnn
 num_envs: 16
 # fp32 until results/bench/precision_ale.md shows bf16 changes nothing measurable (issue 14)
 precision: fp32
-env_groups: 2  # step one half of the envs while acting for the other (mpac.envs.atari)
+# 2 steps one half of the envs while acting for the other (mpac.envs.atari); 1 until it measures
+# faster: on the shared 2 cores (results/bench/throughput_pong.md) two groups were slower
+env_groups: 1
 hparams:
   lr: 7.0e-4
   entropy_coef: 0.01
