@@ -124,7 +124,7 @@ def main(argv: list[str] | None = None) -> pd.DataFrame:
         "stratified bootstrap interval. No difference: 0 in the first and 0.5 in the second.", "",
         summary.to_markdown(index=False, floatfmt=".3f"), "",
         f"Verdict: {'no detectable difference' if verdict else 'a difference, or too few runs'}"
-        f" ({len(runs)} runs).", "",
+        f" ({len(runs)} of {len(PRECISIONS) * len(envs) * args.seeds} runs).", "",
         f"Median training steps/s (threads=1, {args.jobs} jobs at once, shared machine; this "
         f"invocation {time.perf_counter() - start:.0f} s, finished runs reused):", "",
         sps.to_markdown(floatfmt=".0f"), "",
