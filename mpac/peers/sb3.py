@@ -32,7 +32,7 @@ How each setting maps (ours -> SB3):
   policy head, 1 value head, zero biases);
 - optimiser: ``torch.optim.Adam`` (``optimizer_class``; not SB3's default RMSprop) with
   ``learning_rate=algo.lr`` (constant) and ``eps=algo.adam_eps``, default betas, as our
-  ``LeanAdam`` (bit for bit torch's Adam);
+  trainer (torch's fused Adam);
 - ``algo.n_steps`` -> ``n_steps``; ``algo.gamma`` -> ``gamma``; our n-step returns ->
   ``gae_lambda=1.0`` (GAE(1) is the n-step return bootstrapped from the last state's value);
   advantages not normalised (``normalize_advantage=False``, ours neither);
