@@ -182,10 +182,6 @@ def test_the_workflow_dispatches_it_from_a_sweep_variant(tmp_path):
     budget = {"epochs": 1, "steps_per_epoch": 5, "eval_episodes": 1, "eval_max_steps": 5}
     cfg = compose_config([*train_overrides(cell, "smoke", budget), f"run_dir={tmp_path}"])
     assert cfg.algo.name == "sb3_a2c" and not cfg.preferences
-    schema = yaml.safe_load((ROOT / "workflow" / "schemas" / "sweep.schema.yaml").read_text())
-    algos = schema["properties"]["variants"]["items"]["properties"]["algo"]["enum"]
-    if "sb3_a2c" not in algos:
-        pytest.skip("the sweep schema does not list sb3_a2c")
     shutil.copytree(ROOT / "sweeps", tmp_path / "sweeps")
     shutil.copytree(ROOT / "workflow" / "schemas", tmp_path / "workflow" / "schemas")
     path = tmp_path / "sweeps" / "fig1b.yaml"
