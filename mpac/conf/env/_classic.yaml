@@ -1,7 +1,9 @@
 # Classic control: the paper's appendix ("Acrobot" section; used for Pendulum).
 kind: classic
 network: mlp
+shared_trunk: true  # actor and critic on one trunk; false: two trunks, as SB3 builds them
 num_envs: 8
+precision: fp32  # the MLPs train in fp32 (bf16 autocast does not pay on them)
 hparams:
   lr: 1.0e-4
   entropy_coef: 0.1
