@@ -20,6 +20,8 @@ from pathlib import Path
 import pytest
 import yaml
 
+from mpac.numerics import numerics_version
+from mpac.plan.layout import numerics_marker
 from mpac.plan.sweeps import SCALES, SweepError, load_sweeps, parse_seeds
 from tests.test_aggregate import write_run
 
@@ -185,12 +187,18 @@ def test_lint_is_clean():
 # -- the cache -----------------------------------------------------------------------------------
 
 
+def mark_numerics(run: Path) -> None:
+    """The marker a run of this checkout's numerics carries (as mpac.plan.stage leaves it)."""
+    (run / numerics_marker(numerics_version())).write_text(numerics_version() + "\n")
+
+
 def fill_cache(results: Path, scale: str = "smoke") -> None:
     """Every cell of every artefact, as finished runs with mtimes older than anything else."""
     sweeps = load_sweeps(ROOT / "sweeps")
     old = time.time() - 10 * 365 * 86400
     for cell in sweeps.cells(scale):
         run = write_run(results, sweeps, cell.env, cell.variant.id, cell.seed)
+        mark_numerics(run)
         for f in run.iterdir():
             os.utime(f, (old, old))
 
@@ -387,6 +395,7 @@ def fill_reproduction_cache(results: Path) -> None:
         for cell in sweep.cells(scale):
             budget = sweep.budgets[scale]
             write_reproduction_run(results, scale, cell.env, cell.variant, cell.seed, budget)
+            mark_numerics(Path(cell.run_dir(results, scale)))
 
 
 def test_report_is_rebuilt_from_a_complete_cache_without_training(tmp_path):

@@ -4,6 +4,7 @@ import hashlib
 import shlex
 from pathlib import Path
 
+from mpac.numerics import numerics_version
 from mpac.plan import layout
 from mpac.plan.cost import env_info, run_seconds, runtime_minutes
 from mpac.plan.sweeps import (
@@ -30,6 +31,12 @@ REPORT_CODE = sorted(str(p) for p in Path(workflow.basedir, "mpac", "report").gl
 RUN = layout.run_dir(RESULTS, "{scale}", "{env}", "{variant}", "{seed}")
 EXPERT = layout.expert_dir(RESULTS, "{scale}", "{env}")
 DEMOS = layout.demos_file(RESULTS, "{scale}", "{env}")
+# The numerics version of this checkout (mpac/numerics.py), from the planning environment's
+# libraries: plan and run in one environment (docs/WORKFLOW.md). A run is done only with its
+# marker of this version (layout.numerics_marker): after a change to the code that decides a
+# run's numbers every run is planned again; after one to the report, docs or tests none is.
+NUMERICS = numerics_version()
+MARKER = layout.numerics_marker(NUMERICS)
 
 
 wildcard_constraints:
@@ -51,7 +58,7 @@ def cell_files(artefact, scale=SCALE):
     """The run files an artefact reads, for its scale and the configured seeds."""
     scale = artefact_scale(artefact, scale)
     return [f"{layout.run_dir(RESULTS, scale, c.env, c.variant.id, c.seed)}/{name}"
-            for c in PLAN.cells(scale, SEEDS, [artefact]) for name in layout.RUN_FILES]
+            for c in PLAN.cells(scale, SEEDS, [artefact]) for name in (*layout.RUN_FILES, MARKER)]
 
 
 def env_mem_mb(wildcards):
@@ -68,10 +75,14 @@ def train_demos(wildcards):
     depends on the file as usual.
     """
     variant = PLAN.variant(wildcards.variant)
-    done = all(Path(run_dir(wildcards), name).exists() for name in layout.RUN_FILES)
+    done = all(Path(run_dir(wildcards), name).exists() for name in (*layout.RUN_FILES, MARKER))
     if not variant.needs_demos or done:
         return []
     return [layout.demos_file(RESULTS, wildcards.scale, wildcards.env)]
+
+
+def staging_dir(wildcards):
+    return layout.staging_dir(run_dir(wildcards))
 
 
 def train_args(wildcards):

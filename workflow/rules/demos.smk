@@ -1,14 +1,17 @@
 # The demonstration chain of sweeps/demonstrations.yaml: an A2C expert, then its demonstrations.
 # Neither file is committed (*.pt, results/*/demos/); finished runs do not depend on them
 # (common.smk: train_demos), so a fresh clone with a complete cache never remakes them.
+# The expert trains into a staging folder and carries a numerics marker, as a run does (train.smk).
 
 
 rule expert:
     output:
         policy=f"{EXPERT}/policy.pt",
+        numerics=f"{EXPERT}/{MARKER}",
     params:
         overrides=expert_args,
         run_dir=lambda wildcards, output: str(Path(output.policy).parent),
+        staging=lambda wildcards, output: layout.staging_dir(Path(output.policy).parent),
     log:
         f"{RESULTS}/{{scale}}/logs/experts/{{env}}.log",
     threads: config["threads"]
@@ -18,8 +21,9 @@ rule expert:
     conda:
         "../envs/mpac.yaml"
     shell:
-        f"python -m mpac.expert {{params.overrides}} run_dir={{params.run_dir}} "
-        f"threads={{threads}} device={DEVICE} progress=log > {{log}} 2>&1"
+        f"python -m mpac.expert {{params.overrides}} run_dir={{params.staging}} "
+        f"threads={{threads}} device={DEVICE} progress=log > {{log}} 2>&1 && "
+        f"python -m mpac.plan.stage {{params.staging}} {{params.run_dir}} {NUMERICS} >> {{log}} 2>&1"
 
 
 rule demos:

@@ -1,15 +1,22 @@
 # One training run per cell (env, variant, seed). Memory and the SLURM runtime follow the env's
 # kind and budget (common.smk: env_mem_mb, train_runtime).
+#
+# A job trains into the cell's staging folder and mpac.plan.stage moves the finished run into
+# place, with the marker of the numerics version it was made by. The run files are update():
+# Snakemake does not delete them before the job, so a rerun that fails (a crash, a kill, a bad
+# value) leaves the earlier result as it was; a killed job resumes in its staging folder.
 
 
 rule train:
     input:
         demos=train_demos,
     output:
-        **{Path(name).stem: f"{RUN}/{name}" for name in layout.RUN_FILES},
+        **{Path(name).stem: update(f"{RUN}/{name}") for name in layout.RUN_FILES},
+        numerics=f"{RUN}/{MARKER}",
     params:
         overrides=train_args,
         run_dir=run_dir,
+        staging=staging_dir,
     log:
         f"{RESULTS}/{{scale}}/logs/runs/{{env}}/{{variant}}/seed{{seed}}.log",
     benchmark:
@@ -21,5 +28,6 @@ rule train:
     conda:
         "../envs/mpac.yaml"
     shell:
-        f"python -m mpac.train {{params.overrides}} run_dir={{params.run_dir}} "
-        f"threads={{threads}} device={DEVICE} progress=log > {{log}} 2>&1"
+        f"python -m mpac.train {{params.overrides}} run_dir={{params.staging}} "
+        f"threads={{threads}} device={DEVICE} progress=log > {{log}} 2>&1 && "
+        f"python -m mpac.plan.stage {{params.staging}} {{params.run_dir}} {NUMERICS} >> {{log}} 2>&1"
