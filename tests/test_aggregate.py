@@ -257,3 +257,33 @@ def test_a_seed_of_another_config_is_left_out_not_mixed(cache, tmp_path, plan):
     qbert = rows.set_index("env").loc["qbert"]
     assert qbert.ours_mpac_n == len(plan.sweeps["table1"].seeds[SCALE]) - 1
     assert "qbert / mpac: seed 2 left out (made with config" in md and "not the other seeds'" in md
+
+
+def set_numerics(cache: Path, env: str, variant: str, seed: int, version: str) -> None:
+    path = cache / SCALE / "runs" / env / variant / f"seed{seed}" / "summary.json"
+    summary = json.loads(path.read_text())
+    path.write_text(json.dumps({**summary, "numerics_version": version}))
+
+
+def test_runs_of_other_numerics_versions_are_listed_not_pooled(cache, plan):
+    from mpac.report.runs import collect, left_out_notes
+
+    sweep = plan.sweeps["table1"]
+    seeds, budget = sweep.seeds[SCALE], sweep.budgets[SCALE]
+
+    def pong(variant: str):
+        return collect(cache, SCALE, "pong", plan.variant(variant), seeds, budget)
+
+    # runs made before the version was recorded: read as they are
+    assert pong("mpac").n == len(seeds) and pong("mpac").stale == {}
+    for seed in seeds[1:]:
+        set_numerics(cache, "pong", "mpac", seed, "new")
+    set_numerics(cache, "pong", "a2c", seeds[0], "old")
+    set_numerics(cache, "pong", "a2c", seeds[1], "new")
+    mpac = pong("mpac")  # one run without a version beside runs with one: another version
+    assert sorted(mpac.runs) == list(seeds[1:])
+    assert mpac.stale == {seeds[0]: "no numerics version, not the other seeds' new"}
+    a2c = pong("a2c")  # a tie of two versions: the lowest seed's; the unversioned ones go too
+    assert sorted(a2c.runs) == [seeds[0]] and set(a2c.stale) == set(seeds[1:])
+    notes = left_out_notes([a2c])
+    assert f"pong / a2c: seed {seeds[1]} left out (made with numerics version new" in notes[0]

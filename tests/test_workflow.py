@@ -47,9 +47,11 @@ def config_args(results: Path, **config: object) -> list[str]:
     return ["--config", *pairs]
 
 
-def plan(targets: list[str], results: Path, **config: object) -> tuple[Counter, set[tuple]]:
+def plan(
+    targets: list[str], results: Path, cwd: Path = ROOT, **config: object
+) -> tuple[Counter, set[tuple]]:
     """Jobs per rule, and the (scale, env, variant, seed) of every planned training run."""
-    out = snakemake("-n", *config_args(results, **config), "--", *targets)
+    out = snakemake("-n", *config_args(results, **config), "--", *targets, cwd=cwd)
     text = out.stdout + out.stderr
     counts: Counter = Counter()
     block = re.search(r"Job stats:\n(.*?)\ntotal", text, re.S)
@@ -242,6 +244,25 @@ def test_a_fresh_clone_with_committed_runs_plans_no_training(tmp_path):
     text = out.stdout + out.stderr
     assert not [rule for rule in TRAIN_RULES if f"rule {rule}:" in text], text[-3000:]
     assert "rule table1:" in text and "rule fig1a:" in text
+
+
+def test_the_numerics_version_decides_what_a_clone_retrains(tmp_path):
+    """Runs of this checkout's numerics are done; a change to the code that makes the numbers
+    plans every run again, a change to the report, the docs or the tests plans none."""
+    work = working_tree_copy(tmp_path / "work")
+    fill_cache(work / "results")
+    counts, _ = plan(["all"], work / "results", scale="smoke", cwd=work)
+    assert training(counts) == {} and counts["table1"] == 1
+    for path in ("mpac/report/table.py", "docs/WORKFLOW.md", "tests/test_workflow.py"):
+        with open(work / path, "a") as f:
+            f.write("\n# an edit that changes no number\n")
+    counts, _ = plan(["all"], work / "results", scale="smoke", cwd=work)
+    assert training(counts) == {}
+    with open(work / "mpac" / "trainer.py", "a") as f:
+        f.write("\n# an edit to the code that makes the numbers\n")
+    counts, cells = plan(["all"], work / "results", scale="smoke", cwd=work)
+    assert cells == expected_cells(list(load_sweeps(ROOT / "sweeps").sweeps), "smoke")
+    assert training(counts) == {"train": len(cells), "expert": 2, "demos": 2}
 
 
 # -- the sweeps ----------------------------------------------------------------------------------

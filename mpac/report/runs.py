@@ -4,6 +4,12 @@ A run counts only when its ``summary.json`` and ``metrics.csv`` are both there (
 writes the summary last), and only when it was made at the scale and budget the sweep asks for.
 Anything else is listed as missing or stale, so that a table shows fewer seeds rather than
 quietly averaging over fewer, or over runs of another budget.
+
+The seeds of a group must also be runs of one config and of one numerics version
+(``summary.json``'s ``numerics_version``, :mod:`mpac.numerics`): the most common one is kept,
+the others are listed as left out. A run without a numerics version (made before it was
+recorded) counts as another version only beside runs that have one; a group made entirely of
+such runs is still read, so that a report builds from a cache that predates the version.
 """
 
 from __future__ import annotations
@@ -128,16 +134,31 @@ def collect(
             runset.runs[seed] = run
         else:
             runset.stale[seed] = reason
-    # The seeds of a cell must be runs of one config: keep the most common one, list the rest.
-    hashes = {seed: variant_hash(run) for seed, run in runset.runs.items()}
-    if len(set(hashes.values())) > 1:
-        counts = Counter(hashes.values())
-        keep = max(counts, key=lambda h: (counts[h], -min(s for s in hashes if hashes[s] == h)))
-        for seed, h in hashes.items():
-            if h != keep:
-                del runset.runs[seed]
-                runset.stale[seed] = f"config {h}, not the other seeds' {keep}"
+    # The seeds of a cell must be runs of one config and one numerics version: keep the most
+    # common of each, list the rest.
+    _keep_one(runset, {seed: variant_hash(run) for seed, run in runset.runs.items()}, "config")
+    versions = {seed: run.summary.get("numerics_version") for seed, run in runset.runs.items()}
+    if any(v is not None for v in versions.values()):
+        _keep_one(runset, versions, "numerics version", unknown="no numerics version")
     return runset
+
+
+def _keep_one(runset: RunSet, values: dict[int, str | None], what: str, unknown: str = "") -> None:
+    """Keep the runs of the most common value (known ones first, ties to the lowest seed)."""
+    if len(set(values.values())) <= 1:
+        return
+    counts = Counter(values.values())
+
+    def rank(value: str | None) -> tuple:
+        first_seed = min(s for s in values if values[s] == value)
+        return (value is not None or not unknown, counts[value], -first_seed)
+
+    keep = max(counts, key=rank)
+    for seed, value in values.items():
+        if value != keep:
+            del runset.runs[seed]
+            made = f"{what} {value}" if value is not None or not unknown else unknown
+            runset.stale[seed] = f"{made}, not the other seeds' {keep}"
 
 
 def seeds_text(seeds: tuple[int, ...] | list[int]) -> str:
