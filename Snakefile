@@ -8,6 +8,7 @@
 # training job, on a fresh clone too.
 import sys
 
+import yaml
 from snakemake.utils import min_version, validate
 
 min_version("8.0")
@@ -19,6 +20,14 @@ sys.path.insert(0, workflow.basedir)
 configfile: "workflow/config/config.yaml"
 
 
+# A bad --config is one line and exit status 2 (with "did you mean" for an unknown key); the
+# schema's validate stays as the full check.
+from mpac.plan.check import check_config
+
+_problem = check_config(config, yaml.safe_load(open("workflow/schemas/config.schema.yaml")))
+if _problem:
+    print(_problem, file=sys.stderr)
+    sys.exit(2)
 validate(config, "workflow/schemas/config.schema.yaml")
 
 
@@ -28,8 +37,16 @@ include: "workflow/rules/demos.smk"
 include: "workflow/rules/aggregate.smk"
 
 
+# The paper's artefacts (sweeps/*.yaml); a user's own sweeps (sweeps/user/) are `user`.
 rule all:
     default_target: True
     input:
-        table_files(),
-        [figure_files(f) for f in FIGURES],
+        refuse_if_broken(PAPER),
+        [artefact_files(a) for a in PAPER if a in PLAN.sweeps],
+
+
+rule user:
+    input:
+        refuse_if_broken(USER),
+        [artefact_files(a) for a in USER if a in PLAN.sweeps],
+    localrule: True

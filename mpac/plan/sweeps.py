@@ -16,6 +16,12 @@ part of every run's ``config_hash``: a second copy in the sweeps could only agre
 wrong. The planner still passes the budget to ``mpac.train`` explicitly (``budget.*=``), so a
 job's command line (its rerun trigger) says what it trains.
 
+The paper's sweeps are ``sweeps/*.yaml``; a user's own are ``sweeps/user/*.yaml``
+(:attr:`Sweep.paper` is False). Both share the variant ids and the demonstration sources; a user
+sweep gets its own table or figure under ``results/<scale>/`` and never enters ``paper/``. With
+``keep_broken``, :func:`load_sweeps` sets a sweep that cannot be run aside (:attr:`Plan.broken`)
+instead of refusing the whole plan, so that one broken sweep breaks only its own targets.
+
 ``sweeps/demonstrations.yaml`` is not an artefact: it says how the expert and the demonstration
 file of each env that needs one are made (expert seed, where the expert trains longer than the
 env's budget, demonstration size), per scale. Which variants need one is the preferences' own
@@ -43,6 +49,7 @@ REPRODUCTION = "reproduction"  # the workflow's default scale: each sweep at its
 BUDGET_KEYS = ("epochs", "steps_per_epoch", "eval_episodes", "eval_max_steps")
 ARTEFACT_KINDS = ("table", "curves", "lambdas")
 DEMOS_FILE = "demonstrations.yaml"
+USER_DIR = "user"  # sweeps/user/: a user's own sweeps, kept out of the paper's report
 
 
 class SweepError(ValueError):
@@ -94,6 +101,7 @@ class Sweep:
     budgets: dict[str, dict[str, int]]  # per scale, its envs' (one budget: the artefact says it)
     reproduce_at: str = "small"  # the scale the committed reproduction (paper/) uses
     path: Path = field(default=Path(), compare=False)
+    paper: bool = True  # one of the paper's (sweeps/), not a user's (sweeps/user/)
 
     def cells(self, scale: str, seeds: Iterable[int] | None = None) -> list[Cell]:
         chosen = self.seeds[scale] if seeds is None else tuple(seeds)
@@ -157,7 +165,8 @@ def _validator(schema_path: Path):
 
 def _schema_check(data: Any, path: Path) -> None:
     """Validate against ``workflow/schemas/sweep.schema.yaml`` when it is beside the sweeps."""
-    schema_path = path.parent.parent / "workflow" / "schemas" / "sweep.schema.yaml"
+    root = path.parent.parent.parent if path.parent.name == USER_DIR else path.parent.parent
+    schema_path = root / "workflow" / "schemas" / "sweep.schema.yaml"
     if path.name == DEMOS_FILE:
         schema_path = schema_path.with_name("demonstrations.schema.yaml")
     if not schema_path.exists():
@@ -247,6 +256,7 @@ def load_sweep(path: str | Path) -> Sweep:
         budgets=_sweep_budgets(envs, path),
         reproduce_at=data.get("reproduce_at", "small"),
         path=path,
+        paper=path.parent.name != USER_DIR,
     )
 
 
@@ -285,6 +295,17 @@ class Plan:
 
     sweeps: dict[str, Sweep]
     demo_sources: dict[str, DemoSource]
+    broken: dict[str, str] = field(default_factory=dict)  # artefact -> why it cannot be run
+
+    @property
+    def paper_sweeps(self) -> dict[str, Sweep]:
+        """The paper's sweeps: what ``all`` and the reproduction report are made of."""
+        return {name: s for name, s in self.sweeps.items() if s.paper}
+
+    def without(self, broken: dict[str, str]) -> Plan:
+        """This plan less the sweeps of ``broken``, which join :attr:`broken`."""
+        kept = {name: s for name, s in self.sweeps.items() if name not in broken}
+        return Plan(kept, self.demo_sources, {**self.broken, **broken})
 
     def cells(
         self, scale: str, seeds: Iterable[int] | None = None, artefacts: Iterable[str] | None = None
@@ -323,40 +344,71 @@ def check_consistent(sweeps: dict[str, Sweep]) -> None:
     by_id: dict[str, tuple[Variant, str]] = {}
     by_identity: dict[tuple, tuple[Variant, str]] = {}
     for name, sweep in sweeps.items():
-        for v in sweep.variants:
-            if v.id in by_id and by_id[v.id][0].identity != v.identity:
-                raise SweepError(
-                    f"variant {v.id!r} is defined differently in {by_id[v.id][1]} and {name}"
-                )
-            if v.identity in by_identity and by_identity[v.identity][0].id != v.id:
-                other, where = by_identity[v.identity]
-                raise SweepError(
-                    f"variants {other.id!r} ({where}) and {v.id!r} ({name}) are the "
-                    f"same run; give them one id so that it runs once"
-                )
-            by_id.setdefault(v.id, (v, name))
-            by_identity.setdefault(v.identity, (v, name))
+        _check_against(name, sweep, by_id, by_identity)
 
 
-def load_sweeps(directory: str | Path = "sweeps") -> Plan:
-    """Every ``<artefact>.yaml`` in ``directory`` plus its ``demonstrations.yaml``, checked."""
+def _check_against(name: str, sweep: Sweep, by_id: dict, by_identity: dict) -> None:
+    """Check ``sweep`` against the variants seen so far; only if it passes, add its own."""
+    ids, identities = dict(by_id), dict(by_identity)
+    for v in sweep.variants:
+        if v.id in ids and ids[v.id][0].identity != v.identity:
+            raise SweepError(
+                f"variant {v.id!r} is defined differently in {ids[v.id][1]} and {name}"
+            )
+        if v.identity in identities and identities[v.identity][0].id != v.id:
+            other, where = identities[v.identity]
+            raise SweepError(
+                f"variants {other.id!r} ({where}) and {v.id!r} ({name}) are the "
+                f"same run; give them one id so that it runs once"
+            )
+        ids.setdefault(v.id, (v, name))
+        identities.setdefault(v.identity, (v, name))
+    by_id.update(ids)
+    by_identity.update(identities)
+
+
+def load_sweeps(
+    directory: str | Path = "sweeps", user: bool = False, keep_broken: bool = False
+) -> Plan:
+    """Every ``<artefact>.yaml`` in ``directory`` plus its ``demonstrations.yaml``, checked.
+
+    ``user`` adds the user's sweeps of ``directory/user/``. ``keep_broken`` sets a sweep that
+    cannot be run aside in :attr:`Plan.broken` (with the one-line reason) instead of raising;
+    the paper's sweeps are checked first, so a user sweep never breaks one of them.
+    """
     directory = Path(directory)
-    sweeps = {
-        p.stem: load_sweep(p) for p in sorted(directory.glob("*.yaml")) if p.name != DEMOS_FILE
-    }
-    if not sweeps:
+    paths = [p for p in sorted(directory.glob("*.yaml")) if p.name != DEMOS_FILE]
+    if user:
+        paths += sorted((directory / USER_DIR).glob("*.yaml"))
+    if not paths:
         raise SweepError(f"no sweep files in {directory}")
-    check_consistent(sweeps)
     demos_path = directory / DEMOS_FILE
     sources = load_demo_sources(demos_path) if demos_path.exists() else {}
-    plan = Plan(sweeps, sources)
-    lacking = [e for e in plan.demo_envs() if e not in sources]
-    if lacking:
-        raise SweepError(
-            f"{demos_path}: no demonstration source for env {', '.join(lacking)}, "
-            "which a variant with a preference that needs demonstrations runs on"
-        )
-    return plan
+    sweeps: dict[str, Sweep] = {}
+    broken: dict[str, str] = {}
+    by_id: dict = {}
+    by_identity: dict = {}
+    for path in paths:
+        try:
+            if path.stem in sweeps or path.stem in broken:
+                raise SweepError(f"{path}: artefact {path.stem!r} is already a sweep's name")
+            sweep = load_sweep(path)
+            _check_against(path.stem, sweep, by_id, by_identity)
+            lacking = sorted(
+                {e for e in sweep.envs for v in sweep.variants if v.needs_demos} - set(sources)
+            )
+            if lacking:
+                raise SweepError(
+                    f"{demos_path}: no demonstration source for env {', '.join(lacking)}, "
+                    "which a variant with a preference that needs demonstrations runs on"
+                )
+        except SweepError as error:
+            if not keep_broken:
+                raise
+            broken[path.stem] = str(error)
+            continue
+        sweeps[path.stem] = sweep
+    return Plan(sweeps, sources, broken)
 
 
 def budget_overrides(budget: dict[str, int]) -> list[str]:

@@ -61,7 +61,7 @@ def make_artefact(
     random_human: str | Path = RANDOM_HUMAN,
 ) -> tuple[list[Path], list[str]]:
     """Write one artefact; returns the paths written and the notes on runs left out."""
-    plan = load_sweeps(sweeps)
+    plan = load_sweeps(sweeps, user=True)  # a user sweep (sweeps/user/) is made here too
     sweep_name = SWEEP if artefact == ARTEFACT else artefact
     if sweep_name not in plan.sweeps:
         raise SweepError(f"unknown artefact {artefact!r}; known: {', '.join(plan.sweeps)}")

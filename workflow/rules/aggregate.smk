@@ -18,7 +18,7 @@ for _artefact in PLAN.sweeps:
             **report_params(_artefact),
             artefact=_artefact,
             results=results_dir,
-            sweeps=lambda wildcards, input: str(Path(input.sweep).parent),
+            sweeps=sweeps_dir,
             prefix=lambda wildcards, output: str(Path(output[0]).with_suffix("")),
             published=lambda wildcards, input: (
                 f"--published {input.published[0]}" if input.published else ""
@@ -40,15 +40,17 @@ rule figures:
     localrule: True
 
 
-# The reproduction report: every sweep at its reproduce_at scale, whatever --config scale says.
+# The reproduction report: every paper sweep (not sweeps/user/) at its reproduce_at scale,
+# whatever --config scale says. It only aggregates: it never plans training (common.smk).
 # It is remade when what it is made from changes: the params hold a digest of its input files and
 # of the report's code (mpac/report/), since the profiles' rerun triggers look at params, not at
 # mtimes. `snakemake --cores 2 --forcerun report report` remakes it anyway (seconds, from the
 # cached runs).
 rule report:
     input:
-        runs=[f for a in PLAN.sweeps for f in cell_files(a, REPRODUCTION)],
-        sweeps=[str(sweep.path) for sweep in PLAN.sweeps.values()],
+        runs=report_runs,  # none: it names missing runs and stops (common.smk)
+        broken=refuse_if_broken(PAPER),
+        sweeps=[str(PLAN.sweeps[a].path) for a in PAPER if a in PLAN.sweeps],
         published="paper/published_table1.csv",
     output:
         report=REPORT,
@@ -56,7 +58,7 @@ rule report:
     params:
         results=results_dir,
         sweeps=lambda wildcards, input: str(Path(input.sweeps[0]).parent),
-        made_from=lambda wildcards, input: digest([*input, *REPORT_CODE]),
+        made_from=report_digest,
     log:
         f"{RESULTS}/logs/report.log",
     localrule: True

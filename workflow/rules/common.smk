@@ -2,10 +2,12 @@
 # path from mpac.plan.layout.
 import hashlib
 import shlex
+import sys
 from pathlib import Path
 
 from mpac.numerics import numerics_version
 from mpac.plan import layout
+from mpac.plan.check import check_variants
 from mpac.plan.cost import env_info, run_seconds, runtime_minutes
 from mpac.plan.sweeps import (
     REPRODUCTION,
@@ -16,12 +18,25 @@ from mpac.plan.sweeps import (
     train_overrides,
 )
 
-PLAN = load_sweeps(config["sweeps"])
 SCALE = config["scale"]
+# Every sweep, the user's (sweeps/user/) included; a sweep that cannot be run is set aside with
+# its one-line reason (PLAN.broken), and so is one whose variants do not compose as mpac.train
+# would compose them (mpac/plan/check.py): its targets refuse with that line, before anything is
+# deleted or run, and the other sweeps plan as usual.
+PLAN = load_sweeps(config["sweeps"], user=True, keep_broken=True)
+_errors, _warnings = check_variants(
+    PLAN, lambda name: PLAN.scale_of(name, SCALE), ".snakemake/mpac/variant-checks.json"
+)
+PLAN = PLAN.without(_errors)
+for _line in _warnings:
+    print(f"warning: {_line}", file=sys.stderr)
+_names = (*PLAN.sweeps, *PLAN.broken)
+PAPER = sorted(n for n in _names if Path(config["sweeps"], f"{n}.yaml").exists())  # sweeps/
+USER = sorted(n for n in _names if n not in PAPER)  # sweeps/user/
 RESULTS = config["results"]
 SEEDS = None if config.get("seeds") is None else parse_seeds(config["seeds"])
 DEVICE = config["device"]
-FIGURES = [name for name, sweep in PLAN.sweeps.items() if sweep.kind != "table"]
+FIGURES = [name for name, sweep in PLAN.sweeps.items() if sweep.kind != "table"]  # user's too
 TABLES = [name for name, sweep in PLAN.sweeps.items() if sweep.kind == "table"]
 MEM_MB = {"classic": 2000, "atari": 8000}  # per job, by env kind (16 ALE envs and their frames)
 REPORT = "paper/REPRODUCTION.md"  # committed, with its figures in paper/reproduction/
@@ -43,6 +58,51 @@ wildcard_constraints:
     scale="smoke|small|paper",
     variant="[a-z0-9][a-z0-9-]*",
     seed=r"\d+",
+
+
+def refuse_if_broken(artefacts):
+    """An input function that ends the plan with the first broken sweep's line (exit 1): as an
+    input of a target, it is called only when that target is asked for."""
+    broken = [PLAN.broken[a] for a in artefacts if a in PLAN.broken]
+
+    def refuse(wildcards):
+        if broken:
+            sys.exit(broken[0])
+        return []
+
+    return refuse
+
+
+def sweeps_dir(wildcards):
+    """The sweeps folder, for mpac.report (which reads the user's sweeps there too)."""
+    return config["sweeps"]
+
+
+def paper_run_files():
+    """The files of every paper run the report reads (a run without a marker still counts)."""
+    return [f"{layout.run_dir(RESULTS, scale, c.env, c.variant.id, c.seed)}/{name}"
+            for a in PAPER if a in PLAN.sweeps
+            for scale in [artefact_scale(a, REPRODUCTION)]
+            for c in PLAN.cells(scale, None, [a]) for name in layout.RUN_FILES]
+
+
+def report_runs(wildcards):
+    """`report` only aggregates: with runs missing it names them and stops (exit 1) rather than
+    plan their training. Its inputs are no run files, so nothing it reads is ever remade; the
+    runs' contents are in its params (made_from), so a changed run remakes it."""
+    files = paper_run_files()
+    missing = sorted({str(Path(f).parent) for f in files if not Path(f).exists()})
+    if missing:
+        sys.exit(
+            f"report: {len(missing)} runs are missing ({', '.join(missing[:3])}"
+            f"{', ...' if len(missing) > 3 else ''}); make them first: snakemake --cores N all"
+        )
+    return []
+
+
+def report_digest(wildcards, input):
+    files = paper_run_files()
+    return digest([*files, *input, *REPORT_CODE])
 
 
 def artefact_scale(artefact, scale=SCALE):

@@ -1,0 +1,134 @@
+"""Plan-time checks: the workflow's config, and every variant's full config before anything runs.
+
+``check_config`` turns a bad ``--config`` into one line (with "did you mean" for an unknown key).
+``check_variants`` composes each variant's config on each of its envs as ``mpac.train`` would
+(:func:`mpac.config.compose_config` with the overrides :func:`mpac.plan.sweeps.train_overrides`
+gives), so a misspelt override (``preferences.conserv.eta``) refuses the sweep at planning,
+before Snakemake deletes or runs anything. It also warns where a threshold cannot bind.
+
+Composing takes a tenth of a second per variant and env, so the verdicts are cached in a JSON
+file keyed by the overrides and the numerics version (which covers ``mpac/conf/`` and
+``mpac/config.py``): a plan on an unchanged checkout composes nothing.
+"""
+
+from __future__ import annotations
+
+import difflib
+import hashlib
+import json
+import math
+from collections.abc import Callable
+from pathlib import Path
+from typing import Any
+
+from mpac.errors import ConfigError
+from mpac.numerics import numerics_version
+from mpac.plan.sweeps import Cell, Plan, SweepError, parse_seeds, train_overrides
+
+PLACEHOLDER_DEMOS = "demos.npz"  # composing reads no file; the path's value is not checked here
+
+
+def check_config(config: dict[str, Any], schema: dict[str, Any]) -> str | None:
+    """One line saying what is wrong with the workflow's config, or None."""
+    known = schema["properties"]
+    for key in config:
+        if key not in known:
+            close = difflib.get_close_matches(key, known, n=1, cutoff=0.5)
+            hint = f"; did you mean {close[0]}?" if close else ""
+            return f"--config {key}: unknown key (known: {', '.join(known)}){hint}"
+    for key, value in config.items():
+        spec = known[key]
+        if key == "seeds" and value is not None:
+            try:
+                parse_seeds(value)
+            except SweepError as error:
+                return f"--config seeds={value}: {str(error).removeprefix('seeds: ')}"
+        elif "enum" in spec and value not in spec["enum"]:
+            close = difflib.get_close_matches(str(value), spec["enum"], n=1, cutoff=0.5)
+            hint = f"; did you mean {close[0]}?" if close else ""
+            return f"--config {key}={value}: expected one of {', '.join(spec['enum'])}{hint}"
+        elif spec.get("type") == "integer" and (
+            not isinstance(value, int) or isinstance(value, bool) or value < spec.get("minimum", 0)
+        ):
+            return f"--config {key}={value}: expected an integer >= {spec.get('minimum', 0)}"
+        elif spec.get("type") == "string" and not isinstance(value, str):
+            return f"--config {key}={value}: expected a string"
+    return None
+
+
+def _key(overrides: list[str]) -> str:
+    text = json.dumps([numerics_version(), overrides])
+    return hashlib.sha256(text.encode()).hexdigest()[:20]
+
+
+def _action_count(cfg: Any) -> int:
+    """How many discrete actions the env has (Pendulum's are torque bins)."""
+    if cfg.env.get("torque_bins") is not None:
+        return int(cfg.env.torque_bins)
+    import gymnasium
+
+    if str(cfg.env.id).startswith("ALE/"):
+        import ale_py
+
+        gymnasium.register_envs(ale_py)
+    env = gymnasium.make(str(cfg.env.id))
+    try:
+        return int(env.action_space.n)
+    finally:
+        env.close()
+
+
+def _compose(overrides: list[str]) -> dict[str, Any]:
+    """The verdict on one variant's overrides: an error line, and the warnings."""
+    from mpac.config import compose_config
+
+    try:
+        cfg = compose_config([*overrides, "run_dir=plan-check"])
+    except ConfigError as error:
+        return {"error": str(error), "warnings": []}
+    warnings = []
+    if "entropy" in cfg.preferences:
+        # the entropy preference bounds KL(pi || uniform) = log|A| - H(pi) <= log|A|
+        threshold, n = float(cfg.preferences.entropy.threshold), _action_count(cfg)
+        if threshold >= math.log(n):
+            warnings.append(
+                f"entropy threshold {threshold:g} >= log {n} = {math.log(n):.2f}, the largest "
+                f"KL to uniform on {cfg.env.name}'s {n} actions: the constraint cannot bind"
+            )
+    return {"error": None, "warnings": warnings}
+
+
+def check_variants(
+    plan: Plan, scale_of: Callable[[str], str], cache_file: str | Path
+) -> tuple[dict[str, str], list[str]]:
+    """``({artefact: one-line error}, [warning lines])`` over every sweep of ``plan``.
+
+    ``scale_of(artefact)`` is the scale the workflow makes it at (budgets differ, keys do not).
+    """
+    cache_file = Path(cache_file)
+    try:
+        cache = json.loads(cache_file.read_text())
+    except (OSError, ValueError):
+        cache = {}
+    errors: dict[str, str] = {}
+    warnings: list[str] = []
+    new: dict[str, dict] = {}
+    for name, sweep in plan.sweeps.items():
+        scale = scale_of(name)
+        for env in sweep.envs:
+            for variant in sweep.variants:
+                demos = PLACEHOLDER_DEMOS if variant.needs_demos else None
+                cell = Cell(env, variant, sweep.seeds[scale][0])
+                overrides = train_overrides(cell, scale, plan.budget(env, scale), demos)
+                key = _key(overrides)
+                verdict = cache.get(key) or new.get(key)
+                if verdict is None:
+                    verdict = new[key] = _compose(overrides)
+                where = f"{sweep.path}: variant {variant.id} on {env}"
+                if verdict["error"] and name not in errors:
+                    errors[name] = f"{where}: {verdict['error']}"
+                warnings += [f"{where}: {w}" for w in verdict["warnings"]]
+    if new:
+        cache_file.parent.mkdir(parents=True, exist_ok=True)
+        cache_file.write_text(json.dumps({**cache, **new}, indent=0, sort_keys=True))
+    return errors, sorted(set(warnings))
