@@ -50,3 +50,16 @@ rule user:
         refuse_if_broken(USER),
         [artefact_files(a) for a in USER if a in PLAN.sweeps],
     localrule: True
+
+
+# A sweep set aside as broken (common.smk) keeps its name as a target: asked for, it refuses with
+# its one line; every other target plans as usual.
+for _name in PLAN.broken:
+    if _name not in PLAN.sweeps and "/" not in _name:
+
+        rule:
+            name:
+                _name
+            input:
+                refuse_if_broken([_name]),
+            localrule: True

@@ -120,8 +120,9 @@ def test_default_scale_makes_each_artefact_at_its_reproduce_at(tmp_path):
     assert {scale for env, scale in by_env if env == "pendulum"} == {"paper"}
     assert {scale for env, scale in by_env if env != "pendulum"} == {"small"}
     assert training(counts) == {"train": 260, "expert": 2, "demos": 2}
-    counts, cells = plan(["report"], tmp_path)  # the report reads every artefact's runs
-    assert len(cells) == 260 and counts["report"] == 1
+    out = snakemake("-n", *config_args(tmp_path), "--", "report", check=False)
+    assert out.returncode == 1 and "rule train" not in out.stdout + out.stderr  # it only reads
+    assert "report: 260 runs are missing" in error_line(out)
 
 
 def test_seeds_narrow_and_scales_have_their_own_defaults(tmp_path):
@@ -167,7 +168,7 @@ def test_a_bad_config_is_refused_before_planning(tmp_path):
 def test_slurm_profile_gives_each_rule_its_resources(tmp_path):
     pytest.importorskip("snakemake_executor_plugin_slurm")
     out = snakemake(
-        "-n", "-p", "--cores", "4", "--workflow-profile", "profiles/slurm",
+        "-n", "-p", "--workflow-profile", "profiles/slurm",
         *config_args(tmp_path, scale="paper"),
         "--", "fig3",
         env={"SLURM_ACCOUNT": "acct", "SLURM_PARTITION": "part"},
@@ -175,7 +176,9 @@ def test_slurm_profile_gives_each_rule_its_resources(tmp_path):
     jobs = re.findall(r"rule (\w+):\n(.*?)(?=\n\[|\Z)", out.stdout + out.stderr, re.S)
     resources = {rule: body for rule, body in jobs}
     atari = resources["train"]  # fig3 trains Ms. Pac-Man only
-    assert "mem_mb=8000" in atari and "slurm_account=acct" in atari and " threads=2 " in atari
+    # the threads the job gets, without --cores; memory and disk from measured needs
+    assert "mem_mb=2000" in atari and "slurm_account=acct" in atari and " threads=2 " in atari
+    assert "disk_mb=500," in atari and "disk_mb=50000" not in out.stdout + out.stderr
     assert "slurm_partition=part" in resources["expert"]
     runtime = int(re.search(r"runtime=(\d+)", atari).group(1))
     assert runtime > 8 * 60  # 10M agent steps on one core take hours, and the request says so
@@ -263,6 +266,142 @@ def test_the_numerics_version_decides_what_a_clone_retrains(tmp_path):
     counts, cells = plan(["all"], work / "results", scale="smoke", cwd=work)
     assert cells == expected_cells(list(load_sweeps(ROOT / "sweeps").sweeps), "smoke")
     assert training(counts) == {"train": len(cells), "expert": 2, "demos": 2}
+
+
+def test_a_rerun_that_fails_leaves_the_earlier_result_in_place(tmp_path):
+    """The committed cells of a copy whose training now fails midway (after writing a partial
+    metrics.csv): the jobs are planned (other numerics), run and fail; every file is as it was."""
+    work = working_tree_copy(tmp_path / "work")
+    plan_ = load_sweeps(ROOT / "sweeps")
+    before = {}
+    for cell in plan_.cells("smoke", [0], ["fig1b"]):
+        run = write_run(work / "results", plan_, cell.env, cell.variant.id, cell.seed)
+        mark_numerics(run)
+        before.update({f: f.read_bytes() for f in run.iterdir()})
+    (work / "mpac" / "train.py").write_text(
+        "import sys\nfrom pathlib import Path\n\n"
+        "for arg in sys.argv[1:]:\n"
+        "    if arg.startswith('run_dir='):\n"
+        "        Path(arg[8:]).mkdir(parents=True, exist_ok=True)\n"
+        "        (Path(arg[8:]) / 'metrics.csv').write_text('partial\\n')\n"
+        "sys.exit(1)\n"
+    )
+    out = snakemake(
+        "--cores", "1", "fig1b", "--config", "scale=smoke", "seeds=0", cwd=work, check=False
+    )
+    assert out.returncode != 0 and "rule train:" in out.stdout + out.stderr
+    after = {f: f.read_bytes() for f in before if f.exists()}
+    assert after == before  # metrics.csv, summary.json, config.yaml and the old marker
+    staged = list((work / "results" / "smoke" / "runs").glob("*/*/seed0.staging/metrics.csv"))
+    assert len(staged) == 4  # the failed job's files stay in its staging folder
+
+
+# -- workflow-level mistakes: each is one line ---------------------------------------------------
+
+
+def error_line(out: subprocess.CompletedProcess) -> str:
+    """The one line of a refused plan, less Snakemake's banner, its profile note and warnings."""
+    lines = [line for line in (out.stdout + out.stderr).splitlines() if line.strip()]
+    if "Building DAG of jobs..." in lines:
+        lines = lines[lines.index("Building DAG of jobs...") + 1 :]
+    noise = ("Using workflow specific profile", "Config file ", "warning: ")
+    lines = [line for line in lines if not line.startswith(noise)]
+    assert len(lines) == 1, lines
+    return lines[0]
+
+
+USER_SWEEP = {
+    "artefact": "acrobot_eta",
+    "title": "A2C against M-PAC with a small conserve eta",
+    "kind": "curves",
+    "envs": ["acrobot"],
+    "variants": [
+        {"id": "a2c", "algo": "a2c"},
+        {
+            "id": "mpac-conserve-eta001",
+            "algo": "mpac",
+            "preferences": ["entropy", "conserve"],
+            "overrides": ["preferences.conserve.eta=0.001"],
+        },
+    ],
+    "seeds": "0-1",
+}
+
+
+def user_sweep(change) -> dict:
+    sweep = yaml.safe_load(yaml.safe_dump(USER_SWEEP))
+    change(sweep)
+    return sweep
+
+
+@pytest.fixture(scope="module")
+def repo(tmp_path_factory) -> Path:
+    return working_tree_copy(tmp_path_factory.mktemp("mistakes") / "repo")
+
+
+MISTAKES = [
+    # (config, user sweep, target, exit status, what the line says)
+    (["seeds=abc"], None, "table1", 2, "--config seeds=abc: expected an int, a list or a range"),
+    (["scale=large"], None, "table1", 2, "--config scale=large: expected one of reproduction"),
+    (["seed=3"], None, "table1", 2, "--config seed: unknown key"),
+    (["threads=0"], None, "table1", 2, "--config threads=0: expected an integer >= 1"),
+    (["device=gpu"], None, "table1", 2, "--config device=gpu: expected one of auto, cpu, cuda"),
+    (
+        [],
+        user_sweep(lambda s: s["variants"][1].update(overrides=["preferences.conserv.eta=0.001"])),
+        "acrobot_eta",
+        1,
+        "sweeps/user/acrobot_eta.yaml: variant mpac-conserve-eta001 on acrobot: Could not "
+        "override 'preferences.conserv.eta'",
+    ),
+    (
+        [],
+        user_sweep(lambda s: s["variants"][0].update(algo="a2cc")),
+        "acrobot_eta",
+        1,
+        "unknown algo 'a2cc'",
+    ),
+    ([], user_sweep(lambda s: s.update(envs=["acrobat"])), "user", 1, "unknown env 'acrobat'"),
+    (
+        [],
+        user_sweep(lambda s: s["variants"][1].update(id="mpac")),
+        "acrobot_eta",
+        1,
+        "variant 'mpac' is defined differently",
+    ),
+    ([], None, "report", 1, "report: 260 runs are missing"),
+]
+
+
+@pytest.mark.parametrize(("config", "sweep", "target", "status", "message"), MISTAKES)
+def test_each_workflow_mistake_is_one_line(repo, tmp_path, config, sweep, target, status, message):
+    user = repo / "sweeps" / "user"
+    shutil.rmtree(user, ignore_errors=True)
+    if sweep is not None:
+        user.mkdir()
+        (user / "acrobot_eta.yaml").write_text(yaml.safe_dump(sweep, sort_keys=False))
+    args = ["-n", "--config", f"results={tmp_path}", *config, "--", target]
+    out = snakemake(*args, cwd=repo, check=False)
+    line = error_line(out)
+    assert out.returncode == status and message in line, (out.returncode, line)
+    if config == ["seed=3"]:
+        assert line.endswith("did you mean seeds?")
+    if sweep is not None:  # a broken user sweep breaks only its own targets
+        plan(["table1"], tmp_path, cwd=repo, scale="smoke")
+
+
+def test_a_user_sweep_is_planned_apart_from_the_paper(repo, tmp_path):
+    user = repo / "sweeps" / "user"
+    shutil.rmtree(user, ignore_errors=True)
+    user.mkdir()
+    (user / "acrobot_eta.yaml").write_text(yaml.safe_dump(USER_SWEEP, sort_keys=False))
+    out = snakemake("-n", "-p", *config_args(tmp_path, scale="smoke"), "acrobot_eta", cwd=repo)
+    text = out.stdout + out.stderr
+    assert f"{tmp_path}/smoke/figures/acrobot_eta.png" in text and "paper/" not in text
+    assert "acrobot's 3 actions: the constraint cannot bind" in text  # entropy 2.0 > log 3
+    counts, cells = plan(["all"], tmp_path, cwd=repo, scale="smoke")
+    assert "acrobot_eta" not in counts and {env for _, env, *_ in cells} != {"acrobot"}
+    assert not [c for c in cells if c[1] == "acrobot"]
 
 
 # -- the sweeps ----------------------------------------------------------------------------------

@@ -17,7 +17,10 @@ import difflib
 import hashlib
 import json
 import math
-from collections.abc import Callable
+import os
+import sys
+from collections.abc import Callable, Iterator
+from contextlib import contextmanager
 from pathlib import Path
 from typing import Any
 
@@ -67,15 +70,33 @@ def _action_count(cfg: Any) -> int:
         return int(cfg.env.torque_bins)
     import gymnasium
 
-    if str(cfg.env.id).startswith("ALE/"):
-        import ale_py
+    with _quiet():  # ALE prints its banner from C++ when it loads a game
+        if str(cfg.env.id).startswith("ALE/"):
+            import ale_py
 
-        gymnasium.register_envs(ale_py)
-    env = gymnasium.make(str(cfg.env.id))
-    try:
-        return int(env.action_space.n)
-    finally:
+            gymnasium.register_envs(ale_py)
+        env = gymnasium.make(str(cfg.env.id))
+        n = int(env.action_space.n)
         env.close()
+    return n
+
+
+@contextmanager
+def _quiet() -> Iterator[None]:
+    """Silence file descriptors 1 and 2 (output of native code too): a plan prints only lines."""
+    sys.stdout.flush()
+    sys.stderr.flush()
+    saved = [os.dup(1), os.dup(2)]
+    with open(os.devnull, "w") as null:
+        os.dup2(null.fileno(), 1)
+        os.dup2(null.fileno(), 2)
+        try:
+            yield
+        finally:
+            os.dup2(saved[0], 1)
+            os.dup2(saved[1], 2)
+            for fd in saved:
+                os.close(fd)
 
 
 def _compose(overrides: list[str]) -> dict[str, Any]:

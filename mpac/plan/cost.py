@@ -72,6 +72,28 @@ def plan_seconds(plan: Plan, scale: str, seeds: tuple[int, ...] | None = None) -
     return parts
 
 
+def largest_job(plan: Plan, scale: str, seeds: tuple[int, ...] | None = None) -> tuple[str, float]:
+    """The training job with the longest estimate: ``("env/variant", seconds)``."""
+    name, longest = "", 0.0
+    for cell in plan.cells(scale, seeds):
+        seconds = run_seconds(cell.env, plan.budget(cell.env, scale), cell.variant.preferences)
+        if seconds > longest:
+            name, longest = f"{cell.env}/{cell.variant.id}", seconds
+    return name, longest
+
+
+def summary_line(plan: Plan, scale: str, seeds: tuple[int, ...] | None = None) -> str:
+    """One line for a cluster plan: jobs, core-hours and the largest job, with units."""
+    jobs = len(plan.cells(scale, seeds)) + 2 * len(plan.demo_envs())  # runs; experts, demos
+    hours = sum(plan_seconds(plan, scale, seeds).values()) / 3600
+    name, longest = largest_job(plan, scale, seeds)
+    request = runtime_minutes(longest)
+    return (
+        f"{scale}: {jobs} jobs, {hours:.1f} core-hours at one thread a job; largest job {name}, "
+        f"about {longest / 3600:.1f} h (runtime request {request} min = {request / 60:.1f} h)"
+    )
+
+
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(prog="python -m mpac.plan.cost", description=__doc__)
     parser.add_argument("--scale", default="small", choices=("smoke", "small", "paper"))
@@ -89,6 +111,7 @@ def main(argv: list[str] | None = None) -> int:
         f"total    {total / 3600:8.2f} core-hours = {total / 3600 / args.cores:.2f} h "
         f"on {args.cores} cores (perfectly packed)"
     )
+    print(summary_line(plan, args.scale, seeds))
     return 0
 
 

@@ -405,7 +405,9 @@ def load_sweeps(
         except SweepError as error:
             if not keep_broken:
                 raise
-            broken[path.stem] = str(error)
+            # a user sweep named like another keeps its folder in the key (no target of its own)
+            key = path.stem if path.stem not in sweeps else f"{path.parent.name}/{path.stem}"
+            broken[key] = str(error)
             continue
         sweeps[path.stem] = sweep
     return Plan(sweeps, sources, broken)

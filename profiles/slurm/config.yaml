@@ -10,6 +10,9 @@
 # the submitting node (localrule). See docs/WORKFLOW.md.
 executor: slurm
 jobs: 150                      # at most this many jobs queued or running at once
+# Snakemake caps every job's threads at --cores, cluster jobs included: without this a dry run
+# (and the jobs) show threads=1 whatever set-threads says. Local jobs (tables, figures) use it too.
+cores: 8
 rerun-triggers: [params, software-env]   # as profiles/default: a committed cache counts as done
 rerun-incomplete: true
 keep-going: true
@@ -19,10 +22,13 @@ max-status-checks-per-second: 1
 default-resources:
   slurm_account: $SLURM_ACCOUNT
   slurm_partition: $SLURM_PARTITION
-  mem_mb: 2000
+  mem_mb: 1000
+  disk_mb: 1000
   runtime: 60
-# Memory comes from the rules, by env kind (workflow/rules/common.smk: MEM_MB): 2 GB for
-# classic control, 8 GB for ALE.
+# Memory and disk come from the rules, by env kind, from measured peaks (workflow/rules/
+# common.smk: MEM_MB, DISK_MB): 1 GB and 100 MB for classic control, 2 GB and 500 MB for ALE.
+# The dry run prints runtime in minutes; `python -m mpac.plan.cost --scale paper` sums the plan
+# (jobs, core-hours, the largest job).
 set-threads:
   # The 16 ALE envs step in a thread pool and torch gets the same threads; a classic-control run
   # gets 2 as well (one rule trains both kinds; --set-threads takes one number per rule).

@@ -38,7 +38,12 @@ SEEDS = None if config.get("seeds") is None else parse_seeds(config["seeds"])
 DEVICE = config["device"]
 FIGURES = [name for name, sweep in PLAN.sweeps.items() if sweep.kind != "table"]  # user's too
 TABLES = [name for name, sweep in PLAN.sweeps.items() if sweep.kind == "table"]
-MEM_MB = {"classic": 2000, "atari": 8000}  # per job, by env kind (16 ALE envs and their frames)
+# Per job, by env kind, from measured needs (/usr/bin/time -v, smoke runs, one thread, 2026-12):
+# peak RSS 345 MB for Pendulum M-PAC (8 envs), 468 MB for Pong M-PAC (16 ALE envs); a run's
+# folder and its staging copy hold at most two checkpoints of 13 MB (the Nature CNN) and the
+# logs. Requests: about 3-4x the peaks (room for a demonstration file), and disk to match.
+MEM_MB = {"classic": 1000, "atari": 2000}
+DISK_MB = {"classic": 100, "atari": 500}
 REPORT = "paper/REPRODUCTION.md"  # committed, with its figures in paper/reproduction/
 REPORT_FIGURES = "paper/reproduction"
 REPORT_CODE = sorted(str(p) for p in Path(workflow.basedir, "mpac", "report").glob("*.py"))
@@ -124,6 +129,11 @@ def cell_files(artefact, scale=SCALE):
 def env_mem_mb(wildcards):
     """Memory by env kind (classic control or ALE); profiles/slurm may raise it per rule."""
     return MEM_MB[env_info(wildcards.env)[0]]
+
+
+def env_disk_mb(wildcards):
+    """Disk by env kind (classic control or ALE), not Snakemake's default of 50 GB a job."""
+    return DISK_MB[env_info(wildcards.env)[0]]
 
 
 def train_demos(wildcards):

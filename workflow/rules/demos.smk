@@ -17,6 +17,7 @@ rule expert:
     threads: config["threads"]
     resources:
         mem_mb=env_mem_mb,
+        disk_mb=env_disk_mb,
         runtime=expert_runtime,
     conda:
         "../envs/mpac.yaml"
@@ -38,6 +39,7 @@ rule demos:
     threads: 1
     resources:
         mem_mb=env_mem_mb,
+        disk_mb=env_disk_mb,
         runtime=30,
     conda:
         "../envs/mpac.yaml"

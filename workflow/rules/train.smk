@@ -24,6 +24,7 @@ rule train:
     threads: config["threads"]
     resources:
         mem_mb=env_mem_mb,
+        disk_mb=env_disk_mb,
         runtime=train_runtime,
     conda:
         "../envs/mpac.yaml"
