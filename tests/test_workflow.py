@@ -395,7 +395,9 @@ def test_a_user_sweep_is_planned_apart_from_the_paper(repo, tmp_path):
     shutil.rmtree(user, ignore_errors=True)
     user.mkdir()
     (user / "acrobot_eta.yaml").write_text(yaml.safe_dump(USER_SWEEP, sort_keys=False))
-    out = snakemake("-n", "-p", *config_args(tmp_path, scale="smoke"), "acrobot_eta", cwd=repo)
+    out = snakemake(
+        "-n", "-p", *config_args(tmp_path, scale="smoke"), "--", "acrobot_eta", cwd=repo
+    )
     text = out.stdout + out.stderr
     assert f"{tmp_path}/smoke/figures/acrobot_eta.png" in text and "paper/" not in text
     assert "acrobot's 3 actions: the constraint cannot bind" in text  # entropy 2.0 > log 3
