@@ -402,8 +402,22 @@ def test_a_user_sweep_is_planned_apart_from_the_paper(repo, tmp_path):
     assert f"{tmp_path}/smoke/figures/acrobot_eta.png" in text and "paper/" not in text
     assert "acrobot's 3 actions: the constraint cannot bind" in text  # entropy 2.0 > log 3
     counts, cells = plan(["all"], tmp_path, cwd=repo, scale="smoke")
-    assert "acrobot_eta" not in counts and {env for _, env, *_ in cells} != {"acrobot"}
-    assert not [c for c in cells if c[1] == "acrobot"]
+    assert "acrobot_eta" not in counts and not [c for c in cells if c[1] == "acrobot"]
+
+    # its runs there, it builds its own figure, and nothing under paper/ changes
+    from tests.test_reproduction import write_run as write_reproduction_run
+
+    sweep = load_sweeps(repo / "sweeps", user=True).sweeps["acrobot_eta"]
+    for cell in sweep.cells("smoke"):
+        budget = sweep.budgets["smoke"]
+        write_reproduction_run(tmp_path, "smoke", cell.env, cell.variant, cell.seed, budget)
+        mark_numerics(Path(cell.run_dir(tmp_path, "smoke")))
+    paper = {f: f.read_bytes() for f in (repo / "paper").rglob("*") if f.is_file()}
+    out = snakemake("--cores", "1", *config_args(tmp_path, scale="smoke"), "--", "acrobot_eta",
+                    cwd=repo)  # fmt: skip
+    assert "rule train" not in out.stdout + out.stderr
+    assert (tmp_path / "smoke" / "figures" / "acrobot_eta.png").stat().st_size > 5000
+    assert {f: f.read_bytes() for f in (repo / "paper").rglob("*") if f.is_file()} == paper
 
 
 # -- the sweeps ----------------------------------------------------------------------------------
@@ -504,6 +518,10 @@ def test_a_sweep_with_a_new_preference_is_planned_with_no_other_edit(tmp_path):
             (repo / name).parent.mkdir(parents=True, exist_ok=True)
             shutil.copy2(ROOT / name, repo / name)
     assert (repo / "mpac" / "preferences" / "torque.py").exists()  # committed with the code
+    # the committed runs as they are once rerun under the current numerics (issue 15, part 3)
+    for run in (repo / "results").glob("*/runs/*/*/seed*"):
+        if (run / "summary.json").exists():
+            mark_numerics(run)
     subprocess.run([*GIT, "init", "-q"], cwd=repo, check=True)
     commit_all(repo, "the repository as committed")
     (repo / "sweeps" / "torque_pendulum.yaml").write_text(readme_torque_sweep())

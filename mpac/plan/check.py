@@ -151,5 +151,8 @@ def check_variants(
                 warnings += [f"{where}: {w}" for w in verdict["warnings"]]
     if new:
         cache_file.parent.mkdir(parents=True, exist_ok=True)
-        cache_file.write_text(json.dumps({**cache, **new}, indent=0, sort_keys=True))
+        # atomic: cluster jobs parse the workflow at once and read the file while it is written
+        partial = cache_file.with_name(f"{cache_file.name}.{os.getpid()}.tmp")
+        partial.write_text(json.dumps({**cache, **new}, indent=0, sort_keys=True))
+        partial.replace(cache_file)
     return errors, sorted(set(warnings))

@@ -105,9 +105,11 @@ def report_runs(wildcards):
     return []
 
 
-def report_digest(wildcards, input):
-    files = paper_run_files()
-    return digest([*files, *input, *REPORT_CODE])
+def report_digest(wildcards):
+    """What the report is made from: the runs, the sweeps, the published table and the report's
+    code. A function of the wildcards only: Snakemake compares no param derived from input."""
+    sweeps = [str(PLAN.sweeps[a].path) for a in PAPER if a in PLAN.sweeps]
+    return digest([*paper_run_files(), *sweeps, "paper/published_table1.csv", *REPORT_CODE])
 
 
 def artefact_scale(artefact, scale=SCALE):
