@@ -4,8 +4,9 @@
 # See docs/WORKFLOW.md.
 #
 # Runs live in results/<scale>/runs/<env>/<variant>/seed<s>/ and are committed (metrics.csv,
-# summary.json, config.yaml): with the default profile's rerun triggers, a complete cache plans no
-# training job, on a fresh clone too.
+# summary.json, config.yaml, and the numerics-<version> marker of the code that made them): with
+# the default profile's rerun triggers, a complete cache of the current numerics plans no
+# training job, on a fresh clone too. User sweeps: sweeps/user/, target `user`.
 import sys
 
 import yaml

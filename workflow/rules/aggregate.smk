@@ -42,9 +42,9 @@ rule figures:
 
 # The reproduction report: every paper sweep (not sweeps/user/) at its reproduce_at scale,
 # whatever --config scale says. It only aggregates: it never plans training (common.smk).
-# It is remade when what it is made from changes: the params hold a digest of its input files and
-# of the report's code (mpac/report/), since the profiles' rerun triggers look at params, not at
-# mtimes. `snakemake --cores 2 --forcerun report report` remakes it anyway (seconds, from the
+# It is remade when what it is made from changes: the params hold a digest of its runs, sweeps,
+# published table and the report's code (mpac/report/), since the profiles' rerun triggers look
+# at params, not at mtimes. `snakemake --cores 2 --forcerun report report` remakes it anyway (seconds, from the
 # cached runs).
 rule report:
     input:
