@@ -143,7 +143,7 @@ def test_shell_commands_follow_the_training_and_demonstration_contracts(tmp_path
         "python -m mpac.expert env=pendulum seed=0 scale=paper budget.epochs=100 "
         "budget.steps_per_epoch=1000"
     ) in text
-    assert f"run_dir={base}/experts/pendulum threads=1" in text
+    assert f"run_dir={base}/experts/pendulum.staging threads=1" in text
     assert (
         f"python -m mpac.demos policy={base}/experts/pendulum/policy.pt env=pendulum seed=0 "
         f"transitions=10000 out={base}/demos/pendulum/demos.npz"
@@ -152,10 +152,15 @@ def test_shell_commands_follow_the_training_and_demonstration_contracts(tmp_path
         f"python -m mpac.train env=pendulum algo=mpac "
         f"'preferences=[entropy,conserve,reference,gail]' seed=7 scale=paper budget.epochs=100 "
         f"budget.steps_per_epoch=1000 budget.eval_episodes=10 budget.eval_max_steps=1000 "
-        f"demos={base}/demos/pendulum/demos.npz run_dir={base}/runs/pendulum/mpac-all/seed7 "
-        f"threads=1"
+        f"demos={base}/demos/pendulum/demos.npz "
+        f"run_dir={base}/runs/pendulum/mpac-all/seed7.staging threads=1"
     )
     assert run in text
+    # trained into a staging folder, then moved into place with the numerics marker
+    from mpac.numerics import numerics_version as current
+
+    run_dir = f"{base}/runs/pendulum/mpac-all/seed7"
+    assert f"python -m mpac.plan.stage {run_dir}.staging {run_dir} {current()}" in text
 
 
 def test_a_bad_config_is_refused_before_planning(tmp_path):
@@ -375,6 +380,10 @@ MISTAKES = [
 
 @pytest.mark.parametrize(("config", "sweep", "target", "status", "message"), MISTAKES)
 def test_each_workflow_mistake_is_one_line(repo, tmp_path, config, sweep, target, status, message):
+    """Refused before anything is deleted or runs: an earlier run's files are as they were."""
+    plan_ = load_sweeps(ROOT / "sweeps")
+    run = write_run(tmp_path, plan_, "pendulum", "a2c", 0)
+    before = {f: f.read_bytes() for f in run.iterdir()}
     user = repo / "sweeps" / "user"
     shutil.rmtree(user, ignore_errors=True)
     if sweep is not None:
@@ -384,6 +393,7 @@ def test_each_workflow_mistake_is_one_line(repo, tmp_path, config, sweep, target
     out = snakemake(*args, cwd=repo, check=False)
     line = error_line(out)
     assert out.returncode == status and message in line, (out.returncode, line)
+    assert {f: f.read_bytes() for f in run.iterdir()} == before
     if config == ["seed=3"]:
         assert line.endswith("did you mean seeds?")
     if sweep is not None:  # a broken user sweep breaks only its own targets
