@@ -33,7 +33,7 @@ from pathlib import Path
 
 import pytest
 
-from mpac.plan.layout import run_dir
+from mpac.plan.layout import STAGING_SUFFIX, run_dir, staging_dir
 
 pytestmark = [
     pytest.mark.cluster,
@@ -138,7 +138,11 @@ def expected_runs(workdir: Path, env: dict) -> list[Path]:
         capture_output=True,
         text=True,
     )
-    dirs = {token.split("=", 1)[1] for token in out.stdout.split() if token.startswith("run_dir=")}
+    dirs = {  # a job trains into <run>.staging and is moved into <run> when it finishes
+        token.split("=", 1)[1].removesuffix(STAGING_SUFFIX)
+        for token in out.stdout.split()
+        if token.startswith("run_dir=")
+    }
     assert dirs, f"no training jobs planned:\n{out.stdout}\n{out.stderr}"
     return sorted(workdir / d for d in dirs)
 
@@ -165,7 +169,7 @@ def cancel_one_running_training_job(proc: subprocess.Popen, workdir: Path, env: 
     """scancel a training job in the middle of its first epoch; return (job id, run folder).
 
     Midway: mpac.train has built its trainer and written its first metrics row (the evaluation
-    before any update), so the run folder holds partial outputs, but no checkpoint yet. From
+    before any update), so its staging folder holds partial outputs, but no checkpoint yet. From
     there the rerun starts the run afresh and must reproduce it exactly; an ALE run resumed from
     a checkpoint re-seeds its envs (mpac/trainer.py) and may differ. A job already past its first
     checkpoint is left alone and the next one is watched."""
@@ -176,12 +180,13 @@ def cancel_one_running_training_job(proc: subprocess.Popen, workdir: Path, env: 
             if state != "RUNNING" or not comment.startswith(f"rule_{TRAIN_RULE}_wildcards_"):
                 continue
             run = run_dir_of(comment, workdir)
-            if (run / "metrics.csv").exists() and not (run / "checkpoint.pt").exists():
+            staged = Path(staging_dir(run))  # where the job writes until it finishes
+            if (staged / "metrics.csv").exists() and not (staged / "checkpoint.pt").exists():
                 subprocess.run(["scancel", job_id], env=env, check=True)
-                rows = len((run / "metrics.csv").read_text().splitlines()) - 1
+                rows = len((staged / "metrics.csv").read_text().splitlines()) - 1
                 log(
-                    f"scancel {job_id} ({run.relative_to(workdir)}): {rows} metrics row(s), "
-                    f"checkpoint: {(run / 'checkpoint.pt').exists()}"
+                    f"scancel {job_id} ({staged.relative_to(workdir)}): {rows} metrics row(s), "
+                    f"checkpoint: {(staged / 'checkpoint.pt').exists()}"
                 )
                 return job_id, run
         time.sleep(0.2)
