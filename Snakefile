@@ -4,10 +4,12 @@
 # See docs/WORKFLOW.md.
 #
 # Runs live in results/<scale>/runs/<env>/<variant>/seed<s>/ and are committed (metrics.csv,
-# summary.json, config.yaml): with the default profile's rerun triggers, a complete cache plans no
-# training job, on a fresh clone too.
+# summary.json, config.yaml, and the numerics-<version> marker of the code that made them): with
+# the default profile's rerun triggers, a complete cache of the current numerics plans no
+# training job, on a fresh clone too. User sweeps: sweeps/user/, target `user`.
 import sys
 
+import yaml
 from snakemake.utils import min_version, validate
 
 min_version("8.0")
@@ -19,6 +21,14 @@ sys.path.insert(0, workflow.basedir)
 configfile: "workflow/config/config.yaml"
 
 
+# A bad --config is one line and exit status 2 (with "did you mean" for an unknown key); the
+# schema's validate stays as the full check.
+from mpac.plan.check import check_config
+
+_problem = check_config(config, yaml.safe_load(open("workflow/schemas/config.schema.yaml")))
+if _problem:
+    print(_problem, file=sys.stderr)
+    sys.exit(2)
 validate(config, "workflow/schemas/config.schema.yaml")
 
 
@@ -28,8 +38,29 @@ include: "workflow/rules/demos.smk"
 include: "workflow/rules/aggregate.smk"
 
 
+# The paper's artefacts (sweeps/*.yaml); a user's own sweeps (sweeps/user/) are `user`.
 rule all:
     default_target: True
     input:
-        table_files(),
-        [figure_files(f) for f in FIGURES],
+        refuse_if_broken(PAPER),
+        [artefact_files(a) for a in PAPER if a in PLAN.sweeps],
+
+
+rule user:
+    input:
+        refuse_if_broken(USER),
+        [artefact_files(a) for a in USER if a in PLAN.sweeps],
+    localrule: True
+
+
+# A sweep set aside as broken (common.smk) keeps its name as a target: asked for, it refuses with
+# its one line; every other target plans as usual.
+for _name in PLAN.broken:
+    if _name not in PLAN.sweeps and "/" not in _name:
+
+        rule:
+            name:
+                _name
+            input:
+                refuse_if_broken([_name]),
+            localrule: True

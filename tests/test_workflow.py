@@ -20,6 +20,8 @@ from pathlib import Path
 import pytest
 import yaml
 
+from mpac.numerics import numerics_version
+from mpac.plan.layout import numerics_marker
 from mpac.plan.sweeps import SCALES, SweepError, load_sweeps, parse_seeds
 from tests.test_aggregate import write_run
 
@@ -45,9 +47,11 @@ def config_args(results: Path, **config: object) -> list[str]:
     return ["--config", *pairs]
 
 
-def plan(targets: list[str], results: Path, **config: object) -> tuple[Counter, set[tuple]]:
+def plan(
+    targets: list[str], results: Path, cwd: Path = ROOT, **config: object
+) -> tuple[Counter, set[tuple]]:
     """Jobs per rule, and the (scale, env, variant, seed) of every planned training run."""
-    out = snakemake("-n", *config_args(results, **config), "--", *targets)
+    out = snakemake("-n", *config_args(results, **config), "--", *targets, cwd=cwd)
     text = out.stdout + out.stderr
     counts: Counter = Counter()
     block = re.search(r"Job stats:\n(.*?)\ntotal", text, re.S)
@@ -116,8 +120,9 @@ def test_default_scale_makes_each_artefact_at_its_reproduce_at(tmp_path):
     assert {scale for env, scale in by_env if env == "pendulum"} == {"paper"}
     assert {scale for env, scale in by_env if env != "pendulum"} == {"small"}
     assert training(counts) == {"train": 260, "expert": 2, "demos": 2}
-    counts, cells = plan(["report"], tmp_path)  # the report reads every artefact's runs
-    assert len(cells) == 260 and counts["report"] == 1
+    out = snakemake("-n", *config_args(tmp_path), "--", "report", check=False)
+    assert out.returncode == 1 and "rule train" not in out.stdout + out.stderr  # it only reads
+    assert "report: 260 runs are missing" in error_line(out)
 
 
 def test_seeds_narrow_and_scales_have_their_own_defaults(tmp_path):
@@ -138,7 +143,7 @@ def test_shell_commands_follow_the_training_and_demonstration_contracts(tmp_path
         "python -m mpac.expert env=pendulum seed=0 scale=paper budget.epochs=100 "
         "budget.steps_per_epoch=1000"
     ) in text
-    assert f"run_dir={base}/experts/pendulum threads=1" in text
+    assert f"run_dir={base}/experts/pendulum.staging threads=1" in text
     assert (
         f"python -m mpac.demos policy={base}/experts/pendulum/policy.pt env=pendulum seed=0 "
         f"transitions=10000 out={base}/demos/pendulum/demos.npz"
@@ -147,10 +152,15 @@ def test_shell_commands_follow_the_training_and_demonstration_contracts(tmp_path
         f"python -m mpac.train env=pendulum algo=mpac "
         f"'preferences=[entropy,conserve,reference,gail]' seed=7 scale=paper budget.epochs=100 "
         f"budget.steps_per_epoch=1000 budget.eval_episodes=10 budget.eval_max_steps=1000 "
-        f"demos={base}/demos/pendulum/demos.npz run_dir={base}/runs/pendulum/mpac-all/seed7 "
-        f"threads=1"
+        f"demos={base}/demos/pendulum/demos.npz "
+        f"run_dir={base}/runs/pendulum/mpac-all/seed7.staging threads=1"
     )
     assert run in text
+    # trained into a staging folder, then moved into place with the numerics marker
+    from mpac.numerics import numerics_version as current
+
+    run_dir = f"{base}/runs/pendulum/mpac-all/seed7"
+    assert f"python -m mpac.plan.stage {run_dir}.staging {run_dir} {current()}" in text
 
 
 def test_a_bad_config_is_refused_before_planning(tmp_path):
@@ -163,7 +173,7 @@ def test_a_bad_config_is_refused_before_planning(tmp_path):
 def test_slurm_profile_gives_each_rule_its_resources(tmp_path):
     pytest.importorskip("snakemake_executor_plugin_slurm")
     out = snakemake(
-        "-n", "-p", "--cores", "4", "--workflow-profile", "profiles/slurm",
+        "-n", "-p", "--workflow-profile", "profiles/slurm",
         *config_args(tmp_path, scale="paper"),
         "--", "fig3",
         env={"SLURM_ACCOUNT": "acct", "SLURM_PARTITION": "part"},
@@ -171,7 +181,9 @@ def test_slurm_profile_gives_each_rule_its_resources(tmp_path):
     jobs = re.findall(r"rule (\w+):\n(.*?)(?=\n\[|\Z)", out.stdout + out.stderr, re.S)
     resources = {rule: body for rule, body in jobs}
     atari = resources["train"]  # fig3 trains Ms. Pac-Man only
-    assert "mem_mb=8000" in atari and "slurm_account=acct" in atari and " threads=2 " in atari
+    # the threads the job gets, without --cores; memory and disk from measured needs
+    assert "mem_mb=2000" in atari and "slurm_account=acct" in atari and " threads=2 " in atari
+    assert "disk_mb=500," in atari and "disk_mb=50000" not in out.stdout + out.stderr
     assert "slurm_partition=part" in resources["expert"]
     runtime = int(re.search(r"runtime=(\d+)", atari).group(1))
     assert runtime > 8 * 60  # 10M agent steps on one core take hours, and the request says so
@@ -185,12 +197,18 @@ def test_lint_is_clean():
 # -- the cache -----------------------------------------------------------------------------------
 
 
+def mark_numerics(run: Path) -> None:
+    """The marker a run of this checkout's numerics carries (as mpac.plan.stage leaves it)."""
+    (run / numerics_marker(numerics_version())).write_text(numerics_version() + "\n")
+
+
 def fill_cache(results: Path, scale: str = "smoke") -> None:
     """Every cell of every artefact, as finished runs with mtimes older than anything else."""
     sweeps = load_sweeps(ROOT / "sweeps")
     old = time.time() - 10 * 365 * 86400
     for cell in sweeps.cells(scale):
         run = write_run(results, sweeps, cell.env, cell.variant.id, cell.seed)
+        mark_numerics(run)
         for f in run.iterdir():
             os.utime(f, (old, old))
 
@@ -234,6 +252,182 @@ def test_a_fresh_clone_with_committed_runs_plans_no_training(tmp_path):
     text = out.stdout + out.stderr
     assert not [rule for rule in TRAIN_RULES if f"rule {rule}:" in text], text[-3000:]
     assert "rule table1:" in text and "rule fig1a:" in text
+
+
+def test_the_numerics_version_decides_what_a_clone_retrains(tmp_path):
+    """Runs of this checkout's numerics are done; a change to the code that makes the numbers
+    plans every run again, a change to the report, the docs or the tests plans none."""
+    work = working_tree_copy(tmp_path / "work")
+    fill_cache(work / "results")
+    counts, _ = plan(["all"], work / "results", scale="smoke", cwd=work)
+    assert training(counts) == {} and counts["table1"] == 1
+    for path in ("mpac/report/table.py", "docs/WORKFLOW.md", "tests/test_workflow.py"):
+        with open(work / path, "a") as f:
+            f.write("\n# an edit that changes no number\n")
+    counts, _ = plan(["all"], work / "results", scale="smoke", cwd=work)
+    assert training(counts) == {}
+    with open(work / "mpac" / "trainer.py", "a") as f:
+        f.write("\n# an edit to the code that makes the numbers\n")
+    counts, cells = plan(["all"], work / "results", scale="smoke", cwd=work)
+    assert cells == expected_cells(list(load_sweeps(ROOT / "sweeps").sweeps), "smoke")
+    assert training(counts) == {"train": len(cells), "expert": 2, "demos": 2}
+
+
+def test_a_rerun_that_fails_leaves_the_earlier_result_in_place(tmp_path):
+    """The committed cells of a copy whose training now fails midway (after writing a partial
+    metrics.csv): the jobs are planned (other numerics), run and fail; every file is as it was."""
+    work = working_tree_copy(tmp_path / "work")
+    plan_ = load_sweeps(ROOT / "sweeps")
+    before = {}
+    for cell in plan_.cells("smoke", [0], ["fig1b"]):
+        run = write_run(work / "results", plan_, cell.env, cell.variant.id, cell.seed)
+        mark_numerics(run)
+        before.update({f: f.read_bytes() for f in run.iterdir()})
+    (work / "mpac" / "train.py").write_text(
+        "import sys\nfrom pathlib import Path\n\n"
+        "for arg in sys.argv[1:]:\n"
+        "    if arg.startswith('run_dir='):\n"
+        "        Path(arg[8:]).mkdir(parents=True, exist_ok=True)\n"
+        "        (Path(arg[8:]) / 'metrics.csv').write_text('partial\\n')\n"
+        "sys.exit(1)\n"
+    )
+    out = snakemake(
+        "--cores", "1", "fig1b", "--config", "scale=smoke", "seeds=0", cwd=work, check=False
+    )
+    assert out.returncode != 0 and "rule train:" in out.stdout + out.stderr
+    after = {f: f.read_bytes() for f in before if f.exists()}
+    assert after == before  # metrics.csv, summary.json, config.yaml and the old marker
+    staged = list((work / "results" / "smoke" / "runs").glob("*/*/seed0.staging/metrics.csv"))
+    assert len(staged) == 4  # the failed job's files stay in its staging folder
+
+
+# -- workflow-level mistakes: each is one line ---------------------------------------------------
+
+
+def error_line(out: subprocess.CompletedProcess) -> str:
+    """The one line of a refused plan, less Snakemake's banner, its profile note and warnings."""
+    lines = [line for line in (out.stdout + out.stderr).splitlines() if line.strip()]
+    if "Building DAG of jobs..." in lines:
+        lines = lines[lines.index("Building DAG of jobs...") + 1 :]
+    noise = ("Using workflow specific profile", "Config file ", "warning: ")
+    lines = [line for line in lines if not line.startswith(noise)]
+    assert len(lines) == 1, lines
+    return lines[0]
+
+
+USER_SWEEP = {
+    "artefact": "acrobot_eta",
+    "title": "A2C against M-PAC with a small conserve eta",
+    "kind": "curves",
+    "envs": ["acrobot"],
+    "variants": [
+        {"id": "a2c", "algo": "a2c"},
+        {
+            "id": "mpac-conserve-eta001",
+            "algo": "mpac",
+            "preferences": ["entropy", "conserve"],
+            "overrides": ["preferences.conserve.eta=0.001"],
+        },
+    ],
+    "seeds": "0-1",
+}
+
+
+def user_sweep(change) -> dict:
+    sweep = yaml.safe_load(yaml.safe_dump(USER_SWEEP))
+    change(sweep)
+    return sweep
+
+
+@pytest.fixture(scope="module")
+def repo(tmp_path_factory) -> Path:
+    return working_tree_copy(tmp_path_factory.mktemp("mistakes") / "repo")
+
+
+MISTAKES = [
+    # (config, user sweep, target, exit status, what the line says)
+    (["seeds=abc"], None, "table1", 2, "--config seeds=abc: expected an int, a list or a range"),
+    (["scale=large"], None, "table1", 2, "--config scale=large: expected one of reproduction"),
+    (["seed=3"], None, "table1", 2, "--config seed: unknown key"),
+    (["threads=0"], None, "table1", 2, "--config threads=0: expected an integer >= 1"),
+    (["device=gpu"], None, "table1", 2, "--config device=gpu: expected one of auto, cpu, cuda"),
+    (
+        [],
+        user_sweep(lambda s: s["variants"][1].update(overrides=["preferences.conserv.eta=0.001"])),
+        "acrobot_eta",
+        1,
+        "sweeps/user/acrobot_eta.yaml: variant mpac-conserve-eta001 on acrobot: Could not "
+        "override 'preferences.conserv.eta'",
+    ),
+    (
+        [],
+        user_sweep(lambda s: s["variants"][0].update(algo="a2cc")),
+        "acrobot_eta",
+        1,
+        "unknown algo 'a2cc'",
+    ),
+    ([], user_sweep(lambda s: s.update(envs=["acrobat"])), "user", 1, "unknown env 'acrobat'"),
+    (
+        [],
+        user_sweep(lambda s: s["variants"][1].update(id="mpac")),
+        "acrobot_eta",
+        1,
+        "variant 'mpac' is defined differently",
+    ),
+    ([], None, "report", 1, "report: 260 runs are missing"),
+]
+
+
+@pytest.mark.parametrize(("config", "sweep", "target", "status", "message"), MISTAKES)
+def test_each_workflow_mistake_is_one_line(repo, tmp_path, config, sweep, target, status, message):
+    """Refused before anything is deleted or runs: an earlier run's files are as they were."""
+    plan_ = load_sweeps(ROOT / "sweeps")
+    run = write_run(tmp_path, plan_, "pendulum", "a2c", 0)
+    before = {f: f.read_bytes() for f in run.iterdir()}
+    user = repo / "sweeps" / "user"
+    shutil.rmtree(user, ignore_errors=True)
+    if sweep is not None:
+        user.mkdir()
+        (user / "acrobot_eta.yaml").write_text(yaml.safe_dump(sweep, sort_keys=False))
+    args = ["-n", "--config", f"results={tmp_path}", *config, "--", target]
+    out = snakemake(*args, cwd=repo, check=False)
+    line = error_line(out)
+    assert out.returncode == status and message in line, (out.returncode, line)
+    assert {f: f.read_bytes() for f in run.iterdir()} == before
+    if config == ["seed=3"]:
+        assert line.endswith("did you mean seeds?")
+    if sweep is not None:  # a broken user sweep breaks only its own targets
+        plan(["table1"], tmp_path, cwd=repo, scale="smoke")
+
+
+def test_a_user_sweep_is_planned_apart_from_the_paper(repo, tmp_path):
+    user = repo / "sweeps" / "user"
+    shutil.rmtree(user, ignore_errors=True)
+    user.mkdir()
+    (user / "acrobot_eta.yaml").write_text(yaml.safe_dump(USER_SWEEP, sort_keys=False))
+    out = snakemake(
+        "-n", "-p", *config_args(tmp_path, scale="smoke"), "--", "acrobot_eta", cwd=repo
+    )
+    text = out.stdout + out.stderr
+    assert f"{tmp_path}/smoke/figures/acrobot_eta.png" in text and "paper/" not in text
+    assert "acrobot's 3 actions: the constraint cannot bind" in text  # entropy 2.0 > log 3
+    counts, cells = plan(["all"], tmp_path, cwd=repo, scale="smoke")
+    assert "acrobot_eta" not in counts and not [c for c in cells if c[1] == "acrobot"]
+
+    # its runs there, it builds its own figure, and nothing under paper/ changes
+    from tests.test_reproduction import write_run as write_reproduction_run
+
+    sweep = load_sweeps(repo / "sweeps", user=True).sweeps["acrobot_eta"]
+    for cell in sweep.cells("smoke"):
+        budget = sweep.budgets["smoke"]
+        write_reproduction_run(tmp_path, "smoke", cell.env, cell.variant, cell.seed, budget)
+        mark_numerics(Path(cell.run_dir(tmp_path, "smoke")))
+    paper = {f: f.read_bytes() for f in (repo / "paper").rglob("*") if f.is_file()}
+    out = snakemake("--cores", "1", *config_args(tmp_path, scale="smoke"), "--", "acrobot_eta",
+                    cwd=repo)  # fmt: skip
+    assert "rule train" not in out.stdout + out.stderr
+    assert (tmp_path / "smoke" / "figures" / "acrobot_eta.png").stat().st_size > 5000
+    assert {f: f.read_bytes() for f in (repo / "paper").rglob("*") if f.is_file()} == paper
 
 
 # -- the sweeps ----------------------------------------------------------------------------------
@@ -334,6 +528,10 @@ def test_a_sweep_with_a_new_preference_is_planned_with_no_other_edit(tmp_path):
             (repo / name).parent.mkdir(parents=True, exist_ok=True)
             shutil.copy2(ROOT / name, repo / name)
     assert (repo / "mpac" / "preferences" / "torque.py").exists()  # committed with the code
+    # the committed runs as they are once rerun under the current numerics (issue 15, part 3)
+    for run in (repo / "results").glob("*/runs/*/*/seed*"):
+        if (run / "summary.json").exists():
+            mark_numerics(run)
     subprocess.run([*GIT, "init", "-q"], cwd=repo, check=True)
     commit_all(repo, "the repository as committed")
     (repo / "sweeps" / "torque_pendulum.yaml").write_text(readme_torque_sweep())
@@ -387,6 +585,7 @@ def fill_reproduction_cache(results: Path) -> None:
         for cell in sweep.cells(scale):
             budget = sweep.budgets[scale]
             write_reproduction_run(results, scale, cell.env, cell.variant, cell.seed, budget)
+            mark_numerics(Path(cell.run_dir(results, scale)))
 
 
 def test_report_is_rebuilt_from_a_complete_cache_without_training(tmp_path):

@@ -2,9 +2,12 @@
 # path from mpac.plan.layout.
 import hashlib
 import shlex
+import sys
 from pathlib import Path
 
+from mpac.numerics import numerics_version
 from mpac.plan import layout
+from mpac.plan.check import check_variants
 from mpac.plan.cost import env_info, run_seconds, runtime_minutes
 from mpac.plan.sweeps import (
     REPRODUCTION,
@@ -15,14 +18,32 @@ from mpac.plan.sweeps import (
     train_overrides,
 )
 
-PLAN = load_sweeps(config["sweeps"])
 SCALE = config["scale"]
+# Every sweep, the user's (sweeps/user/) included; a sweep that cannot be run is set aside with
+# its one-line reason (PLAN.broken), and so is one whose variants do not compose as mpac.train
+# would compose them (mpac/plan/check.py): its targets refuse with that line, before anything is
+# deleted or run, and the other sweeps plan as usual.
+PLAN = load_sweeps(config["sweeps"], user=True, keep_broken=True)
+_errors, _warnings = check_variants(
+    PLAN, lambda name: PLAN.scale_of(name, SCALE), ".snakemake/mpac/variant-checks.json"
+)
+PLAN = PLAN.without(_errors)
+for _line in _warnings:
+    print(f"warning: {_line}", file=sys.stderr)
+_names = (*PLAN.sweeps, *PLAN.broken)
+PAPER = sorted(n for n in _names if Path(config["sweeps"], f"{n}.yaml").exists())  # sweeps/
+USER = sorted(n for n in _names if n not in PAPER)  # sweeps/user/
 RESULTS = config["results"]
 SEEDS = None if config.get("seeds") is None else parse_seeds(config["seeds"])
 DEVICE = config["device"]
-FIGURES = [name for name, sweep in PLAN.sweeps.items() if sweep.kind != "table"]
+FIGURES = [name for name, sweep in PLAN.sweeps.items() if sweep.kind != "table"]  # user's too
 TABLES = [name for name, sweep in PLAN.sweeps.items() if sweep.kind == "table"]
-MEM_MB = {"classic": 2000, "atari": 8000}  # per job, by env kind (16 ALE envs and their frames)
+# Per job, by env kind, from measured needs (/usr/bin/time -v, smoke runs, one thread, 2026-12):
+# peak RSS 345 MB for Pendulum M-PAC (8 envs), 468 MB for Pong M-PAC (16 ALE envs); a run's
+# folder and its staging copy hold at most two checkpoints of 13 MB (the Nature CNN) and the
+# logs. Requests: about 3-4x the peaks (room for a demonstration file), and disk to match.
+MEM_MB = {"classic": 1000, "atari": 2000}
+DISK_MB = {"classic": 100, "atari": 500}
 REPORT = "paper/REPRODUCTION.md"  # committed, with its figures in paper/reproduction/
 REPORT_FIGURES = "paper/reproduction"
 REPORT_CODE = sorted(str(p) for p in Path(workflow.basedir, "mpac", "report").glob("*.py"))
@@ -30,12 +51,65 @@ REPORT_CODE = sorted(str(p) for p in Path(workflow.basedir, "mpac", "report").gl
 RUN = layout.run_dir(RESULTS, "{scale}", "{env}", "{variant}", "{seed}")
 EXPERT = layout.expert_dir(RESULTS, "{scale}", "{env}")
 DEMOS = layout.demos_file(RESULTS, "{scale}", "{env}")
+# The numerics version of this checkout (mpac/numerics.py), from the planning environment's
+# libraries: plan and run in one environment (docs/WORKFLOW.md). A run is done only with its
+# marker of this version (layout.numerics_marker): after a change to the code that decides a
+# run's numbers every run is planned again; after one to the report, docs or tests none is.
+NUMERICS = numerics_version()
+MARKER = layout.numerics_marker(NUMERICS)
 
 
 wildcard_constraints:
     scale="smoke|small|paper",
     variant="[a-z0-9][a-z0-9-]*",
     seed=r"\d+",
+
+
+def refuse_if_broken(artefacts):
+    """An input function that ends the plan with the first broken sweep's line (exit 1): as an
+    input of a target, it is called only when that target is asked for."""
+    broken = [PLAN.broken[a] for a in artefacts if a in PLAN.broken]
+
+    def refuse(wildcards):
+        if broken:
+            sys.exit(broken[0])
+        return []
+
+    return refuse
+
+
+def sweeps_dir(wildcards):
+    """The sweeps folder, for mpac.report (which reads the user's sweeps there too)."""
+    return config["sweeps"]
+
+
+def paper_run_files():
+    """The files of every paper run the report reads (a run without a marker still counts)."""
+    return [f"{layout.run_dir(RESULTS, scale, c.env, c.variant.id, c.seed)}/{name}"
+            for a in PAPER if a in PLAN.sweeps
+            for scale in [artefact_scale(a, REPRODUCTION)]
+            for c in PLAN.cells(scale, None, [a]) for name in layout.RUN_FILES]
+
+
+def report_runs(wildcards):
+    """`report` only aggregates: with runs missing it names them and stops (exit 1) rather than
+    plan their training. Its inputs are no run files, so nothing it reads is ever remade; the
+    runs' contents are in its params (made_from), so a changed run remakes it."""
+    files = paper_run_files()
+    missing = sorted({str(Path(f).parent) for f in files if not Path(f).exists()})
+    if missing:
+        sys.exit(
+            f"report: {len(missing)} runs are missing ({', '.join(missing[:3])}"
+            f"{', ...' if len(missing) > 3 else ''}); make them first: snakemake --cores N all"
+        )
+    return []
+
+
+def report_digest(wildcards):
+    """What the report is made from: the runs, the sweeps, the published table and the report's
+    code. A function of the wildcards only: Snakemake compares no param derived from input."""
+    sweeps = [str(PLAN.sweeps[a].path) for a in PAPER if a in PLAN.sweeps]
+    return digest([*paper_run_files(), *sweeps, "paper/published_table1.csv", *REPORT_CODE])
 
 
 def artefact_scale(artefact, scale=SCALE):
@@ -51,12 +125,17 @@ def cell_files(artefact, scale=SCALE):
     """The run files an artefact reads, for its scale and the configured seeds."""
     scale = artefact_scale(artefact, scale)
     return [f"{layout.run_dir(RESULTS, scale, c.env, c.variant.id, c.seed)}/{name}"
-            for c in PLAN.cells(scale, SEEDS, [artefact]) for name in layout.RUN_FILES]
+            for c in PLAN.cells(scale, SEEDS, [artefact]) for name in (*layout.RUN_FILES, MARKER)]
 
 
 def env_mem_mb(wildcards):
     """Memory by env kind (classic control or ALE); profiles/slurm may raise it per rule."""
     return MEM_MB[env_info(wildcards.env)[0]]
+
+
+def env_disk_mb(wildcards):
+    """Disk by env kind (classic control or ALE), not Snakemake's default of 50 GB a job."""
+    return DISK_MB[env_info(wildcards.env)[0]]
 
 
 def train_demos(wildcards):
@@ -68,10 +147,14 @@ def train_demos(wildcards):
     depends on the file as usual.
     """
     variant = PLAN.variant(wildcards.variant)
-    done = all(Path(run_dir(wildcards), name).exists() for name in layout.RUN_FILES)
+    done = all(Path(run_dir(wildcards), name).exists() for name in (*layout.RUN_FILES, MARKER))
     if not variant.needs_demos or done:
         return []
     return [layout.demos_file(RESULTS, wildcards.scale, wildcards.env)]
+
+
+def staging_dir(wildcards):
+    return layout.staging_dir(run_dir(wildcards))
 
 
 def train_args(wildcards):
