@@ -20,7 +20,7 @@ for _artefact in PLAN.sweeps:
             **report_params(_artefact),
             artefact=_artefact,
             results=results_dir,
-            sweeps=lambda wildcards, input: str(Path(input.sweep).parent),
+            sweeps=sweeps_dir,
             prefix=lambda wildcards, output: str(Path(output[0]).with_suffix("")),
             published=lambda wildcards, input: (
                 f"--published {input.published[0]}" if input.published else ""
@@ -38,27 +38,29 @@ for _artefact in PLAN.sweeps:
 
 # Table 1's runs aggregated over its seven games as rliable draws them (mpac/report/aggregate.py):
 # no runs of its own, so it is made wherever Table 1 can be.
-rule ale_aggregate:
-    input:
-        runs=cell_files(ALE_AGGREGATE_OF),
-        sweep=str(PLAN.sweeps[ALE_AGGREGATE_OF].path),
-        random_human="paper/atari_random_human.csv",
-    output:
-        in_report(ALE_AGGREGATE, ale_aggregate_files()),
-    params:
-        **report_params(ALE_AGGREGATE_OF),
-        results=results_dir,
-        sweeps=lambda wildcards, input: str(Path(input.sweep).parent),
-        prefix=lambda wildcards, output: str(Path(output[0]).with_suffix("")),
-    log:
-        f"{RESULTS}/{artefact_scale(ALE_AGGREGATE_OF)}/logs/figures/{ALE_AGGREGATE}.log",
-    localrule: True
-    conda:
-        "../envs/mpac.yaml"
-    shell:
-        f"python -m mpac.report {ALE_AGGREGATE} --scale {{params.scale}} "
-        "--seeds {params.seeds} --results {params.results} --sweeps {params.sweeps} "
-        "--out {params.prefix} > {log} 2>&1"
+if ALE_AGGREGATE_OF in PLAN.sweeps:  # not while Table 1's sweep is set aside as broken
+
+    rule ale_aggregate:
+        input:
+            runs=cell_files(ALE_AGGREGATE_OF),
+            sweep=str(PLAN.sweeps[ALE_AGGREGATE_OF].path),
+            random_human="paper/atari_random_human.csv",
+        output:
+            in_report(ALE_AGGREGATE, ale_aggregate_files()),
+        params:
+            **report_params(ALE_AGGREGATE_OF),
+            results=results_dir,
+            sweeps=lambda wildcards, input: str(Path(input.sweep).parent),
+            prefix=lambda wildcards, output: str(Path(output[0]).with_suffix("")),
+        log:
+            f"{RESULTS}/{artefact_scale(ALE_AGGREGATE_OF)}/logs/figures/{ALE_AGGREGATE}.log",
+        localrule: True
+        conda:
+            "../envs/mpac.yaml"
+        shell:
+            f"python -m mpac.report {ALE_AGGREGATE} --scale {{params.scale}} "
+            "--seeds {params.seeds} --results {params.results} --sweeps {params.sweeps} "
+            "--out {params.prefix} > {log} 2>&1"
 
 
 rule figures:
@@ -68,15 +70,17 @@ rule figures:
     localrule: True
 
 
-# The reproduction report: every sweep at its reproduce_at scale, whatever --config scale says.
-# It is remade when what it is made from changes: the params hold a digest of its input files and
-# of the report's code (mpac/report/), since the profiles' rerun triggers look at params, not at
-# mtimes. `snakemake --cores 2 --forcerun report report` remakes it anyway (seconds, from the
+# The reproduction report: every paper sweep (not sweeps/user/) at its reproduce_at scale,
+# whatever --config scale says. It only aggregates: it never plans training (common.smk).
+# It is remade when what it is made from changes: the params hold a digest of its runs, sweeps,
+# published table and the report's code (mpac/report/), since the profiles' rerun triggers look
+# at params, not at mtimes. `snakemake --cores 2 --forcerun report report` remakes it anyway (seconds, from the
 # cached runs).
 rule report:
     input:
-        runs=[f for a in PLAN.sweeps for f in cell_files(a, REPRODUCTION)],
-        sweeps=[str(sweep.path) for sweep in PLAN.sweeps.values()],
+        runs=report_runs,  # none: it names missing runs and stops (common.smk)
+        broken=refuse_if_broken(PAPER),
+        sweeps=[str(PLAN.sweeps[a].path) for a in PAPER if a in PLAN.sweeps],
         published="paper/published_table1.csv",
     output:
         report=REPORT,
@@ -84,7 +88,7 @@ rule report:
     params:
         results=results_dir,
         sweeps=lambda wildcards, input: str(Path(input.sweeps[0]).parent),
-        made_from=lambda wildcards, input: digest([*input, *REPORT_CODE]),
+        made_from=report_digest,
     log:
         f"{RESULTS}/logs/report.log",
     localrule: True

@@ -29,6 +29,8 @@ def in_report(artefact, files):
 
 
 def ale_aggregate_files():
+    if ALE_AGGREGATE_OF not in PLAN.sweeps:  # Table 1's sweep set aside as broken (common.smk)
+        return []
     scale = artefact_scale(ALE_AGGREGATE_OF)
     prefix = f"{RESULTS}/{scale}/figures/{ALE_AGGREGATE}"
     return [f"{prefix}{part}.{ext}" for part in ("", "-profile") for ext in ("pdf", "png")]
