@@ -198,6 +198,7 @@ def test_a_logger_whose_package_is_missing_is_one_line(tmp_path, monkeypatch):
 def test_the_peer_learner_is_tracked_by_the_same_driver(tmp_path):
     """One run driver: algo=sb3_a2c gets the same TensorBoard scalars as metrics.csv."""
     pytest.importorskip("stable_baselines3")
+    pytest.importorskip("tensorboard")
     import pandas as pd
     from tensorboard.backend.event_processing.event_accumulator import EventAccumulator
 
