@@ -83,6 +83,7 @@ class AlgoConfig:
     lambda_init: float = 0.0
     reward_scale: float = 1.0
     default_preferences: list[str] = field(default_factory=list)
+    precision: str | None = None  # one the algo requires (SB3: fp32), else the env's
 
 
 @dataclass
@@ -149,7 +150,8 @@ def compose_config(overrides: list[str]) -> DictConfig:
     """Compose the config from command-line overrides and validate it. Raises ConfigError.
 
     Without a ``preferences=[...]`` override the algo's ``default_preferences`` are used (M-PAC:
-    entropy + conserve, as in Table 1; A2C: none).
+    entropy + conserve, as in Table 1; A2C: none); without a ``precision=`` override, the algo's
+    ``precision`` if it sets one (SB3: fp32, it has no autocast), else the env's.
     """
     overrides = list(overrides)
     for override in overrides:
@@ -164,10 +166,15 @@ def compose_config(overrides: list[str]) -> DictConfig:
         twice = [p for i, p in enumerate(named) if p in named[:i]]
         if twice:
             raise ConfigError(f"preferences lists {twice[0]} twice")
-    if not any(re.match(r"^[+~]*preferences=", o) for o in overrides):
-        algo_choice = [o for o in overrides if re.match(r"^[+~]*algo=", o)]
-        defaults = _compose(algo_choice).algo.get("default_preferences", [])
-        overrides.insert(0, f"preferences=[{','.join(defaults)}]")
+    given = {key for key in ("preferences", "precision")
+             if any(re.match(rf"^[+~]*{key}=", o) for o in overrides)}  # fmt: skip
+    if given != {"preferences", "precision"}:
+        algo = _compose([o for o in overrides if re.match(r"^[+~]*algo=", o)]).algo
+        if "preferences" not in given:
+            defaults = algo.get("default_preferences", [])
+            overrides.insert(0, f"preferences=[{','.join(defaults)}]")
+        if "precision" not in given and algo.get("precision"):
+            overrides.append(f"precision={algo.precision}")
     return validate(_compose(overrides))
 
 

@@ -4,3 +4,4 @@ defaults:
   - a2c
   - _self_
 name: sb3_a2c
+precision: fp32  # SB3 has no autocast: fp32 whatever the env's default
