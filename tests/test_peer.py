@@ -40,7 +40,9 @@ def model_for(cfg):
 @pytest.mark.parametrize("env", ["pendulum", "pong"])
 def test_sb3_hyperparameters_are_our_a2cs(env, tmp_path):
     ours, cfg = config(tmp_path, env, "a2c"), config(tmp_path, env)
-    assert {**cfg.algo, "name": "a2c"} == dict(ours.algo)  # sb3_a2c.yaml is a2c.yaml renamed
+    # sb3_a2c.yaml is a2c.yaml renamed, and it fixes fp32 (SB3 has no autocast)
+    assert {**cfg.algo, "name": "a2c", "precision": None} == dict(ours.algo)
+    assert cfg.precision == "fp32"
     algo = ours.algo
     model = model_for(cfg)
     assert model.lr_schedule(1.0) == model.lr_schedule(0.0) == algo.lr  # constant
