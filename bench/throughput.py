@@ -70,6 +70,8 @@ from mpac.objective import a2c_loss
 
 ROOT = Path(__file__).resolve().parent.parent
 BASELINE_TAG = "pre-round"  # the commit before the issue-14 speed-ups
+# Tags do not travel with a plain clone (CI's), so the default tag's commit stands in for it.
+KNOWN_REFS = {BASELINE_TAG: "689363c8a2e950ee43eda1586e924b72286f963c"}
 ENVS = ("pong", "pendulum")
 DEMO_TRANSITIONS = 512
 
@@ -133,8 +135,12 @@ def make_demo_file(env: str, out: Path, transitions: int = DEMO_TRANSITIONS) -> 
 def baseline_trainer(tag: str, checkout: Path) -> ModuleType:
     """``mpac/trainer.py`` as of git tag ``tag``, from a ``git worktree`` at ``checkout`` (the
     rest of ``mpac`` is this tree's). Raises if the tag cannot be checked out or imported."""
+    ref = tag
+    verify = ["git", "-C", str(ROOT), "rev-parse", "--verify", "--quiet", f"{tag}^{{commit}}"]
+    if tag in KNOWN_REFS and subprocess.run(verify, capture_output=True).returncode:
+        ref = KNOWN_REFS[tag]
     result = subprocess.run(["git", "-C", str(ROOT), "worktree", "add", "--detach", "--force",
-                             str(checkout), tag], capture_output=True, text=True)  # fmt: skip
+                             str(checkout), ref], capture_output=True, text=True)  # fmt: skip
     if result.returncode:
         raise RuntimeError(f"bench: cannot check out baseline {tag!r}: {result.stderr.strip()}")
     name = f"mpac_trainer_at_{tag.replace('-', '_')}"

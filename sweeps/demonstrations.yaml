@@ -20,11 +20,14 @@ envs:
     expert:
       seed: 0
       overrides: []
-      # The paper's demonstrations were a non-expert person's; ours are an agent of modest strength.
+      # The paper's demonstrations were a non-expert person's; ours are an A2C agent's, trained
+      # long enough to play clearly better than M-PAC does without demonstrations at that scale
+      # (issue 16: the 160k-step expert scored 458, below M-PAC's 558 at small).
       # budgets: what the expert changes in the env's budget (mpac/conf/env/_atari.yaml) at a
-      # scale; at small it trains longer than the runs (10 x 1000 steps, not 6 x 400)
+      # scale: 2M agent steps at small and medium (public A2C logs: about 900 by 2M steps)
       budgets:
-        small: {epochs: 10, steps_per_epoch: 1000, eval_episodes: 4}
+        small: {epochs: 50, steps_per_epoch: 2500, eval_episodes: 10}
+        medium: {epochs: 50, steps_per_epoch: 2500, eval_episodes: 10}
     demos:
       seed: 0
       size:

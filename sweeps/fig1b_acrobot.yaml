@@ -1,7 +1,6 @@
 # Fig. 1b on Acrobot: the appendix lists its classic-control hyper-parameters under an "Acrobot"
 # heading, so the no-demonstration ablation may have been run there. Same variants and budgets as
-# sweeps/fig1b.yaml. Kept under sweeps/pending/ (not planned: the committed cache has no Acrobot
-# runs, and `snakemake -n all` must plan nothing); move it to sweeps/ to run it.
+# sweeps/fig1b.yaml.
 artefact: fig1b_acrobot
 title: "Fig. 1b on Acrobot: ablation, no demonstrations (the appendix's alternative reading)"
 kind: curves
@@ -12,8 +11,4 @@ variants:
   - {id: mpac, label: "M-PAC (entropy + conserve)", algo: mpac, preferences: [entropy, conserve]}
   - {id: mpac-entropy, label: "M-PAC (entropy)", algo: mpac, preferences: [entropy]}
   - {id: mpac-conserve, label: "M-PAC (conserve)", algo: mpac, preferences: [conserve]}
-seeds: {paper: 0-9, small: 0-9, smoke: 0-2}
-budgets:
-  paper: {epochs: 100, steps_per_epoch: 1000, eval_episodes: 10, eval_max_steps: 1000}
-  small: {epochs: 100, steps_per_epoch: 1000, eval_episodes: 10, eval_max_steps: 1000}
-  smoke: {epochs: 2, steps_per_epoch: 100, eval_episodes: 3, eval_max_steps: 500}
+seeds: {paper: 0-9, medium: 0-9, small: 0-9, smoke: 0-2}
