@@ -106,24 +106,54 @@ def test_each_figure_plans_exactly_its_cells_for_seeds_0_to_9(tmp_path, target, 
 def test_all_runs_a_cell_shared_by_two_artefacts_once(tmp_path):
     counts, cells = plan(["all"], tmp_path, scale="paper")
     # pendulum: 6 (Fig. 1a) + 4 (Fig. 1b) - 1 shared (A2C) variants; Fig. 2 reuses Fig. 1a's
+    # acrobot: Fig. 1b's 4 variants (the appendix's reading)
     # ALE: 7 x 2 (Table 1 = Fig. 4) + 1 (Fig. 3's demonstration variant on Ms. Pac-Man)
     # The peer checks add SB3 A2C only (their A2C is the runs above): 10 pendulum, 2 games x 5.
-    assert training(counts) == {"train": 260, "expert": 2, "demos": 2}
-    assert len(cells) == 260
+    assert training(counts) == {"train": 300, "expert": 2, "demos": 2}
+    assert len(cells) == 300
     by_env = Counter(env for _, env, *_ in cells)
-    assert by_env["pendulum"] == 9 * 10 + 10 and sum(by_env.values()) - by_env["pendulum"] == 160
+    assert by_env["pendulum"] == 9 * 10 + 10 and by_env["acrobot"] == 4 * 10
+    assert sum(by_env.values()) - by_env["pendulum"] - by_env["acrobot"] == 160
 
 
 def test_default_scale_makes_each_artefact_at_its_reproduce_at(tmp_path):
-    """`reproduction`, the default: Pendulum at the paper's budget, ALE at the small one."""
+    """`reproduction`, the default: classic control at the paper's budget, ALE at the small one
+    but for the ALE peer check, at medium (issue 18)."""
     counts, cells = plan(["all"], tmp_path)
     by_env = {(env, scale) for scale, env, *_ in cells}
-    assert {scale for env, scale in by_env if env == "pendulum"} == {"paper"}
-    assert {scale for env, scale in by_env if env != "pendulum"} == {"small"}
-    assert training(counts) == {"train": 260, "expert": 2, "demos": 2}
+    assert {scale for env, scale in by_env if env in ("pendulum", "acrobot")} == {"paper"}
+    assert {scale for env, scale in by_env if env in ATARI} == {"small", "medium"}
+    medium = {(e, v, s) for scale, e, v, s in cells if scale == "medium"}
+    peer = {
+        (e, v, s) for e in ("seaquest", "ms_pacman") for v in ("a2c", "sb3-a2c") for s in range(5)
+    }
+    assert medium == peer
+    # 100 Pendulum + 40 Acrobot at paper; 150 ALE at small (Table 1 = Fig. 4, Fig. 3's); 20 peer
+    assert training(counts) == {"train": 310, "expert": 2, "demos": 2}
     out = snakemake("-n", *config_args(tmp_path), "--", "report", check=False)
     assert out.returncode == 1 and "rule train" not in out.stdout + out.stderr  # it only reads
-    assert "report: 260 runs are missing" in error_line(out)
+    assert "report: 310 runs are missing" in error_line(out)
+
+
+def test_the_ale_peer_check_is_planned_at_medium_on_table_1s_a2c_runs(tmp_path):
+    """Issue 18: Seaquest and Ms. Pac-Man, 5 seeds; its A2C is Table 1's cells at medium, so
+    only the SB3 runs are its own; the cost model prices exactly those 20 runs."""
+    from mpac.plan.cost import plan_seconds, run_seconds
+
+    counts, cells = plan(["peer_atari"], tmp_path)
+    games = ("seaquest", "ms_pacman")
+    assert cells == {
+        ("medium", g, v, s) for g in games for v in ("a2c", "sb3-a2c") for s in range(5)
+    }
+    assert training(counts) == {"train": 20} and counts["peer_atari"] == 1
+    both = plan(["peer_atari", "table1"], tmp_path, scale="medium")[1]
+    assert len(both) == 140 + 10  # Table 1 at medium holds the peer check's A2C runs
+    sweeps = load_sweeps(ROOT / "sweeps")
+    cost = plan_seconds(sweeps, "medium", artefacts=["peer_atari"])
+    assert cost["experts"] == cost["demos"] == 0
+    peer = sweeps.cells("medium", None, ["peer_atari"])
+    expected = sum(run_seconds(c.env, sweeps.budget(c.env, "medium")) for c in peer)
+    assert cost["runs"] == pytest.approx(expected)
 
 
 def test_seeds_narrow_and_scales_have_their_own_defaults(tmp_path):

@@ -2,7 +2,8 @@
 
 It sizes the ``small`` scale (``snakemake --cores 2 all`` within 8 hours on 2 cores), gives each
 training job a ``runtime`` resource for SLURM, and prints what a scale will cost
-(``python -m mpac.plan.cost --scale small``). The constants are measurements, one thread per
+(``python -m mpac.plan.cost --scale small``, or one artefact's runs:
+``--scale medium --artefact peer_atari``). The constants are measurements, one thread per
 job, fp32, on an otherwise idle 2-core x86 VM (2026-12); see docs/WORKFLOW.md for how to remeasure.
 A faster trainer only makes the estimates pessimistic.
 """
@@ -11,6 +12,7 @@ from __future__ import annotations
 
 import argparse
 import math
+from collections.abc import Sequence
 
 from mpac.conf import group_option
 from mpac.plan.sweeps import SCALES, Plan, load_sweeps, parse_seeds
@@ -56,13 +58,26 @@ def runtime_minutes(seconds: float, safety: float = 2.0) -> int:
     return int(math.ceil(seconds * safety / 60.0)) + 10
 
 
-def plan_seconds(plan: Plan, scale: str, seeds: tuple[int, ...] | None = None) -> dict[str, float]:
-    """Core-seconds of everything ``all`` trains at ``scale``, by part."""
+def _demo_envs(plan: Plan, artefacts: Sequence[str] | None) -> list[str]:
+    """The envs whose expert and demonstrations the artefacts (all by default) need."""
+    if artefacts is None:
+        return plan.demo_envs()
+    sweeps = [plan.sweeps[a] for a in artefacts]
+    return sorted({e for s in sweeps for e in s.envs for v in s.variants if v.needs_demos})
+
+
+def plan_seconds(
+    plan: Plan,
+    scale: str,
+    seeds: tuple[int, ...] | None = None,
+    artefacts: Sequence[str] | None = None,
+) -> dict[str, float]:
+    """Core-seconds of everything ``all`` (or the artefacts named) trains at ``scale``, by part."""
     parts = {"runs": 0.0, "experts": 0.0, "demos": 0.0}
-    for cell in plan.cells(scale, seeds):
+    for cell in plan.cells(scale, seeds, artefacts):
         budget = plan.budget(cell.env, scale)
         parts["runs"] += run_seconds(cell.env, budget, cell.variant.preferences)
-    for env in plan.demo_envs():
+    for env in _demo_envs(plan, artefacts):
         source = plan.demo_sources[env]
         parts["experts"] += run_seconds(env, source.expert_budgets[scale])
         kind, _ = env_info(env)
@@ -72,21 +87,32 @@ def plan_seconds(plan: Plan, scale: str, seeds: tuple[int, ...] | None = None) -
     return parts
 
 
-def largest_job(plan: Plan, scale: str, seeds: tuple[int, ...] | None = None) -> tuple[str, float]:
+def largest_job(
+    plan: Plan,
+    scale: str,
+    seeds: tuple[int, ...] | None = None,
+    artefacts: Sequence[str] | None = None,
+) -> tuple[str, float]:
     """The training job with the longest estimate: ``("env/variant", seconds)``."""
     name, longest = "", 0.0
-    for cell in plan.cells(scale, seeds):
+    for cell in plan.cells(scale, seeds, artefacts):
         seconds = run_seconds(cell.env, plan.budget(cell.env, scale), cell.variant.preferences)
         if seconds > longest:
             name, longest = f"{cell.env}/{cell.variant.id}", seconds
     return name, longest
 
 
-def summary_line(plan: Plan, scale: str, seeds: tuple[int, ...] | None = None) -> str:
+def summary_line(
+    plan: Plan,
+    scale: str,
+    seeds: tuple[int, ...] | None = None,
+    artefacts: Sequence[str] | None = None,
+) -> str:
     """One line for a cluster plan: jobs, core-hours and the largest job, with units."""
-    jobs = len(plan.cells(scale, seeds)) + 2 * len(plan.demo_envs())  # runs; experts, demos
-    hours = sum(plan_seconds(plan, scale, seeds).values()) / 3600
-    name, longest = largest_job(plan, scale, seeds)
+    # runs; an expert and a demonstration file per env with demonstrations
+    jobs = len(plan.cells(scale, seeds, artefacts)) + 2 * len(_demo_envs(plan, artefacts))
+    hours = sum(plan_seconds(plan, scale, seeds, artefacts).values()) / 3600
+    name, longest = largest_job(plan, scale, seeds, artefacts)
     request = runtime_minutes(longest)
     return (
         f"{scale}: {jobs} jobs, {hours:.1f} core-hours at one thread a job; largest job {name}, "
@@ -100,10 +126,19 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--seeds", default=None)
     parser.add_argument("--cores", type=int, default=2)
     parser.add_argument("--sweeps", default="sweeps")
+    parser.add_argument(
+        "--artefact",
+        action="append",
+        help="only this artefact's runs (repeatable; default: all); a run it shares with "
+        "another artefact counts here too",
+    )
     args = parser.parse_args(argv)
     plan = load_sweeps(args.sweeps)
+    unknown = [a for a in args.artefact or () if a not in plan.sweeps]
+    if unknown:
+        parser.error(f"unknown artefact {unknown[0]!r}; known: {', '.join(plan.sweeps)}")
     seeds = None if args.seeds is None else parse_seeds(args.seeds)
-    parts = plan_seconds(plan, args.scale, seeds)
+    parts = plan_seconds(plan, args.scale, seeds, args.artefact)
     total = sum(parts.values())
     for name, seconds in parts.items():
         print(f"{name:8s} {seconds / 3600:8.2f} core-hours")
@@ -111,7 +146,7 @@ def main(argv: list[str] | None = None) -> int:
         f"total    {total / 3600:8.2f} core-hours = {total / 3600 / args.cores:.2f} h "
         f"on {args.cores} cores (perfectly packed)"
     )
-    print(summary_line(plan, args.scale, seeds))
+    print(summary_line(plan, args.scale, seeds, args.artefact))
     return 0
 
 
