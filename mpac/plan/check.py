@@ -108,15 +108,25 @@ def _compose(overrides: list[str]) -> dict[str, Any]:
     except ConfigError as error:
         return {"error": str(error), "warnings": []}
     warnings = []
-    if "entropy" in cfg.preferences:
-        # the entropy preference bounds KL(pi || uniform) = log|A| - H(pi) <= log|A|
-        threshold, n = float(cfg.preferences.entropy.threshold), _action_count(cfg)
-        if threshold >= math.log(n):
-            warnings.append(
-                f"entropy threshold {threshold:g} >= log {n} = {math.log(n):.2f}, the largest "
-                f"KL to uniform on {cfg.env.name}'s {n} actions: the constraint cannot bind"
-            )
+    bound = entropy_bound(cfg)
+    if bound is not None and bound[0] >= math.log(bound[1]):
+        threshold, n = bound
+        warnings.append(
+            f"entropy threshold {threshold:g} >= log {n} = {math.log(n):.2f}, the largest "
+            f"KL to uniform on {cfg.env.name}'s {n} actions: the constraint cannot bind"
+        )
     return {"error": None, "warnings": warnings}
+
+
+def entropy_bound(cfg: Any) -> tuple[float, int] | None:
+    """``(threshold, action count)`` of a composed config with the entropy preference, else None.
+
+    The entropy preference bounds KL(pi || uniform) = log|A| - H(pi) <= log|A|, so a threshold at
+    or above log|A| can never bind (the report says so beside the claims it touches).
+    """
+    if "entropy" not in (cfg.preferences or {}):
+        return None
+    return float(cfg.preferences.entropy.threshold), _action_count(cfg)
 
 
 def check_variants(

@@ -134,11 +134,22 @@ class ExpertBeside:
 
 
 @dataclass(frozen=True)
-class PendingSweep:
-    """A sweep kept out of the plan under ``sweeps/pending/`` until its runs are made: whether
-    any of them are committed yet."""
+class Aside:
+    """Comparisons shown beside a claim but not part of its verdict (another reading of the
+    paper, e.g. another env): compared like any others, but pending on their own while a group
+    they read has fewer than MIN_SEEDS finished runs, never making the claim pending."""
 
-    file: str
+    rows: tuple[Compare, ...]
+
+
+@dataclass(frozen=True)
+class EntropyBound:
+    """Per env of an artefact: the entropy preference's threshold in ``variant``'s config (as
+    ``mpac.train`` composes it) against log |A|, the largest KL(pi || uniform) over the env's
+    actions. A threshold at or above it can never bind there."""
+
+    artefact: str
+    variant: str
 
 
 @dataclass(frozen=True)
@@ -346,7 +357,14 @@ class WeightTable:
     fact: str
 
 
-Block = Text | Table | ConstraintTable | PublishedTable | WeightTable
+@dataclass(frozen=True)
+class AsideTable:
+    """An Aside's comparisons in one table; left out while the aside is pending."""
+
+    fact: str
+
+
+Block = Text | Table | ConstraintTable | PublishedTable | WeightTable | AsideTable
 
 
 @dataclass(frozen=True)
@@ -411,7 +429,8 @@ def _g(artefact: str, variant: str, env: str = "pendulum") -> Group:
 FIG1A_ALL = _g("fig1a", "mpac-all")
 FIG1A_A2C = _g("fig1a", "a2c")
 FIG1B_A2C = _g("fig1b", "a2c")
-FIG1B_OURS = tuple(_g("fig1b", v) for v in ("mpac", "mpac-entropy", "mpac-conserve"))
+FIG1B_VARIANTS = ("mpac", "mpac-entropy", "mpac-conserve")
+FIG1B_OURS = tuple(_g("fig1b", v) for v in FIG1B_VARIANTS)
 PACMAN_BASE, PACMAN_DEMOS = _g("fig3", "mpac", "ms_pacman"), _g("fig3", "mpac-all", "ms_pacman")
 
 CLAIM_CONSTRAINTS = Claim(
@@ -538,7 +557,7 @@ CLAIM_ENTROPY_CONSERVE_PENDULUM = Claim(
     number=3,
     statement="Entropy and conserve, alone and together, learn faster than A2C on Pendulum; the "
     "entropy lambda stays 0.",
-    artefacts=("fig1b",),
+    artefacts=("fig1b", "fig1b_acrobot"),
     facts={
         **{k: Compare(g, FIG1B_A2C) for k, g in _FASTER.items()},
         "finals": Compares(
@@ -550,7 +569,15 @@ CLAIM_ENTROPY_CONSERVE_PENDULUM = Claim(
         ),
         # the paper says it of Fig. 2 (all four, with demonstrations); PAPER_NOTES puts it here
         "largest": LargestLambda((*FIG1B_OURS[:2], _g("fig2", "mpac-all")), "entropy"),
-        "acrobot": PendingSweep("fig1b_acrobot.yaml"),
+        "bound": EntropyBound("fig1b", "mpac-entropy"),
+        # the appendix's Acrobot heading: the same ablation there, beside the verdict, not in it
+        "acrobot": Aside(
+            tuple(
+                Compare(_g("fig1b_acrobot", v, "acrobot"), _g("fig1b_acrobot", "a2c", "acrobot"))
+                for v in FIG1B_VARIANTS
+            )
+        ),
+        "acrobot_bound": EntropyBound("fig1b_acrobot", "mpac-entropy"),
     },
     evidence=(
         Text(
@@ -566,15 +593,22 @@ CLAIM_ENTROPY_CONSERVE_PENDULUM = Claim(
         Text(
             "Largest entropy multiplier logged in any run of {largest.labels[0]}, "
             "{largest.labels[1]} (Fig. 1b) or {largest.labels[2]} (Fig. 2, where the paper says "
-            "it): {largest.value:num}. Our choices make it likely: with 11 torque values the KL "
-            "to the uniform policy is at most log 11 = 2.40 against a threshold of 2, so the "
-            "constraint binds only near a deterministic policy, and M-PAC keeps A2C's entropy "
-            "bonus (paper/CHOICES.md)."
+            "it): {largest.value:num}. Our choices make it likely: with "
+            "{bound.envs[pendulum].actions} torque values the KL to the uniform policy is at most "
+            "log {bound.envs[pendulum].actions} = {bound.envs[pendulum].bound:.2f} against a "
+            "threshold of {bound.envs[pendulum].threshold:g} (both from the variant's config), "
+            "so the constraint binds only near a deterministic policy, and M-PAC keeps A2C's "
+            "entropy bonus (paper/CHOICES.md)."
         ),
         Text(
-            "Acrobot, the appendix's alternative reading of the no-demonstration ablation (its "
-            "hyper-parameters are listed under an Acrobot heading): {acrobot:pending}."
+            "**Acrobot, a separate reading, not part of the verdict.** The appendix lists the "
+            "classic-control hyper-parameters under an Acrobot heading, while the text and Fig. "
+            "1b are Pendulum's, so the same ablation is also run on Acrobot-v1 "
+            "(sweeps/fig1b_acrobot.yaml, the paper's budget) and compared with the same paired "
+            "rules, area under the curve against A2C: {acrobot:aside}. There, "
+            "{acrobot_bound:unbound}."
         ),
+        AsideTable("acrobot"),
     ),
     parts=(
         *(Expect("{x} learns faster than A2C (superiority, paired)", k) for k in _FASTER),
@@ -653,6 +687,7 @@ CLAIM_ALE = Claim(
         "games": EachEnv("table1", "mpac", "a2c", "final_score", "M-PAC, {env}", "A2C, {env}"),
         "a2c_learned": EachEnv("table1", "a2c", x_name="A2C, {env}"),
         "budget": BudgetShare("table1"),
+        "entropy": EntropyBound("table1", "mpac"),
     },
     evidence=(
         Text(
@@ -667,6 +702,11 @@ CLAIM_ALE = Claim(
         ),
         Table(("games", "a2c_learned")),
         Text("M-PAC against our A2C: {games:tally}."),
+        Text(
+            "M-PAC's entropy preference bounds KL(pi || uniform), which is at most log |A| "
+            "over an env's actions (thresholds and action counts from each game's config): "
+            "{entropy:unbound}."
+        ),
     ),
     gates=(
         Gate(
