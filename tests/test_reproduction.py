@@ -23,7 +23,7 @@ from scipy import stats as scipy_stats
 
 from mpac.plan.sweeps import load_sweeps
 from mpac.report import claims as claims_data
-from mpac.report import render
+from mpac.report import moved, precision, render
 from mpac.report import reproduction as rep
 from mpac.report.claims import (
     NOT_SUPPORTED,
@@ -56,6 +56,8 @@ from mpac.report.stats import (
 ROOT = Path(__file__).resolve().parent.parent
 SWEEPS = ROOT / "sweeps"
 PUBLISHED = ROOT / "paper" / "published_table1.csv"
+BEFORE = ROOT / "paper" / "claims_before_rerun.json"  # the verdicts before the rerun (issue 15)
+BENCH = ROOT / "results" / "bench"  # the precision evidence (issue 14)
 THRESHOLD = {"entropy": 2.0, "conserve": 0.03, "reference": 1.0, "gail": 0.5}
 
 # -- rliable's metrics and the stratified bootstrap ----------------------------------------------
@@ -420,12 +422,17 @@ def test_comparisons_name_better_worse_and_no_difference(cache):
 
 def test_report_is_written_whole_with_its_figures_and_rebuilds_byte_for_byte(cache, tmp_path):
     out = tmp_path / "paper" / "REPRODUCTION.md"
-    paths = rep.make_report(out, cache, SWEEPS, PUBLISHED)
+    paths = rep.make_report(out, cache, SWEEPS, PUBLISHED, BEFORE)
     text = out.read_text()
     figures = {p.name for p in paths if p.suffix == ".png"}
-    assert {"fig1a.png", "fig1b.png", "fig2.png", "peer_pendulum.png", "peer_atari.png"} <= figures
+    drawn = {"fig1a", "fig1b", "fig1b_acrobot", "fig2", "peer_pendulum", "peer_atari"}
+    assert {f"{name}.png" for name in drawn} <= figures
     for name in figures:  # every figure the report draws is linked from it
         assert f"](reproduction/{name})" in text
+    assert "## Did the verdicts move with the rerun? (issue 15)" in text
+    assert "No precision evidence under results/bench/" in text  # none in the synthetic cache
+    verdicts_moved = json.loads((out.parent / "reproduction" / "moved.json").read_text())
+    assert [c["moved"] for c in verdicts_moved] == [True, True, True, False, False, True]
     assert "| 3 | Entropy and conserve" in text and "**supported**" in text
     assert "## Table 1, ours beside the paper's" in text and "2495.22" in text
     computed = json.loads((out.parent / "reproduction" / "claims.json").read_text())
@@ -437,3 +444,183 @@ def test_report_is_written_whole_with_its_figures_and_rebuilds_byte_for_byte(cac
     rep.make_report(out, cache, SWEEPS, PUBLISHED)
     assert out.read_text() == text
     assert not list(out.parent.glob(".*tmp*"))
+
+
+# -- Acrobot beside claim 3, the entropy bound, the ALE peer check -----------------------------
+
+
+def test_acrobot_is_a_reading_beside_claim_3_not_part_of_its_verdict(cache, tmp_path):
+    import shutil
+
+    acrobot = claims(cache)[3].facts["acrobot"]
+    assert not acrobot["pending"] and len(acrobot["rows"]) == 3
+    assert {c.comparison.y for c in acrobot["rows"]} == {"A2C, acrobot"}
+    # the synthetic Acrobot runs do not depend on the variant: the arms are equal seed for seed
+    assert all(c.relation == IDENTICAL and c.paired.same == 10 for c in acrobot["rows"])
+    results = tmp_path / "results"
+    shutil.copytree(cache, results)
+    for seed in range(6):
+        shutil.rmtree(results / "paper" / "runs" / "acrobot" / "mpac-conserve" / f"seed{seed}")
+    claim = claims(results)[3]
+    assert claim.verdict == SUPPORTED and not claim.pending  # the Pendulum verdict stands
+    waiting = claim.facts["acrobot"]
+    assert waiting["rows"] == []
+    assert {"env": "acrobot", "variant": "mpac-conserve", "n": 4, "seeds": 10} in waiting["pending"]
+    section = "\n".join(
+        render.claim_section(claim, claims_data.CLAIM_ENTROPY_CONSERVE_PENDULUM, [])
+    )
+    assert "pending: runs missing (acrobot / mpac-conserve: 4 of 10 seeds finished)" in section
+
+
+def test_entropy_bound_is_read_from_the_configs(cache, tmp_path):
+    """Threshold and action count come from each variant's composed config: Breakout's 4 actions
+    (log 4 = 1.39) leave the ALE threshold 1.5 no room, Acrobot's 3 the classic 2.0; a threshold
+    below log |A| binds."""
+    import shutil
+
+    found = claims(cache)
+    ale = found[5].facts["entropy"]
+    assert ale["unbound"] == ["breakout"]
+    assert ale["envs"]["breakout"] == pytest.approx(
+        {"threshold": 1.5, "actions": 4, "bound": np.log(4), "binds": False}
+    )
+    assert ale["envs"]["ms_pacman"]["actions"] == 9 and ale["envs"]["ms_pacman"]["binds"]
+    pendulum = found[3].facts["bound"]["envs"]["pendulum"]
+    assert (pendulum["actions"], pendulum["threshold"], pendulum["binds"]) == (11, 2.0, True)
+    assert found[3].facts["acrobot_bound"]["unbound"] == ["acrobot"]
+    sweeps = tmp_path / "sweeps"
+    shutil.copytree(SWEEPS, sweeps)
+    path = sweeps / "fig1b_acrobot.yaml"
+    data = yaml.safe_load(path.read_text())
+    low = {"id": "mpac-entropy-low", "label": "M-PAC (entropy 1.0)", "algo": "mpac"}
+    low |= {"preferences": ["entropy"], "overrides": ["preferences.entropy.threshold=1.0"]}
+    data["variants"].append(low)
+    path.write_text(yaml.safe_dump(data, sort_keys=False))
+    ctx = rep.load_context(cache, sweeps, PUBLISHED)
+    bound = rep.measure_entropy_bound(claims_data.EntropyBound("fig1b_acrobot", low["id"]), ctx)
+    assert bound["unbound"] == [] and bound["envs"]["acrobot"]["threshold"] == 1.0
+    assert "can never bind" not in render.unbound_text(bound)
+    assert "on acrobot the entropy threshold 2 is above log 3 = 1.10" in render.unbound_text(
+        found[3].facts["acrobot_bound"]
+    )
+
+
+def _peer(checks: list[dict], artefact: str) -> dict:
+    (check,) = [c for c in checks if c["artefact"] == artefact]
+    return check
+
+
+def test_the_ale_peer_check_waits_for_its_runs_and_checks_learning_paired(cache, tmp_path):
+    import shutil
+
+    atari = _peer(rep.peer_checks(rep.load_context(cache, SWEEPS, PUBLISHED)), "peer_atari")
+    assert atari["scale"] == "medium" and [e["env"] for e in atari["envs"]] == [
+        "seaquest",
+        "ms_pacman",
+    ]
+    for e in atari["envs"]:
+        assert [c.comparison.score for c in e["against"]] == [
+            "final_score",
+            "area_last10",
+            "area_all",
+        ]
+        assert all(c.n == (5, 5) for c in e["against"])
+        # learned: final against step 0 of the same runs, paired (nothing learns on synthetic ALE)
+        assert all(c.paired is not None and c.relation != BETTER for c in e["learned"])
+    pendulum = _peer(rep.peer_checks(rep.load_context(cache, SWEEPS, PUBLISHED)), "peer_pendulum")
+    assert all(c.relation == BETTER and c.paired for c in pendulum["envs"][0]["learned"])
+    results = tmp_path / "results"
+    shutil.copytree(cache, results)
+    shutil.rmtree(results / "medium" / "runs" / "seaquest" / "sb3-a2c" / "seed0")
+    atari = _peer(rep.peer_checks(rep.load_context(results, SWEEPS, PUBLISHED)), "peer_atari")
+    seaquest, ms_pacman = atari["envs"]
+    assert seaquest["pending"] == [{"env": "seaquest", "variant": "sb3-a2c", "n": 4, "seeds": 5}]
+    assert not seaquest["against"] and not ms_pacman["pending"] and ms_pacman["against"]
+    text = render.peer_block(atari)
+    assert "seaquest: pending: runs missing (seaquest / sb3-a2c: 4 of 5 seeds finished)" in text
+    assert "ours, ms_pacman did not learn measurably" in text
+
+
+# -- did the verdicts move (issue 15) -------------------------------------------------------------
+
+
+def _states(row: dict) -> tuple[str, str]:
+    return row["before"]["state"], row["after"]["state"]
+
+
+def test_the_verdicts_before_the_rerun_are_the_saved_commits(cache):
+    saved = moved.load_before(BEFORE)
+    assert saved["made_from"]["commit"].startswith("e84dc7a")
+    assert [c["number"] for c in saved["claims"]] == [c.number for c in claims_data.CLAIMS]
+    same = moved.compare_verdicts(saved["claims"], saved["claims"], list(claims_data.CLAIMS))
+    assert [c["moved"] for c in same] == [False] * 6
+    assert all(r["moved"] is False for c in same for r in c["parts"])
+
+
+def test_each_verdict_and_part_says_whether_it_moved_with_its_numbers(cache, tmp_path):
+    import shutil
+
+    before = moved.load_before(BEFORE)["claims"]
+    after = rep.to_json(list(claims(cache).values()))
+    found = {
+        c["number"]: c for c in moved.compare_verdicts(before, after, list(claims_data.CLAIMS))
+    }
+    one = found[1]
+    assert (one["before"], one["after"], one["moved"]) == (NOT_SUPPORTED, SUPPORTED, True)
+    held = one["parts"][0]
+    assert _states(held) == ("does not hold", "holds") and held["moved"]
+    assert "M-PAC (conserve) / conserve 44%" in held["before"]["numbers"]
+    assert "M-PAC (conserve) / conserve 96%" in held["after"]["numbers"]
+    # claim 4: before, the second gate failed (constraints); now the first (nothing learned)
+    gates = found[4]["parts"][:2]
+    assert _states(gates[0]) == ("holds", "does not hold") and gates[0]["moved"]
+    assert _states(gates[1])[1] == "not reached (an earlier gate failed)"
+    assert "no detectable difference" in gates[0]["after"]["numbers"]
+    assert found[4]["moved"] is False  # not testable both times, for other reasons
+    assert found[5]["moved"] is False
+    assert (
+        "table1 at small scale, 0.38% of the paper's steps"
+        in found[5]["parts"][0]["after"]["numbers"]
+    )
+    results = tmp_path / "results"
+    shutil.copytree(cache, results)
+    for seed in range(6):
+        shutil.rmtree(results / "paper" / "runs" / "pendulum" / "mpac-conserve" / f"seed{seed}")
+    waiting = rep.to_json(list(claims(results).values()))
+    found = {
+        c["number"]: c for c in moved.compare_verdicts(before, waiting, list(claims_data.CLAIMS))
+    }
+    assert found[3]["after"] == PENDING and found[3]["moved"] is None
+    assert all(r["after"]["state"] == "pending" and r["moved"] is None for r in found[3]["parts"])
+    text = moved.section(list(found.values()), {"file": "f", "commit": "e84dc7a8"}, (0, 300))
+    assert "| 3 | not supported | pending: runs missing | not yet known |" in text
+    assert "the rerun has not landed" in text
+
+
+# -- the precision evidence (issue 14) ------------------------------------------------------------
+
+
+def test_the_precision_section_reads_the_bench_files(tmp_path):
+    import shutil
+
+    found = precision.load(BENCH)
+    assert found["runs"] == 40 and found["envs"] == ["ms_pacman", "seaquest"]
+    assert all(r["no_difference"] for r in found["rows"])
+    committed = pd.read_csv(BENCH / "precision_ale.csv")
+    text = precision.section(found, figure_name="precision_ale")
+    assert "**no detectable difference** on either score of any game (40 of 40 runs)" in text
+    assert "at commit 3b3f0a4, with the old seeding" in text
+    row = committed.iloc[0]
+    assert render.fmt(row["diff"]) in text and render.fmt(row["diff_low"]) in text
+    assert "](reproduction/precision_ale.png)" in text
+    figure = precision.figure(found, tmp_path / "precision_ale.png")
+    assert figure.stat().st_size > 5000
+    # an interval of P(bf16 > fp32) above 0.5 is a detectable difference, whatever the csv says
+    bench = tmp_path / "bench"
+    shutil.copytree(BENCH, bench)
+    changed = committed.copy()
+    changed.loc[3, ["p_low", "p_high"]] = [0.6, 0.9]
+    changed.to_csv(bench / "precision_ale.csv", index=False)
+    text = precision.section(precision.load(bench))
+    assert "**a detectable difference** on seaquest / final" in text
+    assert precision.load(tmp_path / "nowhere") is None

@@ -1,12 +1,13 @@
 """Make one artefact from finished runs: ``python -m mpac.report <artefact> --scale small --out P``.
 
-``<artefact>`` is a sweep name (``table1``, ``fig1a``, ``fig1b``, ``fig2``, ``fig3``, ``fig4``,
-``peer_pendulum``, ``peer_atari``). A table writes ``P.md``, ``P.tex``, ``P.csv`` and
-``P.html``; a figure writes ``P.pdf`` and ``P.png``. Without ``--scale`` an artefact is made
-at its sweep's ``reproduce_at``. ``reproduction`` writes the whole report (``--out
-paper/REPRODUCTION.md``, the figures beside it in ``reproduction/``), every sweep at its
-``reproduce_at``. ``ale_aggregate`` draws Table 1's runs aggregated over its games as rliable
-does (:mod:`mpac.report.aggregate`).
+``<artefact>`` is a sweep name (``table1``, ``fig1a``, ``fig1b``, ``fig1b_acrobot``, ``fig2``,
+``fig3``, ``fig4``, ``peer_pendulum``, ``peer_atari``). A table writes ``P.md``, ``P.tex``,
+``P.csv`` and ``P.html``; a figure writes ``P.pdf`` and ``P.png``. Without ``--scale`` an
+artefact is made at its sweep's ``reproduce_at``. ``reproduction`` writes the whole report
+(``--out paper/REPRODUCTION.md``, the figures beside it in ``reproduction/``), every sweep at its
+``reproduce_at`` (with ``--before``, the verdicts before the rerun beside them; the precision
+evidence from ``<results>/bench/``). ``ale_aggregate`` draws Table 1's runs aggregated over
+its games as rliable does (:mod:`mpac.report.aggregate`).
 Runs that are missing or made at another scale or budget are left out and listed (on stderr and
 in the artefact), never averaged in. ``--require-all`` makes that an error instead.
 """
@@ -35,6 +36,7 @@ from mpac.report.aggregate import (
     normalised_matrix,
 )
 from mpac.report.figures import curves_figure, lambdas_figure, write_figure
+from mpac.report.moved import BEFORE
 from mpac.report.reproduction import make_report
 from mpac.report.runs import RunSet, collect, left_out_notes
 from mpac.report.table import build_table1, load_published, write_table1
@@ -102,10 +104,16 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--seeds", default=None, help="e.g. 0-9 or 0,2,4 (default: the sweep's)")
     parser.add_argument("--published", default="paper/published_table1.csv")
     parser.add_argument("--require-all", action="store_true")
+    parser.add_argument(
+        "--before",
+        default=str(BEFORE),
+        help="reproduction: the verdicts before the rerun, set beside the new ones (issue 15)",
+    )
     args = parser.parse_args(argv)
     try:
         if args.artefact == "reproduction":
-            for path in make_report(args.out, args.results, args.sweeps, args.published):
+            made = make_report(args.out, args.results, args.sweeps, args.published, args.before)
+            for path in made:
                 print(path)
             return 0
         seeds = None if args.seeds is None else parse_seeds(args.seeds)

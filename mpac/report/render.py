@@ -1,7 +1,8 @@
 """Markdown from computed claims (:class:`mpac.report.claims.ClaimResult`): the only place that
-words numbers. Each part type has one function for what was found; each block type one renderer;
-``Text`` templates are filled through :class:`Shown`, whose format specs are listed in
-:data:`FORMATS`.
+words the claims' numbers. Each part type has one function for what was found; each block type
+one renderer; ``Text`` templates are filled through :class:`Shown`, whose format specs are listed
+in :data:`FORMATS`. Sections of their own (:mod:`.moved`, :mod:`.precision`) word theirs with
+the same formatters and are passed to :func:`page` whole.
 """
 
 from __future__ import annotations
@@ -13,6 +14,7 @@ from typing import Any
 from mpac.report.claims import (
     LAMBDA_NAMES,
     MIN_SEEDS,
+    AsideTable,
     Claim,
     ClaimResult,
     Compared,
@@ -99,15 +101,38 @@ FORMATS: dict[str, Callable[[Any], str]] = {
     "n_better": lambda rows: str(sum(c.relation == "better" for c in rows)),
     "len": lambda rows: str(len(rows)),
     "outcomes": lambda counts: ", ".join(f"{o} on {n}" for o, n in dict(counts).items()),
-    "pending": lambda s: (
-        f"{s['file']} is not in the plan yet and has no runs yet"
-        if s["exists"] and not s["runs"]
-        else f"{s['file']}: {s['runs']} runs committed"
-        if s["exists"]
-        else "no sweep file yet"
-    ),
+    "aside": lambda found: aside_text(found),
+    "unbound": lambda found: unbound_text(found),
     "control": lambda found: "; ".join(control_text(r) for r in found["rows"]),
 }
+
+
+def pending_text(groups: list[dict[str, Any]]) -> str:
+    return "; ".join(
+        f"{g['env']} / {g['variant']}: {g['n']} of {g['seeds']} seeds finished" for g in groups
+    )
+
+
+def aside_text(found: dict[str, Any]) -> str:
+    """An Aside in one line: pending and what is missing, or each comparison's relation."""
+    if found["pending"]:
+        return f"pending: runs missing ({pending_text(found['pending'])})"
+    return "; ".join(f"{c.comparison.x}: {relation_text(c)}" for c in found["rows"])
+
+
+def unbound_text(found: dict[str, Any]) -> str:
+    """Where an EntropyBound's threshold is at or above log |A|: the constraint cannot bind."""
+    if not found["envs"]:
+        return "no variant there has the entropy preference"
+    if not found["unbound"]:
+        return "the entropy threshold is below log |A| on every env, so the constraint can bind"
+    return "; ".join(
+        f"on {env} the entropy threshold {b['threshold']:g} is above log {b['actions']} = "
+        f"{b['bound']:.2f}, the largest KL to uniform over its {b['actions']} actions, so the "
+        "entropy constraint can never bind there and its multiplier stays 0"
+        for env in found["unbound"]
+        for b in [found["envs"][env]]
+    )
 
 
 def control_text(r: dict[str, Any]) -> str:
@@ -253,6 +278,9 @@ def block(b: Any, result: ClaimResult) -> str | None:
         return published_table(result.facts[b.fact])
     if isinstance(b, WeightTable):
         return weight_table(result.facts[b.fact])
+    if isinstance(b, AsideTable):
+        rows = result.facts[b.fact]["rows"]
+        return comparison_table(rows) if rows else None
     raise TypeError(f"no renderer for {type(b).__name__}")
 
 
@@ -352,10 +380,7 @@ def why(result: ClaimResult, claim: Claim) -> str:
     """The verdict's reason: what is missing, the failed gate, or the parts (or the claim's own
     wording of its one part)."""
     if result.pending:
-        return "; ".join(
-            f"{g['env']} / {g['variant']}: {g['n']} of {g['seeds']} seeds finished"
-            for g in result.pending
-        )
+        return pending_text(result.pending)
     if result.gate is not None:
         return fill(claim.gates[result.gate].why, result)
     if claim.why:
@@ -402,29 +427,47 @@ def verdict_table(results: list[ClaimResult], claims: list[Claim]) -> list[str]:
 
 
 def peer_block(check: dict[str, Any]) -> str:
-    rows, verdicts, idle = [], [], []
+    rows, verdicts, idle, waiting = [], [], [], []
     for e in check["envs"]:
+        if e["pending"]:
+            waiting.append(f"{e['env']}: pending: runs missing ({pending_text(e['pending'])})")
+            continue
         rows += [*e["against"], *e["learned"]]
         scored = by_relation(e["against"], lambda c: SCORE_TEXT[c.comparison.score], " on ")
         verdicts.append(f"{e['env']}: {scored}")
         if any(c.relation != "better" for c in e["learned"]):
             idle.append(e["env"])
+    learned = [
+        c.comparison.x.removesuffix(", final")
+        + (" learned" if c.relation == "better" else " did not learn measurably")
+        for e in check["envs"]
+        for c in e["learned"]
+    ]
     caveat = (
-        f"\n\nOn {', '.join(idle)} at least one learner did not learn measurably at this "
+        f" On {', '.join(idle)} at least one learner did not learn measurably at this "
         "budget (final against step-0 evaluations), so there the check can only show that "
         "both start and stay level, not that they learn alike."
         if idle
         else ""
     )
     artefact = check["artefact"]
-    return (
-        f"**{check['title']}** ({check['scale']} scale: {check['budget']}).\n\n"
-        + comparison_table(rows)
-        + "\n\nOurs against SB3, by score: "
-        + "; ".join(verdicts)
-        + "."
-        + caveat
-        + f"\n\n![{artefact}](reproduction/{artefact}.png)"
+    found = []
+    if rows:
+        found += [
+            comparison_table(rows),
+            "Ours against SB3, by score: " + "; ".join(verdicts) + ".",
+            "Did each learner learn (final against step-0 evaluations, paired by run): "
+            + ", ".join(learned)
+            + "."
+            + caveat,
+        ]
+    found += waiting
+    return "\n\n".join(
+        [
+            f"**{check['title']}** ({check['scale']} scale: {check['budget']}).",
+            *found,
+            f"![{artefact}](reproduction/{artefact}.png)",
+        ]
     )
 
 
@@ -441,6 +484,8 @@ def page(
     experts: str,
     inventory: str,
     versions: str,
+    moved: str = "",
+    appendices: list[str] | None = None,
 ) -> str:
     """The whole report: the claims' sections, then Table 1, the peer check and the inventory
     (made from the runs by :mod:`mpac.report.reproduction`); ``figures`` are each claim's links."""
@@ -482,6 +527,8 @@ def page(
         *verdict_table(results, claims),
         "",
     ]
+    if moved:  # whether each verdict moved with the rerun (mpac/report/moved.py)
+        parts += [moved, ""]
     for result, claim, linked in zip(results, claims, figures, strict=True):
         parts += claim_section(result, claim, linked)
     parts += ["## Table 1, ours beside the paper's", "", table1, ""]
@@ -521,4 +568,6 @@ def page(
         f"Code versions of the runs (commit, number of runs): {versions}.",
         "",
     ]
+    for appendix in appendices or []:  # sections of their own (e.g. mpac/report/precision.py)
+        parts += [appendix, ""]
     return "\n".join(parts)

@@ -2,7 +2,7 @@
 
 ``python -m mpac.report reproduction --out paper/REPRODUCTION.md`` (the workflow's ``report``
 target) reads the committed runs of every sweep at its ``reproduce_at`` scale, draws the figures
-beside the report, and checks the five claims declared in :mod:`mpac.report.claims` one by one.
+beside the report, and checks the six claims declared in :mod:`mpac.report.claims` one by one.
 This module is the compute step: each measure and each part type of a claim has one function here
 (:data:`MEASURES`, :data:`RULES`), and :func:`compute` gives a :class:`ClaimResult`, which
 :mod:`mpac.report.render` turns into Markdown and :func:`make_report` also writes as
@@ -24,12 +24,16 @@ This module is the compute step: each measure and each part type of a claim has 
   measurably at the budget they were run at (final against step-0 evaluations), or when it is
   about a budget that was not run (its gates).
 
+Beside the claims it sets the verdicts before the rerun (issue 15) against these
+(:mod:`.moved`) and reads the fp32 against bf16 evidence of issue 14 (:mod:`.precision`).
+
 The report holds no timestamp, so a rebuild from the same runs gives the same file.
 """
 
 from __future__ import annotations
 
 import dataclasses
+import functools
 import json
 import math
 from collections.abc import Callable
@@ -38,10 +42,10 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
-import yaml
 
-from mpac.plan.sweeps import Plan, describe_budget, load_sweeps
-from mpac.report import render
+from mpac.plan.check import PLACEHOLDER_DEMOS, entropy_bound
+from mpac.plan.sweeps import Cell, Plan, describe_budget, load_sweeps, train_overrides
+from mpac.report import moved, precision, render
 from mpac.report.claims import (
     CLAIMS,
     MIN_SEEDS,
@@ -51,6 +55,7 @@ from mpac.report.claims import (
     SUPPORTED,
     UNTESTABLE,
     AleTally,
+    Aside,
     AtScale,
     BudgetShare,
     Claim,
@@ -64,6 +69,7 @@ from mpac.report.claims import (
     EarlyGain,
     EndsAbove,
     Engaged,
+    EntropyBound,
     Expect,
     ExpertBeside,
     Group,
@@ -74,7 +80,6 @@ from mpac.report.claims import (
     LargestLambda,
     NotWorse,
     PartResult,
-    PendingSweep,
     PublishedTally,
     StartsAbove,
     StaysZero,
@@ -334,21 +339,53 @@ def measure_lambda_weight(m: LambdaWeight, ctx: Context) -> dict[str, Any]:
     return {"entropy_coef": m.entropy_coef, "prefs": out}
 
 
-def measure_pending_sweep(m: PendingSweep, ctx: Context) -> dict[str, Any]:
-    """A sweep file kept out of the plan (sweeps/pending/): whether it is there and how many of
-    its runs are committed."""
-    path = ctx.sweeps / "pending" / m.file
-    if not path.exists():
-        return {"file": f"sweeps/pending/{m.file}", "exists": False, "runs": 0}
-    data = yaml.safe_load(path.read_text())
-    scale = data["reproduce_at"]
-    runs = sum(
-        1
-        for env in data["envs"]
-        for v in data["variants"]
-        for _ in (ctx.results / scale / "runs" / env / v["id"]).glob("seed*/summary.json")
-    )
-    return {"file": f"sweeps/pending/{m.file}", "exists": True, "runs": runs, "envs": data["envs"]}
+def measure_aside(m: Aside, ctx: Context) -> dict[str, Any]:
+    """Comparisons beside the verdict: pending on their own while a group is short of seeds.
+    Each side is named with its env, so that the table cannot be read as the claim's own."""
+    groups = list(dict.fromkeys(g for row in m.rows for g in (row.x, row.y) if g is not None))
+    short = pending([ctx.of(g) for g in groups])
+    if short:
+        return {"pending": short, "rows": []}
+
+    def named(row: Compare) -> Compare:
+        x_name = row.x_name or f"{ctx.of(row.x).variant.label}, {row.x.env}"
+        y_name = row.y_name or (f"{ctx.of(row.y).variant.label}, {row.y.env}" if row.y else "")
+        return dataclasses.replace(row, x_name=x_name, y_name=y_name)
+
+    return {"pending": [], "rows": [measure_compare(named(row), ctx) for row in m.rows]}
+
+
+@functools.cache
+def _entropy_bound(overrides: tuple[str, ...]) -> tuple[float, int] | None:
+    """Compose the config as mpac.train would (a tenth of a second; once per report)."""
+    from mpac.config import compose_config  # Hydra: only where a bound is asked for
+
+    return entropy_bound(compose_config([*overrides, "run_dir=report-check"]))
+
+
+def measure_entropy_bound(m: EntropyBound, ctx: Context) -> dict[str, Any]:
+    """Per env of the artefact: the entropy threshold against log |A| of the env's actions."""
+    sweep = ctx.plan.sweeps[m.artefact]
+    scale = sweep.reproduce_at
+    variant = sweep.variant(m.variant)
+    envs = {}
+    for env in sweep.envs:
+        demos = PLACEHOLDER_DEMOS if variant.needs_demos else None
+        cell = Cell(env, variant, sweep.seeds[scale][0])
+        found = _entropy_bound(
+            tuple(train_overrides(cell, scale, ctx.plan.budget(env, scale), demos))
+        )
+        if found is None:
+            continue
+        threshold, actions = found
+        bound = math.log(actions)
+        envs[env] = {
+            "threshold": threshold,
+            "actions": actions,
+            "bound": bound,
+            "binds": threshold < bound,
+        }
+    return {"envs": envs, "unbound": [e for e, b in envs.items() if not b["binds"]]}
 
 
 def measure_largest_lambda(m: LargestLambda, ctx: Context) -> dict[str, Any]:
@@ -413,7 +450,8 @@ MEASURES: dict[type, Callable[[Any, Context], Any]] = {
     Constraints: measure_constraints,
     LambdaGaps: measure_lambda_gaps,
     LambdaWeight: measure_lambda_weight,
-    PendingSweep: measure_pending_sweep,
+    Aside: measure_aside,
+    EntropyBound: measure_entropy_bound,
     LargestLambda: measure_largest_lambda,
     ExpertBeside: measure_expert,
     BudgetShare: measure_budget,
@@ -673,6 +711,11 @@ def peer_checks(ctx: Context) -> list[dict[str, Any]]:
         envs = []
         for env in sweep.envs:
             ours, peer = ctx.group(artefact, env, "a2c"), ctx.group(artefact, env, "sb3-a2c")
+            short = pending([ours, peer])
+            if short:  # as a claim does: no comparison on fewer than MIN_SEEDS seeds a side
+                envs.append({"env": env, "pending": short, "against": [], "learned": []})
+                continue
+            # two implementations: different initial weights, so compared unpaired
             against = [
                 Compared(
                     compare(ours, peer, score, f"ours, {env}", f"SB3, {env}"), (ours.n, peer.n)
@@ -680,11 +723,12 @@ def peer_checks(ctx: Context) -> list[dict[str, Any]]:
                 for score in (final_score, area("last10"), area("all"))
             ]
             # a check is only as sharp as the learning it compares: did either learn at all?
+            # Final against step-0 evaluations of the same runs, paired by run (as the claims')
             checks = [
-                Compared(learned(g, f"{who}, {env}"), (g.n, g.n))
+                Compared(learned(g, f"{who}, {env}"), (g.n, g.n), paired_learned(g))
                 for g, who in ((ours, "ours"), (peer, "SB3"))
             ]
-            envs.append({"env": env, "against": against, "learned": checks})
+            envs.append({"env": env, "pending": [], "against": against, "learned": checks})
         out.append(
             {
                 "artefact": artefact,
@@ -799,7 +843,12 @@ def linked_figures(ctx: Context, claim: Claim) -> list[str]:
     return [a for a in claim.artefacts if ctx.plan.sweeps[a].kind != "table"]
 
 
-def report_text(ctx: Context, results: list[ClaimResult]) -> str:
+def report_text(
+    ctx: Context,
+    results: list[ClaimResult],
+    moved_section: str = "",
+    precision_section: str = "",
+) -> str:
     return render.page(
         results,
         list(CLAIMS),
@@ -810,6 +859,8 @@ def report_text(ctx: Context, results: list[ClaimResult]) -> str:
         experts=experts(ctx),
         inventory=inventory(ctx),
         versions=code_versions(ctx),
+        moved=moved_section,
+        appendices=[precision_section] if precision_section else [],
     )
 
 
@@ -824,15 +875,36 @@ def make_report(
     results: str | Path = "results",
     sweeps: str | Path = "sweeps",
     published: str | Path = "paper/published_table1.csv",
+    before: str | Path = moved.BEFORE,
 ) -> list[Path]:
-    """Write the report, its figures (``<out dir>/reproduction/*.png``) and the computed claims
-    (``<out dir>/reproduction/claims.json``); returns the paths."""
+    """Write the report, its figures (``<out dir>/reproduction/*.png``), the computed claims
+    (``<out dir>/reproduction/claims.json``) and, given the verdicts before the rerun
+    (``before``), whether each moved (``reproduction/moved.json``); returns the paths.
+    The precision evidence is read from ``<results>/bench/``."""
     out = Path(out)
     ctx = load_context(results, sweeps, published)
     computed = compute_all(ctx)
-    figures = draw_figures(ctx, out.parent / "reproduction")
+    figure_dir = out.parent / "reproduction"
+    figures = draw_figures(ctx, figure_dir)
+    after = to_json(computed)
+    written = []
+    moved_text = ""
+    saved = moved.load_before(before)
+    if saved is not None:
+        compared_verdicts = moved.compare_verdicts(saved["claims"], after, list(CLAIMS))
+        counts = moved.numerics_counts(ctx.runsets)
+        moved_text = moved.section(compared_verdicts, saved["made_from"], counts)
+        moved_json = figure_dir / "moved.json"
+        _write(moved_json, json.dumps(compared_verdicts, indent=1, allow_nan=False) + "\n")
+        written.append(moved_json)
+    evidence = precision.load(ctx.results / "bench")
+    figure_name = None
+    if evidence is not None:
+        figure_name = precision.ALE_PRECISION.stem
+        figures.append(precision.figure(evidence, figure_dir / f"{figure_name}.png"))
+    precision_text = precision.section(evidence, figure_name=figure_name)
     out.parent.mkdir(parents=True, exist_ok=True)
-    _write(out, report_text(ctx, computed))
-    claims_json = out.parent / "reproduction" / "claims.json"
-    _write(claims_json, json.dumps(to_json(computed), indent=1, allow_nan=False) + "\n")
-    return [out, *figures, claims_json]
+    _write(out, report_text(ctx, computed, moved_text, precision_text))
+    claims_json = figure_dir / "claims.json"
+    _write(claims_json, json.dumps(after, indent=1, allow_nan=False) + "\n")
+    return [out, *figures, claims_json, *written]

@@ -82,6 +82,8 @@ rule report:
         broken=refuse_if_broken(PAPER),
         sweeps=[str(PLAN.sweeps[a].path) for a in PAPER if a in PLAN.sweeps],
         published="paper/published_table1.csv",
+        before=REPORT_BEFORE,  # the verdicts before the rerun (issue 15)
+        bench=REPORT_BENCH,  # fp32 against bf16 (issue 14)
     output:
         report=REPORT,
         figures=directory(REPORT_FIGURES),
@@ -89,6 +91,8 @@ rule report:
         results=results_dir,
         sweeps=lambda wildcards, input: str(Path(input.sweeps[0]).parent),
         made_from=report_digest,
+        # none committed: a path that is not there, so the report has no before/after section
+        before=lambda wildcards, input: input.before[0] if input.before else "none",
     log:
         f"{RESULTS}/logs/report.log",
     localrule: True
@@ -96,4 +100,5 @@ rule report:
         "../envs/mpac.yaml"
     shell:
         "python -m mpac.report reproduction --out {output.report} --results {params.results} "
-        "--sweeps {params.sweeps} --published {input.published} > {log} 2>&1"
+        "--sweeps {params.sweeps} --published {input.published} "
+        "--before {params.before} > {log} 2>&1"

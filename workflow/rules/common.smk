@@ -52,6 +52,11 @@ DISK_MB = {"classic": 100, "atari": 500}
 REPORT = "paper/REPRODUCTION.md"  # committed, with its figures in paper/reproduction/
 REPORT_FIGURES = "paper/reproduction"
 REPORT_CODE = sorted(str(p) for p in Path(workflow.basedir, "mpac", "report").glob("*.py"))
+# What else the report reads: the verdicts before the rerun (outside paper/reproduction/, which
+# the rule empties) and the precision evidence of issue 14, each only where it is committed
+REPORT_BEFORE = [p for p in ["paper/claims_before_rerun.json"] if Path(p).exists()]
+REPORT_BENCH = [p for p in (f"{RESULTS}/bench/precision_ale{s}.csv" for s in ("", "_curves"))
+                if Path(p).exists()]  # fmt: skip
 # Path patterns of the rules, from the one function per path (the wildcards fill them)
 RUN = layout.run_dir(RESULTS, "{scale}", "{env}", "{variant}", "{seed}")
 EXPERT = layout.expert_dir(RESULTS, "{scale}", "{env}")
@@ -114,7 +119,8 @@ def report_digest(wildcards):
     """What the report is made from: the runs, the sweeps, the published table and the report's
     code. A function of the wildcards only: Snakemake compares no param derived from input."""
     sweeps = [str(PLAN.sweeps[a].path) for a in PAPER if a in PLAN.sweeps]
-    return digest([*paper_run_files(), *sweeps, "paper/published_table1.csv", *REPORT_CODE])
+    made_from = [*sweeps, "paper/published_table1.csv", *REPORT_BEFORE, *REPORT_BENCH]
+    return digest([*paper_run_files(), *made_from, *REPORT_CODE])
 
 
 def artefact_scale(artefact, scale=SCALE):
