@@ -538,7 +538,7 @@ def test_the_ale_peer_check_waits_for_its_runs_and_checks_learning_paired(cache,
     assert not seaquest["against"] and not ms_pacman["pending"] and ms_pacman["against"]
     text = render.peer_block(atari)
     assert "seaquest: pending: runs missing (seaquest / sb3-a2c: 4 of 5 seeds finished)" in text
-    assert "ours, ms_pacman did not learn measurably" in text
+    assert "ours on ms_pacman: did not learn measurably" in text
 
 
 # -- did the verdicts move (issue 15) -------------------------------------------------------------

@@ -438,10 +438,10 @@ def peer_block(check: dict[str, Any]) -> str:
         if any(c.relation != "better" for c in e["learned"]):
             idle.append(e["env"])
     learned = [
-        c.comparison.x.removesuffix(", final")
-        + (" learned" if c.relation == "better" else " did not learn measurably")
+        f"{who} on {e['env']}: "
+        + ("learned" if c.relation == "better" else "did not learn measurably")
         for e in check["envs"]
-        for c in e["learned"]
+        for who, c in zip(("ours", "SB3"), e["learned"], strict=False)
     ]
     caveat = (
         f" On {', '.join(idle)} at least one learner did not learn measurably at this "
@@ -457,7 +457,7 @@ def peer_block(check: dict[str, Any]) -> str:
             comparison_table(rows),
             "Ours against SB3, by score: " + "; ".join(verdicts) + ".",
             "Did each learner learn (final against step-0 evaluations, paired by run): "
-            + ", ".join(learned)
+            + "; ".join(learned)
             + "."
             + caveat,
         ]
@@ -497,30 +497,31 @@ def page(
         "Do not edit by hand.",
         "",
         "How to read it. Each claim of the paper (as listed in PAPER_NOTES.md) is checked with "
-        "the runs named beside it, at the scale they were made at: the Pendulum figures at the "
-        "paper's own budget, the ALE artefacts at the small budget (10M steps x 140 runs do not "
-        "fit a laptop; docs/WORKFLOW.md). Variants of one seed share initial weights and env "
-        "seeds, so groups that share seeds are compared *paired*, and that is the primary test: "
-        "X is *better* (*worse*) than Y when the 95% percentile bootstrap interval of the median "
-        "per-seed difference X - Y is above (below) 0, with a Wilcoxon signed-rank p beside it; "
-        "arms whose evaluation curves are equal seed for seed are *identical* and not compared. "
-        "*Learns faster* and *better* are superiority; *not worse* is non-inferiority: the "
-        "interval's low end above minus a margin of 5% of the observed range (from the step-0 "
-        "IQM to the better group's IQM). Beside the paired test, groups are compared as "
-        "rliable's interquartile mean (IQM) and probability of improvement P(X > Y), with a "
-        "stratified percentile bootstrap over seeds (mpac/report/stats.py); where the seeds are "
-        "not shared, X differs from Y only when the interval of P(X > Y) excludes 0.5. "
-        "*Learns faster* means better on the area under the evaluation curve. Constraints are "
-        "judged over all of training (the share of epochs within threshold, when they settle, "
-        "whether the multiplier engaged), and a part about a multiplier that never engaged, or "
-        "about identical arms, is *untestable under this reading*. A claim is "
-        f"*pending* while a group it reads has fewer than {MIN_SEEDS} finished seeds, and *not "
-        "testable at this scale* when the runs it needs did not learn measurably at their "
-        "budget (final against step-0 evaluations of the same seeds, paired), when the "
-        "constraints it is about never came under control, or when it is about a budget or a "
-        "baseline that was not run at this scale. Where PAPER_NOTES.md words a claim beyond "
-        "what the paper says, the claim below is the paper's, and the section says what "
-        "differs.",
+        "the runs named beside it, at the scale they were made at: the Pendulum (and Acrobot) "
+        "figures at the paper's own budget, the ALE artefacts at the small budget (10M steps x "
+        "140 runs do not fit a laptop; docs/WORKFLOW.md), the ALE peer check at the medium one "
+        "(1M agent steps, where A2C learns Seaquest and Ms. Pac-Man). Variants of one seed "
+        "share initial weights and env seeds, so groups that share seeds are compared *paired*, "
+        "and that is the primary test: X is *better* (*worse*) than Y when the 95% percentile "
+        "bootstrap interval of the median per-seed difference X - Y is above (below) 0, with a "
+        "Wilcoxon signed-rank p beside it; arms whose evaluation curves are equal seed for seed "
+        "are *identical* and not compared. *Learns faster* and *better* are superiority; *not "
+        "worse* is non-inferiority: the interval's low end above minus a margin of 5% of the "
+        "observed range (from the step-0 IQM to the better group's IQM). Beside the paired "
+        "test, groups are compared as rliable's interquartile mean (IQM) and probability of "
+        "improvement P(X > Y), with a stratified percentile bootstrap over seeds "
+        "(mpac/report/stats.py); where the seeds are not shared, X differs from Y only when the "
+        "interval of P(X > Y) excludes 0.5. *Learns faster* means better on the area under the "
+        "evaluation curve. Constraints are judged over all of training (the share of epochs "
+        "within threshold, when they settle, whether the multiplier engaged), and a part about "
+        "a multiplier that never engaged, or about identical arms, is *untestable under this "
+        f"reading*. A claim is *pending* while a group it reads has fewer than {MIN_SEEDS} "
+        "finished seeds, and *not testable at this scale* when the runs it needs did not learn "
+        "measurably at their budget (final against step-0 evaluations of the same seeds, "
+        "paired), when the constraints it is about never came under control, or when it is "
+        "about a budget or a baseline that was not run at this scale. Where PAPER_NOTES.md "
+        "words a claim beyond what the paper says, the claim below is the paper's, and the "
+        "section says what differs.",
         "",
         "## Verdicts",
         "",
