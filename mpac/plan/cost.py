@@ -56,13 +56,19 @@ def runtime_minutes(seconds: float, safety: float = 2.0) -> int:
     return int(math.ceil(seconds * safety / 60.0)) + 10
 
 
-def plan_seconds(plan: Plan, scale: str, seeds: tuple[int, ...] | None = None) -> dict[str, float]:
-    """Core-seconds of everything ``all`` trains at ``scale``, by part."""
+def plan_seconds(
+    plan: Plan,
+    scale: str,
+    seeds: tuple[int, ...] | None = None,
+    artefacts: tuple[str, ...] | None = None,
+) -> dict[str, float]:
+    """Core-seconds of everything ``all`` (or the ``artefacts``' targets) trains at ``scale``, by
+    part. The expert and demonstrations of an env count once, for whichever artefact needs them."""
     parts = {"runs": 0.0, "experts": 0.0, "demos": 0.0}
-    for cell in plan.cells(scale, seeds):
+    for cell in plan.cells(scale, seeds, artefacts):
         budget = plan.budget(cell.env, scale)
         parts["runs"] += run_seconds(cell.env, budget, cell.variant.preferences)
-    for env in plan.demo_envs():
+    for env in plan.demo_envs(artefacts):
         source = plan.demo_sources[env]
         parts["experts"] += run_seconds(env, source.expert_budgets[scale])
         kind, _ = env_info(env)
@@ -72,21 +78,32 @@ def plan_seconds(plan: Plan, scale: str, seeds: tuple[int, ...] | None = None) -
     return parts
 
 
-def largest_job(plan: Plan, scale: str, seeds: tuple[int, ...] | None = None) -> tuple[str, float]:
+def largest_job(
+    plan: Plan,
+    scale: str,
+    seeds: tuple[int, ...] | None = None,
+    artefacts: tuple[str, ...] | None = None,
+) -> tuple[str, float]:
     """The training job with the longest estimate: ``("env/variant", seconds)``."""
     name, longest = "", 0.0
-    for cell in plan.cells(scale, seeds):
+    for cell in plan.cells(scale, seeds, artefacts):
         seconds = run_seconds(cell.env, plan.budget(cell.env, scale), cell.variant.preferences)
         if seconds > longest:
             name, longest = f"{cell.env}/{cell.variant.id}", seconds
     return name, longest
 
 
-def summary_line(plan: Plan, scale: str, seeds: tuple[int, ...] | None = None) -> str:
+def summary_line(
+    plan: Plan,
+    scale: str,
+    seeds: tuple[int, ...] | None = None,
+    artefacts: tuple[str, ...] | None = None,
+) -> str:
     """One line for a cluster plan: jobs, core-hours and the largest job, with units."""
-    jobs = len(plan.cells(scale, seeds)) + 2 * len(plan.demo_envs())  # runs; experts, demos
-    hours = sum(plan_seconds(plan, scale, seeds).values()) / 3600
-    name, longest = largest_job(plan, scale, seeds)
+    # runs; an expert and a demonstration file per env
+    jobs = len(plan.cells(scale, seeds, artefacts)) + 2 * len(plan.demo_envs(artefacts))
+    hours = sum(plan_seconds(plan, scale, seeds, artefacts).values()) / 3600
+    name, longest = largest_job(plan, scale, seeds, artefacts)
     request = runtime_minutes(longest)
     return (
         f"{scale}: {jobs} jobs, {hours:.1f} core-hours at one thread a job; largest job {name}, "
@@ -100,10 +117,20 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--seeds", default=None)
     parser.add_argument("--cores", type=int, default=2)
     parser.add_argument("--sweeps", default="sweeps")
+    parser.add_argument(
+        "--artefacts",
+        nargs="+",
+        default=None,
+        help="only these artefacts' targets (e.g. robustness); default: all of them",
+    )
     args = parser.parse_args(argv)
     plan = load_sweeps(args.sweeps)
     seeds = None if args.seeds is None else parse_seeds(args.seeds)
-    parts = plan_seconds(plan, args.scale, seeds)
+    artefacts = None if args.artefacts is None else tuple(args.artefacts)
+    unknown = sorted(set(artefacts or ()) - set(plan.sweeps))
+    if unknown:
+        parser.error(f"unknown artefact {unknown[0]!r}; known: {', '.join(plan.sweeps)}")
+    parts = plan_seconds(plan, args.scale, seeds, artefacts)
     total = sum(parts.values())
     for name, seconds in parts.items():
         print(f"{name:8s} {seconds / 3600:8.2f} core-hours")
@@ -111,7 +138,7 @@ def main(argv: list[str] | None = None) -> int:
         f"total    {total / 3600:8.2f} core-hours = {total / 3600 / args.cores:.2f} h "
         f"on {args.cores} cores (perfectly packed)"
     )
-    print(summary_line(plan, args.scale, seeds))
+    print(summary_line(plan, args.scale, seeds, artefacts))
     return 0
 
 

@@ -47,7 +47,8 @@ from mpac.preferences import REGISTRY
 SCALES = ("smoke", "small", "medium", "paper")  # mpac.config.Scale
 REPRODUCTION = "reproduction"  # the workflow's default scale: each sweep at its own reproduce_at
 BUDGET_KEYS = ("epochs", "steps_per_epoch", "eval_episodes", "eval_max_steps")
-ARTEFACT_KINDS = ("table", "curves", "lambdas")
+ARTEFACT_KINDS = ("table", "curves", "lambdas", "robustness")
+FIGURE_KINDS = ("curves", "lambdas")  # the kinds drawn as a figure (.pdf, .png)
 DEMOS_FILE = "demonstrations.yaml"
 USER_DIR = "user"  # sweeps/user/: a user's own sweeps, kept out of the paper's report
 
@@ -332,11 +333,11 @@ class Plan:
                     return v
         raise KeyError(f"no sweep defines variant {variant_id!r}")
 
-    def demo_envs(self) -> list[str]:
-        """Envs that some variant runs with demonstrations."""
-        return sorted(
-            {e for s in self.sweeps.values() for e in s.envs for v in s.variants if v.needs_demos}
-        )
+    def demo_envs(self, artefacts: Iterable[str] | None = None) -> list[str]:
+        """Envs that some variant (of the given artefacts; all by default) runs with
+        demonstrations."""
+        chosen = self.sweeps.values() if artefacts is None else [self.sweeps[a] for a in artefacts]
+        return sorted({e for s in chosen for e in s.envs for v in s.variants if v.needs_demos})
 
 
 def check_consistent(sweeps: dict[str, Sweep]) -> None:

@@ -12,7 +12,12 @@ required: [artefact, title, kind, envs, variants, seeds]
 properties:
   artefact: {type: string, pattern: "^[a-z0-9_]+$"}
   title: {type: string}
-  kind: {enum: [table, curves, lambdas]}
+  kind:
+    description: >-
+      what the artefact is: a table (Table 1), curves (evaluation return against steps),
+      lambdas (the multipliers against steps), or robustness (the claims re-evaluated under the
+      alternative readings of mpac/report/readings.py, a claim x reading table)
+    enum: [table, curves, lambdas, robustness]
   reproduce_at:
     description: >-
       the scale at which the committed reproduction (paper/REPRODUCTION.md) makes this artefact;
