@@ -1,8 +1,10 @@
 """Make one artefact from finished runs: ``python -m mpac.report <artefact> --scale small --out P``.
 
 ``<artefact>`` is a sweep name (``table1``, ``fig1a``, ``fig1b``, ``fig2``, ``fig3``, ``fig4``,
-``peer_pendulum``, ``peer_atari``). A table writes ``P.md``, ``P.tex``, ``P.csv`` and
-``P.html``; a figure writes ``P.pdf`` and ``P.png``. Without ``--scale`` an artefact is made
+``peer_pendulum``, ``peer_atari``, ``robustness``). A table writes ``P.md``, ``P.tex``, ``P.csv``
+and ``P.html``; a figure writes ``P.pdf`` and ``P.png``; ``robustness`` (the claims under each
+reading of :mod:`mpac.report.readings`) writes ``P.md``, ``P.csv`` and ``P.json``, reading every
+other sweep at the same ``--scale``. Without ``--scale`` an artefact is made
 at its sweep's ``reproduce_at``. ``reproduction`` writes the whole report (``--out
 paper/REPRODUCTION.md``, the figures beside it in ``reproduction/``), every sweep at its
 ``reproduce_at``. ``ale_aggregate`` draws Table 1's runs aggregated over its games as rliable
@@ -36,6 +38,7 @@ from mpac.report.aggregate import (
 )
 from mpac.report.figures import curves_figure, lambdas_figure, write_figure
 from mpac.report.reproduction import make_report
+from mpac.report.robustness import make_study
 from mpac.report.runs import RunSet, collect, left_out_notes
 from mpac.report.table import build_table1, load_published, write_table1
 
@@ -68,6 +71,7 @@ def make_artefact(
     if sweep_name not in plan.sweeps:
         raise SweepError(f"unknown artefact {artefact!r}; known: {', '.join(plan.sweeps)}")
     sweep = plan.sweeps[sweep_name]
+    requested_scale = scale
     scale = plan.scale_of(sweep_name, scale)
     seeds = sweep.seeds[scale] if seeds is None else seeds
     runsets = gather(plan, sweep_name, results, scale, seeds)
@@ -76,6 +80,9 @@ def make_artefact(
         raise SweepError(f"{artefact}: runs left out: " + "; ".join(notes))
     num_envs = next((rs.num_envs() for rs in runsets.values() if rs.num_envs()), None)
     budget = describe_budget(sweep.budgets[scale], num_envs)
+    if sweep.kind == "robustness":  # the claims under each reading, beside the baselines' runs
+        paths = make_study(out, results, sweeps, requested_scale, seeds)
+        return paths, notes
     if artefact == ARTEFACT:  # not a sweep of its own: Table 1's runs, aggregated
         agg = normalised_matrix(runsets, list(sweep.envs), load_random_human(random_human))
         return ale_aggregate_figures(agg, scale, budget, out), agg.notes

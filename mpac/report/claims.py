@@ -538,7 +538,7 @@ CLAIM_ENTROPY_CONSERVE_PENDULUM = Claim(
     number=3,
     statement="Entropy and conserve, alone and together, learn faster than A2C on Pendulum; the "
     "entropy lambda stays 0.",
-    artefacts=("fig1b",),
+    artefacts=("fig1b", "fig1b_acrobot"),  # Acrobot: the appendix's reading (Robustness, g)
     facts={
         **{k: Compare(g, FIG1B_A2C) for k, g in _FASTER.items()},
         "finals": Compares(
@@ -550,7 +550,6 @@ CLAIM_ENTROPY_CONSERVE_PENDULUM = Claim(
         ),
         # the paper says it of Fig. 2 (all four, with demonstrations); PAPER_NOTES puts it here
         "largest": LargestLambda((*FIG1B_OURS[:2], _g("fig2", "mpac-all")), "entropy"),
-        "acrobot": PendingSweep("fig1b_acrobot.yaml"),
     },
     evidence=(
         Text(
@@ -573,7 +572,9 @@ CLAIM_ENTROPY_CONSERVE_PENDULUM = Claim(
         ),
         Text(
             "Acrobot, the appendix's alternative reading of the no-demonstration ablation (its "
-            "hyper-parameters are listed under an Acrobot heading): {acrobot:pending}."
+            "hyper-parameters are listed under an Acrobot heading), runs Fig. 1b's variants "
+            "there (sweeps/fig1b_acrobot.yaml); the Robustness section below re-evaluates this "
+            "claim on those runs, with the other readings of our choices."
         ),
     ),
     parts=(

@@ -441,6 +441,7 @@ def page(
     experts: str,
     inventory: str,
     versions: str,
+    robustness: list[str] | None = None,
 ) -> str:
     """The whole report: the claims' sections, then Table 1, the peer check and the inventory
     (made from the runs by :mod:`mpac.report.reproduction`); ``figures`` are each claim's links."""
@@ -484,6 +485,7 @@ def page(
     ]
     for result, claim, linked in zip(results, claims, figures, strict=True):
         parts += claim_section(result, claim, linked)
+    parts += robustness or []
     parts += ["## Table 1, ours beside the paper's", "", table1, ""]
     parts += [
         "## The base learner against a peer (Stable-Baselines3 A2C)",
@@ -522,3 +524,233 @@ def page(
         "",
     ]
     return "\n".join(parts)
+
+
+# --- the robustness study -----------------------------------------------------------------------
+
+
+def _key_expect(v: dict[str, Any]) -> str:
+    c = v["comparison"]
+    if c.paired is None:
+        return f"{c.relation}, P(X > Y) {fmt_est(c.comparison.poi, 2)}"
+    if c.paired.identical:
+        return f"identical in {c.paired.same} of {c.paired.n} seeds"
+    return f"{c.relation}, X - Y {fmt_est(c.paired.diff)}"
+
+
+def _key_not_worse(v: dict[str, Any]) -> str:
+    rows = [c for c in v["comparisons"] if c.relation != "identical" and c.paired is not None]
+    if not rows:
+        return "every arm identical"
+    worst = min(rows, key=lambda c: c.paired.diff.low + c.paired.margin)
+    return (
+        f"lowest CI end {fmt(worst.paired.diff.low)} against -{fmt(worst.paired.margin)} "
+        f"({worst.comparison.x})"
+    )
+
+
+def _key_held(v: dict[str, Any]) -> str:
+    if not v["rows"]:
+        return "no constraint"
+    worst = min(v["rows"], key=lambda r: r["within_share"])
+    return f"lowest {worst['within_share']:.0%} within ({worst['group']} / {worst['preference']})"
+
+
+def _key_lambda_gap(v: dict[str, Any], window: str) -> str:
+    g = v["gaps"]
+    a, b = LAMBDA_NAMES.get(g["a"], g["a"]), LAMBDA_NAMES.get(g["b"], g["b"])
+    return f"{a} - {b}, {'first' if window == 'early' else 'last'} 10%: {fmt_est(g[window])}"
+
+
+def _share(x: float, digits: int = 0) -> str:
+    return "n/a" if math.isnan(x) else f"{x:.{digits}%}"
+
+
+# The number that decides each part type, short enough for a table cell.
+KEY: dict[str, Callable[[dict[str, Any]], str]] = {
+    "Expect": _key_expect,
+    "NotWorse": _key_not_worse,
+    "HeldThroughout": _key_held,
+    "LambdaFollows": lambda v: (
+        f"{_share(v['share'], 1)} of {v['total']} epochs" if v["total"] else "none engaged"
+    ),
+    "UsedThroughout": lambda v: f"lambda_{v['pref']} > 0 in {_share(v['share'])} of epochs",
+    "Controls": lambda v: f"lambda * d / entropy term {fmt(v['weight']['ratio'])}",
+    "Engaged": lambda v: "off: " + (", ".join(v["off"]) or "none"),
+    "StartsAbove": lambda v: _key_lambda_gap(v, "early"),
+    "EarlyGain": lambda v: (
+        f"early {v['early'].relation}, IQM gap {fmt(v['gap_early'])} early, "
+        f"{fmt(v['gap_late'])} late"
+    ),
+    "EndsAbove": lambda v: _key_lambda_gap(v, "late"),
+    "StaysZero": lambda v: f"largest {fmt(v['largest'])}",
+    "AtScale": lambda v: f"{v['scale']} scale",
+    "AleTally": lambda v: FORMATS["outcomes"](v["found"]),
+}
+
+
+def _cell_text(text: str) -> str:
+    """Text for a Markdown table cell."""
+    return text.replace("|", "\\|")
+
+
+def pending_text(result: ClaimResult) -> str:
+    """The groups short of seeds: ``variant n of seeds`` (with its env where not Pendulum's)."""
+    return ", ".join(
+        f"{'' if g['env'] == 'pendulum' else g['env'] + ' / '}{g['variant']} {g['n']} of "
+        f"{g['seeds']}"
+        for g in result.pending
+    )
+
+
+def verdict_cell(result: ClaimResult | None, verdict: str, parts: list[int]) -> str:
+    """A cell of the claim x reading table: the verdict and the numbers that decide it."""
+    if result is None:
+        return verdict
+    if result.pending:
+        return f"*pending* ({pending_text(result)} seeds)"
+    if result.gate is not None:
+        return f"**{verdict}** (gate {result.gate + 1})"
+    keys = [f"P{i + 1} {KEY[result.parts[i].kind](result.parts[i].values)}" for i in parts]
+    return f"**{verdict}**" + (f": {'; '.join(keys)}" if keys else "")
+
+
+def part_cell(result: ClaimResult | None, index: int) -> str:
+    if result is None:
+        return "not run"
+    if result.pending:
+        return "*pending*"
+    if not result.parts:
+        return "n/a"
+    p = result.parts[index]
+    return f"{holds_text(p)}: {KEY[p.kind](p.values)}"
+
+
+def _seeds(study: Any) -> str:
+    from mpac.report.runs import seeds_text
+
+    return seeds_text(study.seeds)
+
+
+def robustness_section(study: Any, heading: str = "##") -> list[str]:
+    """The report's section on the robustness study (:class:`mpac.report.readings.Study`): a
+    summary per claim, the claim x reading table, each claim's parts under every reading, and
+    the readings."""
+    seeds = _seeds(study)
+    readings = {r["id"]: r for r in study.readings}
+    rows = study.rows
+    out = [
+        f"{heading} Robustness: the verdicts under other readings of the paper",
+        "",
+        "Several of our defaults are readings the paper does not state (paper/CHOICES.md). "
+        "Each reading below changes one of them and reruns, on Pendulum at the paper's budget, "
+        "the variants the claims it re-evaluates read (`sweeps/robustness.yaml`, "
+        "`snakemake --cores 2 robustness`); a group of runs it does not change (A2C under a "
+        "reading of M-PAC's multipliers) is the baseline's. A claim is re-evaluated by the same "
+        "rules with the reading's groups in place of the baseline's "
+        "(`mpac/report/readings.py`, `mpac/report/robustness.py`), on seeds "
+        f"{seeds} for every group, and set against the baseline on the same seeds: a reading "
+        "*flips* a claim when the two verdicts differ, and a claim is *robust* when no reading "
+        "flips it. The baseline is shown on every seed of its sweeps too (the verdict above): "
+        f"where the two agree, seeds {seeds} suffice for that claim. A cell gives the verdict "
+        "and the numbers that decide it (Pn: the claim's parts, listed below): the parts that "
+        "fail, or for a verdict that holds, the parts that fail in the baseline on the same "
+        f"seeds. *Pending*: a group it reads has fewer than {MIN_SEEDS} finished seeds (the "
+        "seeds finished of those asked for); *not run*: the reading does not re-evaluate the "
+        "claim (why: under Readings).",
+        "",
+        f"| claim | baseline, every seed | baseline, seeds {seeds} | seeds {seeds} suffice "
+        "| robust | holds under |",
+        "|---|---|---|---|---|---|",
+    ]
+    for r in rows:
+        suffice = "pending" if r.seeds_suffice is None else "yes" if r.seeds_suffice else "no"
+        holds = ", ".join(readings[i]["label"] for i in r.holds_under)
+        if not holds:
+            holds = "—" if r.baseline.verdict == "supported" else "no reading"
+        out.append(
+            f"| {r.claim} | {r.baseline.verdict} | {r.on_seeds.verdict} | {suffice} "
+            f"| **{r.robust}** | {_cell_text(holds)} |"
+        )
+    out += [
+        "",
+        "| reading | " + " | ".join(f"claim {r.claim}" for r in rows) + " |",
+        "|---|" + "---|" * len(rows),
+        "| baseline, every seed | "
+        + " | ".join(
+            _cell_text(verdict_cell(r.baseline, r.baseline.verdict, r.baseline_deciding))
+            for r in rows
+        )
+        + " |",
+        f"| baseline, seeds {seeds} | "
+        + " | ".join(
+            _cell_text(verdict_cell(r.on_seeds, r.on_seeds.verdict, r.on_seeds_deciding))
+            for r in rows
+        )
+        + " |",
+    ]
+    for i, reading in enumerate(study.readings):
+        cells = []
+        for r in rows:
+            c = r.cells[i]
+            text = verdict_cell(c.result, c.verdict, c.deciding)
+            cells.append(_cell_text(text + (" — **flips**" if c.flips else "")))
+        out.append(f"| {_cell_text(reading['label'])} | " + " | ".join(cells) + " |")
+    out.append("")
+    for r in rows:
+        out += [f"**Claim {r.claim}**, part by part. " + "; ".join(
+            f"P{i + 1}: *{text}*" for i, text in enumerate(r.parts)
+        ) + ".", ""]  # fmt: skip
+        out += [
+            "| reading | " + " | ".join(f"P{i + 1}" for i in range(len(r.parts))) + " |",
+            "|---|" + "---|" * len(r.parts),
+        ]
+        lines = [
+            ("baseline, every seed", r.baseline),
+            (f"baseline, seeds {seeds}", r.on_seeds),
+            *((readings[c.reading]["label"], c.result) for c in r.cells if c.result is not None),
+        ]
+        for label, result in lines:
+            cells = [_cell_text(part_cell(result, i)) for i in range(len(r.parts))]
+            out.append(f"| {_cell_text(label)} | " + " | ".join(cells) + " |")
+        out.append("")
+    out += [f"{heading}# Readings", ""]
+    for reading in study.readings:
+        kept = "".join(
+            f" Kept at the baseline: {v}, since {why}." for v, why in reading["kept"].items()
+        )
+        scope = (
+            f" Not re-evaluated: the other claims, since {reading['scope']}."
+            if reading["scope"]
+            else ""
+        )
+        out.append(
+            f"- **{reading['label']}**: {reading['change']}. Why it could flip a verdict: "
+            f"{reading['why']}. Overrides: `{' '.join(reading['overrides'])}`; re-evaluates "
+            f"claim{'s' if len(reading['claims']) > 1 else ''} "
+            f"{', '.join(map(str, reading['claims']))}.{kept}{scope}"
+        )  # fmt: skip
+    out.append("")
+    return out
+
+
+def robustness_csv(study: Any) -> str:
+    """One line per claim and column (the baselines, then each reading)."""
+    import csv
+    import io
+
+    buffer = io.StringIO()
+    writer = csv.writer(buffer, lineterminator="\n")
+    writer.writerow(["claim", "column", "seeds", "verdict", "flips", "robust", "deciding"])
+    seeds = _seeds(study)
+    for r in study.rows:
+        columns = [
+            ("baseline", "all", r.baseline, r.baseline.verdict, r.baseline_deciding, None),
+            ("baseline", seeds, r.on_seeds, r.on_seeds.verdict, r.on_seeds_deciding, None),
+            *((c.reading, seeds, c.result, c.verdict, c.deciding, c.flips) for c in r.cells),
+        ]
+        for name, on, result, verdict, parts, flips in columns:
+            decide = verdict_cell(result, verdict, parts).replace("**", "")
+            flipped = "" if flips is None else str(flips).lower()
+            writer.writerow([r.claim, name, on, verdict, flipped, r.robust, decide])
+    return buffer.getvalue()

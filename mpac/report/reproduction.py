@@ -24,6 +24,10 @@ This module is the compute step: each measure and each part type of a claim has 
   measurably at the budget they were run at (final against step-0 evaluations), or when it is
   about a budget that was not run (its gates).
 
+The robustness study (:func:`study`, its section of the report and
+``reproduction/robustness.json``) computes the claims again under each alternative reading of
+:mod:`mpac.report.readings`, with the same rules, and says which verdicts a reading flips.
+
 The report holds no timestamp, so a rebuild from the same runs gives the same file.
 """
 
@@ -40,7 +44,7 @@ from typing import Any
 import numpy as np
 import yaml
 
-from mpac.plan.sweeps import Plan, describe_budget, load_sweeps
+from mpac.plan.sweeps import FIGURE_KINDS, REPRODUCTION, Plan, describe_budget, load_sweeps
 from mpac.report import render
 from mpac.report.claims import (
     CLAIMS,
@@ -81,6 +85,21 @@ from mpac.report.claims import (
     UsedThroughout,
 )
 from mpac.report.figures import curves_figure, lambdas_figure, plt
+from mpac.report.readings import (
+    BASE_ENV,
+    NOT_ROBUST,
+    NOT_RUN,
+    READINGS,
+    ROBUST,
+    STUDY,
+    Reading,
+    Study,
+    StudyCell,
+    StudyRow,
+    decisive,
+    groups_in,
+    swap_groups,
+)
 from mpac.report.render import fmt
 from mpac.report.runs import RunSet, collect, left_out_notes, load_run
 from mpac.report.scores import (
@@ -104,13 +123,15 @@ from mpac.report.table import build_table1, load_published, to_markdown
 
 @dataclass
 class Context:
-    """Every sweep's runs at its reproduction scale, and the paper's published Table 1."""
+    """Every sweep's runs at its reproduction scale (or every sweep's at the scale ``at``), and
+    the paper's published Table 1."""
 
     plan: Plan
     results: Path
     runsets: dict[str, dict[tuple[str, str], RunSet]]
     published: Any = None
     sweeps: Path = Path("sweeps")
+    at: str = REPRODUCTION
 
     def group(self, artefact: str, env: str, variant: str) -> RunSet:
         return self.runsets[artefact][(env, variant)]
@@ -119,24 +140,29 @@ class Context:
         return self.group(g.artefact, g.env, g.variant)
 
     def scale(self, artefact: str) -> str:
-        return self.plan.sweeps[artefact].reproduce_at
+        return self.plan.scale_of(artefact, self.at)
 
 
 def load_context(
     results: str | Path = "results",
     sweeps: str | Path = "sweeps",
-    published: str | Path = "paper/published_table1.csv",
+    published: str | Path | None = "paper/published_table1.csv",
+    scale: str = REPRODUCTION,
 ) -> Context:
+    """The runs of every sweep at ``scale`` (by default each at its ``reproduce_at``: the
+    report's; another scale is for the robustness table made at that scale). Without
+    ``published``, the claims that quote the paper's Table 1 (claim 5) cannot be computed."""
     plan = load_sweeps(sweeps)
     runsets = {}
     for name, sweep in plan.sweeps.items():
-        scale = sweep.reproduce_at
+        at = plan.scale_of(name, scale)
         runsets[name] = {
-            (env, v.id): collect(results, scale, env, v, sweep.seeds[scale], sweep.budgets[scale])
+            (env, v.id): collect(results, at, env, v, sweep.seeds[at], sweep.budgets[at])
             for env in sweep.envs
             for v in sweep.variants
         }
-    return Context(plan, Path(results), runsets, load_published(published), Path(sweeps))
+    table = None if published is None else load_published(published)
+    return Context(plan, Path(results), runsets, table, Path(sweeps), scale)
 
 
 def score_of(name: str) -> Score:
@@ -660,6 +686,166 @@ def to_json(value: Any) -> Any:
     return value
 
 
+# --- the robustness study: each claim re-evaluated under each reading of mpac.report.readings ---
+#
+# A claim's verdict is computed again, by the same rules (compute), on the claim with the
+# reading's groups substituted for the baseline's (substituted), on the study's seeds (those of
+# sweeps/robustness.yaml: 0-4) for every group. Only the facts its parts and gates name are kept
+# (readings.decisive): the evidence printed beside a claim does not decide it, and a reading need
+# not rerun the groups only that evidence reads. Each claim's baseline is computed twice: on every
+# seed of its sweeps (the report's verdict) and on the study's seeds (what a reading is set
+# against, seed for seed; where the two agree, five seeds suffice for that claim). A reading
+# *flips* a claim when its verdict differs from the baseline's on the same seeds; a claim is
+# *robust* when no reading flips it, *pending* while a cell it needs waits for runs.
+
+
+def substituted(claim: Claim, reading: Reading) -> Claim:
+    """The claim as ``reading`` reads it: its decisive facts, with the reading's groups."""
+    return swap_groups(decisive(claim), reading.substitute)
+
+
+def uncovered(claim: Claim, reading: Reading, plan: Plan) -> list[Group]:
+    """The groups the claim's verdict reads that the reading changes but neither runs nor keeps
+    (declared): a claim the reading re-evaluates must have none."""
+    runs, kept = dict(reading.runs), dict(reading.kept)
+    return [
+        g
+        for g in groups_in(decisive(claim).facts)
+        if g.env == BASE_ENV
+        and g.variant not in runs
+        and g.variant not in kept
+        and reading.changes(plan.variant(g.variant))
+    ]
+
+
+# --- seeds ---------------------------------------------------------------------------------------
+
+
+def on_seeds(ctx: Context, seeds: tuple[int, ...]) -> Context:
+    """The context with every group narrowed to ``seeds``: readings and baseline alike, so that
+    every comparison is made on the same seeds."""
+    keep = set(seeds)
+
+    def narrowed(rs: RunSet) -> RunSet:
+        return RunSet(
+            rs.env,
+            rs.variant,
+            tuple(s for s in rs.seeds if s in keep),
+            {s: r for s, r in rs.runs.items() if s in keep},
+            {s: why for s, why in rs.stale.items() if s in keep},
+        )
+
+    runsets = {
+        a: {k: narrowed(rs) for k, rs in groups.items()} for a, groups in ctx.runsets.items()
+    }
+    return dataclasses.replace(ctx, runsets=runsets)
+
+
+# --- the study -----------------------------------------------------------------------------------
+
+
+def deciding(result: ClaimResult, reference: ClaimResult | None = None) -> list[int]:
+    """The parts (indices) that decide the verdict: those that fail when it is not supported,
+    the untestable ones when it is untestable, and when it is supported those that fail in
+    ``reference`` (what made it hold)."""
+    parts = result.parts
+    if result.verdict == NOT_SUPPORTED:
+        return [i for i, p in enumerate(parts) if not p.holds and not p.untestable]
+    if result.verdict == UNTESTABLE:
+        return [i for i, p in enumerate(parts) if p.untestable]
+    if result.verdict == SUPPORTED and reference is not None and reference.parts:
+        return [i for i, p in enumerate(reference.parts) if not p.holds]
+    return []
+
+
+def decided(verdict: str) -> bool:
+    return verdict not in (PENDING, NOT_RUN)
+
+
+def study_cell(claim: Claim, reading: Reading, ctx: Context, baseline: ClaimResult) -> StudyCell:
+    """One claim under one reading, against its baseline on the same seeds."""
+    artefacts = {g.artefact for _, g in reading.runs}
+    if claim.number not in reading.claims or not artefacts <= set(ctx.plan.sweeps):
+        return StudyCell(reading.id, NOT_RUN, None, None, [])
+    result = compute(substituted(claim, reading), ctx)
+    flips = result.verdict != baseline.verdict if decided(result.verdict) else None
+    if not decided(baseline.verdict):
+        flips = None
+    return StudyCell(reading.id, result.verdict, flips, result, deciding(result, baseline))
+
+
+def robustness_of(baseline: ClaimResult, cells: list[StudyCell]) -> str:
+    """Not robust when a reading flips it; pending while its baseline or a cell it needs waits
+    for runs; robust otherwise."""
+    if any(c.flips for c in cells):
+        return NOT_ROBUST
+    if not decided(baseline.verdict) or any(c.verdict == PENDING for c in cells):
+        return PENDING
+    return ROBUST
+
+
+def part_texts(claim: Claim, results: list[ClaimResult]) -> list[str]:
+    """What each part of the claim says: from a result that has its parts, else the templates."""
+    for r in results:
+        if r.parts:
+            return [p.text for p in r.parts]
+    return [p.text for p in claim.parts]
+
+
+def study(
+    ctx: Context,
+    baselines: dict[int, ClaimResult] | None = None,
+    seeds: tuple[int, ...] | None = None,
+    readings: tuple[Reading, ...] = READINGS,
+) -> Study | None:
+    """Every claim some reading re-evaluates, under every reading; None without the study's
+    sweep. ``baselines``: the report's results (on every seed), if already computed."""
+    if STUDY not in ctx.plan.sweeps:
+        return None
+    sweep = ctx.plan.sweeps[STUDY]
+    seeds = tuple(seeds or sweep.seeds[ctx.plan.scale_of(STUDY, ctx.at)])
+    narrow = on_seeds(ctx, seeds)
+    numbers = sorted({n for r in readings for n in r.claims})
+    rows = []
+    for claim in (c for c in CLAIMS if c.number in numbers):
+        baseline = (baselines or {}).get(claim.number) or compute(claim, ctx)
+        on = compute(decisive(claim), narrow)
+        cells = [study_cell(claim, r, narrow, on) for r in readings]
+        failed = decided(baseline.verdict) and baseline.verdict != SUPPORTED
+        suffice = on.verdict == baseline.verdict if decided(on.verdict) else None
+        rows.append(
+            StudyRow(
+                claim.number,
+                claim.statement,
+                part_texts(claim, [baseline, on, *(c.result for c in cells if c.result)]),
+                baseline,
+                on,
+                deciding(baseline),
+                deciding(on),
+                cells,
+                robustness_of(on, cells),
+                [c.reading for c in cells if failed and c.verdict == SUPPORTED],
+                None if not decided(baseline.verdict) else suffice,
+            )
+        )
+    return Study(seeds, [reading_json(r) for r in readings], rows)
+
+
+def reading_json(r: Reading) -> dict[str, Any]:
+    """A reading as the study file and the renderer see it."""
+    return {
+        "id": r.id,
+        "label": r.label,
+        "change": r.change,
+        "why": r.why,
+        "overrides": list(r.overrides),
+        "claims": list(r.claims),
+        "runs": {v: dataclasses.asdict(g) for v, g in r.runs},
+        "kept": dict(r.kept),
+        "scope": r.scope,
+    }
+
+
 # --- peer check and run inventory --------------------------------------------------------------
 
 
@@ -762,7 +948,7 @@ def draw_figures(ctx: Context, out_dir: Path) -> list[Path]:
     out_dir.mkdir(parents=True, exist_ok=True)
     paths = []
     for name, sweep in ctx.plan.sweeps.items():
-        if sweep.kind == "table":
+        if sweep.kind not in FIGURE_KINDS:  # a table, or the robustness study (a section)
             continue
         scale = sweep.reproduce_at
         draw = lambdas_figure if sweep.kind == "lambdas" else curves_figure
@@ -796,10 +982,11 @@ def table1_markdown(ctx: Context) -> str:
 
 
 def linked_figures(ctx: Context, claim: Claim) -> list[str]:
-    return [a for a in claim.artefacts if ctx.plan.sweeps[a].kind != "table"]
+    return [a for a in claim.artefacts if ctx.plan.sweeps[a].kind in FIGURE_KINDS]
 
 
-def report_text(ctx: Context, results: list[ClaimResult]) -> str:
+def report_text(ctx: Context, results: list[ClaimResult], found: Study | None = None) -> str:
+    """The report; ``found``: the robustness study (:func:`study`), if there is one."""
     return render.page(
         results,
         list(CLAIMS),
@@ -810,6 +997,7 @@ def report_text(ctx: Context, results: list[ClaimResult]) -> str:
         experts=experts(ctx),
         inventory=inventory(ctx),
         versions=code_versions(ctx),
+        robustness=render.robustness_section(found) if found is not None else [],
     )
 
 
@@ -825,14 +1013,21 @@ def make_report(
     sweeps: str | Path = "sweeps",
     published: str | Path = "paper/published_table1.csv",
 ) -> list[Path]:
-    """Write the report, its figures (``<out dir>/reproduction/*.png``) and the computed claims
-    (``<out dir>/reproduction/claims.json``); returns the paths."""
+    """Write the report, its figures (``<out dir>/reproduction/*.png``), the computed claims
+    (``<out dir>/reproduction/claims.json``) and, with the robustness sweep in the plan, the
+    robustness study (``robustness.json`` beside them); returns the paths."""
     out = Path(out)
     ctx = load_context(results, sweeps, published)
     computed = compute_all(ctx)
+    found = study(ctx, {r.number: r for r in computed})
     figures = draw_figures(ctx, out.parent / "reproduction")
     out.parent.mkdir(parents=True, exist_ok=True)
-    _write(out, report_text(ctx, computed))
+    _write(out, report_text(ctx, computed, found))
     claims_json = out.parent / "reproduction" / "claims.json"
     _write(claims_json, json.dumps(to_json(computed), indent=1, allow_nan=False) + "\n")
-    return [out, *figures, claims_json]
+    written = [out, *figures, claims_json]
+    if found is not None:
+        study_json = out.parent / "reproduction" / "robustness.json"
+        _write(study_json, json.dumps(to_json(found), indent=1, allow_nan=False) + "\n")
+        written.append(study_json)
+    return written

@@ -1,0 +1,291 @@
+"""The robustness study (issue 16): the readings' groups stand in for the baseline's, the sweep
+runs exactly the readings' variants with their overrides, and on synthetic runs a reading that
+flips a verdict makes a claim not robust while one that does not leaves it robust.
+
+The synthetic runs are those of tests/test_reproduction.py (every claim on Pendulum supported),
+with each reading's runs a copy of the baseline variant's they stand in for: no reading changes
+anything until a test edits its runs.
+"""
+
+from __future__ import annotations
+
+import json
+import shutil
+from pathlib import Path
+
+import pandas as pd
+import pytest
+from omegaconf import OmegaConf
+
+from mpac.config import compose_config
+from mpac.plan.sweeps import Cell, load_sweeps, train_overrides
+from mpac.report import render
+from mpac.report import reproduction as rep
+from mpac.report import robustness as rob
+from mpac.report.claims import CLAIMS, NOT_SUPPORTED, PENDING, SUPPORTED, Group
+from mpac.report.readings import (
+    NOT_ROBUST,
+    NOT_RUN,
+    READINGS,
+    ROBUST,
+    STUDY,
+    Reading,
+    decisive,
+    groups_in,
+    studied_artefacts,
+)
+from tests.test_reproduction import PUBLISHED, SWEEPS, write_run
+
+CLAIM = {c.number: c for c in CLAIMS}
+READING = {r.id: r for r in READINGS}
+
+
+# -- the substitution ----------------------------------------------------------------------------
+
+
+def test_a_reading_swaps_in_its_own_groups_and_keeps_the_ones_it_does_not_change():
+    swapped = groups_in(rep.substituted(CLAIM[2], READING["split-unscaled"]).facts)
+    assert set(swapped) == {
+        Group(STUDY, f"{v}-split-unscaled")
+        for v in ("a2c", "mpac-all", "mpac-all-no-gail", "mpac-all-no-reference")
+    }
+    # conserve's eta changes only the variants with conserve: A2C and M-PAC (entropy) stay
+    swapped = groups_in(rep.substituted(CLAIM[3], READING["eta1e-3"]).facts)
+    assert set(swapped) == {
+        Group("fig1b", "a2c"),
+        Group("fig1b", "mpac-entropy"),
+        Group(STUDY, "mpac-eta1e-3"),
+        Group(STUDY, "mpac-conserve-eta1e-3"),
+        Group(STUDY, "mpac-all-eta1e-3"),  # the largest entropy lambda reads Fig. 2's runs
+    }
+    # Acrobot: another sweep's runs, on another env; Fig. 2's M-PAC (all four) is kept
+    swapped = groups_in(rep.substituted(CLAIM[3], READING["acrobot"]).facts)
+    assert Group("fig1b_acrobot", "mpac-conserve", "acrobot") in swapped
+    assert Group("fig2", "mpac-all") in swapped and Group("fig1b", "a2c") not in swapped
+
+
+def test_only_the_facts_that_decide_a_claim_are_re_evaluated():
+    facts = decisive(CLAIM[2]).facts
+    assert set(facts) == {"faster", "bc_only", "gail_only", "no_ref_early", "no_ref_late", "gaps"}
+    assert "no_entropy" not in facts  # evidence only: its runs need not be rerun
+    assert set(decisive(CLAIM[3]).facts) == {"ec", "e", "c", "largest"}
+
+
+def test_every_re_evaluated_claim_reads_only_runs_its_reading_has_or_keeps():
+    plan = load_sweeps(SWEEPS)
+    for reading in READINGS:
+        for number in reading.claims:
+            assert rep.uncovered(CLAIM[number], reading, plan) == [], (reading.id, number)
+    # a reading without M-PAC (conserve)'s runs leaves claim 3 reading a group it changes
+    eta = READING["eta1e-3"]
+    short = Reading(**{**eta.__dict__, "runs": eta.runs[:1] + eta.runs[2:]})
+    assert rep.uncovered(CLAIM[3], short, plan) == [Group("fig1b", "mpac-conserve")]
+    assert studied_artefacts() == ["fig1a", "fig1b", "fig1b_acrobot", "fig2"]
+
+
+# -- the sweep -----------------------------------------------------------------------------------
+
+# What each reading's variants compose to, beside their baseline's (mpac.train's resolved
+# config): exactly these keys differ, with these values.
+COMPOSED = {
+    "split-unscaled": {
+        "env.shared_trunk": False,
+        "env.hparams.reward_scale": 1.0,
+        "algo.reward_scale": 1.0,  # the learner's, from the env's
+    },
+    "eta1e-3": {"preferences.conserve.eta": 0.001},
+    "eta1e-1": {"preferences.conserve.eta": 0.1},
+    "nobonus": {"algo.entropy_coef": 0.0},
+    "gail-positive": {"preferences.gail.violation": "positive"},
+    "lambda-lr1e-3": {"algo.lambda_lr": 0.001},
+    "bins5": {"env.torque_bins": 5},
+    "bins21": {"env.torque_bins": 21},
+}
+
+
+def _flat(value: dict, prefix: str = "") -> dict:
+    out = {}
+    for key, item in value.items():
+        name = f"{prefix}{key}"
+        out.update(_flat(item, f"{name}.") if isinstance(item, dict) else {name: item})
+    return out
+
+
+def _composed(plan, variant) -> dict:
+    budget = plan.budget("pendulum", "paper")
+    demos = "demos.npz" if variant.needs_demos else None
+    args = train_overrides(Cell("pendulum", variant, 0), "paper", budget, demos)
+    cfg = compose_config([*args, "run_dir=composed"])
+    return _flat(OmegaConf.to_container(cfg, resolve=True))
+
+
+def test_the_sweep_runs_exactly_the_readings_variants_with_their_overrides():
+    plan = load_sweeps(SWEEPS)
+    sweep = plan.sweeps[STUDY]
+    assert sweep.reproduce_at == "paper" and sweep.envs == ("pendulum",)
+    assert sweep.seeds["paper"] == (0, 1, 2, 3, 4)
+    study_runs = {
+        g.variant: (r, base) for r in READINGS for base, g in r.runs if g.artefact == STUDY
+    }
+    assert {v.id for v in sweep.variants} == set(study_runs)  # no variant beyond the readings'
+    assert len(sweep.cells("paper")) == 155
+    assert set(COMPOSED) == {r.id for r, _ in study_runs.values()}
+    for variant in sweep.variants:
+        reading, base_id = study_runs[variant.id]
+        base = plan.variant(base_id)
+        assert (variant.algo, variant.preferences) == (base.algo, base.preferences), variant.id
+        assert variant.overrides == base.overrides + reading.overrides, variant.id
+        ours, baseline = _composed(plan, variant), _composed(plan, base)
+        differs = {k: ours[k] for k in ours if ours[k] != baseline.get(k)}
+        assert differs == COMPOSED[reading.id], variant.id
+
+
+# -- verdicts on synthetic runs ------------------------------------------------------------------
+
+
+def _copy_run(results: Path, source: Group, target: Group, seed: int) -> None:
+    src = results / "paper" / "runs" / source.env / source.variant / f"seed{seed}"
+    dst = results / "paper" / "runs" / target.env / target.variant / f"seed{seed}"
+    shutil.copytree(src, dst)
+    summary = json.loads((dst / "summary.json").read_text())
+    (dst / "summary.json").write_text(json.dumps(summary | {"env": target.env}))
+
+
+@pytest.fixture(scope="module")
+def cache(tmp_path_factory) -> Path:
+    """Every Pendulum baseline run on seeds 0-9, and each reading's runs as copies of the
+    baseline runs they stand in for, on the study's seeds."""
+    results = tmp_path_factory.mktemp("robustness") / "results"
+    plan = load_sweeps(SWEEPS)
+    for name in ("fig1a", "fig1b", "fig2"):
+        sweep = plan.sweeps[name]
+        for cell in sweep.cells("paper"):
+            write_run(results, "paper", cell.env, cell.variant, cell.seed, sweep.budgets["paper"])
+    for reading in READINGS:
+        for base, group in reading.runs:
+            for seed in plan.sweeps[group.artefact].seeds["paper"][:5]:
+                _copy_run(results, Group("fig1b", base), group, seed)
+    return results
+
+
+def _study(results: Path, readings=READINGS):
+    ctx = rep.load_context(results, SWEEPS, PUBLISHED)
+    return rep.study(ctx, readings=readings), ctx
+
+
+def _edit(results: Path, variant: str, change, seeds=range(10)) -> None:
+    for seed in seeds:
+        run = results / "paper" / "runs" / "pendulum" / variant / f"seed{seed}"
+        if run.exists():
+            m = pd.read_csv(run / "metrics.csv")
+            change(m)
+            m.to_csv(run / "metrics.csv", index=False)
+
+
+def _row(found, number: int):
+    (row,) = [r for r in found.rows if r.claim == number]
+    return row
+
+
+def _cell(row, reading: str):
+    (cell,) = [c for c in row.cells if c.reading == reading]
+    return cell
+
+
+def test_readings_that_change_nothing_leave_every_claim_robust(cache, tmp_path):
+    found, ctx = _study(cache)
+    assert [r.claim for r in found.rows] == [1, 2, 3, 6] and found.seeds == (0, 1, 2, 3, 4)
+    for row in found.rows:
+        assert row.baseline.verdict == row.on_seeds.verdict == SUPPORTED, row.claim
+        assert row.robust == ROBUST and row.seeds_suffice and row.holds_under == []
+        for cell in row.cells:
+            run = row.claim in READING[cell.reading].claims
+            assert cell.verdict == (SUPPORTED if run else NOT_RUN), (row.claim, cell.reading)
+            assert cell.flips is (False if run else None)
+    # the seeds 0-4 of the baseline and of a reading are the same runs: the same numbers
+    on, under = _row(found, 3).on_seeds, _cell(_row(found, 3), "nobonus").result
+    assert on.parts[0].values["comparison"].paired.diff == (
+        under.parts[0].values["comparison"].paired.diff
+    )
+    # the files: the section, a csv line per claim and column, and every number in the json
+    paths = rob.write(found, tmp_path / "robustness")
+    text, table = paths[0].read_text(), paths[1].read_text()
+    assert "| 3 | supported | supported | yes | **robust** | — |" in text
+    assert table.count("\n") == 1 + 4 * (2 + len(READINGS))
+    data = json.loads(paths[2].read_text())
+    assert [r["robust"] for r in data["rows"]] == [ROBUST] * 4
+    assert data["rows"][2]["cells"][0]["result"]["parts"][0]["holds"] is True
+    assert "## Robustness" in rep.report_text(ctx, rep.compute_all(ctx), found)
+
+
+def test_a_reading_that_flips_a_verdict_makes_the_claim_not_robust(cache, tmp_path):
+    """Without the entropy bonus, an entropy lambda that moves: claim 3 fails under that
+    reading only."""
+    results = tmp_path / "results"
+    shutil.copytree(cache, results)
+
+    def nudge(m: pd.DataFrame) -> None:
+        m.loc[m["epoch"] == 3, "lambda/entropy"] = 1e-4
+
+    _edit(results, "mpac-entropy-nobonus", nudge)
+    found, _ = _study(results, (READING["nobonus"], READING["eta1e-3"]))
+    row = _row(found, 3)
+    flipped, kept = _cell(row, "nobonus"), _cell(row, "eta1e-3")
+    assert flipped.verdict == NOT_SUPPORTED and flipped.flips
+    assert [row.parts[i] for i in flipped.deciding] == ["the entropy lambda stays 0 in every run"]
+    assert flipped.result.parts[3].values["largest"] == pytest.approx(1e-4)
+    assert kept.verdict == SUPPORTED and kept.flips is False
+    assert row.robust == NOT_ROBUST and row.holds_under == []
+    assert _row(found, 6).robust == ROBUST  # Fig. 2's runs, untouched under this reading
+    section = "\n".join(render.robustness_section(found))
+    assert "**not supported**: P4 largest 0.0001 — **flips**" in section
+
+
+def test_a_failed_claim_names_the_reading_under_which_it_holds(cache, tmp_path):
+    """lambda_GAIL below lambda_reference in the baseline and every reading but GAIL's
+    positive violation: claims 2 and 6 fail, and hold under that reading only."""
+    results = tmp_path / "results"
+    shutil.copytree(cache, results)
+
+    def swap(m: pd.DataFrame) -> None:
+        m["lambda/gail"], m["lambda/reference"] = m["lambda/reference"], m["lambda/gail"]
+
+    for variant in ("mpac-all", "mpac-all-split-unscaled"):
+        _edit(results, variant, swap)
+    found, _ = _study(results, (READING["split-unscaled"], READING["gail-positive"]))
+    for number in (2, 6):
+        row = _row(found, number)
+        assert row.baseline.verdict == NOT_SUPPORTED and row.on_seeds.verdict == NOT_SUPPORTED
+        assert _cell(row, "gail-positive").verdict == SUPPORTED
+        assert _cell(row, "gail-positive").flips
+        assert _cell(row, "split-unscaled").flips is False
+        assert row.holds_under == ["gail-positive"] and row.robust == NOT_ROBUST
+        # what made it hold: the parts that fail in the baseline (lambda_GAIL ends above, ...)
+        made = [row.on_seeds.parts[i] for i in _cell(row, "gail-positive").deciding]
+        assert "EndsAbove" in {p.kind for p in made} and not any(p.holds for p in made)
+    section = "\n".join(render.robustness_section(found))
+    assert "| 2 | not supported | not supported | yes | **not robust** | (d) GAIL" in section
+
+
+def test_missing_runs_leave_their_cells_pending_and_five_seeds_can_fall_short(cache, tmp_path):
+    results = tmp_path / "results"
+    shutil.copytree(cache, results)
+    shutil.rmtree(results / "paper" / "runs" / "pendulum" / "mpac-conserve-bins21")
+
+    def nudge(m: pd.DataFrame) -> None:  # seeds 5-9 only: the baseline's 0-9 fails, 0-4 holds
+        m.loc[m["epoch"] == 3, "lambda/entropy"] = 1e-4
+
+    _edit(results, "mpac-entropy", nudge, seeds=range(5, 10))
+    found, _ = _study(results, (READING["bins21"], READING["bins5"]))
+    row = _row(found, 3)
+    waiting = _cell(row, "bins21")
+    assert waiting.verdict == PENDING and waiting.flips is None
+    assert {"env": "pendulum", "variant": "mpac-conserve-bins21", "n": 0, "seeds": 5} in (
+        waiting.result.pending
+    )
+    assert row.baseline.verdict == NOT_SUPPORTED and row.on_seeds.verdict == SUPPORTED
+    assert row.seeds_suffice is False and row.robust == PENDING
+    assert _cell(row, "bins5").flips is False
+    section = "\n".join(render.robustness_section(found))
+    assert "*pending* (mpac-conserve-bins21 0 of 5 seeds)" in section
+    assert "| 3 | not supported | supported | no | **pending: runs missing** |" in section
