@@ -23,7 +23,7 @@ import yaml
 
 from mpac.numerics import numerics_version
 from mpac.plan.layout import numerics_marker
-from mpac.plan.sweeps import SCALES, SweepError, load_sweeps, parse_seeds
+from mpac.plan.sweeps import FIGURE_KINDS, SCALES, SweepError, load_sweeps, parse_seeds
 from tests.test_aggregate import write_run
 
 ROOT = Path(__file__).resolve().parent.parent
@@ -108,22 +108,37 @@ def test_all_runs_a_cell_shared_by_two_artefacts_once(tmp_path):
     # pendulum: 6 (Fig. 1a) + 4 (Fig. 1b) - 1 shared (A2C) variants; Fig. 2 reuses Fig. 1a's
     # ALE: 7 x 2 (Table 1 = Fig. 4) + 1 (Fig. 3's demonstration variant on Ms. Pac-Man)
     # The peer checks add SB3 A2C only (their A2C is the runs above): 10 pendulum, 2 games x 5.
-    assert training(counts) == {"train": 260, "expert": 2, "demos": 2}
-    assert len(cells) == 260
+    # Acrobot: Fig. 1b's 4 variants. The robustness study: 31 variants x seeds 0-4 on pendulum.
+    assert training(counts) == {"train": 455, "expert": 2, "demos": 2}
+    assert len(cells) == 455
     by_env = Counter(env for _, env, *_ in cells)
-    assert by_env["pendulum"] == 9 * 10 + 10 and sum(by_env.values()) - by_env["pendulum"] == 160
+    assert by_env["pendulum"] == 9 * 10 + 10 + 31 * 5 and by_env["acrobot"] == 4 * 10
+    assert sum(by_env.values()) - by_env["pendulum"] - by_env["acrobot"] == 160
+
+
+def test_robustness_plans_only_the_runs_of_its_readings(tmp_path):
+    """`snakemake robustness` trains its 155 runs (and the demonstrations they need), none of
+    the baselines' it reads: those are other artefacts' (and the report's) to plan."""
+    counts, cells = plan(["robustness"], tmp_path)  # the default scale: its reproduce_at, paper
+    assert training(counts) == {"train": 31 * 5, "expert": 1, "demos": 1}
+    assert cells == expected_cells(["robustness"], "paper")
+    sweeps = load_sweeps(ROOT / "sweeps").sweeps
+    baselines = {v.id for name, s in sweeps.items() if name != "robustness" for v in s.variants}
+    assert not {variant for _, _, variant, _ in cells} & baselines
+    assert counts["robustness"] == 1
 
 
 def test_default_scale_makes_each_artefact_at_its_reproduce_at(tmp_path):
-    """`reproduction`, the default: Pendulum at the paper's budget, ALE at the small one."""
+    """`reproduction`, the default: Pendulum and Acrobot at the paper's budget, ALE at the small
+    one."""
     counts, cells = plan(["all"], tmp_path)
     by_env = {(env, scale) for scale, env, *_ in cells}
-    assert {scale for env, scale in by_env if env == "pendulum"} == {"paper"}
-    assert {scale for env, scale in by_env if env != "pendulum"} == {"small"}
-    assert training(counts) == {"train": 260, "expert": 2, "demos": 2}
+    assert {scale for env, scale in by_env if env not in ATARI} == {"paper"}  # classic control
+    assert {scale for env, scale in by_env if env in ATARI} == {"small"}
+    assert training(counts) == {"train": 455, "expert": 2, "demos": 2}
     out = snakemake("-n", *config_args(tmp_path), "--", "report", check=False)
     assert out.returncode == 1 and "rule train" not in out.stdout + out.stderr  # it only reads
-    assert "report: 260 runs are missing" in error_line(out)
+    assert "report: 455 runs are missing" in error_line(out)
 
 
 def test_seeds_narrow_and_scales_have_their_own_defaults(tmp_path):
@@ -361,10 +376,10 @@ USER_SWEEP = {
     "variants": [
         {"id": "a2c", "algo": "a2c"},
         {
-            "id": "mpac-conserve-eta001",
+            "id": "mpac-conserve-eta005",
             "algo": "mpac",
             "preferences": ["entropy", "conserve"],
-            "overrides": ["preferences.conserve.eta=0.001"],
+            "overrides": ["preferences.conserve.eta=0.05"],
         },
     ],
     "seeds": "0-1",
@@ -391,10 +406,10 @@ MISTAKES = [
     (["device=gpu"], None, "table1", 2, "--config device=gpu: expected one of auto, cpu, cuda"),
     (
         [],
-        user_sweep(lambda s: s["variants"][1].update(overrides=["preferences.conserv.eta=0.001"])),
+        user_sweep(lambda s: s["variants"][1].update(overrides=["preferences.conserv.eta=0.05"])),
         "acrobot_eta",
         1,
-        "sweeps/user/acrobot_eta.yaml: variant mpac-conserve-eta001 on acrobot: Could not "
+        "sweeps/user/acrobot_eta.yaml: variant mpac-conserve-eta005 on acrobot: Could not "
         "override 'preferences.conserv.eta'",
     ),
     (
@@ -412,7 +427,7 @@ MISTAKES = [
         1,
         "variant 'mpac' is defined differently",
     ),
-    ([], None, "report", 1, "report: 260 runs are missing"),
+    ([], None, "report", 1, "report: 455 runs are missing"),
 ]
 
 
@@ -450,7 +465,8 @@ def test_a_user_sweep_is_planned_apart_from_the_paper(repo, tmp_path):
     assert f"{tmp_path}/smoke/figures/acrobot_eta.png" in text and "paper/" not in text
     assert "acrobot's 3 actions: the constraint cannot bind" in text  # entropy 2.0 > log 3
     counts, cells = plan(["all"], tmp_path, cwd=repo, scale="smoke")
-    assert "acrobot_eta" not in counts and not [c for c in cells if c[1] == "acrobot"]
+    user_variant = USER_SWEEP["variants"][1]["id"]  # Fig. 1b on Acrobot is the paper's, in `all`
+    assert "acrobot_eta" not in counts and not [c for c in cells if c[2] == user_variant]
 
     # its runs there, it builds its own figure, and nothing under paper/ changes
     from tests.test_reproduction import write_run as write_reproduction_run
@@ -660,7 +676,7 @@ def write_artefacts(results: Path, scale: str) -> None:
     import matplotlib.pyplot as plt
 
     plan_ = load_sweeps(ROOT / "sweeps")
-    figures = [a for a, s in plan_.sweeps.items() if s.kind != "table"]
+    figures = [a for a, s in plan_.sweeps.items() if s.kind in FIGURE_KINDS]
     for name in [*figures, "ale_aggregate", "ale_aggregate-profile"]:
         for ext in ("png", "pdf"):
             path = results / scale / "figures" / f"{name}.{ext}"
@@ -672,6 +688,8 @@ def write_artefacts(results: Path, scale: str) -> None:
     (tables / "table1.tex").write_text("\\begin{tabular}{ll}\\end{tabular}\n")
     (tables / "table1.csv").write_text("game,ours_a2c_mean\nPong,-20.5\n")
     (tables / "table1.html").write_text(TABLE1_HTML)
+    for ext in ("md", "csv", "json"):  # the robustness table
+        (tables / f"robustness.{ext}").write_text("claim,column,verdict\n1,baseline,supported\n")
 
 
 def test_snakemakes_html_report_shows_the_figures_and_tables(tmp_path):
@@ -685,12 +703,14 @@ def test_snakemakes_html_report_shows_the_figures_and_tables(tmp_path):
     assert time.monotonic() - start < 60
     text = html.read_text()
     for name in [*load_sweeps(ROOT / "sweeps").sweeps, "ale_aggregate", "ale_aggregate-profile"]:
-        suffixes = ("html", "md", "csv") if name == "table1" else ("png",)
+        suffixes = {"table1": ("html", "md", "csv"), "robustness": ("md", "csv")}.get(
+            name, ("png",)
+        )
         assert all(f"{name}.{suffix}" in text for suffix in suffixes), name
     for caption in ("Pendulum ablation with demonstrations", "performance profile"):
         assert caption in text
     assert base64.b64encode(TABLE1_HTML.encode()).decode() in text  # table1.html, embedded
-    assert all(category in text for category in ("Figures", "Peer checks", "Table 1"))
+    assert all(category in text for category in ("Figures", "Peer checks", "Table 1", "Robustness"))
 
 
 def test_every_artefact_has_a_caption():

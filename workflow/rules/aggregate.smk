@@ -1,5 +1,6 @@
 # Tables and figures from finished runs (python -m mpac.report); cheap, so always local.
-# One rule per artefact of sweeps/, named after it: `snakemake table1`, `snakemake fig1a`, ...
+# One rule per artefact of sweeps/, named after it: `snakemake table1`, `snakemake fig1a`, ...,
+# `snakemake robustness` (the claim x reading table of sweeps/robustness.yaml).
 # Their PNGs and Table 1's .md/.csv are marked for Snakemake's HTML report (`snakemake --report
 # report.html`), captioned from workflow/report/ (report_files.smk: in_report).
 
@@ -12,7 +13,8 @@ for _artefact in PLAN.sweeps:
         input:
             runs=cell_files(_artefact),
             sweep=str(PLAN.sweeps[_artefact].path),
-            # a table sits beside the published numbers; a figure reads none
+            # a table sits beside the published numbers; a figure and the robustness study read
+            # none
             published=["paper/published_table1.csv"] if _artefact in TABLES else [],
         output:
             in_report(_artefact, artefact_files(_artefact)),
@@ -26,7 +28,7 @@ for _artefact in PLAN.sweeps:
                 f"--published {input.published[0]}" if input.published else ""
             ),
         log:
-            f"{RESULTS}/{artefact_scale(_artefact)}/logs/{'tables' if _artefact in TABLES else 'figures'}/{_artefact}.log",
+            f"{RESULTS}/{artefact_scale(_artefact)}/logs/{'figures' if _artefact in FIGURES else 'tables'}/{_artefact}.log",
         localrule: True
         conda:
             "../envs/mpac.yaml"

@@ -10,6 +10,7 @@ from mpac.plan import layout
 from mpac.plan.check import check_variants
 from mpac.plan.cost import env_info, run_seconds, runtime_minutes
 from mpac.plan.sweeps import (
+    FIGURE_KINDS,
     REPRODUCTION,
     SCALES,
     Cell,
@@ -41,8 +42,11 @@ DEVICE = config["device"]
 # --config logger= adds; in the shell line, not in params, so not part of a run's identity.
 _loggers = [config["logger"]] if isinstance(config["logger"], str) else config["logger"]
 LOGGER = shlex.quote("logger=[" + ",".join(dict.fromkeys(["csv", *_loggers])) + "]")
-FIGURES = [name for name, sweep in PLAN.sweeps.items() if sweep.kind != "table"]  # user's too
+FIGURES = [name for name, sweep in PLAN.sweeps.items() if sweep.kind in FIGURE_KINDS]  # user's too
 TABLES = [name for name, sweep in PLAN.sweeps.items() if sweep.kind == "table"]
+# the robustness study (mpac/report/readings.py): a claim x reading table from its runs and the
+# baselines' (they are not its inputs: `robustness` plans only its own runs)
+STUDIES = [name for name, sweep in PLAN.sweeps.items() if sweep.kind == "robustness"]
 # Per job, by env kind, from measured needs (/usr/bin/time -v, smoke runs, one thread, 2026-12):
 # peak RSS 345 MB for Pendulum M-PAC (8 envs), 468 MB for Pong M-PAC (16 ALE envs); a run's
 # folder and its staging copy hold at most two checkpoints of 13 MB (the Nature CNN) and the
@@ -214,12 +218,37 @@ def results_dir(wildcards):
 
 
 def artefact_files(artefact):
-    return table_files(artefact) if artefact in TABLES else figure_files(artefact)
+    if artefact in TABLES:
+        return table_files(artefact)
+    return study_files(artefact) if artefact in STUDIES else figure_files(artefact)
 
 
 def table_files(artefact="table1"):
     scale = artefact_scale(artefact)
     return [f"{RESULTS}/{scale}/tables/{artefact}.{ext}" for ext in ("md", "tex", "csv", "html")]
+
+
+def study_files(artefact):
+    """The robustness table: .md (the report's section), .csv, .json (every number)."""
+    scale = artefact_scale(artefact)
+    return [f"{RESULTS}/{scale}/tables/{artefact}.{ext}" for ext in ("md", "csv", "json")]
+
+
+def study_digest(artefact):
+    """What the robustness table reads beyond its own runs: the run files of the baselines'
+    sweeps that are there (a param, so that a changed or a new baseline run remakes it; not an
+    input, so that `robustness` plans no baseline training)."""
+    from mpac.report.readings import studied_artefacts
+
+    def made_from(wildcards):
+        scale = artefact_scale(artefact)  # mpac.report reads the baselines at the study's scale
+        read = [a for a in studied_artefacts() if a in PLAN.sweeps]
+        files = [f"{layout.run_dir(RESULTS, scale, c.env, c.variant.id, c.seed)}/{name}"
+                 for c in PLAN.cells(scale, None, read) for name in layout.RUN_FILES]  # fmt: skip
+        present = [f for f in files if Path(f).exists()]
+        return digest(present) + f"-{len(present)}"
+
+    return made_from
 
 
 def figure_files(artefact):
@@ -232,4 +261,7 @@ def report_params(artefact):
     sweep = PLAN.sweeps[artefact]
     scale = artefact_scale(artefact)
     seeds = SEEDS if SEEDS is not None else sweep.seeds[scale]
-    return {"seeds": ",".join(map(str, seeds)), "budget": sweep.budgets[scale], "scale": scale}
+    params = {"seeds": ",".join(map(str, seeds)), "budget": sweep.budgets[scale], "scale": scale}
+    if artefact in STUDIES:
+        params["made_from"] = study_digest(artefact)
+    return params

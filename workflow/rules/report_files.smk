@@ -14,6 +14,8 @@ IN_REPORT = (".png", ".html", ".md", ".csv")
 def report_category(artefact):
     if artefact in TABLES or artefact == ALE_AGGREGATE:
         return "Table 1"
+    if artefact in STUDIES:
+        return "Robustness"
     return "Peer checks" if artefact.startswith("peer_") else "Figures"
 
 
