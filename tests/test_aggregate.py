@@ -60,6 +60,7 @@ def test_bootstrap_of_one_value_has_no_interval_and_nans_are_dropped():
 
 ENV_OFFSET = {
     "pendulum": -1000.0,
+    "acrobot": -400.0,
     "ms_pacman": 1000.0,
     "beam_rider": 2000.0,
     "breakout": 0.0,
