@@ -13,6 +13,8 @@ from typing import Any
 from mpac.report.claims import (
     LAMBDA_NAMES,
     MIN_SEEDS,
+    PENDING,
+    SUPPORTED,
     Claim,
     ClaimResult,
     Compared,
@@ -645,10 +647,11 @@ def robustness_section(study: Any, heading: str = "##") -> list[str]:
         "Several of our defaults are readings the paper does not state (paper/CHOICES.md). "
         "Each reading below changes one of them and reruns, on Pendulum at the paper's budget, "
         "the variants the claims it re-evaluates read (`sweeps/robustness.yaml`, "
-        "`snakemake --cores 2 robustness`); a group of runs it does not change (A2C under a "
-        "reading of M-PAC's multipliers) is the baseline's. A claim is re-evaluated by the same "
-        "rules with the reading's groups in place of the baseline's "
-        "(`mpac/report/readings.py`, `mpac/report/robustness.py`), on seeds "
+        "`snakemake --cores 2 robustness`; Acrobot's are Fig. 1b's runs there); a group of runs "
+        "it does not change (A2C under a reading of M-PAC's multipliers) is the baseline's. A "
+        "claim is re-evaluated by the same rules with the reading's groups in place of the "
+        "baseline's (the readings: `mpac/report/readings.py`; the study: `study` in "
+        "`mpac/report/reproduction.py`), on seeds "
         f"{seeds} for every group, and set against the baseline on the same seeds: a reading "
         "*flips* a claim when the two verdicts differ, and a claim is *robust* when no reading "
         "flips it. The baseline is shown on every seed of its sweeps too (the verdict above): "
@@ -665,9 +668,12 @@ def robustness_section(study: Any, heading: str = "##") -> list[str]:
     ]
     for r in rows:
         suffice = "pending" if r.seeds_suffice is None else "yes" if r.seeds_suffice else "no"
-        holds = ", ".join(readings[i]["label"] for i in r.holds_under)
-        if not holds:
-            holds = "—" if r.baseline.verdict == "supported" else "no reading"
+        if r.holds_under:
+            holds = ", ".join(readings[i]["label"] for i in r.holds_under)
+        elif r.baseline.verdict == SUPPORTED:
+            holds = "—"  # nothing to make hold
+        else:
+            holds = "none so far" if r.robust == PENDING else "no reading"
         out.append(
             f"| {r.claim} | {r.baseline.verdict} | {r.on_seeds.verdict} | {suffice} "
             f"| **{r.robust}** | {_cell_text(holds)} |"
