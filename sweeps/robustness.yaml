@@ -6,7 +6,7 @@
 # baseline group a reading does not change (A2C under a reading of M-PAC) is reused as it is.
 # Seeds 0-4: the report prints each claim's baseline verdict on seeds 0-4 beside its verdict on
 # 0-9, which shows where five seeds suffice. Cost: `python -m mpac.plan.cost --scale paper
-# --artefacts robustness`.
+# --artefact robustness`.
 artefact: robustness
 title: "Robustness: the claims under alternative readings of the paper (Pendulum)"
 kind: robustness

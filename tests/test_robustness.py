@@ -215,7 +215,7 @@ def test_readings_that_change_nothing_leave_every_claim_robust(cache, tmp_path):
     data = json.loads(paths[2].read_text())
     assert [r["robust"] for r in data["rows"]] == [ROBUST] * 4
     assert data["rows"][2]["cells"][0]["result"]["parts"][0]["holds"] is True
-    assert "## Robustness" in rep.report_text(ctx, rep.compute_all(ctx), found)
+    assert "## Robustness" in rep.report_text(ctx, rep.compute_all(ctx), found=found)
 
 
 def test_a_reading_that_flips_a_verdict_makes_the_claim_not_robust(cache, tmp_path):
@@ -289,3 +289,8 @@ def test_missing_runs_leave_their_cells_pending_and_five_seeds_can_fall_short(ca
     section = "\n".join(render.robustness_section(found))
     assert "*pending* (mpac-conserve-bins21 0 of 5 seeds)" in section
     assert "| 3 | not supported | supported | no | **pending: runs missing** |" in section
+
+
+def test_every_part_type_has_the_number_that_decides_it():
+    """A robustness cell prints each deciding part's number: every part type needs one."""
+    assert {rule.__name__ for rule in rep.RULES} <= set(render.KEY)

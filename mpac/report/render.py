@@ -1,7 +1,8 @@
 """Markdown from computed claims (:class:`mpac.report.claims.ClaimResult`): the only place that
-words numbers. Each part type has one function for what was found; each block type one renderer;
-``Text`` templates are filled through :class:`Shown`, whose format specs are listed in
-:data:`FORMATS`.
+words the claims' numbers. Each part type has one function for what was found; each block type
+one renderer; ``Text`` templates are filled through :class:`Shown`, whose format specs are listed
+in :data:`FORMATS`. Sections of their own (:mod:`.moved`, :mod:`.precision`) word theirs with
+the same formatters and are passed to :func:`page` whole.
 """
 
 from __future__ import annotations
@@ -15,6 +16,7 @@ from mpac.report.claims import (
     MIN_SEEDS,
     PENDING,
     SUPPORTED,
+    AsideTable,
     Claim,
     ClaimResult,
     Compared,
@@ -101,15 +103,38 @@ FORMATS: dict[str, Callable[[Any], str]] = {
     "n_better": lambda rows: str(sum(c.relation == "better" for c in rows)),
     "len": lambda rows: str(len(rows)),
     "outcomes": lambda counts: ", ".join(f"{o} on {n}" for o, n in dict(counts).items()),
-    "pending": lambda s: (
-        f"{s['file']} is not in the plan yet and has no runs yet"
-        if s["exists"] and not s["runs"]
-        else f"{s['file']}: {s['runs']} runs committed"
-        if s["exists"]
-        else "no sweep file yet"
-    ),
+    "aside": lambda found: aside_text(found),
+    "unbound": lambda found: unbound_text(found),
     "control": lambda found: "; ".join(control_text(r) for r in found["rows"]),
 }
+
+
+def pending_text(groups: list[dict[str, Any]]) -> str:
+    return "; ".join(
+        f"{g['env']} / {g['variant']}: {g['n']} of {g['seeds']} seeds finished" for g in groups
+    )
+
+
+def aside_text(found: dict[str, Any]) -> str:
+    """An Aside in one line: pending and what is missing, or each comparison's relation."""
+    if found["pending"]:
+        return f"pending: runs missing ({pending_text(found['pending'])})"
+    return "; ".join(f"{c.comparison.x}: {relation_text(c)}" for c in found["rows"])
+
+
+def unbound_text(found: dict[str, Any]) -> str:
+    """Where an EntropyBound's threshold is at or above log |A|: the constraint cannot bind."""
+    if not found["envs"]:
+        return "no variant there has the entropy preference"
+    if not found["unbound"]:
+        return "the entropy threshold is below log |A| on every env, so the constraint can bind"
+    return "; ".join(
+        f"on {env} the entropy threshold {b['threshold']:g} is above log {b['actions']} = "
+        f"{b['bound']:.2f}, the largest KL to uniform over its {b['actions']} actions, so the "
+        "entropy constraint can never bind there and its multiplier stays 0"
+        for env in found["unbound"]
+        for b in [found["envs"][env]]
+    )
 
 
 def control_text(r: dict[str, Any]) -> str:
@@ -255,6 +280,9 @@ def block(b: Any, result: ClaimResult) -> str | None:
         return published_table(result.facts[b.fact])
     if isinstance(b, WeightTable):
         return weight_table(result.facts[b.fact])
+    if isinstance(b, AsideTable):
+        rows = result.facts[b.fact]["rows"]
+        return comparison_table(rows) if rows else None
     raise TypeError(f"no renderer for {type(b).__name__}")
 
 
@@ -354,10 +382,7 @@ def why(result: ClaimResult, claim: Claim) -> str:
     """The verdict's reason: what is missing, the failed gate, or the parts (or the claim's own
     wording of its one part)."""
     if result.pending:
-        return "; ".join(
-            f"{g['env']} / {g['variant']}: {g['n']} of {g['seeds']} seeds finished"
-            for g in result.pending
-        )
+        return pending_text(result.pending)
     if result.gate is not None:
         return fill(claim.gates[result.gate].why, result)
     if claim.why:
@@ -404,29 +429,47 @@ def verdict_table(results: list[ClaimResult], claims: list[Claim]) -> list[str]:
 
 
 def peer_block(check: dict[str, Any]) -> str:
-    rows, verdicts, idle = [], [], []
+    rows, verdicts, idle, waiting = [], [], [], []
     for e in check["envs"]:
+        if e["pending"]:
+            waiting.append(f"{e['env']}: pending: runs missing ({pending_text(e['pending'])})")
+            continue
         rows += [*e["against"], *e["learned"]]
         scored = by_relation(e["against"], lambda c: SCORE_TEXT[c.comparison.score], " on ")
         verdicts.append(f"{e['env']}: {scored}")
         if any(c.relation != "better" for c in e["learned"]):
             idle.append(e["env"])
+    learned = [
+        f"{who} on {e['env']}: "
+        + ("learned" if c.relation == "better" else "did not learn measurably")
+        for e in check["envs"]
+        for who, c in zip(("ours", "SB3"), e["learned"], strict=False)
+    ]
     caveat = (
-        f"\n\nOn {', '.join(idle)} at least one learner did not learn measurably at this "
+        f" On {', '.join(idle)} at least one learner did not learn measurably at this "
         "budget (final against step-0 evaluations), so there the check can only show that "
         "both start and stay level, not that they learn alike."
         if idle
         else ""
     )
     artefact = check["artefact"]
-    return (
-        f"**{check['title']}** ({check['scale']} scale: {check['budget']}).\n\n"
-        + comparison_table(rows)
-        + "\n\nOurs against SB3, by score: "
-        + "; ".join(verdicts)
-        + "."
-        + caveat
-        + f"\n\n![{artefact}](reproduction/{artefact}.png)"
+    found = []
+    if rows:
+        found += [
+            comparison_table(rows),
+            "Ours against SB3, by score: " + "; ".join(verdicts) + ".",
+            "Did each learner learn (final against step-0 evaluations, paired by run): "
+            + "; ".join(learned)
+            + "."
+            + caveat,
+        ]
+    found += waiting
+    return "\n\n".join(
+        [
+            f"**{check['title']}** ({check['scale']} scale: {check['budget']}).",
+            *found,
+            f"![{artefact}](reproduction/{artefact}.png)",
+        ]
     )
 
 
@@ -443,6 +486,8 @@ def page(
     experts: str,
     inventory: str,
     versions: str,
+    moved: str = "",
+    appendices: list[str] | None = None,
     robustness: list[str] | None = None,
 ) -> str:
     """The whole report: the claims' sections, then Table 1, the peer check and the inventory
@@ -455,36 +500,39 @@ def page(
         "Do not edit by hand.",
         "",
         "How to read it. Each claim of the paper (as listed in PAPER_NOTES.md) is checked with "
-        "the runs named beside it, at the scale they were made at: the Pendulum figures at the "
-        "paper's own budget, the ALE artefacts at the small budget (10M steps x 140 runs do not "
-        "fit a laptop; docs/WORKFLOW.md). Variants of one seed share initial weights and env "
-        "seeds, so groups that share seeds are compared *paired*, and that is the primary test: "
-        "X is *better* (*worse*) than Y when the 95% percentile bootstrap interval of the median "
-        "per-seed difference X - Y is above (below) 0, with a Wilcoxon signed-rank p beside it; "
-        "arms whose evaluation curves are equal seed for seed are *identical* and not compared. "
-        "*Learns faster* and *better* are superiority; *not worse* is non-inferiority: the "
-        "interval's low end above minus a margin of 5% of the observed range (from the step-0 "
-        "IQM to the better group's IQM). Beside the paired test, groups are compared as "
-        "rliable's interquartile mean (IQM) and probability of improvement P(X > Y), with a "
-        "stratified percentile bootstrap over seeds (mpac/report/stats.py); where the seeds are "
-        "not shared, X differs from Y only when the interval of P(X > Y) excludes 0.5. "
-        "*Learns faster* means better on the area under the evaluation curve. Constraints are "
-        "judged over all of training (the share of epochs within threshold, when they settle, "
-        "whether the multiplier engaged), and a part about a multiplier that never engaged, or "
-        "about identical arms, is *untestable under this reading*. A claim is "
-        f"*pending* while a group it reads has fewer than {MIN_SEEDS} finished seeds, and *not "
-        "testable at this scale* when the runs it needs did not learn measurably at their "
-        "budget (final against step-0 evaluations of the same seeds, paired), when the "
-        "constraints it is about never came under control, or when it is about a budget or a "
-        "baseline that was not run at this scale. Where PAPER_NOTES.md words a claim beyond "
-        "what the paper says, the claim below is the paper's, and the section says what "
-        "differs.",
+        "the runs named beside it, at the scale they were made at: the Pendulum (and Acrobot) "
+        "figures at the paper's own budget, the ALE artefacts at the small budget (10M steps x "
+        "140 runs do not fit a laptop; docs/WORKFLOW.md), the ALE peer check at the medium one "
+        "(1M agent steps, where A2C learns Seaquest and Ms. Pac-Man). Variants of one seed "
+        "share initial weights and env seeds, so groups that share seeds are compared *paired*, "
+        "and that is the primary test: X is *better* (*worse*) than Y when the 95% percentile "
+        "bootstrap interval of the median per-seed difference X - Y is above (below) 0, with a "
+        "Wilcoxon signed-rank p beside it; arms whose evaluation curves are equal seed for seed "
+        "are *identical* and not compared. *Learns faster* and *better* are superiority; *not "
+        "worse* is non-inferiority: the interval's low end above minus a margin of 5% of the "
+        "observed range (from the step-0 IQM to the better group's IQM). Beside the paired "
+        "test, groups are compared as rliable's interquartile mean (IQM) and probability of "
+        "improvement P(X > Y), with a stratified percentile bootstrap over seeds "
+        "(mpac/report/stats.py); where the seeds are not shared, X differs from Y only when the "
+        "interval of P(X > Y) excludes 0.5. *Learns faster* means better on the area under the "
+        "evaluation curve. Constraints are judged over all of training (the share of epochs "
+        "within threshold, when they settle, whether the multiplier engaged), and a part about "
+        "a multiplier that never engaged, or about identical arms, is *untestable under this "
+        f"reading*. A claim is *pending* while a group it reads has fewer than {MIN_SEEDS} "
+        "finished seeds, and *not testable at this scale* when the runs it needs did not learn "
+        "measurably at their budget (final against step-0 evaluations of the same seeds, "
+        "paired), when the constraints it is about never came under control, or when it is "
+        "about a budget or a baseline that was not run at this scale. Where PAPER_NOTES.md "
+        "words a claim beyond what the paper says, the claim below is the paper's, and the "
+        "section says what differs.",
         "",
         "## Verdicts",
         "",
         *verdict_table(results, claims),
         "",
     ]
+    if moved:  # whether each verdict moved with the rerun (mpac/report/moved.py)
+        parts += [moved, ""]
     for result, claim, linked in zip(results, claims, figures, strict=True):
         parts += claim_section(result, claim, linked)
     parts += robustness or []
@@ -525,6 +573,8 @@ def page(
         f"Code versions of the runs (commit, number of runs): {versions}.",
         "",
     ]
+    for appendix in appendices or []:  # sections of their own (e.g. mpac/report/precision.py)
+        parts += [appendix, ""]
     return "\n".join(parts)
 
 
@@ -596,8 +646,9 @@ def _cell_text(text: str) -> str:
     return text.replace("|", "\\|")
 
 
-def pending_text(result: ClaimResult) -> str:
-    """The groups short of seeds: ``variant n of seeds`` (with its env where not Pendulum's)."""
+def short_groups(result: ClaimResult) -> str:
+    """A study cell's groups short of seeds: ``variant n of seeds`` (with the env where it is not
+    Pendulum)."""
     return ", ".join(
         f"{'' if g['env'] == 'pendulum' else g['env'] + ' / '}{g['variant']} {g['n']} of "
         f"{g['seeds']}"
@@ -610,7 +661,7 @@ def verdict_cell(result: ClaimResult | None, verdict: str, parts: list[int]) -> 
     if result is None:
         return verdict
     if result.pending:
-        return f"*pending* ({pending_text(result)} seeds)"
+        return f"*pending* ({short_groups(result)} seeds)"
     if result.gate is not None:
         return f"**{verdict}** (gate {result.gate + 1})"
     keys = [f"P{i + 1} {KEY[result.parts[i].kind](result.parts[i].values)}" for i in parts]
