@@ -47,7 +47,8 @@ from mpac.preferences import REGISTRY
 SCALES = ("smoke", "small", "medium", "paper")  # mpac.config.Scale
 REPRODUCTION = "reproduction"  # the workflow's default scale: each sweep at its own reproduce_at
 BUDGET_KEYS = ("epochs", "steps_per_epoch", "eval_episodes", "eval_max_steps")
-ARTEFACT_KINDS = ("table", "curves", "lambdas")
+ARTEFACT_KINDS = ("table", "curves", "lambdas", "robustness")
+FIGURE_KINDS = ("curves", "lambdas")  # the kinds drawn as a figure (.pdf, .png)
 DEMOS_FILE = "demonstrations.yaml"
 USER_DIR = "user"  # sweeps/user/: a user's own sweeps, kept out of the paper's report
 
