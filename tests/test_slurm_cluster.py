@@ -14,6 +14,13 @@ What it shows:
      without cancellation (the local executor in a second clone: training is deterministic
      given the seed).
 
+Seed 0 of each cell only (``MPAC_CLUSTER_SEEDS``, default ``0``): 14 training jobs, enough for a
+queue on the 2-CPU node and a job to catch midway; the smoke seeds 0-2 would only make it longer.
+The reference of step 4 trains in its clone, unless ``MPAC_CLUSTER_REFERENCE`` names a results
+folder of local-executor runs of this commit (CI: the end-to-end smoke step's, kept with
+``MPAC_SMOKE_KEEP_RESULTS``): then its runs of the planned cells are copied into the clone, which
+only aggregates them into the table (the reuse of committed runs that step checks).
+
 Everything runs in fresh ``git clone``s in a temp dir, so the repository's results stay as they
 are. ``MPAC_CLUSTER_WORKTREE=1`` copies uncommitted changes into the clones (to try them out).
 """
@@ -47,7 +54,8 @@ REPO = Path(__file__).resolve().parents[1]
 SCALE = "smoke"
 TRAIN_RULE = "train"  # workflow/rules/train.smk
 PROFILE = "profiles/slurm-local-test"
-TARGET = ["table1", "--config", f"scale={SCALE}"]
+SEEDS = os.environ.get("MPAC_CLUSTER_SEEDS", "0")
+TARGET = ["table1", "--config", f"scale={SCALE}", f"seeds={SEEDS}"]
 TIMING_COLUMNS = {"wall_s", "sps"}  # metrics.csv columns that depend on the machine's load
 RUN_STABLE_KEYS = (
     "final_score",
@@ -212,6 +220,23 @@ def table_csv(workdir: Path) -> list[dict]:
         return list(csv.DictReader(f))
 
 
+def reuse_reference_runs(ref: Path, runs: list[Path]) -> int:
+    """Copy the runs ``MPAC_CLUSTER_REFERENCE`` (a results folder, local executor, this commit)
+    has of the planned cells into the reference clone; return how many. The clone's workflow
+    then trains only what is missing (the marker of another numerics version counts as missing).
+    """
+    source = os.environ.get("MPAC_CLUSTER_REFERENCE")
+    if not source:
+        return 0
+    copied = 0
+    for run in runs:  # results/<scale>/runs/<env>/<variant>/seed<s>
+        there = Path(source, *run.parts[1:])
+        if (there / "summary.json").exists():
+            shutil.copytree(there, ref / run, ignore=shutil.ignore_patterns("*.pt"))
+            copied += 1
+    return copied
+
+
 def timed(
     cmd: list[str], workdir: Path, env: dict, logfile: Path, timeout: int
 ) -> tuple[int, float]:
@@ -277,10 +302,15 @@ def test_table1_on_slurm_survives_a_cancelled_job(slurm_env, tmp_path):
 
     # --- 4. the same table as a run without cancellation (local executor) ---------------------
     ref = clone(tmp_path / "reference")
+    reused = reuse_reference_runs(ref, [run.relative_to(work) for run in expected])
     ref_env = workflow_env(os.environ | {}, ref)
     rc3, ref_s = timed(snakemake("--cores", "2"), ref, ref_env, tmp_path / "reference.log", 3600)
-    log(f"reference (local executor, no cancel): rc={rc3} in {ref_s:.0f} s")
-    assert rc3 == 0, (tmp_path / "reference.log").read_text()[-3000:]
+    text3 = (tmp_path / "reference.log").read_text()
+    trained = sum(line.startswith(f"rule {TRAIN_RULE}:") for line in text3.splitlines())
+    log(f"reference (local executor, no cancel): rc={rc3} in {ref_s:.0f} s, {reused} runs "
+        f"reused from {os.environ.get('MPAC_CLUSTER_REFERENCE')}, {trained} trained")  # fmt: skip
+    assert rc3 == 0, text3[-3000:]
+    assert reused + trained == len(expected), f"{reused} reused + {trained} trained"
 
     ours, theirs = summaries(work), summaries(ref)
     assert sorted(ours) == sorted(theirs)

@@ -1,9 +1,11 @@
 """The Snakemake workflow: what a dry run plans, the cache, the sweeps, lint, and (slow) smoke.
 
 Dry runs write their results folder to ``tmp_path`` (``--config results=...``), so committed
-results never change what a test expects. The end-to-end smoke run is opt-in (it trains 83
+results never change what a test expects. The end-to-end smoke run is opt-in (it trains 95
 jobs: minutes on 2 idle cores) and meant as a CI step of its own:
-``MPAC_SMOKE_E2E=1 python -m pytest -q -m slow tests/test_workflow.py``.
+``MPAC_SMOKE_E2E=1 python -m pytest -q -m slow tests/test_workflow.py``; with
+``MPAC_SMOKE_KEEP_RESULTS=<dir>`` it leaves its results there (no checkpoints), the local
+reference of CI's cluster step (``.ci/cluster``).
 """
 
 from __future__ import annotations
@@ -769,6 +771,9 @@ def test_smoke_scale_makes_every_artefact_and_a_fresh_clone_reuses_the_runs(tmp_
     assert table.count("(n=3)") == 14 and "left out" not in table
     counts, _ = plan(["all"], work / "results", scale="smoke")
     assert counts == Counter()  # everything is made: nothing to do
+    keep = os.environ.get("MPAC_SMOKE_KEEP_RESULTS")
+    if keep:  # CI's cluster step compares its SLURM runs with these (tests/test_slurm_cluster.py)
+        shutil.copytree(work / "results", keep, ignore=shutil.ignore_patterns("*.pt", "*.staging"))
 
     # Commit the results as a user would, clone, and plan again: no training, no demonstrations.
     subprocess.run([*GIT, "init", "-q"], cwd=work, check=True)
