@@ -94,7 +94,9 @@ def slurm_env():
         log(f"cluster up in {time.monotonic() - started:.0f} s ({scratch})")
         yield env
     finally:
+        stopping = time.monotonic()
         subprocess.run([script, "down", scratch], check=False, timeout=120)
+        log(f"cluster down in {time.monotonic() - stopping:.0f} s")
         shutil.rmtree(scratch, ignore_errors=True)
         signal.signal(signal.SIGTERM, previous)
 

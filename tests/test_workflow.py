@@ -32,6 +32,7 @@ ROOT = Path(__file__).resolve().parent.parent
 SNAKEMAKE = [sys.executable, "-m", "snakemake"]
 ATARI = ["ms_pacman", "beam_rider", "breakout", "pong", "seaquest", "space_invaders", "qbert"]
 TRAIN_RULES = ("train", "expert", "demos")
+VARIANT_CHECKS = ".snakemake/mpac/variant-checks.json"  # check_variants' cache (common.smk)
 WILDCARDS = re.compile(r"wildcards: scale=(\w+), env=(\w+), variant=([\w-]+), seed=(\d+)")
 
 
@@ -658,6 +659,12 @@ def working_tree_copy(dest: Path) -> Path:
             continue
         (dest / name).parent.mkdir(parents=True, exist_ok=True)
         shutil.copy2(ROOT / name, dest / name)
+    # The plan-time variant checks already made here (a few seconds of Hydra per copy): keyed by
+    # the numerics version and the overrides, so a copy with other code makes its own.
+    checks = ROOT / VARIANT_CHECKS
+    if checks.exists():
+        (dest / VARIANT_CHECKS).parent.mkdir(parents=True, exist_ok=True)
+        shutil.copy2(checks, dest / VARIANT_CHECKS)
     return dest
 
 
@@ -689,13 +696,18 @@ def test_report_is_rebuilt_from_a_complete_cache_without_training(tmp_path):
     first = report.stat().st_mtime_ns
     snakemake("--cores", "1", "report", cwd=work)  # the same runs and code: it is up to date
     assert report.stat().st_mtime_ns == first
+
+    # When it is remade, from plans (Snakemake runs what it plans; a second build of the same
+    # runs is byte for byte the first: tests/test_reproduction.py), not two more builds.
+    def remade(*args: str) -> bool:
+        out = snakemake("-n", *args, "report", cwd=work)
+        return "rule report:" in out.stdout + out.stderr
+
+    assert remade("--forcerun", "report")  # remade on request, up to date as it is
     summary = next((work / "results").glob("paper/runs/pendulum/a2c/seed0/summary.json"))
     summary.write_text(summary.read_text() + "\n")  # a run it reads changed: it is remade
-    snakemake("--cores", "1", "report", cwd=work)
-    second = report.stat().st_mtime_ns
-    assert second > first and report.read_text() == text
-    snakemake("--cores", "1", "--forcerun", "report", "report", cwd=work)  # remade on request
-    assert report.stat().st_mtime_ns > second
+    assert remade()
+    assert report.stat().st_mtime_ns == first
 
 
 TABLE1_HTML = "<table><tr><td>Pong</td><td>-20.5</td></tr></table>\n"
