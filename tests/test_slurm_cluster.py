@@ -312,7 +312,8 @@ def test_table1_on_slurm_survives_a_cancelled_job(slurm_env, tmp_path):
     log(f"reference (local executor, no cancel): rc={rc3} in {ref_s:.0f} s, {reused} runs "
         f"reused from {os.environ.get('MPAC_CLUSTER_REFERENCE')}, {trained} trained")  # fmt: skip
     assert rc3 == 0, text3[-3000:]
-    assert reused + trained == len(expected), f"{reused} reused + {trained} trained"
+    # a reused run trained again was of other numerics than this commit's (an old or edited tree)
+    assert reused + trained == len(expected), f"{reused} reused, {trained} trained: {text3[-2000:]}"
 
     ours, theirs = summaries(work), summaries(ref)
     assert sorted(ours) == sorted(theirs)
