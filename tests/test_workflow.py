@@ -1,7 +1,7 @@
 """The Snakemake workflow: what a dry run plans, the cache, the sweeps, lint, and (slow) smoke.
 
 Dry runs write their results folder to ``tmp_path`` (``--config results=...``), so committed
-results never change what a test expects. The end-to-end smoke run is opt-in (it trains 95
+results never change what a test expects. The end-to-end smoke run is opt-in (it trains 126
 jobs: minutes on 2 idle cores) and meant as a CI step of its own:
 ``MPAC_SMOKE_E2E=1 python -m pytest -q -m slow tests/test_workflow.py``; with
 ``MPAC_SMOKE_KEEP_RESULTS=<dir>`` it leaves its results there (no checkpoints), the local
