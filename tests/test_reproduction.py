@@ -167,7 +167,9 @@ def write_run(results: Path, scale: str, env: str, variant, seed: int, budget: d
         "code_version": "synthetic",
     }
     (run / "summary.json").write_text(json.dumps(summary))
-    (run / "config.yaml").write_text(yaml.safe_dump({"env": {"name": env, "num_envs": num_envs}}))
+    precision = "bf16" if env not in ("pendulum", "acrobot") and variant.algo != "sb3_a2c" else "fp32"
+    config = {"env": {"name": env, "num_envs": num_envs}, "precision": precision}
+    (run / "config.yaml").write_text(yaml.safe_dump(config))
 
 
 @pytest.fixture(scope="module")
@@ -539,6 +541,9 @@ def test_the_ale_peer_check_waits_for_its_runs_and_checks_learning_paired(cache,
     text = render.peer_block(atari)
     assert "seaquest: pending: runs missing (seaquest / sb3-a2c: 4 of 5 seeds finished)" in text
     assert "ours on ms_pacman: did not learn measurably" in text
+    # ours trains ALE in bf16, SB3 in fp32: said where both sides have runs, and only there
+    assert "different precisions on ms_pacman (ours bf16, SB3 fp32)" in text
+    assert "different precisions" not in render.peer_block(pendulum)
 
 
 # -- did the verdicts move (issue 15) -------------------------------------------------------------

@@ -452,6 +452,20 @@ def peer_block(check: dict[str, Any]) -> str:
         if idle
         else ""
     )
+    # SB3 has no autocast: where ours trains in bf16 the check compares two precisions as well
+    mixed = [
+        f"{e['env']} (ours {e['precision'][0]}, SB3 {e['precision'][1]})"
+        for e in check["envs"]
+        if not e["pending"] and len(set(e.get("precision", ()))) > 1
+    ]
+    precision_note = (
+        " The learners trained in different precisions on "
+        + ", ".join(mixed)
+        + ": a difference here may come from bf16 as well as from the implementation (the "
+        "appendix \"bf16 against fp32 on ALE\" compares the two for ours alone)."
+        if mixed
+        else ""
+    )
     artefact = check["artefact"]
     found = []
     if rows:
@@ -461,7 +475,8 @@ def peer_block(check: dict[str, Any]) -> str:
             "Did each learner learn (final against step-0 evaluations, paired by run): "
             + "; ".join(learned)
             + "."
-            + caveat,
+            + caveat
+            + precision_note,
         ]
     found += waiting
     return "\n\n".join(

@@ -922,7 +922,8 @@ def peer_checks(ctx: Context) -> list[dict[str, Any]]:
                 Compared(learned(g, f"{who}, {env}"), (g.n, g.n), paired_learned(g))
                 for g, who in ((ours, "ours"), (peer, "SB3"))
             ]
-            envs.append({"env": env, "pending": [], "against": against, "learned": checks})
+            envs.append({"env": env, "pending": [], "against": against, "learned": checks,
+                         "precision": (ours.precision(), peer.precision())})  # fmt: skip
         out.append(
             {
                 "artefact": artefact,

@@ -82,10 +82,22 @@ class RunSet:
         return joined.index.to_numpy(), joined.to_numpy(dtype=np.float64).T
 
     def num_envs(self) -> int | None:
+        value = self._config_value("env", "num_envs")
+        return None if value is None else int(value)
+
+    def precision(self) -> str | None:
+        """The precision the runs trained in (``fp32`` or ``bf16``), from their config.yaml."""
+        value = self._config_value("precision")
+        return None if value is None else str(value)
+
+    def _config_value(self, *keys: str) -> object | None:
         for run in self.runs.values():
             config = run.path / "config.yaml"
             if config.exists():
-                return int(yaml.safe_load(config.read_text())["env"]["num_envs"])
+                value = yaml.safe_load(config.read_text())
+                for key in keys:
+                    value = value.get(key) if isinstance(value, dict) else None
+                return value
         return None
 
 
