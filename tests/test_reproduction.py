@@ -167,7 +167,8 @@ def write_run(results: Path, scale: str, env: str, variant, seed: int, budget: d
         "code_version": "synthetic",
     }
     (run / "summary.json").write_text(json.dumps(summary))
-    precision = "bf16" if env not in ("pendulum", "acrobot") and variant.algo != "sb3_a2c" else "fp32"
+    ale = env not in ("pendulum", "acrobot")
+    precision = "bf16" if ale and variant.algo != "sb3_a2c" else "fp32"
     config = {"env": {"name": env, "num_envs": num_envs}, "precision": precision}
     (run / "config.yaml").write_text(yaml.safe_dump(config))
 

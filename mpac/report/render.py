@@ -462,7 +462,7 @@ def peer_block(check: dict[str, Any]) -> str:
         " The learners trained in different precisions on "
         + ", ".join(mixed)
         + ": a difference here may come from bf16 as well as from the implementation (the "
-        "appendix \"bf16 against fp32 on ALE\" compares the two for ours alone)."
+        'appendix "bf16 against fp32 on ALE" compares the two for ours alone).'
         if mixed
         else ""
     )
