@@ -15,6 +15,11 @@ env:
       steps_per_epoch: 1000
       eval_episodes: 10
       eval_max_steps: 1000
+    medium:
+      epochs: 100
+      steps_per_epoch: 1000
+      eval_episodes: 10
+      eval_max_steps: 1000
     small:
       epochs: 100
       steps_per_epoch: 1000
@@ -26,6 +31,9 @@ env:
       eval_episodes: 3
       eval_max_steps: 500
   torque_bins: 11
+  shared_trunk: true
+  env_groups: 1
+  precision: fp32
 algo:
   name: sb3_a2c
   n_steps: 5
@@ -39,6 +47,7 @@ algo:
   lambda_init: 0.0
   reward_scale: 0.1
   default_preferences: []
+  precision: fp32
 preferences: {}
 seed: 1
 scale: paper
@@ -55,3 +64,5 @@ eval:
   greedy: false
 demos: null
 progress: log
+logger:
+- csv
