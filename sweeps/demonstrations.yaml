@@ -2,15 +2,21 @@
 # Chain: an A2C expert (python -m mpac.expert) -> its demonstrations (python -m mpac.demos) -> runs.
 # One expert and one demonstration file per env and scale, shared by every seed, as in the paper
 # ("a pre-trained policy trained using A2C" for Pendulum; six episodes for Ms. Pac-Man).
+# Seeds: 999999, which no sweep runs (seeds 0-9), so an expert is never a run of a compared arm
+# (with seed 0 at the env's budget the Pendulum expert was the A2C seed-0 run itself).
 envs:
   pendulum:
     expert:
-      seed: 0
+      seed: 999999
       # any mpac.train override that makes a better expert (the paper's scored about -195)
       overrides: []
-      # no budgets: the expert trains at the env's (mpac/conf/env/), as the runs do
+      # budgets: what the expert changes in the env's budget at a scale. At the paper's budget
+      # (100 epochs) its demonstrations averaged -333 (seed 0), at 200 epochs -247, at 300
+      # -223 (seed 999999): 300 is the closest to the paper's -195 (paper/DEMONSTRATIONS.md)
+      budgets:
+        paper: {epochs: 300}
     demos:
-      seed: 0
+      seed: 999999
       size:
         paper: {transitions: 10000}
         medium: {transitions: 10000}
@@ -18,7 +24,7 @@ envs:
         smoke: {transitions: 1000}
   ms_pacman:
     expert:
-      seed: 0
+      seed: 999999
       overrides: []
       # The paper's demonstrations were a non-expert person's; ours are an A2C agent's, trained
       # long enough to play clearly better than M-PAC does without demonstrations at that scale
@@ -29,7 +35,7 @@ envs:
         small: {epochs: 50, steps_per_epoch: 2500, eval_episodes: 10}
         medium: {epochs: 50, steps_per_epoch: 2500, eval_episodes: 10}
     demos:
-      seed: 0
+      seed: 999999
       size:
         paper: {episodes: 6}
         medium: {episodes: 6}

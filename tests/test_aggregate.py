@@ -272,6 +272,33 @@ def set_numerics(cache: Path, env: str, variant: str, seed: int, version: str) -
     path.write_text(json.dumps({**summary, "numerics_version": version}))
 
 
+def test_a_report_reads_one_numerics_version_across_its_groups(cache, plan, tmp_path):
+    """Groups are compared seed by seed, so a rerun group is never set against an old one: the
+    report reads the current code's version where a run has it, else the most common one."""
+    import shutil
+
+    from mpac.plan.layout import run_dir
+    from mpac.report.runs import choose_numerics, collect
+
+    results = tmp_path / "versions" / "results"
+    shutil.copytree(cache, results)
+    sweep = plan.sweeps["table1"]
+    seeds, budget = sweep.seeds[SCALE], sweep.budgets[SCALE]
+    pong = {v: [run_dir(results, SCALE, "pong", v, s) for s in seeds] for v in ("a2c", "mpac")}
+    assert choose_numerics([*pong["a2c"], *pong["mpac"]], "current") is None  # none recorded
+    for seed in seeds:
+        set_numerics(results, "pong", "a2c", seed, "new")
+    set_numerics(results, "pong", "mpac", seeds[0], "current")
+    folders = [*pong["a2c"], *pong["mpac"]]
+    assert choose_numerics(folders, "current") == "current"  # the code's own, though rarer
+    assert choose_numerics(folders, "other") == "new"  # else the most common
+    a2c = collect(results, SCALE, "pong", plan.variant("a2c"), seeds, budget, "new")
+    mpac = collect(results, SCALE, "pong", plan.variant("mpac"), seeds, budget, "new")
+    assert a2c.n == len(seeds) and mpac.n == 0  # the old and the "current" run: left out
+    assert mpac.stale[seeds[0]] == "numerics version current, not the report's new"
+    assert mpac.stale[seeds[1]] == "no numerics version, not the report's new"
+
+
 def test_runs_of_other_numerics_versions_are_listed_not_pooled(cache, plan):
     from mpac.report.runs import collect, left_out_notes
 

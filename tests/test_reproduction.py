@@ -382,6 +382,10 @@ def test_scale_gate_and_ale_tally_read_the_runs(cache):
     assert found.values["games"][list(ctx.plan.sweeps["table1"].envs).index("pong")] == "ties"
     lost = dataclasses.replace(paper, expected=(("beats", 0), ("ties", 1), ("loses", 6)))
     assert rep.rule_ale_tally(lost, facts, ctx).holds
+    # the paper's own tie is read from its Table 1, not typed: the lower game closest to the best
+    published = rep.measure_published(claims_data.PublishedTally(), ctx)
+    assert (published["higher"], published["lower"]) == (3, 4)
+    assert published["tie"] == "Pong (20.41 against PPO's 20.7)"
 
 
 def test_too_few_seeds_leave_a_claim_pending_and_say_which(cache, tmp_path):
@@ -598,9 +602,16 @@ def test_each_verdict_and_part_says_whether_it_moved_with_its_numbers(cache, tmp
     }
     assert found[3]["after"] == PENDING and found[3]["moved"] is None
     assert all(r["after"]["state"] == "pending" and r["moved"] is None for r in found[3]["parts"])
-    text = moved.section(list(found.values()), {"file": "f", "commit": "e84dc7a8"}, (0, 300))
+    made_from = {"file": "f", "commit": "e84dc7a8"}
+    before_rerun = {"version": None, "current": "abc", "read": 300, "left_out": 0}
+    text = moved.section(list(found.values()), made_from, before_rerun)
     assert "| 3 | not supported | pending: runs missing | not yet known |" in text
-    assert "the rerun has not landed" in text
+    assert "none of the 300 runs read carries one yet: the rerun has not landed" in text
+    midway = {"version": "abc", "current": "abc", "read": 40, "left_out": 260}
+    text = moved.section(list(found.values()), made_from, midway)
+    assert (
+        "reads the 40 runs of numerics version abc (the current code's) and leaves out 260" in text
+    )
 
 
 # -- the precision evidence (issue 14) ------------------------------------------------------------

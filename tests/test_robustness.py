@@ -267,6 +267,33 @@ def test_a_failed_claim_names_the_reading_under_which_it_holds(cache, tmp_path):
     assert "| 2 | not supported | not supported | yes | **not robust** | (d) GAIL" in section
 
 
+def test_a_reading_that_leaves_claim_2_out_says_whether_that_still_stands(cache, tmp_path):
+    """Readings (b), (c), (e) leave claim 2 out because claim 6's lambda_GAIL-above part decides
+    it; where that part holds under the reading, claim 2 is undecided there, and the text says."""
+    found, _ = _study(cache, (READING["eta1e-3"],))
+    (shown,) = found.readings
+    assert shown["scope_holds"] is True  # synthetic: lambda_GAIL ends above, as the paper says
+    section = "\n".join(render.robustness_section(found))
+    assert "that part holds, so claim 2 is *undecided* here" in section
+    results = tmp_path / "results"
+    shutil.copytree(cache, results)
+
+    def swap(m: pd.DataFrame) -> None:
+        m["lambda/gail"], m["lambda/reference"] = m["lambda/reference"], m["lambda/gail"]
+
+    _edit(results, "mpac-all-eta1e-3", swap)
+    found, _ = _study(results, (READING["eta1e-3"],))
+    assert found.readings[0]["scope_holds"] is False
+    section = "\n".join(render.robustness_section(found))
+    assert "that part fails too, so claim 2 cannot hold" in section
+    assert (
+        "scope_holds"
+        not in rep.study(
+            rep.load_context(cache, SWEEPS, PUBLISHED), readings=(READING["gail-positive"],)
+        ).readings[0]
+    )
+
+
 def test_missing_runs_leave_their_cells_pending_and_five_seeds_can_fall_short(cache, tmp_path):
     results = tmp_path / "results"
     shutil.copytree(cache, results)

@@ -81,6 +81,22 @@ def test_paired_test_sees_a_shift_that_seed_spread_hides(offset, relation):
         assert c.paired.diff.mean == pytest.approx(offset) and c.paired.p < 0.01
 
 
+def test_the_paired_test_decides_only_on_enough_shared_seeds():
+    """Groups of 5 and 7 seeds that share 2: the paired test would call a shift of 15 better on
+    2 pairs; with fewer than MIN_SEEDS pairs the unpaired comparison decides. On 5 pairs, paired."""
+    shifted = {s: c + 15.0 for s, c in base_curves().items()}
+    a2c = base_curves()
+    x, y = runset("M-PAC", {s: shifted[s] for s in range(5)}), runset("A2C", a2c)
+    y.runs = {s: r for s, r in y.runs.items() if s >= 3}
+    assert paired(x, y, area("all")).relation == BETTER  # what 2 pairs alone would say
+    few = rep.compared(x, y, area("all"))
+    assert few.paired is None and few.relation == few.comparison.relation != BETTER
+    enough = rep.compared(
+        runset("M-PAC", {s: shifted[s] for s in range(5)}), runset("A2C", a2c), area("all")
+    )
+    assert enough.paired is not None and enough.paired.n == 5 and enough.relation == BETTER
+
+
 def test_identical_arms_are_named_not_compared():
     same = runset("M-PAC (entropy)", base_curves())
     c = compared(same, runset("A2C", base_curves()))

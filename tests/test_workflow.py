@@ -188,12 +188,12 @@ def test_shell_commands_follow_the_training_and_demonstration_contracts(tmp_path
     text = out.stdout + out.stderr
     base = f"{tmp_path}/paper"
     assert (
-        "python -m mpac.expert env=pendulum seed=0 scale=paper budget.epochs=100 "
+        "python -m mpac.expert env=pendulum seed=999999 scale=paper budget.epochs=300 "
         "budget.steps_per_epoch=1000"
     ) in text
     assert f"run_dir={base}/experts/pendulum.staging threads=1" in text
     assert (
-        f"python -m mpac.demos policy={base}/experts/pendulum/policy.pt env=pendulum seed=0 "
+        f"python -m mpac.demos policy={base}/experts/pendulum/policy.pt env=pendulum seed=999999 "
         f"transitions=10000 out={base}/demos/pendulum/demos.npz"
     ) in text
     run = (

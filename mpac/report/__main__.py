@@ -20,6 +20,8 @@ import argparse
 import sys
 from pathlib import Path
 
+from mpac.numerics import numerics_version
+from mpac.plan.layout import run_dir
 from mpac.plan.sweeps import (
     REPRODUCTION,
     SCALES,
@@ -41,7 +43,7 @@ from mpac.report.figures import curves_figure, lambdas_figure, write_figure
 from mpac.report.moved import BEFORE
 from mpac.report.reproduction import make_report
 from mpac.report.robustness import make_study
-from mpac.report.runs import RunSet, collect, left_out_notes
+from mpac.report.runs import RunSet, choose_numerics, collect, left_out_notes
 from mpac.report.table import build_table1, load_published, write_table1
 
 
@@ -49,8 +51,15 @@ def gather(
     plan: Plan, artefact: str, results: str | Path, scale: str, seeds: tuple[int, ...]
 ) -> dict[tuple[str, str], RunSet]:
     sweep = plan.sweeps[artefact]
+    folders = [
+        run_dir(results, scale, env, v.id, seed)
+        for env in sweep.envs
+        for v in sweep.variants
+        for seed in seeds
+    ]
+    numerics = choose_numerics(folders, numerics_version())  # one version across the groups
     return {
-        (env, v.id): collect(results, scale, env, v, seeds, sweep.budgets[scale])
+        (env, v.id): collect(results, scale, env, v, seeds, sweep.budgets[scale], numerics)
         for env in sweep.envs
         for v in sweep.variants
     }

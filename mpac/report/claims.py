@@ -21,9 +21,13 @@ A new rule is one new part type here plus one check function registered for it
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from importlib.resources import files
 from typing import Any
 
-from mpac.report.scores import Comparison, Paired
+from omegaconf import OmegaConf
+
+from mpac.report.scores import IDENTICAL_SHARE, Comparison, Paired
+from mpac.report.scores import MIN_SEEDS as MIN_SEEDS  # re-exported: the claims' rule
 
 SUPPORTED = "supported"
 NOT_SUPPORTED = "not supported"
@@ -33,9 +37,10 @@ UNTESTABLE = (
 )
 PENDING = "pending: runs missing"
 
-MIN_SEEDS = 5  # a claim waits until every group it reads has this many finished seeds
 CONSTRAINT_TOLERANCE = 0.10  # a constraint is met when its value <= threshold * 1.10
 MIN_SHARE = 0.9  # share of epochs that must meet a claim-1 or claim-6 rule
+# the multipliers' learning rate, as the M-PAC algo config sets it (the paper's appendix)
+LAMBDA_LR = float(OmegaConf.load(files("mpac") / "conf" / "algo" / "mpac.yaml").lambda_lr)
 # lambda "at a value where it can control" its constraint: the constraint term lambda * d reaches
 # this share of the policy's entropy term (entropy_coef * H, the term A2C already adds) in some
 # epoch (seed means); an order of magnitude below it, lambda weighs too little to steer
@@ -462,11 +467,13 @@ CLAIM_CONSTRAINTS = Claim(
         ),
         ConstraintTable("constraints"),
         Text(
-            "PAPER_NOTES.md adds that lambda *returns to 0 when the preference is satisfied*; the "
+            "The brief (PAPER_NOTES.md) adds that lambda *returns to 0 when the preference is "
+            "satisfied*; the "
             'paper does not say so (it says the reference and conserve lambdas shoot up "to a '
             'value where it can control these values according to the threshold", claim 6), so '
             "that is not a part of the verdict; the last column shows it. A satisfied constraint "
-            "lowers lambda by only the learning rate (1e-4) times its slack per update, so a "
+            f"lowers lambda by only the learning rate ({LAMBDA_LR:g}) times its slack per update, "
+            "so a "
             "lambda that rose far (reference) cannot fall back to 0 within the budget."
         ),
         Text(
@@ -480,7 +487,8 @@ CLAIM_CONSTRAINTS = Claim(
     ),
     parts=(
         HeldThroughout(
-            "each constraint holds over training: within its threshold + 10% in at least "
+            f"each constraint holds over training: within its threshold + "
+            f"{CONSTRAINT_TOLERANCE:.0%} in at least "
             "{min_share:.0%} of epochs, in every group",
             "constraints",
         ),
@@ -529,7 +537,8 @@ CLAIM_DEMONSTRATIONS_PENDULUM = Claim(
             "{gaps.late:est} (n = {gaps.late.n}). lambda_GAIL itself {gaps:path}."
         ),
         Text(
-            'PAPER_NOTES.md reads "GAIL later" as *removing GAIL slows late learning*; the paper '
+            'The brief (PAPER_NOTES.md) reads "GAIL later" as *removing GAIL slows late '
+            "learning*; the paper "
             'says it of lambda (Fig. 2: GAIL "is increasingly employed during later stages"), '
             "so the lambda part is the one checked. The rows without GAIL show the ablation: "
             "{no_gail_late:rel} on the last third."
@@ -585,8 +594,9 @@ CLAIM_ENTROPY_CONSERVE_PENDULUM = Claim(
             "superiority, paired by seed (variants of one seed share initial weights and env "
             "seeds): the 95% interval of the median per-seed difference of areas above 0, with "
             "the Wilcoxon signed-rank p beside it; rliable's unpaired IQMs and P(X > Y) are "
-            "shown too. Arms whose evaluation curves are equal seed for seed (in at least 80% "
-            "of seeds: an entropy multiplier that never leaves 0 makes M-PAC's loss A2C's) are "
+            "shown too. Arms whose evaluation curves are equal seed for seed (in at least "
+            f"{IDENTICAL_SHARE:.0%} of seeds: an entropy multiplier that never leaves 0 makes "
+            "M-PAC's loss A2C's) are "
             "*identical*, and a part about them is untestable under this reading."
         ),
         Table((*_FASTER, "finals")),
@@ -692,8 +702,8 @@ CLAIM_ALE = Claim(
     evidence=(
         Text(
             "The paper's own numbers (Table 1): M-PAC is {published.higher} higher, "
-            "{published.lower} lower than the better of A2C and PPO; the text's tie is Pong "
-            "(20.41 against PPO's 20.7)."
+            "{published.lower} lower than the better of A2C and PPO; the closest of the lower "
+            "ones (the text's tie) is {published.tie}."
         ),
         PublishedTable("published"),
         Text(

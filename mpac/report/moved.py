@@ -269,13 +269,21 @@ def compare_verdicts(
     return out
 
 
-def numerics_counts(runsets: dict[str, dict[Any, Any]]) -> tuple[int, int]:
-    """(runs read that carry a numerics version, runs read): a run shared by artefacts once."""
-    runs = {
-        r.path: r for groups in runsets.values() for g in groups.values() for r in g.runs.values()
+def numerics_read(
+    runsets: dict[str, dict[Any, Any]], version: str | None, current: str
+) -> dict[str, Any]:
+    """What the report read: its one numerics ``version``, the code's ``current`` one, how many
+    runs it read and how many it left out as of another version (a run shared by artefacts
+    counts once)."""
+    groups = [g for by_group in runsets.values() for g in by_group.values()]
+    read = {r.path for g in groups for r in g.runs.values()}
+    left_out = {
+        (g.env, g.variant.id, seed)
+        for g in groups
+        for seed, why in g.stale.items()
+        if "numerics version" in why
     }
-    versioned = sum(r.summary.get("numerics_version") is not None for r in runs.values())
-    return versioned, len(runs)
+    return {"version": version, "current": current, "read": len(read), "left_out": len(left_out)}
 
 
 # --- the section --------------------------------------------------------------------------------
@@ -291,30 +299,38 @@ def _cell(side: dict[str, str]) -> str:
 
 
 def section(
-    compared: list[dict[str, Any]], made_from: dict[str, Any], versioned: tuple[int, int]
+    compared: list[dict[str, Any]], made_from: dict[str, Any], numerics: dict[str, Any]
 ) -> str:
     """The report's section on whether each verdict moved, as Markdown."""
-    with_version, runs = versioned
-    if with_version == 0:
+    version, runs = numerics["version"], numerics["read"]
+    if version is None:
         status = (
-            "none of them carries one yet: the rerun has not landed, so *after* reads the very "
-            "runs *before* was made from, and a verdict that did not move says nothing yet"
-        )
-    elif with_version < runs:
-        status = (
-            "the others are runs made before it; a group is read as one numerics version, so "
-            "claims reading not-yet-rerun groups still read the old runs"
+            f"none of the {runs} runs read carries one yet: the rerun has not landed, so "
+            "*after* reads the very runs *before* was made from, and a verdict that did not "
+            "move says nothing yet"
         )
     else:
-        status = "every run read is the rerun's"
+        whose = (
+            "the current code's"
+            if version == numerics["current"]
+            else f"not the current code's {numerics['current']}"
+        )
+        status = f"the report reads the {runs} runs of numerics version {version} ({whose})"
+        if numerics["left_out"]:
+            status += (
+                f" and leaves out {numerics['left_out']} runs of another version or none, so "
+                "a claim that reads a group not rerun yet is pending"
+            )
+        else:
+            status += " and no others"
     lines = [
         "## Did the verdicts move with the rerun? (issue 15)",
         "",
         "The committed runs are being remade on independent seeds (mpac/seeding.py) under a "
         "numerics version. *Before*: the verdicts saved in paper/claims_before_rerun.json, "
         f"which is {made_from['file']} at commit {made_from['commit'][:7]}. *After*: this "
-        f"report's. Of the {runs} runs read now, {with_version} carry a numerics version; "
-        f"{status}. Each part shows its state and, in brackets, the numbers that decided it.",
+        f"report's: {status}. Each part shows its state and, in brackets, the numbers that "
+        "decided it.",
         "",
         "| claim | before | after | moved |",
         "|---|---|---|---|",

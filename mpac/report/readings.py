@@ -135,7 +135,8 @@ READINGS: tuple[Reading, ...] = (
     Reading(
         "lambda-lr1e-3",
         "(e) lambda lr x10",
-        "the multipliers' learning rate 1e-3 (the paper's, and ours: 1e-4), a sensitivity check",
+        "the multipliers' learning rate 1e-3, ten times the paper's (and our default) 1e-4: a "
+        "sensitivity check",
         "at 1e-4 the multipliers move slowly: a constraint can stay violated for many epochs "
         "before its lambda is large enough to hold it",
         ("algo.lambda_lr=1e-3",),

@@ -514,11 +514,13 @@ def page(
         "runs committed under `results/`; rebuilding it from the same runs gives this file again. "
         "Do not edit by hand.",
         "",
-        "How to read it. Each claim of the paper (as listed in PAPER_NOTES.md) is checked with "
+        "How to read it. Each claim of the paper (the six of the brief this project started "
+        "from, PAPER_NOTES.md, which is not part of this repository) is checked with "
         "the runs named beside it, at the scale they were made at: the Pendulum (and Acrobot) "
         "figures at the paper's own budget, the ALE artefacts at the small budget (10M steps x "
         "140 runs do not fit a laptop; docs/WORKFLOW.md), the ALE peer check at the medium one "
-        "(1M agent steps, where A2C learns Seaquest and Ms. Pac-Man). Variants of one seed "
+        "(1M agent steps, on Seaquest and Ms. Pac-Man, where public A2C logs show learning by "
+        "then; whether ours did is in its section). Variants of one seed "
         "share initial weights and env seeds, so groups that share seeds are compared *paired*, "
         "and that is the primary test: X is *better* (*worse*) than Y when the 95% percentile "
         "bootstrap interval of the median per-seed difference X - Y is above (below) 0, with a "
@@ -537,7 +539,7 @@ def page(
         "finished seeds, and *not testable at this scale* when the runs it needs did not learn "
         "measurably at their budget (final against step-0 evaluations of the same seeds, "
         "paired), when the constraints it is about never came under control, or when it is "
-        "about a budget or a baseline that was not run at this scale. Where PAPER_NOTES.md "
+        "about a budget or a baseline that was not run at this scale. Where the brief "
         "words a claim beyond what the paper says, the claim below is the paper's, and the "
         "section says what differs.",
         "",
@@ -557,9 +559,10 @@ def page(
         "",
         "Our A2C and Stable-Baselines3's A2C with identical settings (mpac/peers/sb3.py: same "
         "envs and preprocessing, network, Adam, n-step returns, coefficients, budget) and the "
-        "same evaluation. No detectable difference is what a correct base learner should show. "
-        "Each comparison is at 95%, so one score differing while the others of the same runs do "
-        "not is weak evidence of a difference.",
+        "same evaluation. A correct base learner shows no detectable difference, but no "
+        "detectable difference alone does not show the two equal: read the intervals' width "
+        "beside it. Each comparison is at 95%, so one score differing while the others of the "
+        "same runs do not is weak evidence of a difference.",
         "",
         *[peer_block(check) + "\n" for check in peers],
     ]
@@ -796,6 +799,13 @@ def robustness_section(study: Any, heading: str = "##") -> list[str]:
             if reading["scope"]
             else ""
         )
+        if "scope_holds" in reading:  # does the argument for leaving claim 2 out stand?
+            scope += {
+                None: " That part is not decided yet under this reading.",
+                False: " Under this reading that part fails too, so claim 2 cannot hold.",
+                True: " Under this reading that part holds, so claim 2 is *undecided* here: "
+                "its own runs were not made under it.",
+            }[reading["scope_holds"]]
         out.append(
             f"- **{reading['label']}**: {reading['change']}. Why it could flip a verdict: "
             f"{reading['why']}. Overrides: `{' '.join(reading['overrides'])}`; re-evaluates "

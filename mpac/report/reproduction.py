@@ -47,7 +47,9 @@ from typing import Any
 
 import numpy as np
 
+from mpac.numerics import numerics_version
 from mpac.plan.check import PLACEHOLDER_DEMOS, entropy_bound
+from mpac.plan.layout import run_dir
 from mpac.plan.sweeps import (
     FIGURE_KINDS,
     REPRODUCTION,
@@ -100,6 +102,7 @@ from mpac.report.claims import (
 from mpac.report.figures import curves_figure, lambdas_figure, plt
 from mpac.report.readings import (
     BASE_ENV,
+    CLAIM2_BY_CLAIM6,
     NOT_ROBUST,
     NOT_RUN,
     READINGS,
@@ -114,7 +117,7 @@ from mpac.report.readings import (
     swap_groups,
 )
 from mpac.report.render import fmt
-from mpac.report.runs import RunSet, collect, left_out_notes, load_run
+from mpac.report.runs import RunSet, choose_numerics, collect, left_out_notes, load_run
 from mpac.report.scores import (
     BETTER,
     IDENTICAL,
@@ -128,6 +131,7 @@ from mpac.report.scores import (
     learned,
     paired,
     paired_learned,
+    pairs_enough,
     scores,
 )
 from mpac.report.stats import Estimate, bootstrap_ci, iqm_ci
@@ -145,6 +149,7 @@ class Context:
     published: Any = None
     sweeps: Path = Path("sweeps")
     at: str = REPRODUCTION
+    numerics: str | None = None  # the one numerics version read (None: no run records one)
 
     def group(self, artefact: str, env: str, variant: str) -> RunSet:
         return self.runsets[artefact][(env, variant)]
@@ -166,16 +171,25 @@ def load_context(
     report's; another scale is for the robustness table made at that scale). Without
     ``published``, the claims that quote the paper's Table 1 (claim 5) cannot be computed."""
     plan = load_sweeps(sweeps)
+    scales = {name: plan.scale_of(name, scale) for name in plan.sweeps}
+    folders = [
+        run_dir(results, scales[name], env, v.id, seed)
+        for name, sweep in plan.sweeps.items()
+        for env in sweep.envs
+        for v in sweep.variants
+        for seed in sweep.seeds[scales[name]]
+    ]
+    numerics = choose_numerics(folders, numerics_version())  # one version across all groups
     runsets = {}
     for name, sweep in plan.sweeps.items():
-        at = plan.scale_of(name, scale)
+        at = scales[name]
         runsets[name] = {
-            (env, v.id): collect(results, at, env, v, sweep.seeds[at], sweep.budgets[at])
+            (env, v.id): collect(results, at, env, v, sweep.seeds[at], sweep.budgets[at], numerics)
             for env in sweep.envs
             for v in sweep.variants
         }
     table = None if published is None else load_published(published)
-    return Context(plan, Path(results), runsets, table, Path(sweeps), scale)
+    return Context(plan, Path(results), runsets, table, Path(sweeps), scale, numerics)
 
 
 def score_of(name: str) -> Score:
@@ -187,9 +201,9 @@ def score_of(name: str) -> Score:
 
 
 def compared(x: RunSet, y: RunSet, score: Score, x_name: str = "", y_name: str = "") -> Compared:
-    """X against Y, unpaired (rliable's) and, on the seeds both have, paired."""
+    """X against Y, unpaired (rliable's) and, where they share MIN_SEEDS seeds, paired."""
     c = compare(x, y, score, x_name, y_name)
-    pair = paired(x, y, score, c) if set(x.runs) & set(y.runs) else None
+    pair = paired(x, y, score, c) if pairs_enough(x, y) else None
     return Compared(c, (x.n, y.n), pair)
 
 
@@ -463,18 +477,27 @@ def measure_budget(m: BudgetShare, ctx: Context) -> dict[str, Any]:
 def measure_published(m: PublishedTally, ctx: Context) -> dict[str, Any]:
     rows = []
     for _, row in ctx.published.iterrows():
-        best = max(row["mpac_paper_a2c"], row["mpac_paper_ppo"], key=float)
+        a2c, ppo = row["mpac_paper_a2c"], row["mpac_paper_ppo"]
+        best, best_by = (a2c, "A2C") if float(a2c) >= float(ppo) else (ppo, "PPO")
         # the published strings as printed, so the table shows the paper's digits
         rows.append(
             {
                 "game": row["game"],
                 "mpac": str(row["mpac_paper_mpac"]),
                 "best": str(best),
+                "best_by": best_by,
                 "rel": float(row["mpac_paper_mpac"]) / float(best) - 1,
             }
         )
     higher = sum(r["rel"] > 0 for r in rows)
-    return {"rows": rows, "higher": higher, "lower": len(rows) - higher}
+    lower = [r for r in rows if r["rel"] <= 0]
+    closest = max(lower, key=lambda r: r["rel"]) if lower else None
+    tie = (
+        f"{closest['game']} ({closest['mpac']} against {closest['best_by']}'s {closest['best']})"
+        if closest
+        else "none"
+    )
+    return {"rows": rows, "higher": higher, "lower": len(rows) - higher, "tie": tie}
 
 
 MEASURES: dict[type, Callable[[Any, Context], Any]] = {
@@ -874,7 +897,26 @@ def study(
                 None if not decided(baseline.verdict) else suffice,
             )
         )
-    return Study(seeds, [reading_json(r) for r in readings], rows)
+    described = [reading_json(r) for r in readings]
+    for reading, shown in zip(readings, described, strict=True):
+        if reading.scope == CLAIM2_BY_CLAIM6:
+            shown["scope_holds"] = claim6_part_holds(rows, reading.id)
+    return Study(seeds, described, rows)
+
+
+def claim6_part_holds(rows: list[StudyRow], reading: str) -> bool | None:
+    """Whether claim 6's "lambda_GAIL ends above lambda_reference" part holds under ``reading``
+    (None while undecided): a reading that leaves claim 2 out rests on that part failing."""
+    for row in rows:
+        if row.claim != 6:
+            continue
+        for cell in row.cells:
+            if cell.reading == reading and cell.result is not None:
+                if cell.result.verdict == PENDING:
+                    return None
+                ends = [p for p in cell.result.parts if p.kind == "EndsAbove"]
+                return ends[0].holds if ends else None
+    return None
 
 
 def reading_json(r: Reading) -> dict[str, Any]:
@@ -1092,8 +1134,8 @@ def make_report(
     saved = moved.load_before(before)
     if saved is not None:
         compared_verdicts = moved.compare_verdicts(saved["claims"], after, list(CLAIMS))
-        counts = moved.numerics_counts(ctx.runsets)
-        moved_text = moved.section(compared_verdicts, saved["made_from"], counts)
+        numerics = moved.numerics_read(ctx.runsets, ctx.numerics, numerics_version())
+        moved_text = moved.section(compared_verdicts, saved["made_from"], numerics)
         moved_json = figure_dir / "moved.json"
         _write(moved_json, json.dumps(compared_verdicts, indent=1, allow_nan=False) + "\n")
         written.append(moved_json)

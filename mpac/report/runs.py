@@ -10,12 +10,17 @@ The seeds of a group must also be runs of one config and of one numerics version
 the others are listed as left out. A run without a numerics version (made before it was
 recorded) counts as another version only beside runs that have one; a group made entirely of
 such runs is still read, so that a report builds from a cache that predates the version.
+
+A report or table compares groups with each other, so it reads one numerics version across
+all of them (:func:`choose_numerics`, passed to :func:`collect` as ``numerics``): otherwise a
+group of rerun runs would be compared, seed by seed, with a group of old ones.
 """
 
 from __future__ import annotations
 
 import json
 from collections import Counter
+from collections.abc import Iterable
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -127,6 +132,25 @@ def variant_hash(run: Run) -> str | None:
     return config_hash(OmegaConf.load(path), ignore_seed=True) if path.exists() else None
 
 
+def choose_numerics(run_dirs: Iterable[Path], current: str | None = None) -> str | None:
+    """The one numerics version a report reads from these run folders: ``current`` (the code's
+    own) where a run has it, else the most common one recorded (ties to the larger string, so
+    the choice does not depend on the order of the folders). None where no run records one: a
+    cache from before the version, read as it is."""
+    counts: Counter[str] = Counter()
+    for path in run_dirs:
+        summary = Path(path) / "summary.json"
+        if summary.exists():
+            version = json.loads(summary.read_text()).get("numerics_version")
+            if version is not None:
+                counts[version] += 1
+    if not counts:
+        return None
+    if current in counts:
+        return current
+    return max(counts, key=lambda v: (counts[v], v))
+
+
 def collect(
     results: str | Path,
     scale: str,
@@ -134,24 +158,30 @@ def collect(
     variant: Variant,
     seeds: tuple[int, ...],
     budget: dict[str, int],
+    numerics: str | None = None,
 ) -> RunSet:
-    """Load the finished runs of ``(env, variant)``; the others are missing or stale."""
+    """Load the finished runs of ``(env, variant)``; the others are missing or stale. With
+    ``numerics``, runs of any other numerics version (or none) are stale."""
     runset = RunSet(env, variant, tuple(seeds))
     for seed in seeds:
         run = load_run(run_dir(results, scale, env, variant.id, seed), seed)
         if run is None:
             continue
         reason = stale_reason(run, env, scale, budget)
+        version = run.summary.get("numerics_version")
+        if reason is None and numerics is not None and version != numerics:
+            made = "no numerics version" if version is None else f"numerics version {version}"
+            reason = f"{made}, not the report's {numerics}"
         if reason is None:
             runset.runs[seed] = run
         else:
             runset.stale[seed] = reason
-    # The seeds of a cell must be runs of one config and one numerics version: keep the most
+    # The seeds of a cell must be runs of one numerics version and one config: keep the most
     # common of each, list the rest.
-    _keep_one(runset, {seed: variant_hash(run) for seed, run in runset.runs.items()}, "config")
     versions = {seed: run.summary.get("numerics_version") for seed, run in runset.runs.items()}
     if any(v is not None for v in versions.values()):
         _keep_one(runset, versions, "numerics version", unknown="no numerics version")
+    _keep_one(runset, {seed: variant_hash(run) for seed, run in runset.runs.items()}, "config")
     return runset
 
 

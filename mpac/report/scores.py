@@ -28,6 +28,7 @@ IDENTICAL = "identical"  # equal evaluation curves seed for seed: not compared
 # arms whose evaluation curves are equal in at least this share of their shared seeds are named
 # identical (a multiplier that never leaves 0 makes M-PAC's loss A2C's; a seed or two may still
 # differ by run-to-run numerics)
+MIN_SEEDS = 5  # a claim waits until every group it reads has this many finished seeds
 IDENTICAL_SHARE = 0.8
 MARGIN_SHARE = 0.05  # non-inferiority margin: 5% of the observed step-0-to-best range
 
@@ -176,6 +177,13 @@ class Paired:
 
 def _curve(run: Run) -> np.ndarray:
     return run.metrics["eval_return_mean"].to_numpy(dtype=np.float64)
+
+
+def pairs_enough(x: RunSet, y: RunSet) -> bool:
+    """Whether X and Y share MIN_SEEDS seeds: then the paired test is the primary one. On fewer
+    pairs its interval is too wide to trust (2 pairs call "better" a quarter of the time under
+    the null), and the unpaired comparison decides."""
+    return len(set(x.runs) & set(y.runs)) >= MIN_SEEDS
 
 
 def paired(x: RunSet, y: RunSet, score: Score, comparison: Comparison | None = None) -> Paired:

@@ -19,7 +19,7 @@ from pathlib import Path
 import pandas as pd
 
 from mpac.report.runs import RunSet, left_out_notes, seeds_text
-from mpac.report.scores import BETTER, WORSE, compare, final_score, paired
+from mpac.report.scores import BETTER, WORSE, compare, final_score, paired, pairs_enough
 from mpac.report.stats import Estimate, bootstrap_ci, false_positive_rate
 
 ERROR_RATE_N = (5, 10)  # seeds per group at which the false-positive rate is shown
@@ -110,7 +110,7 @@ def ours_relation(mpac: RunSet, a2c: RunSet) -> str:
     if not mpac.n or not a2c.n:
         return ""
     c = compare(mpac, a2c, final_score)
-    if set(mpac.runs) & set(a2c.runs):
+    if pairs_enough(mpac, a2c):
         return paired(mpac, a2c, final_score, c).relation
     return c.relation
 
