@@ -47,6 +47,7 @@ from mpac.report.scores import (
 from mpac.report.stats import (
     Estimate,
     _poi,
+    false_positive_rate,
     iqm,
     iqm_ci,
     poi_ci,
@@ -549,6 +550,11 @@ def test_the_ale_peer_check_waits_for_its_runs_and_checks_learning_paired(cache,
     # ours trains ALE in bf16, SB3 in fp32: said where both sides have runs, and only there
     assert "different precisions on ms_pacman (ours bf16, SB3 fp32)" in text
     assert "different precisions" not in render.peer_block(pendulum)
+    # the error rate of the unpaired rule at the seeds compared (5 a side here, 10 on Pendulum)
+    rate = false_positive_rate("poi", 5)
+    assert ms_pacman["error_rate"] == rate and "At n = 5 seeds a side" in text
+    assert f"different {rate:.1%} of the time" in text
+    assert "At n = 10 seeds a side" in render.peer_block(pendulum)
 
 
 # -- did the verdicts move (issue 15) -------------------------------------------------------------

@@ -466,12 +466,20 @@ def peer_block(check: dict[str, Any]) -> str:
         if mixed
         else ""
     )
+    rates = sorted({(min(c.n), e["error_rate"]) for e in check["envs"] if not e["pending"]
+                    for c in e["against"]})  # fmt: skip
+    error_note = "".join(
+        f" At n = {n} seeds a side the rule (the interval of P(X > Y) excludes 0.5) calls two "
+        f"groups of one distribution different {rate:.1%} of the time (simulated: "
+        "mpac.report.stats.false_positive_rate), not the nominal 5%."
+        for n, rate in rates
+    )
     artefact = check["artefact"]
     found = []
     if rows:
         found += [
             comparison_table(rows),
-            "Ours against SB3, by score: " + "; ".join(verdicts) + ".",
+            "Ours against SB3, by score: " + "; ".join(verdicts) + "." + error_note,
             "Did each learner learn (final against step-0 evaluations, paired by run): "
             + "; ".join(learned)
             + "."

@@ -134,7 +134,7 @@ from mpac.report.scores import (
     pairs_enough,
     scores,
 )
-from mpac.report.stats import Estimate, bootstrap_ci, iqm_ci
+from mpac.report.stats import Estimate, bootstrap_ci, false_positive_rate, iqm_ci
 from mpac.report.table import build_table1, load_published, to_markdown
 
 
@@ -964,8 +964,11 @@ def peer_checks(ctx: Context) -> list[dict[str, Any]]:
                 Compared(learned(g, f"{who}, {env}"), (g.n, g.n), paired_learned(g))
                 for g, who in ((ours, "ours"), (peer, "SB3"))
             ]
+            # the unpaired rule's real error rate at these seeds (nominal 5%)
+            error_rate = false_positive_rate("poi", min(ours.n, peer.n))
             envs.append({"env": env, "pending": [], "against": against, "learned": checks,
-                         "precision": (ours.precision(), peer.precision())})  # fmt: skip
+                         "precision": (ours.precision(), peer.precision()),
+                         "error_rate": error_rate})  # fmt: skip
         out.append(
             {
                 "artefact": artefact,

@@ -7,6 +7,7 @@ byte-for-byte the same.
 
 from __future__ import annotations
 
+import functools
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass
@@ -199,6 +200,7 @@ def wilcoxon_p(diffs: Sequence[float] | np.ndarray) -> float:
     return float(scipy_stats.wilcoxon(d, zero_method="wilcox").pvalue)
 
 
+@functools.cache  # fixed RNG: the same answer every call, and the report asks more than once
 def false_positive_rate(rule: str, n: int, trials: int = 400, n_boot: int = 2_000) -> float:
     """How often a rule calls two groups of ``n`` seeds different when they are not: both drawn
     from one normal distribution. ``rule`` is ``"poi"`` (the interval of P(X > Y) excludes 1/2,
