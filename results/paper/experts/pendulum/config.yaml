@@ -49,10 +49,10 @@ algo:
   default_preferences: []
   precision: null
 preferences: {}
-seed: 0
+seed: 999999
 scale: paper
 budget:
-  epochs: 100
+  epochs: 300
   steps_per_epoch: 1000
   eval_episodes: 10
   eval_max_steps: 1000
