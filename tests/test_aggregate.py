@@ -321,3 +321,9 @@ def test_runs_of_other_numerics_versions_are_listed_not_pooled(cache, plan):
     assert sorted(a2c.runs) == [seeds[0]] and set(a2c.stale) == set(seeds[1:])
     notes = left_out_notes([a2c])
     assert f"pong / a2c: seed {seeds[1]} left out (made with numerics version new" in notes[0]
+    # the seeds left out for one reason make one note
+    a2c.stale = {0: "budget x", 1: "budget x", 2: "budget x", 5: "scale 'y'"}
+    assert left_out_notes([a2c]) == [
+        "pong / a2c: seeds 0-2 left out (made with budget x)",
+        "pong / a2c: seed 5 left out (made with scale 'y')",
+    ]

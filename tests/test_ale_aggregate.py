@@ -114,7 +114,7 @@ def test_a_seed_missing_on_one_game_is_left_out_everywhere(results):
     agg = normalised_matrix(sets, envs, TABLE)
     assert agg.seeds["mpac"] == [0, 2] and agg.seeds["a2c"] == list(SEEDS)
     assert agg.scores["mpac"].shape == (2, 7)
-    assert any("mpac: seeds 1 left out" in n for n in agg.notes)
+    assert any("mpac: seed 1 left out" in n for n in agg.notes)
 
 
 def test_the_subcommand_writes_both_figures(results, tmp_path, capsys):

@@ -65,7 +65,8 @@ def normalised_matrix(
         common = sorted(set.intersection(*(set(rs.runs) for rs in groups)))
         partial = sorted(set.union(*(set(rs.runs) for rs in groups)) - set(common))
         if partial:
-            notes.append(f"{vid}: seeds {seeds_text(partial)} left out (not finished on all "
+            which = "seed" if len(partial) == 1 else "seeds"
+            notes.append(f"{vid}: {which} {seeds_text(partial)} left out (not finished on all "
                          f"{len(envs)} games)")  # fmt: skip
         raw = np.array([[rs.runs[s].final_score for rs in groups] for s in common])
         scores[vid] = human_normalised(raw.reshape(len(common), len(envs)), envs, table)

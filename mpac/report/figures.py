@@ -86,7 +86,9 @@ def _footer(
     seeds: tuple[int, ...],
     runsets: list[RunSet],
     extra: str = "",
-) -> None:
+) -> float:
+    """Write the caption under the axes; returns the share of the figure's height it takes, so
+    that the layout keeps the axes (and their labels) above it."""
     lines = [
         f"scale '{scale}': {budget}; seeds {seeds_text(seeds)}; "
         f"mean over seeds, shaded 95% bootstrap CI{extra}"
@@ -98,6 +100,8 @@ def _footer(
     width = int(fig.get_figwidth() * 17)  # characters of 7 pt text across the figure
     text = "\n".join(textwrap.fill(line, width) for line in lines)
     fig.text(0.01, 0.005, text, ha="left", va="bottom", fontsize=7, color="0.25")
+    line_inches = 7 * 1.25 / 72  # a 7 pt line with matplotlib's default line spacing
+    return 0.01 + (text.count("\n") + 1) * line_inches / fig.get_figheight()
 
 
 def _steps_label(runsets: list[RunSet]) -> str:
@@ -145,8 +149,8 @@ def curves_figure(
     for ax in flat[len(envs) :]:
         ax.axis("off")
     fig.suptitle(sweep.title, fontsize=12)
-    _footer(fig, sweep, scale, budget, seeds, used)
-    fig.tight_layout(rect=(0, 0.06 if len(envs) == 1 else 0.03, 1, 0.97))
+    caption = _footer(fig, sweep, scale, budget, seeds, used)
+    fig.tight_layout(rect=(0, caption, 1, 0.97))
     return fig
 
 
@@ -177,8 +181,8 @@ def lambdas_figure(
                     color="0.4")  # fmt: skip
     fig.suptitle(sweep.title, fontsize=12)
     used = [runsets[(e, v.id)] for e, v in pairs]
-    _footer(fig, sweep, scale, budget, seeds, used, extra="; lambda after each epoch")
-    fig.tight_layout(rect=(0, 0.06, 1, 0.96))
+    caption = _footer(fig, sweep, scale, budget, seeds, used, extra="; lambda after each epoch")
+    fig.tight_layout(rect=(0, caption, 1, 0.96))
     return fig
 
 

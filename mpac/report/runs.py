@@ -225,6 +225,10 @@ def left_out_notes(runsets: list[RunSet]) -> list[str]:
     for rs in runsets:
         if rs.missing:
             notes.append(f"{rs.env} / {rs.variant.id}: missing seeds {seeds_text(rs.missing)}")
+        by_reason: dict[str, list[int]] = {}
         for seed, why in sorted(rs.stale.items()):
-            notes.append(f"{rs.env} / {rs.variant.id}: seed {seed} left out (made with {why})")
+            by_reason.setdefault(why, []).append(seed)
+        for why, seeds in by_reason.items():  # one note per reason: seeds 0-9, not ten notes
+            which = f"seed {seeds[0]}" if len(seeds) == 1 else f"seeds {seeds_text(seeds)}"
+            notes.append(f"{rs.env} / {rs.variant.id}: {which} left out (made with {why})")
     return notes
