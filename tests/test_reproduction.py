@@ -647,3 +647,13 @@ def test_the_precision_section_reads_the_bench_files(tmp_path):
     text = precision.section(precision.load(bench))
     assert "**a detectable difference** on seaquest / final" in text
     assert precision.load(tmp_path / "nowhere") is None
+
+
+def test_a_part_text_reads_its_own_numbers_before_any_run_is_read():
+    """A claim with no result yet (every group pending) still prints 90%, not {min_share:.0%}."""
+    held = claims_data.HeldThroughout("within {min_share:.0%} of epochs for {x}", "constraints")
+    assert rep.template_text(held) == "within 90% of epochs for {x}"
+    odd = claims_data.HeldThroughout("{unknown:.0%} of epochs", "constraints")
+    assert rep.template_text(odd) == "{unknown:.0%} of epochs"
+    texts = [t for c in claims_data.CLAIMS for t in rep.part_texts(c, [])]
+    assert not any("min_share" in t for t in texts)

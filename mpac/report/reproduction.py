@@ -858,7 +858,22 @@ def part_texts(claim: Claim, results: list[ClaimResult]) -> list[str]:
     for r in results:
         if r.parts:
             return [p.text for p in r.parts]
-    return [p.text for p in claim.parts]
+    return [template_text(p) for p in claim.parts]
+
+
+class _KeepUnknown(dict):
+    def __missing__(self, key: str) -> str:
+        return "{" + key + "}"
+
+
+def template_text(part: Any) -> str:
+    """A part's text before any run is read: its own fields filled in (``{min_share:.0%}`` as
+    90%), the names only a result knows left as they are."""
+    fields = {f.name: getattr(part, f.name) for f in dataclasses.fields(part)}
+    try:
+        return part.text.format_map(_KeepUnknown(fields))
+    except (ValueError, AttributeError, KeyError, IndexError):  # a spec on an unknown name
+        return part.text
 
 
 def study(
