@@ -244,6 +244,28 @@ def test_a_claim_that_the_runs_contradict_is_not_supported(cache, tmp_path):
     assert part(claim, "M-PAC (conserve) learns faster than A2C (superiority, paired)").holds
 
 
+def test_claim_3_says_whether_its_two_conserve_arms_are_one_result(cache, tmp_path):
+    """M-PAC (entropy + conserve) and M-PAC (conserve) differ only by the entropy preference:
+    the report names them identical while their curves match seed for seed (the synthetic
+    cache draws both from one curve per seed), and compares them once they differ."""
+    import shutil
+
+    twins = claims(cache)[3].facts["twins"]
+    assert twins.relation == IDENTICAL and twins.paired.same == twins.paired.n == 10
+    results = tmp_path / "results"
+    shutil.copytree(cache, results)
+    noise = np.random.default_rng(0)
+    _rewrite(
+        results,
+        "mpac-conserve",
+        lambda m: m.__setitem__(
+            "eval_return_mean", m["eval_return_mean"] + noise.normal(0, 1, len(m))
+        ),
+    )
+    twins = claims(results)[3].facts["twins"]
+    assert twins.paired.same == 0 and twins.relation != IDENTICAL
+
+
 def test_constraints_that_cost_reward_do_not_support_claim_1(cache, tmp_path):
     """M-PAC (conserve) meets its constraint but ends far below A2C: claim 1 no longer holds."""
     import shutil

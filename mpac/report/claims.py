@@ -576,6 +576,8 @@ CLAIM_ENTROPY_CONSERVE_PENDULUM = Claim(
                 for g in FIG1B_OURS
             )
         ),
+        # the two arms that differ only by the entropy preference: identical when it never binds
+        "twins": Compare(FIG1B_OURS[0], FIG1B_OURS[2]),
         # the paper says it of Fig. 2 (all four, with demonstrations); PAPER_NOTES puts it here
         "largest": LargestLambda((*FIG1B_OURS[:2], _g("fig2", "mpac-all")), "entropy"),
         "bound": EntropyBound("fig1b", "mpac-entropy"),
@@ -600,6 +602,12 @@ CLAIM_ENTROPY_CONSERVE_PENDULUM = Claim(
             "*identical*, and a part about them is untestable under this reading."
         ),
         Table((*_FASTER, "finals")),
+        Text(
+            "The parts about M-PAC (entropy + conserve) and M-PAC (conserve) are one result, not "
+            "two, when these arms are identical, since they differ only by the entropy "
+            "preference. The first against the second, area under the curve: {twins:rel}."
+        ),
+        Table(("twins",)),
         Text(
             "Largest entropy multiplier logged in any run of {largest.labels[0]}, "
             "{largest.labels[1]} (Fig. 1b) or {largest.labels[2]} (Fig. 2, where the paper says "
