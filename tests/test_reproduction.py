@@ -461,6 +461,9 @@ def test_report_is_written_whole_with_its_figures_and_rebuilds_byte_for_byte(cac
         assert f"](reproduction/{name})" in text
     assert "## Did the verdicts move with the rerun? (issue 15)" in text
     assert "No precision evidence under results/bench/" in text  # none in the synthetic cache
+    # the paired rule's own error rate, by simulation, beside its definition
+    rate = false_positive_rate("paired", 10)
+    assert f"{rate:.1%} of trials at n = 10, against a nominal 5%" in text
     verdicts_moved = json.loads((out.parent / "reproduction" / "moved.json").read_text())
     assert [c["moved"] for c in verdicts_moved] == [True, True, True, False, False, True]
     assert "| 3 | Entropy and conserve" in text and "**supported**" in text

@@ -499,6 +499,18 @@ def peer_block(check: dict[str, Any]) -> str:
 # --- the page ----------------------------------------------------------------------------------
 
 
+def paired_error_text(rates: dict[int, float] | None) -> str:
+    """The paired rule's simulated false-positive rate (mpac.report.stats.false_positive_rate)."""
+    if not rates:
+        return ""
+    at = " and ".join(f"{rate:.1%} of trials at n = {n}" for n, rate in sorted(rates.items()))
+    return (
+        " With no true difference (400 simulated pairs of groups drawn from one normal "
+        f"distribution), this rule calls one in {at}, against a nominal 5%: a difference "
+        "whose Wilcoxon p is above 0.05 is weak evidence."
+    )
+
+
 def page(
     results: list[ClaimResult],
     claims: list[Claim],
@@ -509,6 +521,7 @@ def page(
     experts: str,
     inventory: str,
     versions: str,
+    paired_error: dict[int, float] | None = None,
     moved: str = "",
     appendices: list[str] | None = None,
     robustness: list[str] | None = None,
@@ -522,34 +535,33 @@ def page(
         "runs committed under `results/`; rebuilding it from the same runs gives this file again. "
         "Do not edit by hand.",
         "",
-        "How to read it. Each claim of the paper (the six of the brief this project started "
-        "from, PAPER_NOTES.md, which is not part of this repository) is checked with "
-        "the runs named beside it, at the scale they were made at: the Pendulum (and Acrobot) "
-        "figures at the paper's own budget, the ALE artefacts at the small budget (10M steps x "
-        "140 runs do not fit a laptop; docs/WORKFLOW.md), the ALE peer check at the medium one "
-        "(1M agent steps, on Seaquest and Ms. Pac-Man, where public A2C logs show learning by "
-        "then; whether ours did is in its section). Variants of one seed "
-        "share initial weights and env seeds, so groups that share seeds are compared *paired*, "
-        "and that is the primary test: X is *better* (*worse*) than Y when the 95% percentile "
-        "bootstrap interval of the median per-seed difference X - Y is above (below) 0, with a "
-        "Wilcoxon signed-rank p beside it; arms whose evaluation curves are equal seed for seed "
-        "are *identical* and not compared. *Learns faster* and *better* are superiority; *not "
-        "worse* is non-inferiority: the interval's low end above minus a margin of 5% of the "
-        "observed range (from the step-0 IQM to the better group's IQM). Beside the paired "
-        "test, groups are compared as rliable's interquartile mean (IQM) and probability of "
-        "improvement P(X > Y), with a stratified percentile bootstrap over seeds "
-        "(mpac/report/stats.py); where the seeds are not shared, X differs from Y only when the "
-        "interval of P(X > Y) excludes 0.5. *Learns faster* means better on the area under the "
-        "evaluation curve. Constraints are judged over all of training (the share of epochs "
-        "within threshold, when they settle, whether the multiplier engaged), and a part about "
-        "a multiplier that never engaged, or about identical arms, is *untestable under this "
-        f"reading*. A claim is *pending* while a group it reads has fewer than {MIN_SEEDS} "
-        "finished seeds, and *not testable at this scale* when the runs it needs did not learn "
-        "measurably at their budget (final against step-0 evaluations of the same seeds, "
-        "paired), when the constraints it is about never came under control, or when it is "
-        "about a budget or a baseline that was not run at this scale. Where the brief "
-        "words a claim beyond what the paper says, the claim below is the paper's, and the "
-        "section says what differs.",
+        "How to read it. Each claim of the paper (the six of the brief this project started from, "
+        "PAPER_NOTES.md, which is not part of this repository) is checked with the runs named "
+        "beside it, at the scale they were made at: the Pendulum (and Acrobot) figures at the "
+        "paper's own budget, the ALE artefacts at the small budget (10M steps x 140 runs do not "
+        "fit a laptop; docs/WORKFLOW.md), the ALE peer check at the medium one (1M agent steps, on"
+        " Seaquest and Ms. Pac-Man, where public A2C logs show learning by then; whether ours did "
+        "is in its section). Variants of one seed share initial weights and env seeds, so groups "
+        "that share seeds are compared *paired*, and that is the primary test: X is *better* "
+        "(*worse*) than Y when the 95% percentile bootstrap interval of the median per-seed "
+        "difference X - Y is above (below) 0, with a Wilcoxon signed-rank p beside it; arms whose "
+        "evaluation curves are equal seed for seed are *identical* and not "
+        f"compared.{paired_error_text(paired_error)} *Learns faster* and *better* are superiority; "
+        "*not worse* is non-inferiority: the interval's low end above minus a margin of 5% of the "
+        "observed range (from the step-0 IQM to the better group's IQM). Beside the paired test, "
+        "groups are compared as rliable's interquartile mean (IQM) and probability of improvement "
+        "P(X > Y), with a stratified percentile bootstrap over seeds (mpac/report/stats.py); where"
+        " the seeds are not shared, X differs from Y only when the interval of P(X > Y) excludes "
+        "0.5. *Learns faster* means better on the area under the evaluation curve. Constraints are"
+        " judged over all of training (the share of epochs within threshold, when they settle, "
+        "whether the multiplier engaged), and a part about a multiplier that never engaged, or "
+        "about identical arms, is *untestable under this reading*. A claim is *pending* while a "
+        f"group it reads has fewer than {MIN_SEEDS} finished seeds, and *not testable at this "
+        "scale* when the runs it needs did not learn measurably at their budget (final against "
+        "step-0 evaluations of the same seeds, paired), when the constraints it is about never "
+        "came under control, or when it is about a budget or a baseline that was not run at this "
+        "scale. Where the brief words a claim beyond what the paper says, the claim below is the "
+        "paper's, and the section says what differs.",
         "",
         "## Verdicts",
         "",
