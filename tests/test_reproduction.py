@@ -325,6 +325,9 @@ def test_an_entropy_lambda_that_moves_fails_claim_3(cache, tmp_path):
     claim = claims(results)[3]
     stays = part(claim, "the entropy lambda stays 0 in every run")
     assert not stays.holds and stays.values["largest"] == pytest.approx(1e-4)
+    # every run of M-PAC (entropy) was nudged, none of the other two groups read
+    assert (stays.values["left_zero"], stays.values["runs"]) == (10, 30)
+    assert "it left 0 in 10 of 30 runs" in render.part_text(stays)
     assert claim.verdict == NOT_SUPPORTED
 
 

@@ -357,7 +357,10 @@ FOUND: dict[str, Callable[[dict[str, Any]], str]] = {
     "StartsAbove": lambda v: _found_ends_above(v),
     "EarlyGain": _found_early_gain,
     "EndsAbove": _found_ends_above,
-    "StaysZero": lambda v: f"the largest logged is {fmt(v['largest'])}",
+    "StaysZero": lambda v: (
+        f"the largest logged is {fmt(v['largest'])}; it left 0 in {v['left_zero']} of "
+        f"{v['runs']} runs"
+    ),
     "AtScale": lambda v: f"{v['artefact']} at {v['scale']} scale",
     "AleTally": lambda v: FORMATS["outcomes"](v["found"]),
 }

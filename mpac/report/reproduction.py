@@ -438,11 +438,13 @@ def measure_entropy_bound(m: EntropyBound, ctx: Context) -> dict[str, Any]:
 
 def measure_largest_lambda(m: LargestLambda, ctx: Context) -> dict[str, Any]:
     groups = [ctx.of(g) for g in m.groups]
-    value = max(
-        (float(r.metrics[f"lambda/{m.pref}"].max()) for g in groups for r in g.runs.values()),
-        default=math.nan,
-    )
-    return {"value": value, "labels": [g.variant.label for g in groups]}
+    peaks = [float(r.metrics[f"lambda/{m.pref}"].max()) for g in groups for r in g.runs.values()]
+    return {
+        "value": max(peaks, default=math.nan),
+        "left_zero": sum(peak > 0 for peak in peaks),  # runs whose multiplier ever left 0
+        "runs": len(peaks),
+        "labels": [g.variant.label for g in groups],
+    }
 
 
 def expert_summary(ctx: Context, env: str, scale: str) -> dict | None:
@@ -629,8 +631,11 @@ def rule_ends_above(p: EndsAbove, facts: dict[str, Any], ctx: Context) -> PartRe
 
 
 def rule_stays_zero(p: StaysZero, facts: dict[str, Any], ctx: Context) -> PartResult:
-    largest = facts[p.fact]["value"]
-    return _part(p, largest == 0.0, largest=largest)
+    found = facts[p.fact]
+    largest = found["value"]
+    return _part(
+        p, largest == 0.0, largest=largest, left_zero=found["left_zero"], runs=found["runs"]
+    )
 
 
 def rule_at_scale(p: AtScale, facts: dict[str, Any], ctx: Context) -> PartResult:
