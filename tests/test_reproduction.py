@@ -52,6 +52,7 @@ from mpac.report.stats import (
     iqm_ci,
     poi_ci,
     probability_of_improvement,
+    wilcoxon_p,
 )
 
 ROOT = Path(__file__).resolve().parent.parent
@@ -467,6 +468,8 @@ def test_report_is_written_whole_with_its_figures_and_rebuilds_byte_for_byte(cac
     # the paired rule's own error rate, by simulation, beside its definition
     rate = false_positive_rate("paired", 10)
     assert f"{rate:.1%} of trials at n = 10, against a nominal 5%" in text
+    floor = wilcoxon_p(np.arange(1.0, claims_data.MIN_SEEDS + 1))  # every pair one way: its least p
+    assert f"cannot go below 2 / 2^{claims_data.MIN_SEEDS} = {floor:.3g})" in text
     verdicts_moved = json.loads((out.parent / "reproduction" / "moved.json").read_text())
     assert [c["moved"] for c in verdicts_moved] == [True, True, True, False, False, True]
     assert "| 3 | Entropy and conserve" in text and "**supported**" in text

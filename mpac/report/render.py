@@ -507,10 +507,12 @@ def paired_error_text(rates: dict[int, float] | None) -> str:
     if not rates:
         return ""
     at = " and ".join(f"{rate:.1%} of trials at n = {n}" for n, rate in sorted(rates.items()))
+    fewest = min(rates)
     return (
         " With no true difference (400 simulated pairs of groups drawn from one normal "
         f"distribution), this rule calls one in {at}, against a nominal 5%: a difference "
-        "whose Wilcoxon p is above 0.05 is weak evidence."
+        "whose Wilcoxon p is above 0.05 is weak evidence (though at n = "
+        f"{fewest} the exact two-sided p cannot go below 2 / 2^{fewest} = {2 / 2**fewest:.3g})."
     )
 
 
