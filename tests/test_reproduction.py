@@ -604,6 +604,37 @@ def test_the_verdicts_before_the_rerun_are_the_saved_commits(cache):
     assert all(r["moved"] is False for c in same for r in c["parts"])
 
 
+def test_before_is_judged_by_todays_rules_so_that_only_runs_can_move_a_verdict(cache, tmp_path):
+    """`python -m mpac.report before` judges a results tree by the current rules: on the very runs
+    the report reads, nothing moves; the section names the rules' digest, and says so when the
+    rules changed since."""
+    from mpac.report.__main__ import main
+
+    out = tmp_path / "before.json"
+    assert main(["before", "--results", str(cache), "--out", str(out)]) == 2  # no --commit
+    assert not out.exists()
+    args = ["before", "--results", str(cache), "--commit", "abc1234", "--out", str(out)]
+    args += ["--sweeps", str(SWEEPS), "--published", str(PUBLISHED)]
+    assert main(args) == 0
+    saved = moved.load_before(out)
+    assert saved["made_from"]["rules"] == rep.rules_digest()
+    report = tmp_path / "paper" / "REPRODUCTION.md"
+    rep.make_report(report, cache, SWEEPS, PUBLISHED, out)
+    verdicts = json.loads((report.parent / "reproduction" / "moved.json").read_text())
+    assert not any(c["moved"] for c in verdicts)
+    assert not any(r["moved"] for c in verdicts for r in c["parts"])
+    text = report.read_text()
+    assert f"by the rules of digest {rep.rules_digest()}, today's" in text
+    assert "git archive abc1234 results" in text
+    stale = moved.before_text(saved["made_from"], "0" * 12)
+    assert f"not today's ({'0' * 12}): remake the file with that command" in stale
+    # the committed file is judged by today's rules too
+    committed = moved.load_before(BEFORE)["made_from"]
+    assert committed["rules"] == rep.rules_digest(), (
+        f"the verdict rules changed: remake {BEFORE.name} with `{committed['command']}`"
+    )
+
+
 def test_each_verdict_and_part_says_whether_it_moved_with_its_numbers(cache, tmp_path):
     import shutil
 

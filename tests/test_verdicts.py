@@ -13,8 +13,8 @@ from scipy import stats as scipy_stats
 
 from mpac.plan.sweeps import Variant
 from mpac.report import claims as cd
+from mpac.report import render, table
 from mpac.report import reproduction as rep
-from mpac.report import table
 from mpac.report.claims import Compared
 from mpac.report.runs import Run, RunSet
 from mpac.report.scores import (
@@ -122,6 +122,36 @@ def test_verdict_is_untestable_only_when_every_failure_is():
     assert rep.verdict([idle, bad]) == cd.NOT_SUPPORTED
 
 
+def test_a_superiority_part_failed_on_no_difference_is_not_shown_not_contradicted():
+    """No detectable difference is absence of evidence ("not shown"); worse is "does not hold".
+    The verdict table counts the parts that hold; a paired difference whose Wilcoxon p is above
+    0.05 is marked weak."""
+    a2c = runset("A2C", base_curves())
+    wobble = {
+        s: c + np.where(np.arange(len(c)) > 0, (-1.0) ** s * 5, 0) for s, c in base_curves().items()
+    }
+    rule = cd.Expect("{x} learns faster than A2C", "f")
+    parts = []
+    for curves, state in ((wobble, "not shown"), (base_curves(-15.0), "does not hold")):
+        found = rep.rule_expect(rule, {"f": compared(runset("M-PAC", curves), a2c)}, None)
+        assert not found.holds and render.holds_text(found) == state
+        parts.append(found)
+    ok = cd.PartResult("Expect", "a", True, {})
+    result = cd.ClaimResult(1, "s", (), cd.NOT_SUPPORTED, {}, [ok, *parts])
+    assert render.parts_held(result) == "1 of 3"
+    why = render.why(result, cd.Claim(1, "s", (), {}, (), ()))
+    assert why.index("does not hold: ") < why.index("not shown: ")
+    # four of five pairs one way: the bootstrap interval of the median excludes 0, while the
+    # exact Wilcoxon p of 5 pairs cannot go below 0.0625
+    x = runset("X", {s: base_curves(10.0)[s] for s in range(5)})
+    y = runset("Y", {s: base_curves()[s] for s in range(5)})
+    c = compared(x, y)
+    assert c.relation == BETTER and c.paired.p > 0.05 and render.weak(c)
+    assert "better (weak evidence: Wilcoxon p above 0.05)" in render.relation_text(c)
+    assert render.comparison_row(c).endswith("| **better** (weak) |")
+    assert not render.weak(compared(runset("M-PAC", base_curves(15.0)), a2c))
+
+
 def test_paired_statistics_are_the_median_and_scipys_wilcoxon():
     d = np.array([3.0, -1.0, 4.0, 1.5, 5.0, 9.0, 2.0, -6.0, 5.5, 3.5])
     est = paired_ci(d)
@@ -207,6 +237,15 @@ def test_lambda_rule_is_untestable_when_no_multiplier_engaged():
     engaged = {"c": {"rows": [_row("conserve", 10, 10), _row("entropy", 0, 10, agree=(0, 0))]}}
     found = rep.rule_lambda_follows(rule, engaged, None)
     assert found.holds and not found.untestable and found.values["idle"] == ["G / entropy"]
+    pooled = {
+        "c": {
+            "rows": [_row("conserve", 10, 10, agree=(99, 100)), _row("gail", 5, 5, agree=(6, 10))]
+        }
+    }
+    found = rep.rule_lambda_follows(rule, pooled, None)
+    assert found.holds  # 105 of 110 pooled, while one cell agrees in 6 of 10 only
+    assert found.values["lowest"] == {"cell": "G / gail", "agree": 6, "total": 10}
+    assert "the least: G / gail, 6 of 10 (60.0%)" in render.part_text(found)
     idle = {"c": {"rows": [_row("entropy", 0, 10, agree=(500, 500))]}}
     found = rep.rule_lambda_follows(rule, idle, None)
     assert not found.holds and found.untestable
@@ -230,6 +269,22 @@ def test_used_throughout(active, holds):
     assert found.holds is holds
 
 
+@pytest.mark.parametrize(("late_reference", "holds"), [(0.05, True), (0.5, False)])
+def test_bc_heavily_used_near_the_beginning_reads_its_own_later_weight(late_reference, holds):
+    """lambda_reference above lambda_GAIL early is not enough: it must also be above its own
+    value over the last 10% (a lambda that rises and stays up is not used "near the beginning")."""
+    n = 20
+    ref = np.concatenate([[0.0], np.full(2, 0.3), np.full(n - 2, late_reference)])
+    gail = np.concatenate([[0.0], np.full(n, 0.1)])
+    columns = {"lambda/reference": ref, "lambda/gail": gail}
+    rs = runset("G", {s: np.zeros(n + 1) for s in SEEDS}, {"columns": columns})
+    ctx = type("Ctx", (), {"of": lambda self, g: rs})()
+    gaps = rep.measure_lambda_gaps(cd.LambdaGaps(cd.FIG2, "gail", "reference"), ctx)
+    assert gaps["early"].high < 0  # reference above GAIL early, in both cases
+    assert gaps["b_fall"].mean == pytest.approx(0.3 - late_reference)
+    assert rep.rule_starts_above(cd.StartsAbove("t", "g"), {"g": gaps}, None).holds is holds
+
+
 def test_lambda_controls_when_its_term_weighs_against_the_entropy_term():
     n = 10
     entropy = np.full(n + 1, 2.0)  # H = 2: an entropy term of 0.2
@@ -242,12 +297,18 @@ def test_lambda_controls_when_its_term_weighs_against_the_entropy_term():
         {s: np.zeros(n + 1) for s in SEEDS},
         {"columns": columns | {"lambda/conserve": lam * 1000}},
     )
-    part = cd.Controls("t", "w", "conserve")
+    part = cd.Controls("t", "w", "conserve", "c")
+    settled = {"rows": [_row("conserve", 10, 10)]}
     for rs, holds in ((weak, False), (strong, True)):
         ctx = type("Ctx", (), {"of": lambda self, g, rs=rs: rs})()
         w = rep.measure_lambda_weight(cd.LambdaWeight(cd.FIG2, ("conserve",)), ctx)
-        assert rep.rule_controls(part, {"w": w}, None).holds is holds
+        assert rep.rule_controls(part, {"w": w, "c": settled}, None).holds is holds
     assert w["prefs"]["conserve"]["ratio"] == pytest.approx(0.05 * 1000 * 0.01 / 0.2)
+    # a weight that is large only because the constraint stays violated does not control it:
+    # the constraint must then settle in most runs
+    for engaged, settled_runs, holds in ((10, 10, True), (10, 5, False), (4, 10, False)):
+        rows = {"rows": [_row("conserve", engaged, settled_runs)]}
+        assert rep.rule_controls(part, {"w": w, "c": rows}, None).holds is holds
 
 
 # -- Table 1 -------------------------------------------------------------------------------------

@@ -9,7 +9,9 @@ artefact is made at its sweep's ``reproduce_at``. ``reproduction`` writes the wh
 (``--out paper/REPRODUCTION.md``, the figures beside it in ``reproduction/``), every sweep at its
 ``reproduce_at`` (with ``--before``, the verdicts before the rerun beside them; the precision
 evidence from ``<results>/bench/``). ``ale_aggregate`` draws Table 1's runs aggregated over
-its games as rliable does (:mod:`mpac.report.aggregate`).
+its games as rliable does (:mod:`mpac.report.aggregate`). ``before --commit C --results R``
+judges the runs of an older results tree (commit C's, extracted to R) by today's rules and saves
+them to ``--out paper/claims_before_rerun.json``, the report's verdicts before the rerun.
 Runs that are missing or made at another scale or budget are left out and listed (on stderr and
 in the artefact), never averaged in. ``--require-all`` makes that an error instead.
 """
@@ -41,7 +43,7 @@ from mpac.report.aggregate import (
 )
 from mpac.report.figures import curves_figure, lambdas_figure, write_figure
 from mpac.report.moved import BEFORE
-from mpac.report.reproduction import make_report
+from mpac.report.reproduction import make_report, write_before
 from mpac.report.robustness import make_study
 from mpac.report.runs import RunSet, choose_numerics, collect, left_out_notes
 from mpac.report.table import build_table1, load_published, write_table1
@@ -125,8 +127,19 @@ def main(argv: list[str] | None = None) -> int:
         default=str(BEFORE),
         help="reproduction: the verdicts before the rerun, set beside the new ones (issue 15)",
     )
+    parser.add_argument(
+        "--commit",
+        default=None,
+        help="before: the commit whose results tree --results holds (its runs are judged by "
+        "today's rules and saved to --out as the report's verdicts before the rerun)",
+    )
     args = parser.parse_args(argv)
     try:
+        if args.artefact == "before":
+            if not args.commit:
+                raise SweepError("before needs --commit, the commit the results tree is from")
+            print(write_before(args.results, args.commit, args.out, args.sweeps, args.published))
+            return 0
         if args.artefact == "reproduction":
             made = make_report(args.out, args.results, args.sweeps, args.published, args.before)
             for path in made:

@@ -226,11 +226,15 @@ class UsedThroughout:
 @dataclass(frozen=True)
 class Controls:
     """``pref``'s lambda reaches a value where it can control its constraint: lambda * d at least
-    ``min_weight`` of the entropy term in some epoch (LambdaWeight ``fact``)."""
+    ``min_weight`` of the entropy term in some epoch (LambdaWeight ``fact``), and the constraint
+    it weighs then comes under control: in a majority of runs the multiplier engaged and the
+    constraint settled within its threshold (Constraints ``constraints``, as :class:`Engaged`).
+    The weight alone would pass on a large violation at the start, whatever came after."""
 
     text: str
     fact: str
     pref: str
+    constraints: str
     min_weight: float = MIN_WEIGHT
 
 
@@ -248,7 +252,8 @@ class Engaged:
 @dataclass(frozen=True)
 class StartsAbove:
     """lambda_b is above lambda_a over the first 10% (the LambdaGaps ``fact``'s early interval of
-    a - b below 0)."""
+    a - b below 0), and lambda_b is used most near the beginning: its first 10% above its last
+    10%, run by run (interval above 0)."""
 
     text: str
     fact: str
@@ -463,18 +468,22 @@ CLAIM_CONSTRAINTS = Claim(
             "evaluations. Lambda *moved as the rule says* in an epoch when it rose while the "
             "constraint was above its threshold, or fell (or stayed at 0) while it was below; "
             "epochs where the multiplier sat at 0 with its constraint met are not counted (they "
-            "agree with any rule)."
+            "agree with any rule). This is the update rule itself (each update moves lambda by "
+            "its batch's violation, projected at 0), so it checks that the code does what the "
+            "paper says more than it tests the paper: an epoch disagrees only where lambda touched "
+            "0 within it, and the part names the cell with the lowest share beside the pooled one."
         ),
         ConstraintTable("constraints"),
         Text(
-            "The brief (PAPER_NOTES.md) adds that lambda *returns to 0 when the preference is "
-            "satisfied*; the "
-            'paper does not say so (it says the reference and conserve lambdas shoot up "to a '
-            'value where it can control these values according to the threshold", claim 6), so '
-            "that is not a part of the verdict; the last column shows it. A satisfied constraint "
-            f"lowers lambda by only the learning rate ({LAMBDA_LR:g}) times its slack per update, "
-            "so a "
-            "lambda that rose far (reference) cannot fall back to 0 within the budget."
+            "The paper (Section 3) says that lambda is increased while the preference is violated "
+            'beyond its threshold and "decreases to 0 if the preference metric stays within that '
+            'threshold" (the brief: *returns to 0 when the preference is satisfied*). The second '
+            "part below checks the direction, epoch by epoch; whether lambda also reaches 0 within "
+            "the budget is the last column, reported beside the verdict and not a part of it, "
+            "because the sentence describes the update rule and sets no time for it: a satisfied "
+            f"constraint lowers lambda by only the learning rate ({LAMBDA_LR:g}) times its slack "
+            "per update, so a lambda that rose far (reference) cannot fall back to 0 within the "
+            "budget however long its constraint is met."
         ),
         Text(
             "Reward: each group above against the A2C of its figure, on the mean of the last 10% "
@@ -611,7 +620,11 @@ CLAIM_ENTROPY_CONSERVE_PENDULUM = Claim(
         Text(
             "Largest entropy multiplier logged in any run of {largest.labels[0]}, "
             "{largest.labels[1]} (Fig. 1b) or {largest.labels[2]} (Fig. 2, where the paper says "
-            "it): {largest.value:num}. Our choices make it likely: with "
+            "it): {largest.value:num}, above 0 at some point in {largest.left_zero} of "
+            "{largest.runs} runs. The paper says it of Fig. 2's runs only (claim 6, same rule); "
+            "the brief says it of Fig. 1b's too, and this part follows the brief, so that the "
+            "readings that rerun Fig. 1b's arms (torque bins, Acrobot) test it where Fig. 2's "
+            "runs are not remade. Our choices make it likely: with "
             "{bound.envs[pendulum].actions} torque values the KL to the uniform policy is at most "
             "log {bound.envs[pendulum].actions} = {bound.envs[pendulum].bound:.2f} against a "
             "threshold of {bound.envs[pendulum].threshold:g} (both from the variant's config), "
@@ -768,14 +781,19 @@ CLAIM_MULTIPLIERS = Claim(
         Text(
             "Pendulum, paper budget, M-PAC with all four preferences (Fig. 2). Each sentence the "
             "paper says of Fig. 2 is one part. Readings: *heavily used near the beginning* is "
-            "lambda_reference above lambda_GAIL over the first 10% of training; *increasingly "
+            "lambda_reference above lambda_GAIL over the first 10% of training and above its own "
+            "value over the last 10% (the caption contrasts the beginning with the later "
+            "stages, so BC's weight near the beginning is read against its own later weight too, "
+            "not against GAIL's alone); *increasingly "
             "employed later* is lambda_GAIL ending above lambda_reference (claim 2's part); "
             "*used throughout* is lambda_conserve above 0 in at least 90% of epochs; *a value "
             "where it can control* is the constraint's term in the loss, lambda * d (seed means), "
             "reaching at least 10% of the entropy term A2C adds (entropy_coef "
-            "{weight.entropy_coef} x the policy's entropy H) in some epoch: an order of magnitude "
-            "below that, lambda "
-            "weighs too little against the policy's other terms to steer it."
+            "{weight.entropy_coef} x the policy's entropy H) in some epoch (an order of magnitude "
+            "below that, lambda weighs too little against the policy's other terms to steer it), "
+            "and the constraint then coming under control: in most runs the multiplier engaged "
+            "and the constraint settled within its threshold (the table's columns), since a large "
+            "violation at the start makes lambda * d large whatever follows."
         ),
         ConstraintTable("lambdas"),
         WeightTable("weight"),
@@ -783,7 +801,7 @@ CLAIM_MULTIPLIERS = Claim(
     parts=(
         StartsAbove(
             '"Behavior cloning is heavily used near the beginning of learning": lambda_reference '
-            "is above lambda_GAIL over the first 10%",
+            "is above lambda_GAIL over the first 10%, and above its own value over the last 10%",
             "gaps",
         ),
         EndsAbove(
@@ -801,9 +819,11 @@ CLAIM_MULTIPLIERS = Claim(
         *(
             Controls(
                 f'the {name} lambda "shoots up to a value where it can control" its constraint: '
-                "lambda * d reaches {min_weight:.0%} of the entropy term",
+                "lambda * d reaches {min_weight:.0%} of the entropy term, and the constraint "
+                "then settles within its threshold in most runs",
                 "weight",
                 pref,
+                "lambdas",
             )
             for pref, name in (("reference", "BC (reference)"), ("conserve", "conserve"))
         ),

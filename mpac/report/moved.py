@@ -1,10 +1,12 @@
 """Did each verdict move with the rerun (issue 15, part 4)? The verdicts before it beside the
 ones computed now, claim by claim and part by part, with the numbers that decided each part.
 
-The verdicts before the rerun are ``paper/claims_before_rerun.json``: the ``claims.json`` the
-report wrote at the commit named in its ``made_from`` (runs made before the seeding scheme and
-the numerics version). It sits outside ``paper/reproduction/``, which the workflow's ``report``
-rule owns as a whole (Snakemake empties it before remaking it).
+The verdicts before the rerun are ``paper/claims_before_rerun.json``: the runs committed at the
+commit named in its ``made_from`` (made before the seeding scheme and the numerics version),
+judged by today's rules (``python -m mpac.report before``, with the rules' digest), so that a
+part moves with the runs, never with a change of its rule. It sits outside
+``paper/reproduction/``, which the workflow's ``report`` rule owns as a whole (Snakemake empties
+it before remaking it).
 
 Both sides are read as JSON (the after side through :func:`mpac.report.reproduction.to_json`),
 so they are compared by one code path: per claim its verdict, per gate and part its state
@@ -41,11 +43,12 @@ from mpac.report.claims import (
     UsedThroughout,
 )
 from mpac.report.render import fmt, fmt_est, fmt_p
+from mpac.report.scores import NO_DIFFERENCE
 from mpac.report.stats import Estimate
 
 BEFORE = Path("paper/claims_before_rerun.json")
 
-HOLDS, FAILS, UNTESTABLE_STATE = "holds", "does not hold", "untestable"
+HOLDS, FAILS, UNTESTABLE_STATE, NOT_SHOWN = "holds", "does not hold", "untestable", "not shown"
 NOT_REACHED, WAITING, ABSENT = "not reached (a gate failed)", "pending", "not in that report"
 
 
@@ -181,7 +184,14 @@ def _part_state(part: Any, index: int, result: dict[str, Any]) -> str:
     if index >= len(parts) or parts[index]["kind"] != type(part).__name__:
         return ABSENT
     p = parts[index]
-    return HOLDS if p["holds"] else UNTESTABLE_STATE if p["untestable"] else FAILS
+    if p["holds"]:
+        return HOLDS
+    if p["untestable"]:
+        return UNTESTABLE_STATE
+    comparison = p["values"].get("comparison") if p["kind"] == "Expect" else None
+    if isinstance(comparison, dict) and comparison.get("primary_relation") == NO_DIFFERENCE:
+        return NOT_SHOWN  # as the claim's section words it (render.not_shown)
+    return FAILS
 
 
 def _gate_state(index: int, result: dict[str, Any]) -> str:
@@ -298,10 +308,35 @@ def _cell(side: dict[str, str]) -> str:
     return f"{side['state']}{numbers}".replace("|", "/")
 
 
+def before_text(made_from: dict[str, Any], rules: str | None) -> str:
+    """Where *before* came from, and whether today's rules judged it (so that a part that moved
+    moved with the runs, not with its rule)."""
+    if "rules" not in made_from:  # saved as that commit's report wrote it, by its own rules
+        return (
+            f"which is {made_from['file']} at commit {made_from['commit'][:7]}, judged by the "
+            "rules of that commit: a part whose rule changed since may move with its rule"
+        )
+    same = made_from["rules"] == rules
+    return (
+        f"{made_from['file']} (`{made_from['command']}`), by the rules of digest "
+        f"{made_from['rules']}"
+        + (
+            ", today's: a part that moved, moved with the runs"
+            if same
+            else f", not today's ({rules}): remake the file with that command so that a part "
+            "that moved, moved with the runs and not with its rule"
+        )
+    )
+
+
 def section(
-    compared: list[dict[str, Any]], made_from: dict[str, Any], numerics: dict[str, Any]
+    compared: list[dict[str, Any]],
+    made_from: dict[str, Any],
+    numerics: dict[str, Any],
+    rules: str | None = None,
 ) -> str:
-    """The report's section on whether each verdict moved, as Markdown."""
+    """The report's section on whether each verdict moved, as Markdown; ``rules``: the digest of
+    the current verdict rules, against the one *before* was judged by."""
     version, runs = numerics["version"], numerics["read"]
     if version is None:
         status = (
@@ -328,9 +363,8 @@ def section(
         "",
         "The committed runs are being remade on independent seeds (mpac/seeding.py) under a "
         "numerics version. *Before*: the verdicts saved in paper/claims_before_rerun.json, "
-        f"which is {made_from['file']} at commit {made_from['commit'][:7]}. *After*: this "
-        f"report's: {status}. Each part shows its state and, in brackets, the numbers that "
-        "decided it.",
+        f"{before_text(made_from, rules)}. *After*: this report's: {status}. Each part shows "
+        "its state and, in brackets, the numbers that decided it.",
         "",
         "| claim | before | after | moved |",
         "|---|---|---|---|",

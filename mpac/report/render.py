@@ -27,7 +27,7 @@ from mpac.report.claims import (
     Text,
     WeightTable,
 )
-from mpac.report.scores import SCORE_TEXT
+from mpac.report.scores import BETTER, NO_DIFFERENCE, SCORE_TEXT, WORSE
 from mpac.report.stats import Estimate
 
 # --- numbers ------------------------------------------------------------------------------------
@@ -61,11 +61,18 @@ def paired_text(c: Compared) -> str:
     return f"median paired difference {fmt_est(pr.diff)}, Wilcoxon p = {fmt_p(pr.p)}"
 
 
+def weak(c: Compared) -> bool:
+    """A paired difference whose interval excludes 0 while its Wilcoxon p is above 0.05."""
+    pr = c.paired
+    return pr is not None and c.relation in (BETTER, WORSE) and not pr.p <= 0.05
+
+
 def relation_text(c: Compared) -> str:
     unpaired = f"P(X > Y) = {fmt_est(c.comparison.poi, 2)}"
     if c.paired is None:
         return f"{c.relation}, {unpaired}"
-    return f"{c.relation}: {paired_text(c)}; unpaired {unpaired}"
+    caveat = " (weak evidence: Wilcoxon p above 0.05)" if weak(c) else ""
+    return f"{c.relation}{caveat}: {paired_text(c)}; unpaired {unpaired}"
 
 
 def by_relation(rows: list[Compared], name: Callable[[Compared], str], joint: str) -> str:
@@ -142,7 +149,8 @@ def control_text(r: dict[str, Any]) -> str:
     return (
         f"{name} ends at {fmt(r['final_lambda'].mean)} with its constraint at "
         f"{fmt(r['final_value'].mean)} against a threshold of {fmt(r['threshold'])}, within it in "
-        f"{r['within_share']:.0%} of epochs, settled in {r['settled_runs']} of {r['n']} runs"
+        f"{r['within_share']:.0%} of epochs, engaged in {r['engaged']} and settled in "
+        f"{r['settled_runs']} of {r['n']} runs"
     )
 
 
@@ -193,7 +201,7 @@ def comparison_row(row: Compared) -> str:
     return (
         f"| {c.x} | {c.y} | {SCORE_TEXT.get(c.score, c.score)} | {paired_cells} "
         f"| {fmt_est(c.x_iqm)} | {fmt_est(c.y_iqm)} | {fmt_est(c.poi, 2)} | {n[0]}, {n[1]} "
-        f"| **{row.relation}** |"
+        f"| **{row.relation}**{' (weak)' if weak(row) else ''} |"
     )
 
 
@@ -201,8 +209,9 @@ def comparison_table(rows: list[Compared]) -> str:
     note = (
         "\n\n*X is*: the paired test where the groups share seeds (the interval of the median "
         "per-seed difference above or below 0; *identical* when the curves are equal seed for "
-        "seed, not compared), else rliable's unpaired P(X > Y). *Margin*: the non-inferiority "
-        "margin, 5% of the observed range."
+        "seed, not compared), else rliable's unpaired P(X > Y); *(weak)*: the interval "
+        "excludes 0 while the Wilcoxon p is above 0.05. *Margin*: the non-inferiority margin, 5% "
+        "of the observed range."
     )
     return "\n".join([COMPARISON_HEADER, *(comparison_row(r) for r in rows)]) + note
 
@@ -329,16 +338,24 @@ def _found_follows(v: dict[str, Any]) -> str:
     if not v["total"]:
         return "no multiplier engaged: untestable under this reading"
     idle = f"; never engaged, so not counted: {', '.join(v['idle'])}" if v["idle"] else ""
-    return f"{v['hits']} of {v['total']} epochs in play ({v['share']:.1%}){idle}"
+    low = v.get("lowest")
+    lowest = (
+        f"; the least: {low['cell']}, {low['agree']} of {low['total']} "
+        f"({low['agree'] / low['total']:.1%})"
+        if low
+        else ""
+    )
+    return f"{v['hits']} of {v['total']} epochs in play ({v['share']:.1%}){lowest}{idle}"
 
 
 def _found_controls(v: dict[str, Any]) -> str:
     w = v["weight"]
     if w["epoch"] is None:
         return "no entropy term logged"
+    control = "; ".join(control_text(r) for r in v["rows"]) or "no such constraint"
     return (
         f"lambda * d peaks at {fmt(w['ratio'])} of the entropy term (epoch {w['epoch']}: "
-        f"{fmt(w['term'])} against {fmt(w['entropy'])})"
+        f"{fmt(w['term'])} against {fmt(w['entropy'])}); {control}"
     )
 
 
@@ -354,7 +371,10 @@ FOUND: dict[str, Callable[[dict[str, Any]], str]] = {
     "UsedThroughout": lambda v: f"lambda_{v['pref']} above 0 in {v['share']:.0%} of epochs",
     "Controls": _found_controls,
     "Engaged": _found_engaged,
-    "StartsAbove": lambda v: _found_ends_above(v),
+    "StartsAbove": lambda v: (
+        f"{_found_ends_above(v)}; {LAMBDA_NAMES.get(v['gaps']['b'], v['gaps']['b'])} over the "
+        f"first 10% minus over the last 10%: {fmt_est(v['gaps']['b_fall'])}"
+    ),
     "EarlyGain": _found_early_gain,
     "EndsAbove": _found_ends_above,
     "StaysZero": lambda v: (
@@ -370,10 +390,19 @@ def part_text(p: PartResult) -> str:
     return f"*{p.text}* (found: {FOUND[p.kind](p.values)})"
 
 
+def not_shown(p: PartResult) -> bool:
+    """A superiority part that failed on no detectable difference: absence of evidence, not
+    evidence against (its interval still holds gains)."""
+    c = p.values.get("comparison") if p.kind == "Expect" else None
+    return not p.holds and isinstance(c, Compared) and c.relation == NO_DIFFERENCE
+
+
 def holds_text(p: PartResult) -> str:
-    return (
-        "holds" if p.holds else "untestable under this reading" if p.untestable else "does not hold"
-    )
+    if p.holds:
+        return "holds"
+    if p.untestable:
+        return "untestable under this reading"
+    return "not shown" if not_shown(p) else "does not hold"
 
 
 def parts_block(result: ClaimResult) -> str:
@@ -390,16 +419,25 @@ def why(result: ClaimResult, claim: Claim) -> str:
         return fill(claim.gates[result.gate].why, result)
     if claim.why:
         return "".join(block(t, result) or "" for t in claim.why)
-    failed = [part_text(p) for p in result.parts if not p.holds and not p.untestable]
-    idle = [part_text(p) for p in result.parts if p.untestable]
-    if failed or idle:
+    by_state: dict[str, list[str]] = {}
+    for p in result.parts:
+        if not p.holds:
+            by_state.setdefault(holds_text(p), []).append(part_text(p))
+    if by_state:
+        order = ("does not hold", "not shown", "untestable under this reading")
         return "; ".join(
-            [
-                *(["does not hold: " + "; ".join(failed)] if failed else []),
-                *(["untestable under this reading: " + "; ".join(idle)] if idle else []),
-            ]
+            f"{state}: " + "; ".join(by_state[state]) for state in order if state in by_state
         )
     return "every part holds: " + "; ".join(part_text(p) for p in result.parts)
+
+
+def parts_held(result: ClaimResult) -> str:
+    """How many of a decided claim's parts hold (a dash while pending or behind a gate)."""
+    if not result.parts:
+        return "-"
+    held = sum(p.holds for p in result.parts)
+    idle = sum(p.untestable for p in result.parts)
+    return f"{held} of {len(result.parts)}" + (f" ({idle} untestable)" if idle else "")
 
 
 def claim_section(result: ClaimResult, claim: Claim, figures: list[str]) -> list[str]:
@@ -419,10 +457,10 @@ def claim_section(result: ClaimResult, claim: Claim, figures: list[str]) -> list
 
 def verdict_table(results: list[ClaimResult], claims: list[Claim]) -> list[str]:
     return [
-        "| # | claim | verdict | why |",
-        "|---|---|---|---|",
+        "| # | claim | verdict | parts that hold | why |",
+        "|---|---|---|---|---|",
         *(
-            f"| {r.number} | {r.statement} | **{r.verdict}** | {why(r, c)} |"
+            f"| {r.number} | {r.statement} | **{r.verdict}** | {parts_held(r)} | {why(r, c)} |"
             for r, c in zip(results, claims, strict=True)
         ),
     ]
@@ -670,9 +708,15 @@ KEY: dict[str, Callable[[dict[str, Any]], str]] = {
         f"{_share(v['share'], 1)} of {v['total']} epochs" if v["total"] else "none engaged"
     ),
     "UsedThroughout": lambda v: f"lambda_{v['pref']} > 0 in {_share(v['share'])} of epochs",
-    "Controls": lambda v: f"lambda * d / entropy term {fmt(v['weight']['ratio'])}",
+    "Controls": lambda v: (
+        f"lambda * d / entropy term {fmt(v['weight']['ratio'])}, "
+        + ("settles" if v["settles"] else "does not settle")
+    ),
     "Engaged": lambda v: "off: " + (", ".join(v["off"]) or "none"),
-    "StartsAbove": lambda v: _key_lambda_gap(v, "early"),
+    "StartsAbove": lambda v: (
+        f"{_key_lambda_gap(v, 'early')}; first - last 10% of "
+        f"{LAMBDA_NAMES.get(v['gaps']['b'], v['gaps']['b'])}: {fmt_est(v['gaps']['b_fall'])}"
+    ),
     "EarlyGain": lambda v: (
         f"early {v['early'].relation}, IQM gap {fmt(v['gap_early'])} early, "
         f"{fmt(v['gap_late'])} late"

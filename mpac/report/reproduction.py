@@ -38,6 +38,7 @@ from __future__ import annotations
 
 import dataclasses
 import functools
+import hashlib
 import json
 import math
 from collections.abc import Callable
@@ -345,6 +346,9 @@ def measure_lambda_gaps(m: LambdaGaps, ctx: Context) -> dict[str, Any]:
         return bootstrap_ci(a - scores(group, column_window(f"lambda/{m.b}", last=last)))
 
     found: dict[str, Any] = {"a": m.a, "b": m.b, "early": gap(False), "late": gap(True)}
+    # lambda_b over the first 10% minus over the last 10%, run by run: is b used most early?
+    b_first = scores(group, column_window(f"lambda/{m.b}", last=False))
+    found["b_fall"] = bootstrap_ci(b_first - scores(group, column_window(f"lambda/{m.b}")))
     curves = [r.metrics.set_index("env_steps")[f"lambda/{m.a}"] for r in group.runs.values()]
     if not curves:
         return found | {"peak": None, "peak_step": None, "last_step": None, "end": None}
@@ -573,6 +577,19 @@ def rule_lambda_follows(p: LambdaFollows, facts: dict[str, Any], ctx: Context) -
     idle = [f"{r['group']} / {r['preference']}" for r in facts[p.fact]["rows"] if not r["engaged"]]
     hits, total = sum(r["agree"] for r in rows), sum(r["total"] for r in rows)
     share = hits / max(total, 1)
+    # the cell that agrees least, shown beside the pooled share (where lambda sits near 0, the
+    # projection at 0 makes it rise in epochs whose mean is below the threshold)
+    counted = [r for r in rows if r["total"]]
+    low = min(counted, key=lambda r: r["agree"] / r["total"], default=None)
+    lowest = (
+        {
+            "cell": f"{low['group']} / {low['preference']}",
+            "agree": low["agree"],
+            "total": low["total"],
+        }
+        if low
+        else None
+    )
     return _part(
         p,
         bool(rows) and share >= p.min_share,
@@ -581,6 +598,7 @@ def rule_lambda_follows(p: LambdaFollows, facts: dict[str, Any], ctx: Context) -
         total=total,
         share=share,
         idle=idle,
+        lowest=lowest,
     )
 
 
@@ -594,21 +612,32 @@ def rule_used_throughout(p: UsedThroughout, facts: dict[str, Any], ctx: Context)
     return _part(p, share >= p.min_share, pref=p.pref, share=share)
 
 
+def _under_control(row: dict[str, Any]) -> bool:
+    """A majority of the row's runs engaged their multiplier and settled within threshold."""
+    return 2 * min(row["engaged"], row["settled_runs"]) > row["n"]
+
+
 def rule_controls(p: Controls, facts: dict[str, Any], ctx: Context) -> PartResult:
     w = facts[p.fact]["prefs"][p.pref]
-    return _part(p, w["ratio"] >= p.min_weight, pref=p.pref, weight=w)
+    rows = _rows_of(facts[p.constraints], p.pref)
+    settles = bool(rows) and all(map(_under_control, rows))
+    return _part(p, w["ratio"] >= p.min_weight and settles, weight=w, rows=rows, settles=settles)
 
 
 def rule_engaged(p: Engaged, facts: dict[str, Any], ctx: Context) -> PartResult:
     """Every named constraint: engaged and settled (met up to the end) in a majority of runs."""
     rows = [r for pref in p.prefs for r in _rows_of(facts[p.fact], pref)]
-    off = [r for r in rows if 2 * min(r["engaged"], r["settled_runs"]) <= r["n"]]
+    off = [r for r in rows if not _under_control(r)]
     return _part(p, bool(rows) and not off, rows=rows, off=[r["preference"] for r in off])
 
 
 def rule_starts_above(p: StartsAbove, facts: dict[str, Any], ctx: Context) -> PartResult:
-    early = facts[p.fact]["early"]
-    return _part(p, early.has_interval and early.high < 0, gaps=facts[p.fact])
+    """lambda_b above lambda_a over the first 10%, and b used most near the beginning: its own
+    first 10% above its last 10% (both CIs over seeds)."""
+    g = facts[p.fact]
+    early, fall = g["early"], g["b_fall"]
+    above = early.has_interval and early.high < 0
+    return _part(p, above and fall.has_interval and fall.low > 0, gaps=g)
 
 
 def gap(c: Comparison) -> float:
@@ -1134,6 +1163,50 @@ def _write(path: Path, text: str) -> None:
     tmp.replace(path)
 
 
+# the modules whose code decides a verdict (the rest words it): the rules "before" was judged by
+RULE_MODULES = ("claims.py", "reproduction.py", "runs.py", "scores.py", "stats.py")
+
+
+def rules_digest() -> str:
+    """A short hash of the verdict rules' source (:data:`RULE_MODULES`)."""
+    here = Path(__file__).parent
+    digest = hashlib.sha256()
+    for name in RULE_MODULES:
+        digest.update(name.encode() + b"\0" + (here / name).read_bytes())
+    return digest.hexdigest()[:12]
+
+
+def write_before(
+    results: str | Path,
+    commit: str,
+    out: str | Path = moved.BEFORE,
+    sweeps: str | Path = "sweeps",
+    published: str | Path = "paper/published_table1.csv",
+) -> Path:
+    """Judge the runs of an older results tree (``commit``'s, extracted to ``results``) by the
+    current rules and save the verdicts as the report's *before*, so that the moved section
+    compares runs, not rules."""
+    ctx = load_context(results, sweeps, published)
+    saved = {
+        "made_from": {
+            "commit": commit,
+            "file": f"the runs committed at {commit[:7]}, judged by today's rules",
+            "rules": rules_digest(),
+            "command": (
+                f"mkdir -p /tmp/before && git archive {commit[:7]} results | tar -x -C /tmp/before "
+                "&& python -m "
+                "mpac.report before --results /tmp/before/results --commit "
+                f"{commit} --out {out}"
+            ),
+        },
+        "claims": to_json(compute_all(ctx)),
+    }
+    out = Path(out)
+    out.parent.mkdir(parents=True, exist_ok=True)
+    _write(out, json.dumps(saved, indent=1, allow_nan=False) + "\n")
+    return out
+
+
 def make_report(
     out: str | Path = "paper/REPRODUCTION.md",
     results: str | Path = "results",
@@ -1159,7 +1232,7 @@ def make_report(
     if saved is not None:
         compared_verdicts = moved.compare_verdicts(saved["claims"], after, list(CLAIMS))
         numerics = moved.numerics_read(ctx.runsets, ctx.numerics, numerics_version())
-        moved_text = moved.section(compared_verdicts, saved["made_from"], numerics)
+        moved_text = moved.section(compared_verdicts, saved["made_from"], numerics, rules_digest())
         moved_json = figure_dir / "moved.json"
         _write(moved_json, json.dumps(compared_verdicts, indent=1, allow_nan=False) + "\n")
         written.append(moved_json)
