@@ -15,6 +15,11 @@ env:
       steps_per_epoch: 1000
       eval_episodes: 10
       eval_max_steps: 1000
+    medium:
+      epochs: 100
+      steps_per_epoch: 1000
+      eval_episodes: 10
+      eval_max_steps: 1000
     small:
       epochs: 100
       steps_per_epoch: 1000
@@ -26,6 +31,9 @@ env:
       eval_episodes: 3
       eval_max_steps: 500
   torque_bins: 11
+  shared_trunk: true
+  env_groups: 1
+  precision: fp32
 algo:
   name: mpac
   n_steps: 5
@@ -41,6 +49,7 @@ algo:
   default_preferences:
   - entropy
   - conserve
+  precision: null
 preferences:
   entropy:
     threshold: 2.0
@@ -54,6 +63,7 @@ preferences:
     disc_steps: 1
     demo_batch_size: null
     value_coef: 0.5
+    violation: signed
 seed: 6
 scale: paper
 budget:
@@ -69,3 +79,5 @@ eval:
   greedy: false
 demos: results/paper/demos/pendulum/demos.npz
 progress: log
+logger:
+- csv
