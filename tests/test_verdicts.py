@@ -257,6 +257,14 @@ def test_held_throughout_reads_every_epoch_share(within, holds):
     assert rep.rule_held_throughout(cd.HeldThroughout("t", "c"), facts, None).holds is holds
 
 
+def test_a_constraint_still_violated_at_the_end_is_named_so():
+    rows = [_row("gail", 10, 2, within=0.66) | {"met": 2}, _row("reference", 10, 10, within=0.5)]
+    found = rep.rule_held_throughout(cd.HeldThroughout("t", "c"), {"c": {"rows": rows}}, None)
+    text = render.part_text(found)
+    assert "G / gail 66% (met at the end in 2 of 10 runs)" in text
+    assert "G / reference 50%," not in text and text.endswith("G / reference 50%)")
+
+
 # -- Fig. 2's statements -------------------------------------------------------------------------
 
 

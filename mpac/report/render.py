@@ -330,7 +330,16 @@ def _found_not_worse(v: dict[str, Any]) -> str:
 
 def _found_held(v: dict[str, Any]) -> str:
     rows = v["short"] or v["rows"]
-    shown = ", ".join(f"{r['group']} / {r['preference']} {r['within_share']:.0%}" for r in rows)
+    shown = ", ".join(
+        f"{r['group']} / {r['preference']} {r['within_share']:.0%}"
+        # a constraint still violated at the end, whatever the share over training
+        + (
+            f" (met at the end in {r['met']} of {r['n']} runs)"
+            if 2 * r.get("met", r["n"]) <= r["n"]
+            else ""
+        )
+        for r in rows
+    )
     return ("below the share: " if v["short"] else "all rows: ") + shown
 
 
