@@ -261,7 +261,8 @@ class StartsAbove:
 
 @dataclass(frozen=True)
 class EarlyGain:
-    """X is better than Y early, and by a larger IQM gap early than late."""
+    """X is better than Y early, and by more early than late (the median paired difference where
+    both windows are paired, else the IQM gap)."""
 
     text: str
     early: str

@@ -144,10 +144,12 @@ def deciding(part: Any, claim: Claim, result: dict[str, Any]) -> str:
         return _gap(facts, part.fact, "last")
     if isinstance(part, EarlyGain):
         early, late = facts[part.early], facts[part.late]
-        return (
-            f"early {_compared(early)}; IQM gap {fmt(_iqm_gap(early))} early, "
-            f"{fmt(_iqm_gap(late))} late"
-        )
+        if early.get("paired") and late.get("paired"):
+            medians = early["paired"]["diff"]["mean"], late["paired"]["diff"]["mean"]
+            gaps = "median paired difference {} early, {} late".format(*map(fmt, medians))
+        else:
+            gaps = f"IQM gap {fmt(_iqm_gap(early))} early, {fmt(_iqm_gap(late))} late"
+        return f"early {_compared(early)}; {gaps}"
     if isinstance(part, StaysZero):
         value = facts[part.fact]["value"]
         return f"the largest logged is {fmt(math.nan if value is None else value)}"

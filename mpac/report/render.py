@@ -298,9 +298,13 @@ def block(b: Any, result: ClaimResult) -> str | None:
 # --- parts: what was found, per part type ------------------------------------------------------
 
 
+def _gap_kind(v: dict[str, Any]) -> str:
+    return "median paired difference" if v.get("paired") else "IQM gap"
+
+
 def _found_early_gain(v: dict[str, Any]) -> str:
     return (
-        f"early {relation_text(v['early'])}; IQM gap {fmt(v['gap_early'])} early, "
+        f"early {relation_text(v['early'])}; {_gap_kind(v)} {fmt(v['gap_early'])} early, "
         f"{fmt(v['gap_late'])} late"
     )
 
@@ -727,7 +731,7 @@ KEY: dict[str, Callable[[dict[str, Any]], str]] = {
         f"{LAMBDA_NAMES.get(v['gaps']['b'], v['gaps']['b'])}: {fmt_est(v['gaps']['b_fall'])}"
     ),
     "EarlyGain": lambda v: (
-        f"early {v['early'].relation}, IQM gap {fmt(v['gap_early'])} early, "
+        f"early {v['early'].relation}, {_gap_kind(v)} {fmt(v['gap_early'])} early, "
         f"{fmt(v['gap_late'])} late"
     ),
     "EndsAbove": lambda v: _key_lambda_gap(v, "late"),

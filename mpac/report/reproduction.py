@@ -646,10 +646,18 @@ def gap(c: Comparison) -> float:
 
 
 def rule_early_gain(p: EarlyGain, facts: dict[str, Any], ctx: Context) -> PartResult:
+    """X better early (the primary test), and by more early than late: the median paired
+    differences where both windows are paired, else the IQM gaps."""
     early, late = facts[p.early], facts[p.late]
-    g_early, g_late = gap(early.comparison), gap(late.comparison)
+    both_paired = early.paired is not None and late.paired is not None
+    if both_paired:
+        g_early, g_late = early.paired.diff.mean, late.paired.diff.mean
+    else:
+        g_early, g_late = gap(early.comparison), gap(late.comparison)
     holds = early.relation == BETTER and g_early > g_late
-    return _part(p, holds, early=early, late=late, gap_early=g_early, gap_late=g_late)
+    return _part(
+        p, holds, early=early, late=late, gap_early=g_early, gap_late=g_late, paired=both_paired
+    )
 
 
 def rule_ends_above(p: EndsAbove, facts: dict[str, Any], ctx: Context) -> PartResult:
