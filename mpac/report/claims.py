@@ -544,7 +544,10 @@ CLAIM_DEMONSTRATIONS_PENDULUM = Claim(
         Text(
             "Multipliers of M-PAC (all four), Fig. 2: lambda_GAIL - lambda_reference, mean over "
             "seeds [95% bootstrap CI]: first 10% of training {gaps.early:est}, last 10% "
-            "{gaps.late:est} (n = {gaps.late.n}). lambda_GAIL itself {gaps:path}."
+            "{gaps.late:est} (n = {gaps.late.n}). lambda_GAIL itself {gaps:path}. This is the "
+            "same measure on the same runs as claim 6's GAIL part: the paper says it in Fig. 2's "
+            "paragraph, the brief puts it in this claim too, so one finding decides a part of "
+            "each, while the learning-speed parts are this claim's own."
         ),
         Text(
             'The brief (PAPER_NOTES.md) reads "GAIL later" as *removing GAIL slows late '
