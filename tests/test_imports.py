@@ -28,8 +28,17 @@ from pathlib import Path
 PACKAGE = Path(__file__).resolve().parent.parent / "mpac"
 
 LAYERS = [
-    ["mpac", "mpac.errors", "mpac.runio", "mpac.networks", "mpac.returns", "mpac.rollout",
-     "mpac.seeding", "mpac.numerics", "mpac.tracking"],
+    [
+        "mpac",
+        "mpac.errors",
+        "mpac.runio",
+        "mpac.networks",
+        "mpac.returns",
+        "mpac.rollout",
+        "mpac.seeding",
+        "mpac.numerics",
+        "mpac.tracking",
+    ],
     ["mpac.envs"],
     ["mpac.objective", "mpac.evaluate"],
     ["mpac.demos"],
