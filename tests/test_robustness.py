@@ -29,6 +29,7 @@ from mpac.report.readings import (
     READINGS,
     ROBUST,
     STUDY,
+    UNDECIDED,
     Reading,
     decisive,
     groups_in,
@@ -193,11 +194,15 @@ def _cell(row, reading: str):
 
 
 def test_readings_that_change_nothing_leave_every_claim_robust(cache, tmp_path):
+    """...but claim 2, which the readings of M-PAC's updates leave out on the argument that
+    claim 6's GAIL part fails: here it holds, so those readings leave claim 2 untested."""
     found, ctx = _study(cache)
     assert [r.claim for r in found.rows] == [1, 2, 3, 6] and found.seeds == (0, 1, 2, 3, 4)
     for row in found.rows:
         assert row.baseline.verdict == row.on_seeds.verdict == SUPPORTED, row.claim
-        assert row.robust == ROBUST and row.seeds_suffice and row.holds_under == []
+        assert row.seeds_suffice and row.holds_under == []
+        assert row.robust == (UNDECIDED if row.claim == 2 else ROBUST), row.claim
+        assert row.tested_by == sum(row.claim in r.claims for r in READINGS)
         for cell in row.cells:
             run = row.claim in READING[cell.reading].claims
             assert cell.verdict == (SUPPORTED if run else NOT_RUN), (row.claim, cell.reading)
@@ -210,10 +215,11 @@ def test_readings_that_change_nothing_leave_every_claim_robust(cache, tmp_path):
     # the files: the section, a csv line per claim and column, and every number in the json
     paths = rob.write(found, tmp_path / "robustness")
     text, table = paths[0].read_text(), paths[1].read_text()
-    assert "| 3 | supported | supported | yes | **robust** | — |" in text
+    assert "| 3 | supported | supported | yes | **robust** | 9 of 9 readings | — |" in text
+    assert "**undecided** (left out by (b) conserve eta 0.001" in text
     assert table.count("\n") == 1 + 4 * (2 + len(READINGS))
     data = json.loads(paths[2].read_text())
-    assert [r["robust"] for r in data["rows"]] == [ROBUST] * 4
+    assert [r["robust"] for r in data["rows"]] == [ROBUST, UNDECIDED, ROBUST, ROBUST]
     assert data["rows"][2]["cells"][0]["result"]["parts"][0]["holds"] is True
     assert "## Robustness" in rep.report_text(ctx, rep.compute_all(ctx), found=found)
 
@@ -264,7 +270,10 @@ def test_a_failed_claim_names_the_reading_under_which_it_holds(cache, tmp_path):
         made = [row.on_seeds.parts[i] for i in _cell(row, "gail-positive").deciding]
         assert "EndsAbove" in {p.kind for p in made} and not any(p.holds for p in made)
     section = "\n".join(render.robustness_section(found))
-    assert "| 2 | not supported | not supported | yes | **not robust** | (d) GAIL" in section
+    assert (
+        "| 2 | not supported | not supported | yes | **not robust** | 2 of 2 readings | (d) GAIL"
+        in section
+    )
 
 
 def test_a_reading_that_leaves_claim_2_out_says_whether_that_still_stands(cache, tmp_path):
@@ -311,13 +320,70 @@ def test_missing_runs_leave_their_cells_pending_and_five_seeds_can_fall_short(ca
         waiting.result.pending
     )
     assert row.baseline.verdict == NOT_SUPPORTED and row.on_seeds.verdict == SUPPORTED
-    assert row.seeds_suffice is False and row.robust == PENDING
-    assert _cell(row, "bins5").flips is False
+    # seeds 0-4 do not reproduce the baseline: the study cannot say whether the claim is robust,
+    # nor name a reading that makes it hold (bins5 agrees with the 5-seed baseline: supported)
+    assert row.seeds_suffice is False and row.robust == UNDECIDED and row.holds_under == []
+    assert _cell(row, "bins5").verdict == SUPPORTED and _cell(row, "bins5").flips is False
     section = "\n".join(render.robustness_section(found))
     assert "*pending* (mpac-conserve-bins21 0 of 5 seeds)" in section
-    assert "| 3 | not supported | supported | no | **pending: runs missing** |" in section
+    assert (
+        "| 3 | not supported | supported | no | **undecided** (seeds 0-4 do not reproduce the "
+        "baseline part by part) | 1 of 2 readings | cannot say |"
+    ) in section
 
 
 def test_every_part_type_has_the_number_that_decides_it():
     """A robustness cell prints each deciding part's number: every part type needs one."""
     assert {rule.__name__ for rule in rep.RULES} <= set(render.KEY)
+
+
+def test_a_flip_is_a_change_of_support_and_five_seeds_must_agree_part_by_part():
+    from mpac.report.claims import NOT_TESTABLE, UNTESTABLE, ClaimResult, PartResult
+
+    assert rep.flipped(SUPPORTED, NOT_SUPPORTED) and rep.flipped(NOT_SUPPORTED, SUPPORTED)
+    assert rep.flipped(UNTESTABLE, NOT_SUPPORTED) is False  # nothing was made to hold
+    assert rep.flipped(NOT_TESTABLE, NOT_SUPPORTED) is False
+    assert rep.flipped(PENDING, NOT_SUPPORTED) is None and rep.flipped(SUPPORTED, NOT_RUN) is None
+
+    def result(verdict: str, *holds: bool) -> ClaimResult:
+        parts = [PartResult("Expect", f"p{i}", h, {}) for i, h in enumerate(holds)]
+        return ClaimResult(3, "s", (), verdict, {}, parts)
+
+    every = result(NOT_SUPPORTED, True, False, False)
+    assert rep.seeds_suffice(every, result(NOT_SUPPORTED, True, False, False)) is True
+    # the same verdict on five seeds, but another part fails: they do not reproduce it
+    assert rep.seeds_suffice(every, result(NOT_SUPPORTED, False, True, False)) is False
+    assert rep.seeds_suffice(every, result(PENDING)) is None
+
+
+def test_a_reading_whose_a2c_did_not_learn_is_untestable_against_it(cache, tmp_path):
+    """Split networks with the reward unscaled: if that A2C learns nothing, "faster than A2C"
+    tests nothing, so the claims read against it are not testable under the reading."""
+    from mpac.report.claims import UNTESTABLE
+
+    results = tmp_path / "results"
+    shutil.copytree(cache, results)
+
+    def flat(m: pd.DataFrame) -> None:
+        m["eval_return_mean"] = m["eval_return_mean"].iloc[0] - m["epoch"] * 0.01
+
+    _edit(results, "a2c-split-unscaled", flat)
+    for summary in (results / "paper" / "runs" / "pendulum" / "a2c-split-unscaled").glob(
+        "*/summary.json"
+    ):
+        final = pd.read_csv(summary.parent / "metrics.csv")["eval_return_mean"].iloc[-1]
+        summary.write_text(json.dumps(json.loads(summary.read_text()) | {"final_score": final}))
+    found, _ = _study(results, (READING["split-unscaled"], READING["eta1e-3"]))
+    for number in (1, 2, 3):
+        cell = _cell(_row(found, number), "split-unscaled")
+        assert cell.verdict == UNTESTABLE and cell.flips is None, number
+        assert cell.unlearned[0]["group"] == "A2C, split networks, reward x1"
+        assert cell.unlearned[0]["gain"].high <= 0
+    # claim 6 reads no A2C: it is judged as usual; eta's reading reuses the baseline's A2C
+    assert _cell(_row(found, 6), "split-unscaled").verdict == SUPPORTED
+    assert _cell(_row(found, 3), "eta1e-3").verdict == SUPPORTED
+    assert _row(found, 3).tested_by == 1
+    section = "\n".join(render.robustness_section(found))
+    assert "**untestable under this reading**: A2C, split networks, reward x1 did not learn" in (
+        section
+    )

@@ -28,8 +28,11 @@ STUDY = "robustness"  # the sweep (sweeps/robustness.yaml) with the readings' ru
 BASE_ENV = "pendulum"  # the env of the claims a reading re-evaluates (Figs. 1a, 1b, 2)
 EVERY_VARIANT = ("a2c", "mpac")  # `alters` for a reading that changes A2C as well as M-PAC
 NOT_RUN = "not run"  # a cell of a claim the reading does not re-evaluate
-ROBUST = "robust"  # no reading flips the claim's verdict
+ROBUST = "robust"  # no reading flips whether the claim is supported
 NOT_ROBUST = "not robust"  # some reading flips it
+# the study cannot say: its seeds do not reproduce the baseline part by part, or a reading that
+# leaves the claim out rests on an argument that its own runs do not bear out
+UNDECIDED = "undecided"
 
 
 @dataclass(frozen=True)
@@ -244,9 +247,14 @@ class StudyCell:
 
     reading: str
     verdict: str  # the claim's verdict under the reading, or NOT_RUN
-    flips: bool | None  # against the baseline on the same seeds; None while either is undecided
+    # whether the claim is supported differs from the baseline on the same seeds (a change
+    # between not supported and untestable is no flip); None while either is undecided
+    flips: bool | None
     result: ClaimResult | None
     deciding: list[int] = field(default_factory=list)  # the parts that decide it (indices)
+    # the A2C groups the reading reruns that did not learn (final against step 0, paired): the
+    # claims compare against A2C, so the cell is not testable (label, median gain [CI])
+    unlearned: list[dict[str, Any]] = field(default_factory=list)
 
 
 @dataclass
@@ -261,9 +269,12 @@ class StudyRow:
     baseline_deciding: list[int]
     on_seeds_deciding: list[int]
     cells: list[StudyCell]
-    robust: str  # ROBUST, NOT_ROBUST or PENDING
+    robust: str  # ROBUST, NOT_ROBUST, UNDECIDED or PENDING
     holds_under: list[str]  # the readings under which a claim the baseline fails holds
-    seeds_suffice: bool | None  # the study's seeds give the baseline's verdict on every seed
+    # the study's seeds give the baseline's verdict and every part's state on every seed
+    seeds_suffice: bool | None
+    why_undecided: str = ""  # what makes it UNDECIDED
+    tested_by: int = 0  # readings that re-evaluated it to a decided verdict
 
 
 @dataclass

@@ -27,6 +27,7 @@ from mpac.report.claims import (
     Text,
     WeightTable,
 )
+from mpac.report.readings import NOT_RUN, UNDECIDED
 from mpac.report.scores import BETTER, NO_DIFFERENCE, SCORE_TEXT, WORSE
 from mpac.report.stats import Estimate
 
@@ -804,9 +805,17 @@ def robustness_section(study: Any, heading: str = "##") -> list[str]:
         "baseline's (the readings: `mpac/report/readings.py`; the study: `study` in "
         "`mpac/report/reproduction.py`), on seeds "
         f"{seeds} for every group, and set against the baseline on the same seeds: a reading "
-        "*flips* a claim when the two verdicts differ, and a claim is *robust* when no reading "
-        "flips it. The baseline is shown on every seed of its sweeps too (the verdict above): "
-        f"where the two agree, seeds {seeds} suffice for that claim. A cell gives the verdict "
+        "*flips* a claim when it is supported under one and not under the other (between *not "
+        "supported* and *untestable* is no flip), and a claim is *robust* when no reading that "
+        "re-evaluates it flips it (*tested by*: how many did, to a decided verdict). The "
+        "baseline is shown on every seed of its sweeps too (the verdict above): where the two "
+        f"agree in the verdict and in every part, seeds {seeds} suffice for that claim; where "
+        "they do not, the study cannot say whether the claim is robust (*undecided*), nor "
+        "which reading makes it hold. Five seeds make the paired rules strict: the bootstrap "
+        "interval of the median of five differences is their range, so *better* needs all five "
+        "seeds to agree. Where a reading reruns A2C (split networks, torque bins), a claim "
+        "compared against that A2C is *untestable under this reading* when that A2C did not learn "
+        "(final against step-0 evaluations, paired by run). A cell gives the verdict "
         "and the numbers that decide it (Pn: the claim's parts, listed below): the parts that "
         "fail, or for a verdict that holds, the parts that fail in the baseline on the same "
         f"seeds. *Pending*: a group it reads has fewer than {MIN_SEEDS} finished seeds (the "
@@ -814,8 +823,8 @@ def robustness_section(study: Any, heading: str = "##") -> list[str]:
         "claim (why: under Readings).",
         "",
         f"| claim | baseline, every seed | baseline, seeds {seeds} | seeds {seeds} suffice "
-        "| robust | holds under |",
-        "|---|---|---|---|---|---|",
+        "| robust | tested by | holds under |",
+        "|---|---|---|---|---|---|---|",
     ]
     for r in rows:
         suffice = "pending" if r.seeds_suffice is None else "yes" if r.seeds_suffice else "no"
@@ -823,11 +832,15 @@ def robustness_section(study: Any, heading: str = "##") -> list[str]:
             holds = ", ".join(readings[i]["label"] for i in r.holds_under)
         elif r.baseline.verdict == SUPPORTED:
             holds = "—"  # nothing to make hold
+        elif r.robust == UNDECIDED:
+            holds = "cannot say"
         else:
             holds = "none so far" if r.robust == PENDING else "no reading"
+        robust = f"**{r.robust}**" + (f" ({r.why_undecided})" if r.why_undecided else "")
+        tested = f"{r.tested_by} of {sum(c.verdict != NOT_RUN for c in r.cells)} readings"
         out.append(
             f"| {r.claim} | {r.baseline.verdict} | {r.on_seeds.verdict} | {suffice} "
-            f"| **{r.robust}** | {_cell_text(holds)} |"
+            f"| {_cell_text(robust)} | {tested} | {_cell_text(holds)} |"
         )
     out += [
         "",
@@ -850,7 +863,14 @@ def robustness_section(study: Any, heading: str = "##") -> list[str]:
         cells = []
         for r in rows:
             c = r.cells[i]
-            text = verdict_cell(c.result, c.verdict, c.deciding)
+            if c.unlearned:
+                idle = "; ".join(
+                    f"{u['group']} did not learn (final - step 0: {fmt_est(u['gain'])})"
+                    for u in c.unlearned
+                )
+                text = f"**{c.verdict}**: {idle}"
+            else:
+                text = verdict_cell(c.result, c.verdict, c.deciding)
             cells.append(_cell_text(text + (" — **flips**" if c.flips else "")))
         out.append(f"| {_cell_text(reading['label'])} | " + " | ".join(cells) + " |")
     out.append("")

@@ -109,6 +109,7 @@ from mpac.report.readings import (
     READINGS,
     ROBUST,
     STUDY,
+    UNDECIDED,
     Reading,
     Study,
     StudyCell,
@@ -878,16 +879,55 @@ def study_cell(claim: Claim, reading: Reading, ctx: Context, baseline: ClaimResu
     artefacts = {g.artefact for _, g in reading.runs}
     if claim.number not in reading.claims or not artefacts <= set(ctx.plan.sweeps):
         return StudyCell(reading.id, NOT_RUN, None, None, [])
-    result = compute(substituted(claim, reading), ctx)
-    flips = result.verdict != baseline.verdict if decided(result.verdict) else None
-    if not decided(baseline.verdict):
-        flips = None
+    swapped = substituted(claim, reading)
+    result = compute(swapped, ctx)
+    if decided(result.verdict):
+        idle = unlearned_a2c(swapped, reading, ctx)
+        if idle:  # "faster than A2C" against an A2C that learned nothing tests nothing
+            return StudyCell(reading.id, UNTESTABLE, None, result, [], idle)
+    flips = flipped(result.verdict, baseline.verdict)
     return StudyCell(reading.id, result.verdict, flips, result, deciding(result, baseline))
 
 
+def unlearned_a2c(claim: Claim, reading: Reading, ctx: Context) -> list[dict[str, Any]]:
+    """The A2C groups that ``reading`` reruns and ``claim`` reads which did not learn: their
+    final evaluations not above their step-0 ones (paired by run)."""
+    rerun = {g for _, g in reading.runs}
+    out = []
+    for g in dict.fromkeys(groups_in(claim.facts)):
+        rs = ctx.of(g)
+        if g not in rerun or rs.variant.algo != "a2c" or rs.n < MIN_SEEDS:
+            continue
+        gain = paired_learned(rs)
+        if gain.relation != BETTER:
+            out.append({"group": rs.variant.label, "gain": gain.diff})
+    return out
+
+
+def flipped(verdict: str, baseline: str) -> bool | None:
+    """Whether a reading's verdict differs from the baseline's in support (supported or not):
+    between not supported, untestable and not testable there is no flip. None while either is
+    undecided."""
+    if not (decided(verdict) and decided(baseline)):
+        return None
+    return (verdict == SUPPORTED) != (baseline == SUPPORTED)
+
+
+def part_states(result: ClaimResult) -> list[tuple[bool, bool]]:
+    return [(p.holds, p.untestable) for p in result.parts]
+
+
+def seeds_suffice(baseline: ClaimResult, on: ClaimResult) -> bool | None:
+    """Whether the study's seeds reproduce the baseline: the same verdict, and every part in the
+    same state (a verdict can agree while a part that a reading is meant to move does not)."""
+    if not decided(baseline.verdict) or not decided(on.verdict):
+        return None
+    return on.verdict == baseline.verdict and part_states(on) == part_states(baseline)
+
+
 def robustness_of(baseline: ClaimResult, cells: list[StudyCell]) -> str:
-    """Not robust when a reading flips it; pending while its baseline or a cell it needs waits
-    for runs; robust otherwise."""
+    """Not robust when a reading flips whether it is supported; pending while its baseline or a
+    cell it needs waits for runs; robust otherwise."""
     if any(c.flips for c in cells):
         return NOT_ROBUST
     if not decided(baseline.verdict) or any(c.verdict == PENDING for c in cells):
@@ -938,7 +978,11 @@ def study(
         on = compute(decisive(claim), narrow)
         cells = [study_cell(claim, r, narrow, on) for r in readings]
         failed = decided(baseline.verdict) and baseline.verdict != SUPPORTED
-        suffice = on.verdict == baseline.verdict if decided(on.verdict) else None
+        suffice = seeds_suffice(baseline, on)
+        robust, why = robustness_of(on, cells), ""
+        if suffice is False and robust != NOT_ROBUST:
+            robust = UNDECIDED
+            why = f"seeds {_seed_range(seeds)} do not reproduce the baseline part by part"
         rows.append(
             StudyRow(
                 claim.number,
@@ -949,16 +993,30 @@ def study(
                 deciding(baseline),
                 deciding(on),
                 cells,
-                robustness_of(on, cells),
-                [c.reading for c in cells if failed and c.verdict == SUPPORTED],
-                None if not decided(baseline.verdict) else suffice,
+                robust,
+                [c.reading for c in cells if failed and c.verdict == SUPPORTED and c.flips],
+                suffice,
+                why,
+                sum(c.flips is not None for c in cells),
             )
         )
     described = [reading_json(r) for r in readings]
     for reading, shown in zip(readings, described, strict=True):
         if reading.scope == CLAIM2_BY_CLAIM6:
             shown["scope_holds"] = claim6_part_holds(rows, reading.id)
+    untested = [d["label"] for d in described if d.get("scope_holds")]
+    for row in rows:  # claim 2 is left out by readings whose argument their own runs undo
+        if row.claim == 2 and untested and row.robust == ROBUST:
+            row.robust = UNDECIDED
+            row.why_undecided = (
+                "left out by " + ", ".join(untested) + ", where claim 6's part holds"
+            )
     return Study(seeds, described, rows)
+
+
+def _seed_range(seeds: tuple[int, ...]) -> str:
+    s = sorted(seeds)
+    return f"{s[0]}-{s[-1]}" if s == list(range(s[0], s[-1] + 1)) else ", ".join(map(str, s))
 
 
 def claim6_part_holds(rows: list[StudyRow], reading: str) -> bool | None:
