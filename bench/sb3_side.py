@@ -6,7 +6,7 @@ emulators and preprocessing), :class:`SharedMLP` (our 2x512 trunk; ALE uses SB3'
 the same layers as ours) and :func:`make_sb3_a2c` (orthogonal init as ours, Adam with our lr and
 eps, n_steps 5, gamma 0.99, n-step returns, our entropy and value coefficients and gradient clip).
 
-Stable-Baselines3 is a benchmark-only dependency (``pip install -e .[bench]``).
+Stable-Baselines3 is a core dependency of the project (``pip install -e .`` installs it).
 """
 
 from mpac.peers.sb3 import OurVecEnv, SharedMLP, make_sb3_a2c

@@ -50,6 +50,22 @@ def test_a_library_version_changes_it(package):
     )
 
 
+def test_every_library_it_reads_is_a_core_dependency():
+    """A library the version reads but the core install lacks hashes as "absent": a fresh
+    `pip install -e .` would compute another version and retrain every committed run (the peer,
+    stable-baselines3, was once an extra)."""
+    import re
+    import tomllib
+
+    from mpac.numerics import numerics_libraries
+
+    project = tomllib.loads((PACKAGE.parent / "pyproject.toml").read_text())["project"]
+    core = {re.split(r"[<>=!~\[ ;]", d, maxsplit=1)[0].lower() for d in project["dependencies"]}
+    read = set(numerics_libraries())
+    assert read <= core, f"in the numerics version but not a core dependency: {read - core}"
+    assert "absent" not in numerics_libraries().values()
+
+
 def test_it_is_this_checkout_s():
     assert numerics_version() == compute_numerics_version()
     assert len(numerics_version()) == 16
