@@ -66,6 +66,18 @@ def test_every_library_it_reads_is_a_core_dependency():
     assert "absent" not in numerics_libraries().values()
 
 
+def test_the_constraints_pin_every_library_it_reads_at_the_installed_version():
+    """`pip install -e . -c constraints.txt` (README) gives the versions the cache was made with:
+    the file pins exactly the libraries the version reads, each at this environment's version
+    (a local label such as torch's +cpu aside)."""
+    from mpac.numerics import numerics_libraries
+
+    lines = (PACKAGE.parent / "constraints.txt").read_text().splitlines()
+    pins = dict(line.split("==") for line in lines if line and not line.startswith("#"))
+    installed = {name: v.split("+")[0] for name, v in numerics_libraries().items()}
+    assert pins == installed
+
+
 def test_it_is_this_checkout_s():
     assert numerics_version() == compute_numerics_version()
     assert len(numerics_version()) == 16
