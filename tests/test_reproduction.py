@@ -460,6 +460,7 @@ def test_report_is_written_whole_with_its_figures_and_rebuilds_byte_for_byte(cac
     text = out.read_text()
     figures = {p.name for p in paths if p.suffix == ".png"}
     drawn = {"fig1a", "fig1b", "fig1b_acrobot", "fig2", "peer_pendulum", "peer_atari"}
+    drawn |= {"robustness"}  # the study's grid of verdicts
     assert {f"{name}.png" for name in drawn} <= figures
     for name in figures:  # every figure the report draws is linked from it
         assert f"](reproduction/{name})" in text

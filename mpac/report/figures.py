@@ -16,6 +16,7 @@ import matplotlib
 matplotlib.use("Agg")  # files only; never a display
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
+from matplotlib.patches import Rectangle  # noqa: E402
 
 from mpac.plan.sweeps import Sweep  # noqa: E402
 from mpac.report.runs import RunSet, left_out_notes, seeds_text  # noqa: E402
@@ -197,3 +198,72 @@ def write_figure(fig, prefix: str | Path) -> list[Path]:
         tmp.replace(path)
     plt.close(fig)
     return paths
+
+
+# the robustness study's verdicts as colours (mpac.report.claims' verdict texts)
+VERDICT_COLORS = {
+    "supported": "#4daf4a",
+    "not supported": "#e41a1c",
+    "untestable under this reading": "#a6a6a6",
+    "not testable at this scale": "#a6a6a6",
+    "not run": "#f2f2f2",
+}
+VERDICT_SHORT = {
+    "supported": "supported",
+    "not supported": "not\nsupported",
+    "untestable under this reading": "untestable",
+    "not testable at this scale": "not\ntestable",
+    "not run": "not run",
+}
+
+
+ROBUSTNESS_WORDS = ("robust", "not robust", "undecided")  # mpac.report.readings' (else pending)
+
+
+def study_figure(study) -> plt.Figure:
+    """The robustness study (:class:`mpac.report.readings.Study`) as a grid: a row per reading
+    (the baseline's first), a column per claim, each cell its verdict's colour; a black frame
+    where the reading flips the claim. Pending cells are white."""
+    rows = study.rows
+    seeds = seeds_text(study.seeds)
+    names = {r["id"]: r["label"] for r in study.readings}
+    lines = [("baseline, every seed", [(r.baseline.verdict, False) for r in rows])]
+    lines.append((f"baseline, seeds {seeds}", [(r.on_seeds.verdict, False) for r in rows]))
+    for i, reading in enumerate(study.readings):
+        lines.append(
+            (names[reading["id"]], [(r.cells[i].verdict, bool(r.cells[i].flips)) for r in rows])
+        )
+    fig, ax = plt.subplots(figsize=(1.7 * len(rows) + 3.4, 0.45 * len(lines) + 1.6))
+    for y, (_, cells) in enumerate(lines):
+        for x, (verdict, flips) in enumerate(cells):
+            color = VERDICT_COLORS.get(verdict, "white")
+            edge, width = ("black", 2.5) if flips else ("0.85", 1.0)
+            ax.add_patch(
+                Rectangle(
+                    (x + 0.04, y + 0.06), 0.92, 0.88, facecolor=color, edgecolor=edge, lw=width
+                )
+            )
+            text = VERDICT_SHORT.get(verdict, "pending") + ("\n(flips)" if flips else "")
+            dark = verdict in ("supported", "not supported")
+            ax.text(x + 0.5, y + 0.5, text, ha="center", va="center", fontsize=7,
+                    color="white" if dark else "0.2")  # fmt: skip
+    ax.set_xlim(0, len(rows))
+    ax.set_ylim(len(lines), 0)
+    ax.set_xticks([x + 0.5 for x in range(len(rows))])
+    robust = [r.robust if r.robust in ROBUSTNESS_WORDS else "robustness pending" for r in rows]
+    ax.set_xticklabels(
+        [f"claim {r.claim}\n{w}" for r, w in zip(rows, robust, strict=True)], fontsize=8
+    )
+    ax.xaxis.tick_top()
+    ax.set_yticks([y + 0.5 for y in range(len(lines))])
+    ax.set_yticklabels([label for label, _ in lines], fontsize=8)
+    ax.tick_params(length=0)
+    for side in ax.spines.values():
+        side.set_visible(False)
+    ax.axhline(2, color="0.3", lw=1)  # the baseline above, the readings below
+    fig.suptitle(
+        f"Robustness: each claim's verdict under each reading (Pendulum, seeds {seeds})",
+        fontsize=10,
+    )
+    fig.tight_layout()
+    return fig

@@ -100,7 +100,7 @@ from mpac.report.claims import (
     StaysZero,
     UsedThroughout,
 )
-from mpac.report.figures import curves_figure, lambdas_figure, plt
+from mpac.report.figures import curves_figure, lambdas_figure, plt, study_figure
 from mpac.report.readings import (
     BASE_ENV,
     CLAIM2_BY_CLAIM6,
@@ -1169,13 +1169,18 @@ def draw_figures(ctx: Context, out_dir: Path) -> list[Path]:
         num_envs = next((g.num_envs() for g in groups.values() if g.num_envs()), None)
         budget = describe_budget(sweep.budgets[scale], num_envs)
         fig = draw(sweep, groups, scale, budget, sweep.seeds[scale])
-        path = out_dir / f"{name}.png"
-        tmp = path.with_name(f".{path.name}.tmp.png")
-        fig.savefig(tmp, dpi=100, metadata={"Software": None})
-        plt.close(fig)
-        tmp.replace(path)
-        paths.append(path)
+        paths.append(_save_png(fig, out_dir / f"{name}.png"))
     return paths
+
+
+def _save_png(fig, path: Path) -> Path:
+    """Write ``fig`` whole (no software stamp: a rebuild is byte for byte the same)."""
+    path.parent.mkdir(parents=True, exist_ok=True)
+    tmp = path.with_name(f".{path.name}.tmp.png")
+    fig.savefig(tmp, dpi=100, metadata={"Software": None})
+    plt.close(fig)
+    tmp.replace(path)
+    return path
 
 
 # --- the report ------------------------------------------------------------------------------
@@ -1219,7 +1224,11 @@ def report_text(
         paired_error={n: false_positive_rate("paired", n) for n in (MIN_SEEDS, 10)},
         moved=moved_section,
         appendices=[precision_section] if precision_section else [],
-        robustness=render.robustness_section(found) if found is not None else [],
+        robustness=(
+            [*render.robustness_section(found), "![robustness](reproduction/robustness.png)", ""]
+            if found is not None
+            else []
+        ),
     )
 
 
@@ -1291,6 +1300,8 @@ def make_report(
     found = study(ctx, {r.number: r for r in computed})
     figure_dir = out.parent / "reproduction"
     figures = draw_figures(ctx, figure_dir)
+    if found is not None:
+        figures.append(_save_png(study_figure(found), figure_dir / "robustness.png"))
     after = to_json(computed)
     written = []
     moved_text = ""
