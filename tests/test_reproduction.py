@@ -313,6 +313,41 @@ def test_a_constraint_violated_for_a_fifth_of_training_fails_claim_1(cache, tmp_
     assert short["settled"] == 21 and short["final_value"].mean < THRESHOLD["conserve"]
 
 
+def test_a_group_whose_runs_repeat_another_is_counted_once(cache, tmp_path):
+    """The synthetic variants share their multipliers seed for seed, so each (group, preference)
+    row after the first is named as the first's runs and left out of the pooled lambda share;
+    once M-PAC (conserve)'s own multiplier differs in one epoch, it is counted."""
+    import shutil
+
+    shared = claims(cache)[1]
+    rows = shared.facts["constraints"]["rows"]
+    first = {}
+    for r in rows:
+        first.setdefault(r["preference"], r["group"])
+        assert r["same_as"] == (
+            None if first[r["preference"]] == r["group"] else first[r["preference"]]
+        )
+    counted = [r for r in rows if r["engaged"] and r["same_as"] is None]
+    assert shared.parts[1].values["total"] == sum(r["total"] for r in counted)
+    assert shared.facts["constraints"]["pairs"] == sum(r["n"] for r in rows if r["same_as"] is None)
+
+    results = tmp_path / "results"
+    shutil.copytree(cache, results)
+
+    def nudge(m: pd.DataFrame) -> None:
+        m.loc[m["epoch"] == 50, "lambda/conserve"] += 1e-6
+
+    _rewrite(results, "mpac-conserve", nudge)
+    own = claims(results)[1]
+    row = next(
+        r
+        for r in own.facts["constraints"]["rows"]
+        if (r["group"], r["preference"]) == ("M-PAC (conserve)", "conserve")
+    )
+    assert row["same_as"] is None and row["engaged"] and row["total"] > 0
+    assert own.parts[1].values["total"] == shared.parts[1].values["total"] + row["total"]
+
+
 def test_an_entropy_lambda_that_moves_fails_claim_3(cache, tmp_path):
     import shutil
 

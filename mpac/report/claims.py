@@ -472,7 +472,9 @@ CLAIM_CONSTRAINTS = Claim(
             "agree with any rule). This is the update rule itself (each update moves lambda by "
             "its batch's violation, projected at 0), so it checks that the code does what the "
             "paper says more than it tests the paper: an epoch disagrees only where lambda touched "
-            "0 within it, and the part names the cell with the lowest share beside the pooled one."
+            "0 within it, and the part names the cell with the lowest share beside the pooled one. "
+            "A row whose runs are another row's, seed for seed (an arm whose other multipliers "
+            "never moved), is shown but counted once, under the first group."
         ),
         ConstraintTable("constraints"),
         Text(

@@ -119,7 +119,7 @@ def deciding(part: Any, claim: Claim, result: dict[str, Any]) -> str:
             for r in _rows(facts, part.fact)
         )
     if isinstance(part, LambdaFollows):
-        rows = [r for r in _rows(facts, part.fact) if r["engaged"]]
+        rows = [r for r in _rows(facts, part.fact) if r["engaged"] and not r.get("same_as")]
         hits, total = sum(r["agree"] for r in rows), sum(r["total"] for r in rows)
         if not total:
             return "no multiplier engaged"

@@ -230,6 +230,8 @@ def constraint_table(found: dict[str, Any]) -> str:
         a, t = r["agree"], r["total"]
         settled = "never" if r["settled"] is None else f"{r['settled']:g}"
         moved = f"{a} of {t} ({100 * a / max(t, 1):.1f}%)" if r["engaged"] else "untestable"
+        if r.get("same_as"):  # counted once, under the group named
+            moved += f"; the runs of {r['same_as']}, seed for seed, counted there"
         lines.append(
             f"| {r['group']} | {r['preference']} | {fmt(r['threshold'])} "
             f"| {r['within']} of {r['epochs']} ({r['within_share']:.0%}) "

@@ -289,12 +289,26 @@ def iqm_or_nan(values: np.ndarray) -> Estimate:
     return iqm_ci(values) if len(values) else Estimate(math.nan, math.nan, math.nan, 0)
 
 
+def _constraint_fingerprint(g: Any, pref: str) -> tuple:
+    """What a row's numbers are made of, seed for seed: two groups with the same fingerprint are
+    one set of runs (an arm whose other multipliers never moved), so the pooled counts take it
+    once."""
+    cols = [f"lambda/{pref}", f"violation/{pref}"]
+    return (
+        pref,
+        tuple((s, r.metrics[cols].to_numpy().tobytes()) for s, r in sorted(g.runs.items())),
+    )
+
+
 def measure_constraints(m: Constraints, ctx: Context) -> dict[str, Any]:
     rows = []
+    seen: dict[tuple, str] = {}
     for g in map(ctx.of, m.groups):
         if not g.n:
             continue
         for pref in (p for p in g.variant.preferences if not m.prefs or p in m.prefs):
+            fingerprint = _constraint_fingerprint(g, pref)
+            same_as = seen.setdefault(fingerprint, g.variant.label)
             final_value = scores(g, column_window(f"violation/{pref}"))
             threshold = float(next(iter(g.runs.values())).metrics[f"threshold/{pref}"].iloc[0])
             counts = [lambda_follows_violation(r, pref) for r in g.runs.values()]
@@ -326,15 +340,18 @@ def measure_constraints(m: Constraints, ctx: Context) -> dict[str, Any]:
                     "settled_runs": len(settled),
                     "engaged": sum(o["engaged"] for o in over),
                     "active_share": sum(o["active"] for o in over) / max(epochs, 1),
+                    # the group whose runs these are, seed for seed, when another row has them
+                    "same_as": None if same_as == g.variant.label else same_as,
                 }
             )
+    counted = [r for r in rows if r["same_as"] is None]
     return {
         "tolerance": m.tolerance,
         "rows": rows,
-        "met": sum(r["met"] for r in rows),
-        "pairs": sum(r["n"] for r in rows),
-        "agree": sum(r["agree"] for r in rows),
-        "total": sum(r["total"] for r in rows),
+        "met": sum(r["met"] for r in counted),
+        "pairs": sum(r["n"] for r in counted),
+        "agree": sum(r["agree"] for r in counted),
+        "total": sum(r["total"] for r in counted),
     }
 
 
@@ -574,8 +591,10 @@ def rule_held_throughout(p: HeldThroughout, facts: dict[str, Any], ctx: Context)
 
 
 def rule_lambda_follows(p: LambdaFollows, facts: dict[str, Any], ctx: Context) -> PartResult:
-    rows = [r for r in facts[p.fact]["rows"] if r["engaged"]]
-    idle = [f"{r['group']} / {r['preference']}" for r in facts[p.fact]["rows"] if not r["engaged"]]
+    # a row that repeats another's runs seed for seed is counted once
+    distinct = [r for r in facts[p.fact]["rows"] if not r.get("same_as")]
+    rows = [r for r in distinct if r["engaged"]]
+    idle = [f"{r['group']} / {r['preference']}" for r in distinct if not r["engaged"]]
     hits, total = sum(r["agree"] for r in rows), sum(r["total"] for r in rows)
     share = hits / max(total, 1)
     # the cell that agrees least, shown beside the pooled share (where lambda sits near 0, the
