@@ -15,6 +15,11 @@ env:
       steps_per_epoch: 6250
       eval_episodes: 20
       eval_max_steps: 27000
+    medium:
+      epochs: 100
+      steps_per_epoch: 625
+      eval_episodes: 5
+      eval_max_steps: 4500
     small:
       epochs: 6
       steps_per_epoch: 400
@@ -26,6 +31,9 @@ env:
       eval_episodes: 2
       eval_max_steps: 100
   torque_bins: null
+  shared_trunk: true
+  env_groups: 1
+  precision: bf16
 algo:
   name: a2c
   n_steps: 5
@@ -39,6 +47,7 @@ algo:
   lambda_init: 0.0
   reward_scale: 1.0
   default_preferences: []
+  precision: null
 preferences: {}
 seed: 3
 scale: small
@@ -50,8 +59,10 @@ budget:
 run_dir: results/small/runs/breakout/a2c/seed3
 device: auto
 threads: 1
-precision: fp32
+precision: bf16
 eval:
   greedy: false
 demos: null
 progress: log
+logger:
+- csv

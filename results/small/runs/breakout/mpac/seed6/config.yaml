@@ -15,6 +15,11 @@ env:
       steps_per_epoch: 6250
       eval_episodes: 20
       eval_max_steps: 27000
+    medium:
+      epochs: 100
+      steps_per_epoch: 625
+      eval_episodes: 5
+      eval_max_steps: 4500
     small:
       epochs: 6
       steps_per_epoch: 400
@@ -26,6 +31,9 @@ env:
       eval_episodes: 2
       eval_max_steps: 100
   torque_bins: null
+  shared_trunk: true
+  env_groups: 1
+  precision: bf16
 algo:
   name: mpac
   n_steps: 5
@@ -41,6 +49,7 @@ algo:
   default_preferences:
   - entropy
   - conserve
+  precision: null
 preferences:
   entropy:
     threshold: 1.5
@@ -57,8 +66,10 @@ budget:
 run_dir: results/small/runs/breakout/mpac/seed6
 device: auto
 threads: 1
-precision: fp32
+precision: bf16
 eval:
   greedy: false
 demos: null
 progress: log
+logger:
+- csv
