@@ -173,6 +173,38 @@ def test_the_ale_peer_check_is_planned_at_medium_on_table_1s_a2c_runs(tmp_path):
     assert cost["runs"] == pytest.approx(expected)
 
 
+def test_the_measured_costs_time_finished_runs_and_count_the_rest(tmp_path, capsys):
+    """`python -m mpac.plan.cost --measured`: the wall times of finished runs beside the model,
+    a resumed run (its wall time is its last stretch only) and a missing one counted apart."""
+    import json
+
+    from mpac.plan.cost import main, run_seconds
+
+    sweeps = load_sweeps(ROOT / "sweeps")
+    cells = sweeps.cells("medium", None, ["peer_atari"])
+    seaquest = [c for c in cells if (c.env, c.variant.id) == ("seaquest", "a2c")]
+    for minutes, cell in zip((20, 30, 40, 99), seaquest[:4], strict=True):
+        cell.run_dir(tmp_path, "medium").mkdir(parents=True)
+        summary = {"wall_s": 60.0 * minutes, "resumed": minutes == 99, "threads": 1}
+        (cell.run_dir(tmp_path, "medium") / "summary.json").write_text(json.dumps(summary))
+    assert main(["--scale", "medium", "--artefact", "peer_atari", "--measured", str(tmp_path)]) == 0
+    rows = {
+        cols[1].strip(): [c.strip() for c in cols[2:-1]]
+        for cols in (line.split("|") for line in capsys.readouterr().out.splitlines())
+        if len(cols) > 8
+    }
+    timed, median, estimate, ratio, hours, resumed, missing = rows["seaquest / a2c"]
+    expected = run_seconds("seaquest", sweeps.budget("seaquest", "medium")) / 60
+    assert (int(timed), float(median), int(resumed), int(missing)) == (3, 30.0, 1, 1)
+    assert float(estimate) == pytest.approx(expected, abs=0.05)
+    assert float(ratio) == pytest.approx(30.0 / expected, abs=0.01)
+    assert float(hours) == pytest.approx(1.5)
+    assert rows["ms_pacman / a2c"][0] == "0"  # nothing finished: nothing timed
+    with pytest.raises(SystemExit) as exit_:
+        main(["--measured", str(tmp_path / "nowhere")])
+    assert exit_.value.code == 2
+
+
 def test_seeds_narrow_and_scales_have_their_own_defaults(tmp_path):
     assert training(plan(["table1"], tmp_path, scale="paper", seeds="0-4")[0]) == {"train": 70}
     counts, cells = plan(["fig1b"], tmp_path, scale="small", seeds="[3,7]")

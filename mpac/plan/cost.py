@@ -5,14 +5,18 @@ training job a ``runtime`` resource for SLURM, and prints what a scale will cost
 (``python -m mpac.plan.cost --scale small``, or one artefact's runs:
 ``--scale medium --artefact peer_atari``). The constants are measurements, one thread per
 job, fp32, on an otherwise idle 2-core x86 VM (2026-12); see docs/WORKFLOW.md for how to remeasure.
-A faster trainer only makes the estimates pessimistic.
+A faster trainer only makes the estimates pessimistic. ``--measured results`` sets the wall times
+the committed runs recorded (``summary.json``) beside the estimates, per run group.
 """
 
 from __future__ import annotations
 
 import argparse
+import json
 import math
+import statistics
 from collections.abc import Sequence
+from pathlib import Path
 
 from mpac.conf import group_option
 from mpac.plan.sweeps import SCALES, Plan, load_sweeps, parse_seeds
@@ -120,6 +124,53 @@ def summary_line(
     )
 
 
+def measured_lines(
+    plan: Plan,
+    scale: str,
+    results: str | Path,
+    seeds: tuple[int, ...] | None = None,
+    artefacts: Sequence[str] | None = None,
+) -> list[str]:
+    """The wall times the finished runs recorded, per (env, variant), beside the estimate.
+
+    A run's ``wall_s`` is its own time as it ran (beside other jobs, at its threads); a resumed
+    run counts only its last stretch, so those are left out and counted."""
+    groups: dict[tuple[str, str], dict[str, list]] = {}
+    for cell in plan.cells(scale, seeds, artefacts):
+        g = groups.setdefault(
+            (cell.env, cell.variant.id), {"wall": [], "missing": [], "resumed": []}
+        )
+        summary = cell.run_dir(results, scale) / "summary.json"
+        if not summary.is_file():
+            g["missing"].append(cell.seed)
+            continue
+        s = json.loads(summary.read_text())
+        g["resumed" if s.get("resumed") else "wall"].append(float(s["wall_s"]))
+        g.setdefault(
+            "estimate",
+            run_seconds(cell.env, plan.budget(cell.env, scale), cell.variant.preferences),
+        )
+        g.setdefault("threads", s.get("threads"))
+    lines = [
+        "| env / variant | runs timed | median wall, min | estimate, min | measured / estimate "
+        "| core-hours timed | resumed (not timed) | missing |",
+        "|---|---:|---:|---:|---:|---:|---:|---:|",
+    ]
+    timed = 0.0
+    for (env, variant), g in groups.items():
+        wall = g["wall"]
+        median = statistics.median(wall) if wall else math.nan
+        estimate = g.get("estimate", run_seconds(env, plan.budget(env, scale)))
+        timed += sum(wall)
+        lines.append(
+            f"| {env} / {variant} | {len(wall)} | {median / 60:.1f} | {estimate / 60:.1f} "
+            f"| {median / estimate:.2f} | {sum(wall) / 3600:.2f} | {len(g['resumed'])} "
+            f"| {len(g['missing'])} |"
+        )
+    lines.append(f"\ntimed runs: {timed / 3600:.2f} core-hours in all (one job a core)")
+    return lines
+
+
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(prog="python -m mpac.plan.cost", description=__doc__)
     parser.add_argument("--scale", default="small", choices=SCALES)
@@ -131,6 +182,11 @@ def main(argv: list[str] | None = None) -> int:
         action="append",
         help="only this artefact's runs (repeatable; default: all); a run it shares with "
         "another artefact counts here too",
+    )
+    parser.add_argument(
+        "--measured",
+        metavar="RESULTS",
+        help="also print the wall times the finished runs under RESULTS recorded, per run group",
     )
     args = parser.parse_args(argv)
     plan = load_sweeps(args.sweeps)
@@ -147,6 +203,11 @@ def main(argv: list[str] | None = None) -> int:
         f"on {args.cores} cores (perfectly packed)"
     )
     print(summary_line(plan, args.scale, seeds, args.artefact))
+    if args.measured:
+        if not Path(args.measured).is_dir():
+            parser.error(f"--measured: no results folder {args.measured!r}")
+        print()
+        print("\n".join(measured_lines(plan, args.scale, args.measured, seeds, args.artefact)))
     return 0
 
 
