@@ -516,9 +516,27 @@ def test_report_is_written_whole_with_its_figures_and_rebuilds_byte_for_byte(cac
     assert reward["relation"] == BETTER and reward["poi"]["low"] > 0.5
     assert reward["paired"]["relation"] == BETTER and reward["paired"]["non_inferior"]
     assert reward["primary_relation"] == BETTER
+    assert "`synthetic` (" in text  # the runs' code versions
+    assert "Every run read was made at numerics version" not in text  # the runs record none
     rep.make_report(out, cache, SWEEPS, PUBLISHED)
     assert out.read_text() == text
     assert not list(out.parent.glob(".*tmp*"))
+
+
+def test_the_report_names_the_one_numerics_version_its_runs_were_made_at(cache, tmp_path):
+    import shutil
+
+    results = tmp_path / "results"
+    shutil.copytree(cache, results)
+    for summary in results.glob("*/runs/*/*/seed*/summary.json"):
+        s = json.loads(summary.read_text())
+        summary.write_text(
+            json.dumps({**s, "numerics_version": "abc123", "code_version": "c0-dirty"})
+        )
+    out = tmp_path / "paper" / "REPRODUCTION.md"
+    rep.make_report(out, results, SWEEPS, PUBLISHED)
+    text = out.read_text()
+    assert "`c0-dirty` (" in text and "Every run read was made at numerics version `abc123`" in text
 
 
 # -- Acrobot beside claim 3, the entropy bound, the ALE peer check -----------------------------

@@ -580,6 +580,7 @@ def page(
     experts: str,
     inventory: str,
     versions: str,
+    numerics: str | None = None,
     paired_error: dict[int, float] | None = None,
     moved: str = "",
     appendices: list[str] | None = None,
@@ -667,7 +668,18 @@ def page(
         "",
         inventory,
         "",
-        f"Code versions of the runs (commit, number of runs): {versions}.",
+        f"Code versions of the runs (commit, number of runs; `-dirty`: the checkout had "
+        f"uncommitted changes): {versions}.",
+        *(
+            [
+                f"Every run read was made at numerics version `{numerics}` (`mpac.numerics`: a "
+                "hash of the package's sources but the report and planning code, its configs and "
+                "the pinned libraries' versions), so a dirty checkout's changes lay outside what "
+                "that hashes; each run's own settings are in its `config.yaml`.",
+            ]
+            if numerics
+            else []
+        ),
         "",
     ]
     for appendix in appendices or []:  # sections of their own (e.g. mpac/report/precision.py)

@@ -1240,6 +1240,7 @@ def report_text(
         experts=experts(ctx),
         inventory=inventory(ctx),
         versions=code_versions(ctx),
+        numerics=ctx.numerics,
         paired_error={n: false_positive_rate("paired", n) for n in (MIN_SEEDS, 10)},
         moved=moved_section,
         appendices=[precision_section] if precision_section else [],
