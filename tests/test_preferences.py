@@ -1,5 +1,6 @@
 import math
 
+import pytest
 import torch
 from torch.distributions import Categorical, kl_divergence
 
@@ -98,3 +99,32 @@ def test_torque_violation_is_the_expected_abs_torque_of_the_policy():
 def test_only_the_demonstration_preferences_need_demonstrations():
     needs = {name for name, cls in REGISTRY.items() if cls.needs_demonstrations}
     assert needs == {"reference", "gail"}
+
+
+@pytest.mark.xfail(
+    strict=True,
+    reason="known defect, kept until the next numerics change (paper/CHOICES.md, 'Known "
+    "defects'): under bf16 autocast the previous policy's logits stay bf16, so log_softmax rounds "
+    "log q to bf16 while log p is fp32, and KL(pi || pi) is not 0 on ALE",
+)
+def test_conserve_violation_of_a_policy_against_itself_is_zero_under_bf16_autocast():
+    """The trainer's own path on ALE (bf16, channels-last Nature CNN, logits cast to fp32): with
+    the previous policy equal to the policy, the conserve violation must be exactly 0."""
+    import types
+
+    from mpac.envs import EnvSpec
+    from mpac.preferences import PreferenceContext, build_preference
+
+    torch.manual_seed(0)
+    policy = ActorCritic("cnn", (4, 84, 84), 18).to(memory_format=torch.channels_last)
+    ctx = PreferenceContext(
+        EnvSpec("x", (4, 84, 84), "uint8", 18), None, policy, torch.device("cpu"), 0.99
+    )
+    conserve = build_preference("conserve", {"threshold": 0.03, "eta": 0.01}, ctx)
+    batch = types.SimpleNamespace(flat_obs=torch.randint(0, 255, (64, 4, 84, 84)).float())
+    with torch.no_grad(), torch.autocast("cpu", dtype=torch.bfloat16):
+        out = policy(batch.flat_obs)
+        out.logits = out.logits.float()  # as Trainer.update does
+        d = conserve.violation(batch, out)
+    assert d.dtype == torch.float32
+    assert torch.equal(d, torch.zeros_like(d))

@@ -663,6 +663,11 @@ def page(
         "scale, not from the paper's human player on Ms. Pac-Man (paper/DEMONSTRATIONS.md). "
         f"The experts' final evaluation (mean ± std over episodes): {experts}.",
         "- Every other open point of the paper, and our choice for it, is in paper/CHOICES.md.",
+        "- A known defect in the ALE runs with conserve (paper/CHOICES.md, *Known defects*): "
+        "under bf16 their conserve violation reads the previous policy's log-probabilities "
+        "rounded to bf16, so the logged value and lambda_conserve carry a small error of either "
+        "sign; no claim reads an ALE conserve constraint, and the fp32 runs (Pendulum, Acrobot, "
+        "the robustness study) are not affected.",
         "",
         "## Runs behind this report",
         "",
