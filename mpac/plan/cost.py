@@ -135,7 +135,7 @@ def measured_lines(
 
     A run's ``wall_s`` is its own time as it ran (beside other jobs, at its threads); a resumed
     run counts only its last stretch, so those are left out and counted."""
-    groups: dict[tuple[str, str], dict[str, list]] = {}
+    groups: dict[tuple[str, str], dict] = {}
     for cell in plan.cells(scale, seeds, artefacts):
         g = groups.setdefault(
             (cell.env, cell.variant.id), {"wall": [], "missing": [], "resumed": []}
@@ -150,7 +150,6 @@ def measured_lines(
             "estimate",
             run_seconds(cell.env, plan.budget(cell.env, scale), cell.variant.preferences),
         )
-        g.setdefault("threads", s.get("threads"))
     lines = [
         "| env / variant | runs timed | median wall, min | estimate, min | measured / estimate "
         "| core-hours timed | resumed (not timed) | missing |",
