@@ -137,8 +137,15 @@ def measured_lines(
     run counts only its last stretch, so those are left out and counted."""
     groups: dict[tuple[str, str], dict] = {}
     for cell in plan.cells(scale, seeds, artefacts):
+        budget = plan.budget(cell.env, scale)
         g = groups.setdefault(
-            (cell.env, cell.variant.id), {"wall": [], "missing": [], "resumed": []}
+            (cell.env, cell.variant.id),
+            {
+                "wall": [],
+                "missing": [],
+                "resumed": [],
+                "estimate": run_seconds(cell.env, budget, cell.variant.preferences),
+            },
         )
         summary = cell.run_dir(results, scale) / "summary.json"
         if not summary.is_file():
@@ -146,10 +153,6 @@ def measured_lines(
             continue
         s = json.loads(summary.read_text())
         g["resumed" if s.get("resumed") else "wall"].append(float(s["wall_s"]))
-        g.setdefault(
-            "estimate",
-            run_seconds(cell.env, plan.budget(cell.env, scale), cell.variant.preferences),
-        )
     lines = [
         "| env / variant | runs timed | median wall, min | estimate, min | measured / estimate "
         "| core-hours timed | resumed (not timed) | missing |",
@@ -159,7 +162,7 @@ def measured_lines(
     for (env, variant), g in groups.items():
         wall = g["wall"]
         median = statistics.median(wall) if wall else math.nan
-        estimate = g.get("estimate", run_seconds(env, plan.budget(env, scale)))
+        estimate = g["estimate"]
         timed += sum(wall)
         lines.append(
             f"| {env} / {variant} | {len(wall)} | {median / 60:.1f} | {estimate / 60:.1f} "
