@@ -30,6 +30,7 @@ from mpac.report.readings import (
     ROBUST,
     STUDY,
     UNDECIDED,
+    UNTESTED,
     Reading,
     decisive,
     groups_in,
@@ -341,9 +342,11 @@ def test_a_flip_is_a_change_of_support_and_five_seeds_must_agree_part_by_part():
     from mpac.report.claims import NOT_TESTABLE, UNTESTABLE, ClaimResult, PartResult
 
     assert rep.flipped(SUPPORTED, NOT_SUPPORTED) and rep.flipped(NOT_SUPPORTED, SUPPORTED)
-    assert rep.flipped(UNTESTABLE, NOT_SUPPORTED) is False  # nothing was made to hold
-    assert rep.flipped(NOT_TESTABLE, NOT_SUPPORTED) is False
-    assert rep.flipped(PENDING, NOT_SUPPORTED) is None and rep.flipped(SUPPORTED, NOT_RUN) is None
+    assert rep.flipped(NOT_SUPPORTED, NOT_SUPPORTED) is False
+    # untestable or not testable tests nothing: no flip either way, and not counted as a test
+    for untested in (UNTESTABLE, NOT_TESTABLE, PENDING, NOT_RUN):
+        assert rep.flipped(untested, NOT_SUPPORTED) is None, untested
+        assert rep.flipped(SUPPORTED, untested) is None, untested
 
     def result(verdict: str, *holds: bool) -> ClaimResult:
         parts = [PartResult("Expect", f"p{i}", h, {}) for i, h in enumerate(holds)]
@@ -374,16 +377,93 @@ def test_a_reading_whose_a2c_did_not_learn_is_untestable_against_it(cache, tmp_p
         final = pd.read_csv(summary.parent / "metrics.csv")["eval_return_mean"].iloc[-1]
         summary.write_text(json.dumps(json.loads(summary.read_text()) | {"final_score": final}))
     found, _ = _study(results, (READING["split-unscaled"], READING["eta1e-3"]))
-    for number in (1, 2, 3):
+    # the parts compared against that A2C: claim 1's reward, claims 2's and 3's "faster than"
+    against_a2c = {1: [2], 2: [0, 1, 2], 3: [0, 1, 2]}
+    for number, parts in against_a2c.items():
         cell = _cell(_row(found, number), "split-unscaled")
         assert cell.verdict == UNTESTABLE and cell.flips is None, number
         assert cell.unlearned[0]["group"] == "A2C, split networks, reward x1"
         assert cell.unlearned[0]["gain"].high <= 0
+        assert cell.deciding == parts, number
+        for i, part in enumerate(cell.result.parts):  # the others are judged as usual: they hold
+            assert part.untestable == (i in parts) and part.holds == (i not in parts), number
     # claim 6 reads no A2C: it is judged as usual; eta's reading reuses the baseline's A2C
     assert _cell(_row(found, 6), "split-unscaled").verdict == SUPPORTED
     assert _cell(_row(found, 3), "eta1e-3").verdict == SUPPORTED
     assert _row(found, 3).tested_by == 1
     section = "\n".join(render.robustness_section(found))
-    assert "**untestable under this reading**: A2C, split networks, reward x1 did not learn" in (
-        section
-    )
+    idle = "A2C, split networks, reward x1 did not learn (final - step 0: "
+    assert f"**untestable under this reading**: P3 {idle}" in section  # claim 1's cell
+    assert f"untestable under this reading: {idle}" in section  # its parts table
+    # a claim no reading tested is not robust but untested
+    found, _ = _study(results, (READING["split-unscaled"],))
+    assert [(r.claim, r.robust, r.tested_by) for r in found.rows[:3]] == [
+        (1, UNTESTED, 0),
+        (2, UNTESTED, 0),
+        (3, UNTESTED, 0),
+    ]
+
+    # a failure that does not rest on A2C stands: an entropy lambda that moves fails claim 3
+    def nudge(m: pd.DataFrame) -> None:
+        m.loc[m["epoch"] == 3, "lambda/entropy"] = 1e-4
+
+    _edit(results, "mpac-entropy-split-unscaled", nudge)
+    found, _ = _study(results, (READING["split-unscaled"],))
+    cell = _cell(_row(found, 3), "split-unscaled")
+    assert cell.verdict == NOT_SUPPORTED and cell.flips and cell.deciding == [3]
+    assert [p.untestable for p in cell.result.parts] == [True, True, True, False]
+    assert _row(found, 3).robust == NOT_ROBUST
+
+
+def test_a_flip_against_five_seeds_that_do_not_reproduce_the_baseline_decides_nothing(
+    cache, tmp_path
+):
+    """The baseline holds on seeds 0-4 and fails on 0-9; a reading that fails on 0-4 flips
+    against the 0-4 baseline, but the study cannot say the claim is not robust."""
+    results = tmp_path / "results"
+    shutil.copytree(cache, results)
+
+    def nudge(m: pd.DataFrame) -> None:
+        m.loc[m["epoch"] == 3, "lambda/entropy"] = 1e-4
+
+    _edit(results, "mpac-entropy", nudge, seeds=range(5, 10))
+    _edit(results, "mpac-entropy-bins5", nudge)
+    found, _ = _study(results, (READING["bins5"],))
+    row = _row(found, 3)
+    assert row.baseline.verdict == NOT_SUPPORTED and row.on_seeds.verdict == SUPPORTED
+    assert _cell(row, "bins5").flips  # against the five seeds
+    assert row.seeds_suffice is False and row.robust == UNDECIDED and row.holds_under == []
+
+
+def test_claim_2_left_out_on_an_argument_its_runs_undo_is_said_whatever_its_verdict(
+    cache, tmp_path
+):
+    """(b) leaves claim 2 out because claim 6's GAIL part fails; here it holds. With (d)
+    flipping claim 2 the row is not robust, and still says that (b) left it out."""
+    results = tmp_path / "results"
+    shutil.copytree(cache, results)
+
+    def swap(m: pd.DataFrame) -> None:
+        m["lambda/gail"], m["lambda/reference"] = m["lambda/reference"], m["lambda/gail"]
+
+    _edit(results, "mpac-all-gail-positive", swap)
+    found, _ = _study(results, (READING["eta1e-3"], READING["gail-positive"]))
+    row = _row(found, 2)
+    assert _cell(row, "gail-positive").flips and row.robust == NOT_ROBUST
+    assert row.why.startswith("left out by (b) conserve eta 0.001")
+    section = "\n".join(render.robustness_section(found))
+    assert "**not robust** (left out by (b) conserve eta 0.001" in section
+
+
+def test_the_study_refuses_seeds_it_has_no_runs_of(cache, tmp_path):
+    from mpac.plan.sweeps import SweepError
+    from mpac.report.__main__ import main
+
+    ctx = rep.load_context(cache, SWEEPS, PUBLISHED)
+    with pytest.raises(SweepError, match="runs seeds 0-4"):
+        rep.study(ctx, seeds=tuple(range(10)))
+    assert rep.study(ctx, seeds=(0, 1, 2)).seeds == (0, 1, 2)  # fewer: every cell pending
+    out = tmp_path / "tables" / "robustness"
+    argv = ["robustness", "--scale", "paper", "--seeds", "0-9", "--results", str(cache)]
+    assert main([*argv, "--sweeps", str(SWEEPS), "--out", str(out)]) == 2
+    assert not out.parent.exists()

@@ -28,8 +28,10 @@ STUDY = "robustness"  # the sweep (sweeps/robustness.yaml) with the readings' ru
 BASE_ENV = "pendulum"  # the env of the claims a reading re-evaluates (Figs. 1a, 1b, 2)
 EVERY_VARIANT = ("a2c", "mpac")  # `alters` for a reading that changes A2C as well as M-PAC
 NOT_RUN = "not run"  # a cell of a claim the reading does not re-evaluate
-ROBUST = "robust"  # no reading flips whether the claim is supported
+ROBUST = "robust"  # some reading tested the claim, and none flips whether it is supported
 NOT_ROBUST = "not robust"  # some reading flips it
+# every reading that re-evaluates the claim left it untestable or not testable: none tested it
+UNTESTED = "untested"
 # the study cannot say: its seeds do not reproduce the baseline part by part, or a reading that
 # leaves the claim out rests on an argument that its own runs do not bear out
 UNDECIDED = "undecided"
@@ -114,7 +116,8 @@ READINGS: tuple[Reading, ...] = (
         "nobonus",
         "(c) M-PAC without the entropy bonus",
         "M-PAC without A2C's entropy bonus (algo.entropy_coef=0), the entropy preference as its "
-        '"replacement"; A2C keeps its bonus (ours: M-PAC keeps it too)',
+        '"replacement"; A2C keeps its bonus (ours: M-PAC keeps it too). Claim 6\'s yardstick, '
+        '"10% of the entropy term A2C adds", stays A2C\'s term (0.1 * H of these runs)',
         "with the bonus, the entropy constraint binds only near a deterministic policy, so its "
         "lambda stays 0 and M-PAC (entropy) is A2C; without it, the preference has work to do",
         ("algo.entropy_coef=0",),
@@ -247,13 +250,13 @@ class StudyCell:
 
     reading: str
     verdict: str  # the claim's verdict under the reading, or NOT_RUN
-    # whether the claim is supported differs from the baseline on the same seeds (a change
-    # between not supported and untestable is no flip); None while either is undecided
+    # whether the claim is supported under one and not supported under the other (the baseline
+    # on the same seeds); None while either is pending, untestable or not testable
     flips: bool | None
     result: ClaimResult | None
     deciding: list[int] = field(default_factory=list)  # the parts that decide it (indices)
     # the A2C groups the reading reruns that did not learn (final against step 0, paired): the
-    # claims compare against A2C, so the cell is not testable (label, median gain [CI])
+    # parts compared against them are untestable (label, median gain [CI])
     unlearned: list[dict[str, Any]] = field(default_factory=list)
 
 
@@ -269,12 +272,14 @@ class StudyRow:
     baseline_deciding: list[int]
     on_seeds_deciding: list[int]
     cells: list[StudyCell]
-    robust: str  # ROBUST, NOT_ROBUST, UNDECIDED or PENDING
+    robust: str  # ROBUST, NOT_ROBUST, UNTESTED, UNDECIDED or PENDING
     holds_under: list[str]  # the readings under which a claim the baseline fails holds
     # the study's seeds give the baseline's verdict and every part's state on every seed
     seeds_suffice: bool | None
-    why_undecided: str = ""  # what makes it UNDECIDED
-    tested_by: int = 0  # readings that re-evaluated it to a decided verdict
+    # what qualifies ``robust``: what makes it UNDECIDED, or the readings that left it out on an
+    # argument their own runs undo
+    why: str = ""
+    tested_by: int = 0  # readings that re-evaluated it to supported or not supported
 
 
 @dataclass

@@ -27,7 +27,7 @@ from mpac.report.claims import (
     Text,
     WeightTable,
 )
-from mpac.report.readings import NOT_RUN, UNDECIDED
+from mpac.report.readings import NOT_RUN, UNDECIDED, UNTESTED
 from mpac.report.scores import BETTER, NO_DIFFERENCE, SCORE_TEXT, WORSE
 from mpac.report.stats import Estimate
 
@@ -784,8 +784,19 @@ def verdict_cell(result: ClaimResult | None, verdict: str, parts: list[int]) -> 
         return f"*pending* ({short_groups(result)} seeds)"
     if result.gate is not None:
         return f"**{verdict}** (gate {result.gate + 1})"
-    keys = [f"P{i + 1} {KEY[result.parts[i].kind](result.parts[i].values)}" for i in parts]
+    keys = [f"P{i + 1} {part_key(result.parts[i])}" for i in parts]
     return f"**{verdict}**" + (f": {'; '.join(keys)}" if keys else "")
+
+
+def part_key(p: PartResult) -> str:
+    """The number that decides a part: why it is untestable where it was compared against an
+    A2C that learned nothing, else its type's key."""
+    if p.values.get("unlearned"):
+        return "; ".join(
+            f"{u['group']} did not learn (final - step 0: {fmt_est(u['gain'])})"
+            for u in p.values["unlearned"]
+        )
+    return KEY[p.kind](p.values)
 
 
 def part_cell(result: ClaimResult | None, index: int) -> str:
@@ -796,7 +807,7 @@ def part_cell(result: ClaimResult | None, index: int) -> str:
     if not result.parts:
         return "n/a"
     p = result.parts[index]
-    return f"{holds_text(p)}: {KEY[p.kind](p.values)}"
+    return f"{holds_text(p)}: {part_key(p)}"
 
 
 def _seeds(study: Any) -> str:
@@ -823,18 +834,21 @@ def robustness_section(study: Any, heading: str = "##") -> list[str]:
         "claim is re-evaluated by the same rules with the reading's groups in place of the "
         "baseline's (the readings: `mpac/report/readings.py`; the study: `study` in "
         "`mpac/report/reproduction.py`), on seeds "
-        f"{seeds} for every group, and set against the baseline on the same seeds: a reading "
-        "*flips* a claim when it is supported under one and not under the other (between *not "
-        "supported* and *untestable* is no flip), and a claim is *robust* when no reading that "
-        "re-evaluates it flips it (*tested by*: how many did, to a decided verdict). The "
+        f"{seeds} for every group, and set against the baseline on the same seeds. A reading "
+        "*tests* a claim when it comes out supported or not supported; a reading under which "
+        "it is untestable or not testable tests nothing (*tested by*: how many readings tested "
+        "it). A reading *flips* a claim when it is supported under one of the two and not "
+        "supported under the other; a claim is *robust* when some reading tests it and none "
+        "flips it, and *untested* when no reading tests it. The "
         "baseline is shown on every seed of its sweeps too (the verdict above): where the two "
         f"agree in the verdict and in every part, seeds {seeds} suffice for that claim; where "
         "they do not, the study cannot say whether the claim is robust (*undecided*), nor "
         "which reading makes it hold. Five seeds make the paired rules strict: the bootstrap "
         "interval of the median of five differences is their range, so *better* needs all five "
-        "seeds to agree. Where a reading reruns A2C (split networks, torque bins), a claim "
+        "seeds to agree. Where a reading reruns A2C (split networks, torque bins), a part "
         "compared against that A2C is *untestable under this reading* when that A2C did not learn "
-        "(final against step-0 evaluations, paired by run). A cell gives the verdict "
+        "(final against step-0 evaluations, paired by run); its other parts stand, so a claim "
+        "can still fail there. A cell gives the verdict "
         "and the numbers that decide it (Pn: the claim's parts, listed below): the parts that "
         "fail, or for a verdict that holds, the parts that fail in the baseline on the same "
         f"seeds. *Pending*: a group it reads has fewer than {MIN_SEEDS} finished seeds (the "
@@ -851,11 +865,11 @@ def robustness_section(study: Any, heading: str = "##") -> list[str]:
             holds = ", ".join(readings[i]["label"] for i in r.holds_under)
         elif r.baseline.verdict == SUPPORTED:
             holds = "—"  # nothing to make hold
-        elif r.robust == UNDECIDED:
+        elif r.robust in (UNDECIDED, UNTESTED):
             holds = "cannot say"
         else:
             holds = "none so far" if r.robust == PENDING else "no reading"
-        robust = f"**{r.robust}**" + (f" ({r.why_undecided})" if r.why_undecided else "")
+        robust = f"**{r.robust}**" + (f" ({r.why})" if r.why else "")
         tested = f"{r.tested_by} of {sum(c.verdict != NOT_RUN for c in r.cells)} readings"
         out.append(
             f"| {r.claim} | {r.baseline.verdict} | {r.on_seeds.verdict} | {suffice} "
@@ -882,14 +896,7 @@ def robustness_section(study: Any, heading: str = "##") -> list[str]:
         cells = []
         for r in rows:
             c = r.cells[i]
-            if c.unlearned:
-                idle = "; ".join(
-                    f"{u['group']} did not learn (final - step 0: {fmt_est(u['gain'])})"
-                    for u in c.unlearned
-                )
-                text = f"**{c.verdict}**: {idle}"
-            else:
-                text = verdict_cell(c.result, c.verdict, c.deciding)
+            text = verdict_cell(c.result, c.verdict, c.deciding)
             cells.append(_cell_text(text + (" — **flips**" if c.flips else "")))
         out.append(f"| {_cell_text(reading['label'])} | " + " | ".join(cells) + " |")
     out.append("")

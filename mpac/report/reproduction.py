@@ -56,6 +56,7 @@ from mpac.plan.sweeps import (
     REPRODUCTION,
     Cell,
     Plan,
+    SweepError,
     describe_budget,
     load_sweeps,
     train_overrides,
@@ -110,6 +111,7 @@ from mpac.report.readings import (
     ROBUST,
     STUDY,
     UNDECIDED,
+    UNTESTED,
     Reading,
     Study,
     StudyCell,
@@ -900,36 +902,62 @@ def study_cell(claim: Claim, reading: Reading, ctx: Context, baseline: ClaimResu
         return StudyCell(reading.id, NOT_RUN, None, None, [])
     swapped = substituted(claim, reading)
     result = compute(swapped, ctx)
-    if decided(result.verdict):
-        idle = unlearned_a2c(swapped, reading, ctx)
-        if idle:  # "faster than A2C" against an A2C that learned nothing tests nothing
-            return StudyCell(reading.id, UNTESTABLE, None, result, [], idle)
+    idle = unlearned_a2c(swapped, reading, ctx) if result.parts else {}
+    if idle:
+        result = against_unlearned(swapped, result, idle, ctx)
     flips = flipped(result.verdict, baseline.verdict)
-    return StudyCell(reading.id, result.verdict, flips, result, deciding(result, baseline))
+    return StudyCell(
+        reading.id, result.verdict, flips, result, deciding(result, baseline), list(idle.values())
+    )
 
 
-def unlearned_a2c(claim: Claim, reading: Reading, ctx: Context) -> list[dict[str, Any]]:
+def unlearned_a2c(claim: Claim, reading: Reading, ctx: Context) -> dict[Group, dict[str, Any]]:
     """The A2C groups that ``reading`` reruns and ``claim`` reads which did not learn: their
     final evaluations not above their step-0 ones (paired by run)."""
     rerun = {g for _, g in reading.runs}
-    out = []
+    out = {}
     for g in dict.fromkeys(groups_in(claim.facts)):
         rs = ctx.of(g)
         if g not in rerun or rs.variant.algo != "a2c" or rs.n < MIN_SEEDS:
             continue
         gain = paired_learned(rs)
         if gain.relation != BETTER:
-            out.append({"group": rs.variant.label, "gain": gain.diff})
+            out[g] = {"group": rs.variant.label, "gain": gain.diff}
     return out
 
 
+def part_facts(claim: Claim, part: Any) -> list[str]:
+    """The facts (measure names) a part of ``claim`` reads."""
+    fields = (getattr(part, f.name) for f in dataclasses.fields(part))
+    return [v for v in fields if isinstance(v, str) and v in claim.facts]
+
+
+def against_unlearned(
+    claim: Claim, result: ClaimResult, idle: dict[Group, dict[str, Any]], ctx: Context
+) -> ClaimResult:
+    """The result with each part that reads an A2C that learned nothing made untestable ("faster
+    than an A2C that learned nothing" tests nothing); the other parts, and so a failure that
+    does not rest on A2C, stand. The verdict follows from the parts again."""
+    parts = []
+    for spec, found in zip(claim.parts, result.parts, strict=True):
+        read = {g for k in part_facts(claim, spec) for g in groups_read(claim.facts[k], ctx)}
+        hit = [idle[g] for g in read if g in idle]
+        if hit:
+            values = {**found.values, "unlearned": hit}
+            found = dataclasses.replace(found, holds=False, untestable=True, values=values)
+        parts.append(found)
+    return dataclasses.replace(result, parts=parts, verdict=verdict(parts))
+
+
+TESTED = (SUPPORTED, NOT_SUPPORTED)  # the verdicts that test a claim
+
+
 def flipped(verdict: str, baseline: str) -> bool | None:
-    """Whether a reading's verdict differs from the baseline's in support (supported or not):
-    between not supported, untestable and not testable there is no flip. None while either is
-    undecided."""
-    if not (decided(verdict) and decided(baseline)):
+    """Whether the claim is supported under one of the two and not supported under the other.
+    None unless both tested it: pending, untestable or not testable is no test, so no flip."""
+    if verdict not in TESTED or baseline not in TESTED:
         return None
-    return (verdict == SUPPORTED) != (baseline == SUPPORTED)
+    return verdict != baseline
 
 
 def part_states(result: ClaimResult) -> list[tuple[bool, bool]]:
@@ -946,11 +974,13 @@ def seeds_suffice(baseline: ClaimResult, on: ClaimResult) -> bool | None:
 
 def robustness_of(baseline: ClaimResult, cells: list[StudyCell]) -> str:
     """Not robust when a reading flips whether it is supported; pending while its baseline or a
-    cell it needs waits for runs; robust otherwise."""
+    cell it needs waits for runs; untested when no reading tested it; robust otherwise."""
     if any(c.flips for c in cells):
         return NOT_ROBUST
     if not decided(baseline.verdict) or any(c.verdict == PENDING for c in cells):
         return PENDING
+    if not any(c.flips is not None for c in cells):
+        return UNTESTED
     return ROBUST
 
 
@@ -988,7 +1018,13 @@ def study(
     if STUDY not in ctx.plan.sweeps:
         return None
     sweep = ctx.plan.sweeps[STUDY]
-    seeds = tuple(seeds or sweep.seeds[ctx.plan.scale_of(STUDY, ctx.at)])
+    runs_of = sweep.seeds[ctx.plan.scale_of(STUDY, ctx.at)]
+    seeds = tuple(seeds or runs_of)
+    if not set(seeds) <= set(runs_of):  # a reading's groups have no other runs than these
+        raise SweepError(
+            f"the robustness study runs seeds {_seed_range(tuple(runs_of))} "
+            f"({sweep.path}); seeds {_seed_range(seeds)} ask for runs it does not make"
+        )
     narrow = on_seeds(ctx, seeds)
     numbers = sorted({n for r in readings for n in r.claims})
     rows = []
@@ -999,8 +1035,9 @@ def study(
         failed = decided(baseline.verdict) and baseline.verdict != SUPPORTED
         suffice = seeds_suffice(baseline, on)
         robust, why = robustness_of(on, cells), ""
-        if suffice is False and robust != NOT_ROBUST:
-            robust = UNDECIDED
+        holds_under = [c.reading for c in cells if failed and c.verdict == SUPPORTED and c.flips]
+        if suffice is False:  # a flip against five seeds that are not the baseline says nothing
+            robust, holds_under = UNDECIDED, []
             why = f"seeds {_seed_range(seeds)} do not reproduce the baseline part by part"
         rows.append(
             StudyRow(
@@ -1013,7 +1050,7 @@ def study(
                 deciding(on),
                 cells,
                 robust,
-                [c.reading for c in cells if failed and c.verdict == SUPPORTED and c.flips],
+                holds_under,
                 suffice,
                 why,
                 sum(c.flips is not None for c in cells),
@@ -1025,11 +1062,11 @@ def study(
             shown["scope_holds"] = claim6_part_holds(rows, reading.id)
     untested = [d["label"] for d in described if d.get("scope_holds")]
     for row in rows:  # claim 2 is left out by readings whose argument their own runs undo
-        if row.claim == 2 and untested and row.robust == ROBUST:
-            row.robust = UNDECIDED
-            row.why_undecided = (
-                "left out by " + ", ".join(untested) + ", where claim 6's part holds"
-            )
+        if row.claim == 2 and untested:
+            if row.robust in (ROBUST, UNTESTED):
+                row.robust = UNDECIDED
+            left_out = "left out by " + ", ".join(untested) + ", where claim 6's part holds"
+            row.why = "; ".join(w for w in (row.why, left_out) if w)
     return Study(seeds, described, rows)
 
 
