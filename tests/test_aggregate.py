@@ -327,3 +327,33 @@ def test_runs_of_other_numerics_versions_are_listed_not_pooled(cache, plan):
         "pong / a2c: seeds 0-2 left out (made with budget x)",
         "pong / a2c: seed 5 left out (made with scale 'y')",
     ]
+
+
+def test_a_run_of_another_learner_or_other_preferences_is_left_out_of_its_cell(
+    cache, plan, tmp_path
+):
+    """A folder holding another variant's run (a copy gone wrong, a renamed variant) is not
+    read as this one: the summary's algo and preferences must be the variant's."""
+    import shutil
+
+    from mpac.report.runs import collect
+
+    results = tmp_path / "learner" / "results"
+    shutil.copytree(cache, results)
+    sweep = plan.sweeps["table1"]
+    seeds, budget = sweep.seeds[SCALE], sweep.budgets[SCALE]
+    folder = results / SCALE / "runs" / "pong" / "a2c"
+    changes = ({"algo": "sb3_a2c"}, {"preferences": ["entropy"]})
+    for seed, change in zip(seeds[:2], changes, strict=True):
+        path = folder / f"seed{seed}" / "summary.json"
+        path.write_text(json.dumps({**json.loads(path.read_text()), **change}))
+    a2c = collect(results, SCALE, "pong", plan.variant("a2c"), seeds, budget)
+    assert a2c.n == len(seeds) - 2
+    assert a2c.stale[seeds[0]] == "algo 'sb3_a2c', not the variant's 'a2c'"
+    assert a2c.stale[seeds[1]] == "preferences ['entropy'], not the variant's []"
+    mpac = plan.variant("mpac")  # preferences in another order are the same variant
+    path = results / SCALE / "runs" / "pong" / "mpac" / f"seed{seeds[0]}" / "summary.json"
+    path.write_text(
+        json.dumps({**json.loads(path.read_text()), "preferences": mpac.preferences[::-1]})
+    )
+    assert collect(results, SCALE, "pong", mpac, seeds, budget).n == len(seeds)

@@ -620,8 +620,16 @@ def test_the_ale_peer_check_waits_for_its_runs_and_checks_learning_paired(cache,
         assert all(c.n == (5, 5) for c in e["against"])
         # learned: final against step 0 of the same runs, paired (nothing learns on synthetic ALE)
         assert all(c.paired is not None and c.relation != BETTER for c in e["learned"])
+    # the budget in agent steps: 100 epochs x 625 steps x 16 envs
+    assert atari["budget"].startswith("100 epochs x 625 steps x 16 envs = 1M env steps")
     pendulum = _peer(rep.peer_checks(rep.load_context(cache, SWEEPS, PUBLISHED)), "peer_pendulum")
     assert all(c.relation == BETTER and c.paired for c in pendulum["envs"][0]["learned"])
+    # "learned" on a paired p above 0.05 says it is weak evidence (as the tables' "(weak)")
+    for c in pendulum["envs"][0]["learned"]:
+        c.paired = dataclasses.replace(c.paired, p=0.0625)
+    assert "ours on pendulum: learned (weak evidence: Wilcoxon p = 0.062)" in render.peer_block(
+        pendulum
+    )
     results = tmp_path / "results"
     shutil.copytree(cache, results)
     shutil.rmtree(results / "medium" / "runs" / "seaquest" / "sb3-a2c" / "seed0")

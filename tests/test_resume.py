@@ -73,10 +73,13 @@ def test_checkpoint_of_another_config_is_not_resumed(tmp_path):
     assert list(other.epoch) == [0, 1, 2, 3, 4] and (other.eval_episodes == 3).all()
 
 
-@pytest.mark.parametrize("game", ["pong"])
-def test_atari_resume_continues_with_every_row(game, tmp_path):
-    """ALE emulators cannot be snapshotted: the resumed run re-seeds, and keeps every row."""
-    args = [f"env={game}", "algo=mpac", "budget.epochs=3", "budget.steps_per_epoch=50",
+@pytest.mark.parametrize("game, algo", [("pong", "mpac"), ("seaquest", "sb3_a2c")])
+def test_atari_resume_continues_with_every_row(game, algo, tmp_path):
+    """ALE emulators cannot be snapshotted: the resumed run re-seeds, and keeps every row (SB3's
+    too: the medium peer check's runs outlast a session)."""
+    if algo == "sb3_a2c":
+        pytest.importorskip("stable_baselines3")
+    args = [f"env={game}", f"algo={algo}", "budget.epochs=3", "budget.steps_per_epoch=50",
             "budget.eval_episodes=2", "budget.eval_max_steps=30"]  # fmt: skip
     run_dir = tmp_path / "run"
     seen = kill_mid_epoch(start(run_dir, *args), run_dir, after_epoch=1)

@@ -499,6 +499,7 @@ def peer_block(check: dict[str, Any]) -> str:
     learned = [
         f"{who} on {e['env']}: "
         + ("learned" if c.relation == "better" else "did not learn measurably")
+        + (f" (weak evidence: Wilcoxon p = {fmt_p(c.paired.p)})" if weak(c) else "")
         for e in check["envs"]
         for who, c in zip(("ours", "SB3"), e["learned"], strict=False)
     ]
@@ -637,12 +638,13 @@ def page(
     parts += [
         "## The base learner against a peer (Stable-Baselines3 A2C)",
         "",
-        "Our A2C and Stable-Baselines3's A2C with identical settings (mpac/peers/sb3.py: same "
+        "Our A2C and Stable-Baselines3's A2C with the same settings (mpac/peers/sb3.py: same "
         "envs and preprocessing, network, Adam, n-step returns, coefficients, budget) and the "
-        "same evaluation. A correct base learner shows no detectable difference, but no "
-        "detectable difference alone does not show the two equal: read the intervals' width "
-        "beside it. Each comparison is at 95%, so one score differing while the others of the "
-        "same runs do not is weak evidence of a difference.",
+        "same evaluation; the one difference is precision on ALE, where ours trains in bf16 "
+        "and SB3 in fp32 (said per env below). A correct base learner shows no detectable "
+        "difference, but no detectable difference alone does not show the two equal: read the "
+        "intervals' width beside it. Each comparison is at 95%, so one score differing while "
+        "the others of the same runs do not is weak evidence of a difference.",
         "",
         *[peer_block(check) + "\n" for check in peers],
     ]

@@ -1116,6 +1116,9 @@ def peer_checks(ctx: Context) -> list[dict[str, Any]]:
             continue
         sweep = ctx.plan.sweeps[artefact]
         envs = []
+        num_envs = next(
+            (n for env in sweep.envs if (n := ctx.group(artefact, env, "a2c").num_envs())), None
+        )
         for env in sweep.envs:
             ours, peer = ctx.group(artefact, env, "a2c"), ctx.group(artefact, env, "sb3-a2c")
             short = pending([ours, peer])
@@ -1145,7 +1148,7 @@ def peer_checks(ctx: Context) -> list[dict[str, Any]]:
                 "artefact": artefact,
                 "title": sweep.title,
                 "scale": sweep.reproduce_at,
-                "budget": describe_budget(sweep.budgets[sweep.reproduce_at]),
+                "budget": describe_budget(sweep.budgets[sweep.reproduce_at], num_envs),
                 "envs": envs,
             }
         )

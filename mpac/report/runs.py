@@ -114,11 +114,19 @@ def load_run(run_dir: str | Path, seed: int) -> Run | None:
     return Run(seed, run_dir, pd.read_csv(metrics_path), json.loads(summary_path.read_text()))
 
 
-def stale_reason(run: Run, env: str, scale: str, budget: dict[str, int]) -> str | None:
-    """Why a run does not belong to this cell (another env, scale or budget), or None."""
+def stale_reason(
+    run: Run, env: str, scale: str, budget: dict[str, int], variant: Variant | None = None
+) -> str | None:
+    """Why a run does not belong to this cell (another env, scale, budget, or the learner or
+    preferences of another variant), or None."""
     summary = run.summary
     if summary.get("env") != env:
         return f"env {summary.get('env')!r}"
+    if variant is not None and summary.get("algo", variant.algo) != variant.algo:
+        return f"algo {summary.get('algo')!r}, not the variant's {variant.algo!r}"
+    made_with = summary.get("preferences", list(variant.preferences) if variant else None)
+    if variant is not None and sorted(made_with) != sorted(variant.preferences):
+        return f"preferences {made_with}, not the variant's {list(variant.preferences)}"
     if summary.get("scale") != scale:
         return f"scale {summary.get('scale')!r}"
     if summary.get("budget") != budget:
@@ -167,7 +175,7 @@ def collect(
         run = load_run(run_dir(results, scale, env, variant.id, seed), seed)
         if run is None:
             continue
-        reason = stale_reason(run, env, scale, budget)
+        reason = stale_reason(run, env, scale, budget, variant)
         version = run.summary.get("numerics_version")
         if reason is None and numerics is not None and version != numerics:
             made = "no numerics version" if version is None else f"numerics version {version}"
