@@ -402,6 +402,10 @@ def test_a_reading_whose_a2c_did_not_learn_is_untestable_against_it(cache, tmp_p
         (2, UNTESTED, 0),
         (3, UNTESTED, 0),
     ]
+    from mpac.report.figures import study_figure
+
+    labels = [t.get_text() for t in study_figure(found).axes[0].get_xticklabels()]
+    assert labels[:3] == ["claim 1\nuntested", "claim 2\nuntested", "claim 3\nuntested"]
 
     # a failure that does not rest on A2C stands: an entropy lambda that moves fails claim 3
     def nudge(m: pd.DataFrame) -> None:

@@ -19,6 +19,7 @@ import numpy as np  # noqa: E402
 from matplotlib.patches import Rectangle  # noqa: E402
 
 from mpac.plan.sweeps import Sweep  # noqa: E402
+from mpac.report.readings import NOT_ROBUST, ROBUST, UNDECIDED, UNTESTED  # noqa: E402
 from mpac.report.runs import RunSet, left_out_notes, seeds_text  # noqa: E402
 from mpac.report.stats import bootstrap_curve  # noqa: E402
 
@@ -217,7 +218,7 @@ VERDICT_SHORT = {
 }
 
 
-ROBUSTNESS_WORDS = ("robust", "not robust", "undecided")  # mpac.report.readings' (else pending)
+ROBUSTNESS_WORDS = (ROBUST, NOT_ROBUST, UNTESTED, UNDECIDED)  # else "robustness pending"
 
 
 def study_figure(study) -> plt.Figure:
