@@ -93,3 +93,29 @@ def test_no_run_imports_what_is_left_out():
     left_out = {"mpac." + name.removesuffix(".py") for name in EXCLUDED}
     assert "mpac.trainer" in out
     assert not [m for m in out if any(m == x or m.startswith(x + ".") for x in left_out)]
+
+
+def test_planning_says_why_no_cached_run_is_this_environments(tmp_path):
+    """A CUDA torch build (2.13.0, not 2.13.0+cpu) is another numerics version: the workflow
+    warns, naming the library, before it plans every run again."""
+    import json
+
+    from mpac.plan.check import cache_numerics_note
+
+    results = tmp_path / "results"
+    assert cache_numerics_note(results, "v-here") is None  # nothing cached: nothing to say
+    made = {"torch": "2.13.0+cpu", "numpy": "2.4.6"}
+    for seed in range(3):
+        run = results / "paper" / "runs" / "pendulum" / "a2c" / f"seed{seed}"
+        run.mkdir(parents=True)
+        (run / "numerics-v-cache").touch()
+        (run / "summary.json").write_text(json.dumps({"versions": made}))
+    here = {"torch": "2.13.0", "numpy": "2.4.6"}
+    note = cache_numerics_note(results, "v-here", here)
+    assert note.startswith("no cached run is of this environment's numerics version v-here")
+    assert "(the cache's: v-cache, 3 runs)" in note
+    assert "torch 2.13.0+cpu there, 2.13.0 here" in note and "numpy" not in note
+    assert "differs from the cache's (mpac/numerics.py)" in cache_numerics_note(
+        results, "v-here", made
+    )  # same libraries: the code differs
+    assert cache_numerics_note(results, "v-cache", here) is None  # the cache is this version's

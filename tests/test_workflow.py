@@ -130,6 +130,11 @@ def test_robustness_plans_only_the_runs_of_its_readings(tmp_path):
     baselines = {v.id for name, s in sweeps.items() if name != "robustness" for v in s.variants}
     assert not {variant for _, _, variant, _ in cells} & baselines
     assert counts["robustness"] == 1
+    # its readings are set against the baseline on its own seeds: --config seeds beyond them
+    # does not apply to it (mpac.report would refuse them after training), fewer do
+    assert plan(["robustness"], tmp_path, seeds="0-9")[1] == cells
+    fewer = plan(["robustness"], tmp_path, seeds="0-2")[1]
+    assert fewer == {c for c in cells if c[3] <= 2}
 
 
 def test_default_scale_makes_each_artefact_at_its_reproduce_at(tmp_path):

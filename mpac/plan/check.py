@@ -19,13 +19,14 @@ import json
 import math
 import os
 import sys
+from collections import Counter
 from collections.abc import Callable, Iterator
 from contextlib import contextmanager
 from pathlib import Path
 from typing import Any
 
 from mpac.errors import ConfigError
-from mpac.numerics import numerics_version
+from mpac.numerics import numerics_libraries, numerics_version
 from mpac.plan.sweeps import Cell, Plan, SweepError, parse_seeds, train_overrides
 
 PLACEHOLDER_DEMOS = "demos.npz"  # composing reads no file; the path's value is not checked here
@@ -166,3 +167,35 @@ def check_variants(
         partial.write_text(json.dumps({**cache, **new}, indent=0, sort_keys=True))
         partial.replace(cache_file)
     return errors, sorted(set(warnings))
+
+
+def cache_numerics_note(
+    results: str | Path, version: str, libraries: dict[str, str] | None = None
+) -> str | None:
+    """Why no cached run counts as this environment's, where none does: a clone whose pinned
+    libraries (or numbers-deciding code) differ from the cache's plans every run again, and
+    should hear why before it starts. None where some run is of ``version``, or none is cached."""
+    markers = list(Path(results).glob("*/runs/*/*/seed*/numerics-*"))
+    versions = Counter(m.name.removeprefix("numerics-") for m in markers)
+    if not versions or version in versions:
+        return None
+    cached, count = versions.most_common(1)[0]
+    summary = next(m for m in markers if m.name == f"numerics-{cached}").parent / "summary.json"
+    recorded = json.loads(summary.read_text()).get("versions", {}) if summary.exists() else {}
+    here = numerics_libraries() if libraries is None else libraries
+    differ = [
+        f"{name} {made} there, {here.get(name, 'absent')} here"
+        for name, made in sorted(recorded.items())
+        if here.get(name) != made
+    ]
+    why = (
+        "its libraries differ from the cache's runs ("
+        + "; ".join(differ)
+        + "): install with -c constraints.txt, and torch as the README says"
+        if differ
+        else "the code that decides the numbers differs from the cache's (mpac/numerics.py)"
+    )
+    return (
+        f"no cached run is of this environment's numerics version {version} (the cache's: "
+        f"{cached}, {count} runs), so every run is planned again: {why}"
+    )

@@ -7,7 +7,7 @@ from pathlib import Path
 
 from mpac.numerics import numerics_version
 from mpac.plan import layout
-from mpac.plan.check import check_variants
+from mpac.plan.check import cache_numerics_note, check_variants
 from mpac.plan.cost import env_info, run_seconds, runtime_minutes
 from mpac.plan.sweeps import (
     FIGURE_KINDS,
@@ -71,6 +71,9 @@ DEMOS = layout.demos_file(RESULTS, "{scale}", "{env}")
 # run's numbers every run is planned again; after one to the report, docs or tests none is.
 NUMERICS = numerics_version()
 MARKER = layout.numerics_marker(NUMERICS)
+_STALE_CACHE = cache_numerics_note(RESULTS, NUMERICS)  # another torch, say: every run again
+if _STALE_CACHE:
+    print(f"mpac: warning: {_STALE_CACHE}", file=sys.stderr)
 
 
 wildcard_constraints:
@@ -136,11 +139,29 @@ def run_dir(wildcards):
     return layout.run_dir(RESULTS, wildcards.scale, wildcards.env, wildcards.variant, wildcards.seed)
 
 
+def artefact_seeds(artefact, scale):
+    """The seeds an artefact runs at ``scale``: --config seeds, else its sweep's; a study runs
+    its sweep's own seeds or a subset of them (its readings are set against the baseline on
+    those, and mpac.report refuses others), so other seeds do not apply to it."""
+    own = PLAN.sweeps[artefact].seeds[scale]
+    if SEEDS is None or (artefact in STUDIES and not set(SEEDS) <= set(own)):
+        return own
+    return SEEDS
+
+
+for _study in STUDIES:
+    _own = PLAN.sweeps[_study].seeds[artefact_scale(_study)]
+    if SEEDS is not None and not set(SEEDS) <= set(_own):
+        print(f"mpac: warning: --config seeds does not apply to {_study}, which runs seeds "
+              f"{','.join(map(str, _own))} ({PLAN.sweeps[_study].path})", file=sys.stderr)  # fmt: skip
+
+
 def cell_files(artefact, scale=SCALE):
-    """The run files an artefact reads, for its scale and the configured seeds."""
+    """The run files an artefact reads, for its scale and seeds."""
     scale = artefact_scale(artefact, scale)
+    seeds = artefact_seeds(artefact, scale)
     return [f"{layout.run_dir(RESULTS, scale, c.env, c.variant.id, c.seed)}/{name}"
-            for c in PLAN.cells(scale, SEEDS, [artefact]) for name in (*layout.RUN_FILES, MARKER)]
+            for c in PLAN.cells(scale, seeds, [artefact]) for name in (*layout.RUN_FILES, MARKER)]
 
 
 def env_mem_mb(wildcards):
@@ -266,7 +287,7 @@ def report_params(artefact):
     """What an artefact is made from, beyond its input files: the params that trigger a remake."""
     sweep = PLAN.sweeps[artefact]
     scale = artefact_scale(artefact)
-    seeds = SEEDS if SEEDS is not None else sweep.seeds[scale]
+    seeds = artefact_seeds(artefact, scale)
     params = {"seeds": ",".join(map(str, seeds)), "budget": sweep.budgets[scale], "scale": scale}
     if artefact in STUDIES:
         params["made_from"] = study_digest(artefact)

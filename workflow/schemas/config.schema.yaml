@@ -15,7 +15,8 @@ properties:
   seeds:
     description: >-
       seeds to run for every artefact: null for each sweep's own (0-9; 0-2 at smoke),
-      an int, a list of ints, or ranges like "0-9" or "0,2,5-7"
+      an int, a list of ints, or ranges like "0-9" or "0,2,5-7" (the robustness study
+      runs its own seeds or a subset of them)
     oneOf:
       - type: "null"
       - type: integer
@@ -38,7 +39,7 @@ properties:
     description: torch device for training jobs (not part of a run's identity)
     type: string
     enum: [auto, cpu, cuda]
-    default: cpu
+    default: auto
   logger:
     description: >-
       experiment tracking for training jobs, passed to mpac.train logger= with csv always first
