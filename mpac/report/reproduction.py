@@ -50,6 +50,7 @@ import numpy as np
 
 from mpac.numerics import numerics_version
 from mpac.plan.check import PLACEHOLDER_DEMOS, entropy_bound
+from mpac.plan.cost import env_info
 from mpac.plan.layout import run_dir
 from mpac.plan.sweeps import (
     FIGURE_KINDS,
@@ -1116,8 +1117,10 @@ def peer_checks(ctx: Context) -> list[dict[str, Any]]:
             continue
         sweep = ctx.plan.sweeps[artefact]
         envs = []
+        # the runs' own count, else the env config's (the budget is said before runs land)
         num_envs = next(
-            (n for env in sweep.envs if (n := ctx.group(artefact, env, "a2c").num_envs())), None
+            (n for env in sweep.envs if (n := ctx.group(artefact, env, "a2c").num_envs())),
+            env_info(sweep.envs[0])[1],
         )
         for env in sweep.envs:
             ours, peer = ctx.group(artefact, env, "a2c"), ctx.group(artefact, env, "sb3-a2c")
