@@ -471,3 +471,20 @@ def test_the_study_refuses_seeds_it_has_no_runs_of(cache, tmp_path):
     argv = ["robustness", "--scale", "paper", "--seeds", "0-9", "--results", str(cache)]
     assert main([*argv, "--sweeps", str(SWEEPS), "--out", str(out)]) == 2
     assert not out.parent.exists()
+
+
+def test_the_largest_multipliers_at_the_papers_lambda_rate_leave_out_reading_e(cache, tmp_path):
+    """The report's "the multipliers stay small at the paper's lambda learning rate" reads every
+    Pendulum run but those of the reading that multiplies that rate by ten."""
+    results = tmp_path / "results"
+    shutil.copytree(cache, results)
+
+    def large(m: pd.DataFrame) -> None:
+        m["lambda/conserve"] = 5.0
+
+    _edit(results, "mpac-conserve-lambda-lr1e-3", large)
+    text = rep.largest_lambdas(rep.load_context(results, SWEEPS, PUBLISHED))
+    assert "conserve" in text and "lambda lr" not in text and "conserve 5" not in text
+    _edit(results, "mpac-conserve-eta1e-3", large)  # another reading's: read
+    text = rep.largest_lambdas(rep.load_context(results, SWEEPS, PUBLISHED))
+    assert "conserve 5 (M-PAC (conserve), eta 0.001, seed 0)" in text

@@ -1174,11 +1174,13 @@ def inventory(ctx: Context) -> str:
 
 
 def largest_lambdas(ctx: Context, env: str = "pendulum") -> str:
-    """The largest multiplier each preference reached in any M-PAC run on ``env``, and where."""
+    """The largest multiplier each preference reached in any M-PAC run on ``env`` at the
+    paper's lambda learning rate (a reading that changes it is left out), and where."""
     largest: dict[str, tuple[float, str]] = {}
     for groups in ctx.runsets.values():
         for (group_env, _), g in groups.items():
-            if group_env != env:
+            faster = any(o.startswith("algo.lambda_lr=") for o in g.variant.overrides)
+            if group_env != env or faster:
                 continue
             for r in g.runs.values():
                 for pref in g.variant.preferences:
