@@ -137,16 +137,12 @@ def measured_lines(
     run counts only its last stretch, so those are left out and counted."""
     groups: dict[tuple[str, str], dict] = {}
     for cell in plan.cells(scale, seeds, artefacts):
-        budget = plan.budget(cell.env, scale)
-        g = groups.setdefault(
-            (cell.env, cell.variant.id),
-            {
-                "wall": [],
-                "missing": [],
-                "resumed": [],
-                "estimate": run_seconds(cell.env, budget, cell.variant.preferences),
-            },
-        )
+        key = (cell.env, cell.variant.id)
+        if key not in groups:  # the estimate once per group, not per seed
+            budget = plan.budget(cell.env, scale)
+            estimate = run_seconds(cell.env, budget, cell.variant.preferences)
+            groups[key] = {"wall": [], "missing": [], "resumed": [], "estimate": estimate}
+        g = groups[key]
         summary = cell.run_dir(results, scale) / "summary.json"
         if not summary.is_file():
             g["missing"].append(cell.seed)

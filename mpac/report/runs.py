@@ -122,11 +122,12 @@ def stale_reason(
     summary = run.summary
     if summary.get("env") != env:
         return f"env {summary.get('env')!r}"
-    if variant is not None and summary.get("algo", variant.algo) != variant.algo:
-        return f"algo {summary.get('algo')!r}, not the variant's {variant.algo!r}"
-    made_with = summary.get("preferences", list(variant.preferences) if variant else None)
-    if variant is not None and sorted(made_with) != sorted(variant.preferences):
-        return f"preferences {made_with}, not the variant's {list(variant.preferences)}"
+    if variant is not None:
+        if summary.get("algo", variant.algo) != variant.algo:
+            return f"algo {summary.get('algo')!r}, not the variant's {variant.algo!r}"
+        made_with = summary.get("preferences", list(variant.preferences))
+        if sorted(made_with) != sorted(variant.preferences):
+            return f"preferences {made_with}, not the variant's {list(variant.preferences)}"
     if summary.get("scale") != scale:
         return f"scale {summary.get('scale')!r}"
     if summary.get("budget") != budget:

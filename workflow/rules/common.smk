@@ -150,8 +150,8 @@ def artefact_seeds(artefact, scale):
 
 
 for _study in STUDIES:
-    _own = PLAN.sweeps[_study].seeds[artefact_scale(_study)]
-    if SEEDS is not None and not set(SEEDS) <= set(_own):
+    _own = artefact_seeds(_study, artefact_scale(_study))
+    if SEEDS is not None and _own != SEEDS:
         print(f"mpac: warning: --config seeds does not apply to {_study}, which runs seeds "
               f"{','.join(map(str, _own))} ({PLAN.sweeps[_study].path})", file=sys.stderr)  # fmt: skip
 
