@@ -222,7 +222,14 @@ def test_readings_that_change_nothing_leave_every_claim_robust(cache, tmp_path):
     data = json.loads(paths[2].read_text())
     assert [r["robust"] for r in data["rows"]] == [ROBUST, UNDECIDED, ROBUST, ROBUST]
     assert data["rows"][2]["cells"][0]["result"]["parts"][0]["holds"] is True
-    assert "## Robustness" in rep.report_text(ctx, rep.compute_all(ctx), found=found)
+    report = rep.report_text(ctx, rep.compute_all(ctx), found=found)
+    assert "## Robustness" in report
+    # the verdict table says it too, per claim; claims 4 and 5 (ALE) are not in the study
+    verdicts = report.split("## Verdicts")[1].split("\n## ")[0]
+    assert "| robust: supported under all 9 readings that test it (Robustness, below) |" in (
+        verdicts
+    )
+    assert verdicts.count("| not in the robustness study |") == 2
 
 
 def test_a_reading_that_flips_a_verdict_makes_the_claim_not_robust(cache, tmp_path):
@@ -274,6 +281,9 @@ def test_a_failed_claim_names_the_reading_under_which_it_holds(cache, tmp_path):
     assert (
         "| 2 | not supported | not supported | yes | **not robust** | 2 of 2 readings | (d) GAIL"
         in section
+    )
+    assert render.robustness_verdicts(found)[2] == (
+        "not robust: supported under (d) GAIL violation positive (Robustness, below)"
     )
 
 

@@ -27,7 +27,7 @@ from mpac.report.claims import (
     Text,
     WeightTable,
 )
-from mpac.report.readings import NOT_RUN, UNDECIDED, UNTESTED
+from mpac.report.readings import NOT_ROBUST, NOT_RUN, ROBUST, UNDECIDED, UNTESTED
 from mpac.report.scores import BETTER, NO_DIFFERENCE, SCORE_TEXT, WORSE
 from mpac.report.stats import Estimate
 
@@ -471,12 +471,26 @@ def claim_section(result: ClaimResult, claim: Claim, figures: list[str]) -> list
     return out
 
 
-def verdict_table(results: list[ClaimResult], claims: list[Claim]) -> list[str]:
+def verdict_table(
+    results: list[ClaimResult], claims: list[Claim], robustness: dict[int, str] | None = None
+) -> list[str]:
+    """One row per claim; ``robustness``: what the robustness study found per claim
+    (:func:`robustness_verdicts`), a column of its own where there is a study."""
+    if robustness is None:
+        return [
+            "| # | claim | verdict | parts that hold | why |",
+            "|---|---|---|---|---|",
+            *(
+                f"| {r.number} | {r.statement} | **{r.verdict}** | {parts_held(r)} | {why(r, c)} |"
+                for r, c in zip(results, claims, strict=True)
+            ),
+        ]
     return [
-        "| # | claim | verdict | parts that hold | why |",
-        "|---|---|---|---|---|",
+        "| # | claim | verdict | parts that hold | under our other readings | why |",
+        "|---|---|---|---|---|---|",
         *(
-            f"| {r.number} | {r.statement} | **{r.verdict}** | {parts_held(r)} | {why(r, c)} |"
+            f"| {r.number} | {r.statement} | **{r.verdict}** | {parts_held(r)} "
+            f"| {robustness.get(r.number, 'not in the robustness study')} | {why(r, c)} |"
             for r, c in zip(results, claims, strict=True)
         ),
     ]
@@ -586,9 +600,12 @@ def page(
     moved: str = "",
     appendices: list[str] | None = None,
     robustness: list[str] | None = None,
+    robustness_verdicts: dict[int, str] | None = None,
 ) -> str:
     """The whole report: the claims' sections, then Table 1, the peer check and the inventory
-    (made from the runs by :mod:`mpac.report.reproduction`); ``figures`` are each claim's links."""
+    (made from the runs by :mod:`mpac.report.reproduction`); ``figures`` are each claim's links;
+    ``robustness``: the robustness section, and ``robustness_verdicts`` its finding per claim for
+    the verdict table."""
     parts = [
         "# Reproduction report: Multi-Preference Actor Critic",
         "",
@@ -626,7 +643,7 @@ def page(
         "",
         "## Verdicts",
         "",
-        *verdict_table(results, claims),
+        *verdict_table(results, claims, robustness_verdicts),
         "",
     ]
     if moved:  # whether each verdict moved with the rerun (mpac/report/moved.py)
@@ -816,6 +833,25 @@ def _seeds(study: Any) -> str:
     from mpac.report.runs import seeds_text
 
     return seeds_text(study.seeds)
+
+
+def robustness_verdicts(study: Any) -> dict[int, str]:
+    """Per claim of the study, one phrase for the verdict table: whether a reading flips it, and
+    which, with a pointer to the Robustness section's numbers."""
+    labels = {r["id"]: r["label"] for r in study.readings}
+    out = {}
+    for r in study.rows:
+        if r.robust == ROBUST:
+            text = f"robust: {r.on_seeds.verdict} under all {r.tested_by} readings that test it"
+        elif r.robust == NOT_ROBUST:
+            flips = [c for c in r.cells if c.flips]
+            text = "not robust: " + "; ".join(
+                f"{c.verdict} under {labels[c.reading]}" for c in flips
+            )
+        else:
+            text = r.robust + (f" ({r.why})" if r.why else "")
+        out[r.claim] = _cell_text(text + " (Robustness, below)")
+    return out
 
 
 def robustness_section(study: Any, heading: str = "##") -> list[str]:

@@ -1294,6 +1294,7 @@ def report_text(
             if found is not None
             else []
         ),
+        robustness_verdicts=render.robustness_verdicts(found) if found is not None else None,
     )
 
 
