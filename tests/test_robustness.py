@@ -215,6 +215,8 @@ def test_readings_that_change_nothing_leave_every_claim_robust(cache, tmp_path):
     )
     # the files: the section, a csv line per claim and column, and every number in the json
     paths = rob.write(found, tmp_path / "robustness")
+    assert [p.suffix for p in paths] == [".md", ".csv", ".json", ".png"]
+    assert paths[3].read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
     text, table = paths[0].read_text(), paths[1].read_text()
     assert "| 3 | supported | supported | yes | **robust** | 9 of 9 readings | — |" in text
     assert "**undecided** (left out by (b) conserve eta 0.001" in text

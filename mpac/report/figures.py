@@ -188,6 +188,17 @@ def lambdas_figure(
     return fig
 
 
+def save_png(fig, path: Path) -> Path:
+    """Write ``fig`` whole as a PNG, atomically, with no software stamp (a rebuild is byte for
+    byte the same), and close it."""
+    path.parent.mkdir(parents=True, exist_ok=True)
+    tmp = path.with_name(f".{path.name}.tmp.png")
+    fig.savefig(tmp, dpi=100, metadata={"Software": None})
+    plt.close(fig)
+    tmp.replace(path)
+    return path
+
+
 def write_figure(fig, prefix: str | Path) -> list[Path]:
     """``prefix.pdf`` and ``prefix.png``; returns the paths written."""
     prefix = Path(prefix)

@@ -18,7 +18,7 @@ from typing import Any
 import numpy as np
 import pandas as pd
 
-from mpac.report.figures import ENV_TITLES, _band, plt
+from mpac.report.figures import ENV_TITLES, _band, plt, save_png
 from mpac.report.render import fmt, fmt_est
 from mpac.report.stats import Estimate
 
@@ -108,11 +108,7 @@ def figure(found: dict[str, Any], path: Path) -> Path:
         fontsize=10,
     )
     fig.tight_layout(rect=(0, 0, 1, 0.94))
-    tmp = path.with_name(f".{path.name}.tmp.png")
-    fig.savefig(tmp, dpi=100, metadata={"Software": None})
-    plt.close(fig)
-    tmp.replace(path)
-    return path
+    return save_png(fig, path)
 
 
 def _est(row: dict[str, Any], key: str, low: str, high: str, digits: int = 3) -> str:

@@ -102,7 +102,7 @@ from mpac.report.claims import (
     StaysZero,
     UsedThroughout,
 )
-from mpac.report.figures import curves_figure, lambdas_figure, plt, study_figure
+from mpac.report.figures import curves_figure, lambdas_figure, save_png, study_figure
 from mpac.report.readings import (
     BASE_ENV,
     CLAIM2_BY_CLAIM6,
@@ -1233,18 +1233,8 @@ def draw_figures(ctx: Context, out_dir: Path) -> list[Path]:
         num_envs = next((g.num_envs() for g in groups.values() if g.num_envs()), None)
         budget = describe_budget(sweep.budgets[scale], num_envs)
         fig = draw(sweep, groups, scale, budget, sweep.seeds[scale])
-        paths.append(_save_png(fig, out_dir / f"{name}.png"))
+        paths.append(save_png(fig, out_dir / f"{name}.png"))
     return paths
-
-
-def _save_png(fig, path: Path) -> Path:
-    """Write ``fig`` whole (no software stamp: a rebuild is byte for byte the same)."""
-    path.parent.mkdir(parents=True, exist_ok=True)
-    tmp = path.with_name(f".{path.name}.tmp.png")
-    fig.savefig(tmp, dpi=100, metadata={"Software": None})
-    plt.close(fig)
-    tmp.replace(path)
-    return path
 
 
 # --- the report ------------------------------------------------------------------------------
@@ -1367,7 +1357,7 @@ def make_report(
     figure_dir = out.parent / "reproduction"
     figures = draw_figures(ctx, figure_dir)
     if found is not None:
-        figures.append(_save_png(study_figure(found), figure_dir / "robustness.png"))
+        figures.append(save_png(study_figure(found), figure_dir / "robustness.png"))
     after = to_json(computed)
     written = []
     moved_text = ""

@@ -1,7 +1,8 @@
 """The robustness table, ``python -m mpac.report robustness`` (the workflow's ``robustness``
 target): the study of :func:`mpac.report.reproduction.study` (each claim re-evaluated under each
 reading of :mod:`mpac.report.readings`) from the runs there are, written as the report's section
-(``.md``), one line per claim and column (``.csv``) and every number (``.json``).
+(``.md``), one line per claim and column (``.csv``), every number (``.json``) and the claim x
+reading grid as a picture (``.png``, the figure of the report's section).
 """
 
 from __future__ import annotations
@@ -11,6 +12,7 @@ from pathlib import Path
 
 from mpac.plan.sweeps import REPRODUCTION
 from mpac.report import render
+from mpac.report.figures import save_png, study_figure
 from mpac.report.readings import STUDY, Study
 from mpac.report.reproduction import load_context, study, to_json
 
@@ -18,8 +20,8 @@ from mpac.report.reproduction import load_context, study, to_json
 
 
 def write(found: Study, prefix: str | Path) -> list[Path]:
-    """``prefix.md`` (the report's section), ``.csv`` (one row per claim and column) and
-    ``.json`` (every number); returns the paths."""
+    """``prefix.md`` (the report's section), ``.csv`` (one row per claim and column),
+    ``.json`` (every number) and ``.png`` (the claim x reading grid); returns the paths."""
     prefix = Path(prefix)
     prefix.parent.mkdir(parents=True, exist_ok=True)
     files = {
@@ -34,6 +36,7 @@ def write(found: Study, prefix: str | Path) -> list[Path]:
         tmp.write_text(text)
         tmp.replace(path)
         paths.append(path)
+    paths.append(save_png(study_figure(found), prefix.with_suffix(".png")))
     return paths
 
 

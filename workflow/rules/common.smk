@@ -256,9 +256,10 @@ def table_files(artefact="table1"):
 
 
 def study_files(artefact):
-    """The robustness table: .md (the report's section), .csv, .json (every number)."""
+    """The robustness table: .md (the report's section), .csv, .json (every number), .png (its
+    grid, for the HTML report)."""
     scale = artefact_scale(artefact)
-    return [f"{RESULTS}/{scale}/tables/{artefact}.{ext}" for ext in ("md", "csv", "json")]
+    return [f"{RESULTS}/{scale}/tables/{artefact}.{ext}" for ext in ("md", "csv", "json", "png")]
 
 
 def study_digest(artefact):
