@@ -768,8 +768,9 @@ def write_artefacts(results: Path, scale: str) -> None:
     (tables / "table1.tex").write_text("\\begin{tabular}{ll}\\end{tabular}\n")
     (tables / "table1.csv").write_text("game,ours_a2c_mean\nPong,-20.5\n")
     (tables / "table1.html").write_text(TABLE1_HTML)
-    for ext in ("md", "csv", "json"):  # the robustness table
+    for ext in ("md", "csv", "json"):  # the robustness table, and its grid
         (tables / f"robustness.{ext}").write_text("claim,column,verdict\n1,baseline,supported\n")
+    plt.imsave(tables / "robustness.png", [[0.0, 1.0], [1.0, 0.0]])
 
 
 def test_snakemakes_html_report_shows_the_figures_and_tables(tmp_path):
@@ -783,7 +784,7 @@ def test_snakemakes_html_report_shows_the_figures_and_tables(tmp_path):
     assert time.monotonic() - start < 60
     text = html.read_text()
     for name in [*load_sweeps(ROOT / "sweeps").sweeps, "ale_aggregate", "ale_aggregate-profile"]:
-        suffixes = {"table1": ("html", "md", "csv"), "robustness": ("md", "csv")}.get(
+        suffixes = {"table1": ("html", "md", "csv"), "robustness": ("md", "csv", "png")}.get(
             name, ("png",)
         )
         assert all(f"{name}.{suffix}" in text for suffix in suffixes), name
