@@ -476,21 +476,19 @@ def verdict_table(
 ) -> list[str]:
     """One row per claim; ``robustness``: what the robustness study found per claim
     (:func:`robustness_verdicts`), a column of its own where there is a study."""
-    if robustness is None:
-        return [
-            "| # | claim | verdict | parts that hold | why |",
-            "|---|---|---|---|---|",
-            *(
-                f"| {r.number} | {r.statement} | **{r.verdict}** | {parts_held(r)} | {why(r, c)} |"
-                for r, c in zip(results, claims, strict=True)
-            ),
-        ]
+    extra = " under our other readings |" if robustness is not None else ""
+
+    def study(r: ClaimResult) -> str:
+        if robustness is None:
+            return ""
+        return f" {robustness.get(r.number, 'not in the robustness study')} |"
+
     return [
-        "| # | claim | verdict | parts that hold | under our other readings | why |",
-        "|---|---|---|---|---|---|",
+        f"| # | claim | verdict | parts that hold |{extra} why |",
+        "|---|---|---|---|" + "---|" * bool(extra) + "---|",
         *(
-            f"| {r.number} | {r.statement} | **{r.verdict}** | {parts_held(r)} "
-            f"| {robustness.get(r.number, 'not in the robustness study')} | {why(r, c)} |"
+            f"| {r.number} | {r.statement} | **{r.verdict}** | {parts_held(r)} |{study(r)}"
+            f" {why(r, c)} |"
             for r, c in zip(results, claims, strict=True)
         ),
     ]
