@@ -630,6 +630,14 @@ def test_the_ale_peer_check_waits_for_its_runs_and_checks_learning_paired(cache,
     assert "ours on pendulum: learned (weak evidence: Wilcoxon p = 0.062)" in render.peer_block(
         pendulum
     )
+    # at its floor, 2 / 2^n (above 0.05 up to n = 5), the p says that every seed improved
+    for c in pendulum["envs"][0]["learned"]:
+        five = dataclasses.replace(c.paired.diff, n=5)
+        c.paired = dataclasses.replace(c.paired, p=2 / 2**5, diff=five)
+    text = render.peer_block(pendulum)
+    floor = "learned (all 5 seeds ended above their step 0; Wilcoxon p = 0.062, its floor)"
+    assert f"ours on pendulum: {floor}" in text
+    assert text.count("cannot go below 2 / 2^5 = 0.062, which is above 0.05") == 1
     results = tmp_path / "results"
     shutil.copytree(cache, results)
     shutil.rmtree(results / "medium" / "runs" / "seaquest" / "sb3-a2c" / "seed0")

@@ -497,6 +497,23 @@ def verdict_table(
 # --- the peer check -----------------------------------------------------------------------------
 
 
+def at_p_floor(c: Compared) -> bool:
+    """A weak paired result whose exact two-sided Wilcoxon p is at its floor, 2 / 2^n: every
+    seed moved the same way, and the weakness is the seed count, not the runs."""
+    return weak(c) and math.isclose(c.paired.p, 2 / 2**c.paired.n)
+
+
+def learned_caveat(c: Compared) -> str:
+    """Why a "learned" (or its opposite) is weak evidence, where it is."""
+    if not weak(c):
+        return ""
+    p = fmt_p(c.paired.p)
+    if at_p_floor(c):
+        side = "above" if c.relation == BETTER else "below"
+        return f" (all {c.paired.n} seeds ended {side} their step 0; Wilcoxon p = {p}, its floor)"
+    return f" (weak evidence: Wilcoxon p = {p})"
+
+
 def peer_block(check: dict[str, Any]) -> str:
     rows, verdicts, idle, waiting = [], [], [], []
     for e in check["envs"]:
@@ -511,10 +528,17 @@ def peer_block(check: dict[str, Any]) -> str:
     learned = [
         f"{who} on {e['env']}: "
         + ("learned" if c.relation == "better" else "did not learn measurably")
-        + (f" (weak evidence: Wilcoxon p = {fmt_p(c.paired.p)})" if weak(c) else "")
+        + learned_caveat(c)
         for e in check["envs"]
         for who, c in zip(("ours", "SB3"), e["learned"], strict=False)
     ]
+    floors = sorted({c.paired.n for e in check["envs"] for c in e["learned"] if at_p_floor(c)})
+    floor_note = "".join(
+        f" At n = {n} an exact two-sided Wilcoxon p cannot go below 2 / 2^{n} = {2 / 2**n:.2g},"
+        " which is above 0.05: by the report's rule such a result counts as weak evidence, "
+        "however large the gains."
+        for n in floors
+    )
     caveat = (
         f" On {', '.join(idle)} at least one learner did not learn measurably at this "
         "budget (final against step-0 evaluations), so there the check can only show that "
@@ -553,6 +577,7 @@ def peer_block(check: dict[str, Any]) -> str:
             "Did each learner learn (final against step-0 evaluations, paired by run): "
             + "; ".join(learned)
             + "."
+            + floor_note
             + caveat
             + precision_note,
         ]
