@@ -527,7 +527,7 @@ def peer_block(check: dict[str, Any]) -> str:
             idle.append(e["env"])
     learned = [
         f"{who} on {e['env']}: "
-        + ("learned" if c.relation == "better" else "did not learn measurably")
+        + ("learned" if c.relation == BETTER else "did not learn measurably")
         + learned_caveat(c)
         for e in check["envs"]
         for who, c in zip(("ours", "SB3"), e["learned"], strict=False)
@@ -536,7 +536,7 @@ def peer_block(check: dict[str, Any]) -> str:
     floor_note = "".join(
         f" At n = {n} an exact two-sided Wilcoxon p cannot go below 2 / 2^{n} = {2 / 2**n:.2g},"
         " which is above 0.05: by the report's rule such a result counts as weak evidence, "
-        "however large the gains."
+        "however large the differences."
         for n in floors
     )
     caveat = (
