@@ -2,6 +2,10 @@
 
 from __future__ import annotations
 
+import functools
+import platform
+import re
+from collections.abc import Callable
 from pathlib import Path
 
 import pandas as pd
@@ -24,3 +28,39 @@ def run_training(run_dir: Path, *overrides: str) -> pd.DataFrame:
     cfg = compose_config([*overrides, f"run_dir={run_dir}", "progress=none"])
     train(cfg)
     return pd.read_csv(run_dir / "metrics.csv")
+
+
+def cpu_kind() -> str:
+    """The CPU's vendor and the SIMD level torch dispatches to, e.g. ``GenuineIntel_AVX512``.
+
+    A float's last bits depend on them as well as on the code (torch's vector kernels, the BLAS
+    and numpy's math each pick code paths by CPU), and a few thousand steps of RL turn those bits
+    into visibly different curves: a Pendulum A2C return pinned on an Intel AVX-512 machine came
+    out 21 lower on an AMD AVX2 one. So curves are pinned per CPU kind."""
+    vendor = platform.machine() or "unknown"
+    try:
+        for line in Path("/proc/cpuinfo").read_text().splitlines():
+            if line.startswith("vendor_id"):
+                vendor = line.split(":", 1)[1].strip()
+                break
+    except OSError:
+        pass
+    return re.sub(r"\W", "_", f"{vendor}_{torch.backends.cpu.get_cpu_capability()}")
+
+
+@pytest.fixture
+def pinned_curves(request, num_regression, original_datadir) -> Callable[..., None]:
+    """``num_regression.check`` against the curves pinned for this CPU kind (see ``cpu_kind``).
+
+    Where none are pinned for it, the test is skipped before it trains, naming the command that
+    pins them (``--force-regen`` writes the file, which is then committed)."""
+    test_name = re.sub(r"\W", "_", request.node.name)  # as pytest-regressions names its files
+    basename = f"{test_name.rstrip('_')}_{cpu_kind()}"
+    forced = request.config.getoption("force_regen") or request.config.getoption("regen_all")
+    if not (original_datadir / f"{basename}.csv").exists() and not forced:
+        pytest.skip(
+            f"no curves pinned for this CPU ({cpu_kind()}): pin them with "
+            f"`python -m pytest {request.node.path.name} --force-regen` and commit "
+            f"{original_datadir.name}/{basename}.csv"
+        )
+    return functools.partial(num_regression.check, basename=basename)

@@ -238,7 +238,7 @@ TOLERANCES = {"eval_return_mean": {"atol": 1e-3, "rtol": 1e-6}, "lambda": {"atol
 PREFERENCES = ("entropy", "conserve", "reference", "gail")
 
 
-def test_pendulum_mpac_with_all_four_preferences_is_pinned(tmp_path, num_regression):
+def test_pendulum_mpac_with_all_four_preferences_is_pinned(tmp_path, pinned_curves):
     demos = write_demos(tmp_path, 1000)
     metrics = run_training(
         tmp_path / "run", "env=pendulum", "algo=mpac", f"preferences=[{','.join(PREFERENCES)}]",
@@ -253,4 +253,4 @@ def test_pendulum_mpac_with_all_four_preferences_is_pinned(tmp_path, num_regress
     columns += [f"{c}/{k}" for k in PREFERENCES for c in ("lambda", "violation")]
     curves = {c: metrics[c].fillna(-1.0).to_numpy() for c in columns}
     tolerances = {c: TOLERANCES[c.split("/")[0]] for c in columns}
-    num_regression.check(curves, tolerances=tolerances)
+    pinned_curves(curves, tolerances=tolerances)

@@ -1,8 +1,10 @@
 """Pinned learning curves of short fixed-seed runs (pytest-regressions).
 
-The runs are deterministic on CPU, so the tolerances are tight: they catch any change to the
-algorithm, the envs or the seeding. Regenerate with ``pytest tests/test_regression.py
---force-regen`` after an intended change and say why in the commit.
+The runs are deterministic on a given CPU, so the tolerances are tight: they catch any change to
+the algorithm, the envs or the seeding. Their last bits also depend on the CPU's kind (vendor and
+SIMD level), so the curves are pinned per kind (``tests.conftest.cpu_kind``), and a kind with no
+pinned curves skips. Regenerate with ``pytest tests/test_regression.py --force-regen`` after an
+intended change, on every kind pinned, and say why in the commit.
 """
 
 import pytest
@@ -15,7 +17,7 @@ TOLERANCES = {"eval_return_mean": {"atol": 1e-3, "rtol": 1e-6}, "lambda": {"atol
 
 @pytest.mark.parametrize("env", ["acrobot", "pendulum"])
 @pytest.mark.parametrize("algo", ["a2c", "mpac"])
-def test_learning_curve_is_pinned(env, algo, tmp_path, num_regression):
+def test_learning_curve_is_pinned(env, algo, tmp_path, pinned_curves):
     metrics = run_training(
         tmp_path, f"env={env}", f"algo={algo}", "seed=0", "budget.epochs=3",
         "budget.steps_per_epoch=1000", "budget.eval_episodes=3",
@@ -25,4 +27,4 @@ def test_learning_curve_is_pinned(env, algo, tmp_path, num_regression):
         assert {"lambda/entropy", "lambda/conserve"} <= set(columns)
     curves = {c: metrics[c].to_numpy() for c in columns}
     tolerances = {c: TOLERANCES["lambda" if c.startswith("lambda/") else c] for c in columns}
-    num_regression.check(curves, tolerances=tolerances)
+    pinned_curves(curves, tolerances=tolerances)
