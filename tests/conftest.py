@@ -55,11 +55,12 @@ def pinned_curves(request, num_regression, original_datadir) -> Callable[..., No
     Where none are pinned for it, the test is skipped before it trains, naming the command that
     pins them (``--force-regen`` writes the file, which is then committed)."""
     test_name = re.sub(r"\W", "_", request.node.name)  # as pytest-regressions names its files
-    basename = f"{test_name.rstrip('_')}_{cpu_kind()}"
+    kind = cpu_kind()
+    basename = f"{test_name.rstrip('_')}_{kind}"
     forced = request.config.getoption("force_regen") or request.config.getoption("regen_all")
     if not (original_datadir / f"{basename}.csv").exists() and not forced:
         pytest.skip(
-            f"no curves pinned for this CPU ({cpu_kind()}): pin them with "
+            f"no curves pinned for this CPU ({kind}): pin them with "
             f"`python -m pytest {request.node.path.name} --force-regen` and commit "
             f"{original_datadir.name}/{basename}.csv"
         )
