@@ -3,8 +3,11 @@
 from __future__ import annotations
 
 import functools
+import os
 import platform
 import re
+import shutil
+import tempfile
 from collections.abc import Callable
 from pathlib import Path
 
@@ -13,9 +16,21 @@ import pytest
 import torch
 
 from mpac.config import compose_config
+from mpac.plan.check import CACHE_DIR_VARIABLE
 from mpac.train import train
 
 TIMING_COLUMNS = ["wall_s", "sps"]
+
+
+def pytest_configure(config) -> None:
+    """One cache of plan-time variant checks (mpac/plan/check.py) for the whole session, its
+    xdist workers included (they inherit the environment), and not the user's own: the tests'
+    clones and copies share its verdicts, as a user's checkouts do. CI sets its own."""
+    if os.environ.get(CACHE_DIR_VARIABLE):
+        return
+    folder = tempfile.mkdtemp(prefix="mpac-cache-")
+    os.environ[CACHE_DIR_VARIABLE] = folder
+    config.add_cleanup(lambda: shutil.rmtree(folder, ignore_errors=True))
 
 
 @pytest.fixture(autouse=True)

@@ -11,6 +11,7 @@ reference of CI's cluster step (``.ci/cluster``).
 from __future__ import annotations
 
 import base64
+import json
 import os
 import re
 import shutil
@@ -32,7 +33,6 @@ ROOT = Path(__file__).resolve().parent.parent
 SNAKEMAKE = [sys.executable, "-m", "snakemake"]
 ATARI = ["ms_pacman", "beam_rider", "breakout", "pong", "seaquest", "space_invaders", "qbert"]
 TRAIN_RULES = ("train", "expert", "demos")
-VARIANT_CHECKS = ".snakemake/mpac/variant-checks.json"  # check_variants' cache (common.smk)
 WILDCARDS = re.compile(r"wildcards: scale=(\w+), env=(\w+), variant=([\w-]+), seed=(\d+)")
 
 
@@ -314,6 +314,59 @@ def test_slurm_profile_gives_each_rule_its_resources(tmp_path):
 def test_lint_is_clean():
     out = snakemake("--lint")
     assert "Congratulations, your workflow is in a good condition" in out.stdout + out.stderr
+
+
+def test_planning_leaves_the_figure_and_statistics_libraries_unloaded():
+    """Every snakemake call parses the workflow (each job of a cluster run too): it loads what
+    planning needs, not the report's plotting and statistics stacks, seconds of each parse."""
+    out = subprocess.run(
+        [*SNAKEMAKE[:1], "-X", "importtime", *SNAKEMAKE[1:], "-n", "table1", "--quiet"],
+        cwd=ROOT, capture_output=True, text=True,
+    )  # fmt: skip
+    assert out.returncode == 0, out.stderr[-3000:]
+    loaded = {line.rsplit("|", 1)[-1].strip() for line in out.stderr.splitlines()
+              if line.startswith("import time:")}  # fmt: skip
+    assert "mpac.plan.check" in loaded  # the check reads the output it means to
+    assert not {"matplotlib", "scipy", "rliable"} & loaded
+
+
+def test_variant_checks_are_shared_by_checkouts_and_keyed_by_the_code(tmp_path, monkeypatch):
+    """A second checkout of the same code composes nothing; other numerics or other check rules
+    compose again; the file keeps the most recent versions only, and a broken one is remade."""
+    from mpac.plan import check
+
+    whole = load_sweeps(ROOT / "sweeps")
+    plan_ = whole.without({name: "left out" for name in whole.sweeps if name != "fig1b"})
+    composed: list[list[str]] = []
+    monkeypatch.setattr(
+        check, "_compose", lambda o: composed.append(o) or {"error": None, "warnings": []}
+    )
+    version = ["v0"]
+    monkeypatch.setattr(check, "numerics_version", lambda: version[0])
+    cache = tmp_path / "cache" / "variant-checks.json"
+
+    def checked() -> int:
+        before = len(composed)
+        assert check.check_variants(plan_, lambda name: "paper", cache) == ({}, [])
+        return len(composed) - before
+
+    first = checked()
+    assert first == len({tuple(o) for o in composed}) > 0  # each variant on each env, once
+    assert checked() == 0  # another checkout, the same code: the same file answers
+    later = [f"v{i}" for i in range(1, check.KEPT_VERSIONS + 1)]
+    for newer in later:
+        version[0] = newer
+        assert checked() == first
+    assert list(json.loads(cache.read_text())) == later  # v0 dropped, the most recent last
+    monkeypatch.setattr(check, "_SOURCE", "other rules")
+    assert checked() == first
+    cache.write_text("{half written")
+    assert checked() == first and json.loads(cache.read_text())
+    cache = tmp_path / "a file" / "variant-checks.json"
+    cache.parent.write_text("")  # a cache folder that cannot be made: it plans all the same
+    assert checked() == first and checked() == first
+    monkeypatch.setenv(check.CACHE_DIR_VARIABLE, str(tmp_path / "elsewhere"))
+    assert check.variant_checks_file() == tmp_path / "elsewhere" / "variant-checks.json"
 
 
 # -- the cache -----------------------------------------------------------------------------------
@@ -696,12 +749,6 @@ def working_tree_copy(dest: Path) -> Path:
             continue
         (dest / name).parent.mkdir(parents=True, exist_ok=True)
         shutil.copy2(ROOT / name, dest / name)
-    # The plan-time variant checks already made here (a few seconds of Hydra per copy): keyed by
-    # the numerics version and the overrides, so a copy with other code makes its own.
-    checks = ROOT / VARIANT_CHECKS
-    if checks.exists():
-        (dest / VARIANT_CHECKS).parent.mkdir(parents=True, exist_ok=True)
-        shutil.copy2(checks, dest / VARIANT_CHECKS)
     return dest
 
 

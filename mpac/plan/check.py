@@ -6,9 +6,12 @@
 gives), so a misspelt override (``preferences.conserv.eta``) refuses the sweep at planning,
 before Snakemake deletes or runs anything. It also warns where a threshold cannot bind.
 
-Composing takes a tenth of a second per variant and env, so the verdicts are cached in a JSON
-file keyed by the overrides and the numerics version (which covers ``mpac/conf/`` and
-``mpac/config.py``): a plan on an unchanged checkout composes nothing.
+Composing takes about half a second per variant and env (two Hydra composes; on a 2-core AMD
+EPYC the 64 of a plan at one scale took 32 CPU s), so the verdicts are cached
+(:func:`variant_checks_file`) keyed by what decides them: the overrides, the numerics version
+(which covers ``mpac/conf/``, ``mpac/config.py`` and the libraries) and this module's own
+source. The cache is per user, not per checkout: a plan on an unchanged checkout composes
+nothing, and neither does the first plan of a fresh clone of code already checked.
 """
 
 from __future__ import annotations
@@ -21,7 +24,7 @@ import os
 import sys
 from collections import Counter
 from collections.abc import Callable, Iterator
-from contextlib import contextmanager
+from contextlib import contextmanager, suppress
 from pathlib import Path
 from typing import Any
 
@@ -30,6 +33,9 @@ from mpac.numerics import numerics_libraries, numerics_version
 from mpac.plan.sweeps import Cell, Plan, SweepError, parse_seeds, train_overrides
 
 PLACEHOLDER_DEMOS = "demos.npz"  # composing reads no file; the path's value is not checked here
+CACHE_DIR_VARIABLE = "MPAC_CACHE_DIR"  # where the verdicts are kept, if set (CI and tests set it)
+KEPT_VERSIONS = 8  # numerics versions whose verdicts the cache keeps, the most recent
+_SOURCE = hashlib.sha256(Path(__file__).read_bytes()).hexdigest()[:12]  # this module's rules
 
 
 def check_config(config: dict[str, Any], schema: dict[str, Any]) -> str | None:
@@ -60,9 +66,47 @@ def check_config(config: dict[str, Any], schema: dict[str, Any]) -> str | None:
     return None
 
 
+def variant_checks_file() -> Path:
+    """``$MPAC_CACHE_DIR``, else ``$XDG_CACHE_HOME/mpac``, else ``~/.cache/mpac``, then
+    ``variant-checks.json``: one file for every checkout of this user (the keys say which code
+    a verdict is of, so clones and copies share it)."""
+    folder = os.environ.get(CACHE_DIR_VARIABLE)
+    if not folder:
+        folder = Path(os.environ.get("XDG_CACHE_HOME") or Path.home() / ".cache") / "mpac"
+    return Path(folder) / "variant-checks.json"
+
+
 def _key(overrides: list[str]) -> str:
-    text = json.dumps([numerics_version(), overrides])
+    text = json.dumps([_SOURCE, overrides])
     return hashlib.sha256(text.encode()).hexdigest()[:20]
+
+
+def _read_cache(cache_file: Path) -> dict[str, dict[str, dict]]:
+    """``{numerics version: {key: verdict}}``, oldest version first; {} if absent or unreadable."""
+    try:
+        cache = json.loads(cache_file.read_text())
+    except (OSError, ValueError):
+        return {}
+    if not isinstance(cache, dict) or not all(isinstance(v, dict) for v in cache.values()):
+        return {}  # not this layout: start anew
+    return cache
+
+
+def _write_cache(cache_file: Path, cache: dict[str, dict[str, dict]], version: str) -> None:
+    """Save with ``version`` the most recent and only :data:`KEPT_VERSIONS` kept. Atomic: cluster
+    jobs and other checkouts parse the workflow at once and read the file while it is written;
+    of two plans writing at once one's new verdicts may be lost, and are composed again later."""
+    ordered = {v: entries for v, entries in cache.items() if v != version}
+    ordered[version] = cache.get(version, {})
+    kept = dict(list(ordered.items())[-KEPT_VERSIONS:])
+    partial = cache_file.with_name(f"{cache_file.name}.{os.getpid()}.tmp")
+    try:
+        cache_file.parent.mkdir(parents=True, exist_ok=True)
+        partial.write_text(json.dumps(kept, indent=0))
+        partial.replace(cache_file)
+    except OSError:  # a read-only home: plan without a cache, as correct and only slower
+        with suppress(OSError):
+            partial.unlink(missing_ok=True)
 
 
 def _action_count(cfg: Any) -> int:
@@ -131,17 +175,17 @@ def entropy_bound(cfg: Any) -> tuple[float, int] | None:
 
 
 def check_variants(
-    plan: Plan, scale_of: Callable[[str], str], cache_file: str | Path
+    plan: Plan, scale_of: Callable[[str], str], cache_file: str | Path | None = None
 ) -> tuple[dict[str, str], list[str]]:
     """``({artefact: one-line error}, [warning lines])`` over every sweep of ``plan``.
 
     ``scale_of(artefact)`` is the scale the workflow makes it at (budgets differ, keys do not).
+    The verdicts are cached in ``cache_file`` (default: :func:`variant_checks_file`).
     """
-    cache_file = Path(cache_file)
-    try:
-        cache = json.loads(cache_file.read_text())
-    except (OSError, ValueError):
-        cache = {}
+    cache_file = Path(cache_file) if cache_file is not None else variant_checks_file()
+    version = numerics_version()
+    stored = _read_cache(cache_file)
+    cache = stored.get(version, {})
     errors: dict[str, str] = {}
     warnings: list[str] = []
     new: dict[str, dict] = {}
@@ -161,11 +205,9 @@ def check_variants(
                     errors[name] = f"{where}: {verdict['error']}"
                 warnings += [f"{where}: {w}" for w in verdict["warnings"]]
     if new:
-        cache_file.parent.mkdir(parents=True, exist_ok=True)
-        # atomic: cluster jobs parse the workflow at once and read the file while it is written
-        partial = cache_file.with_name(f"{cache_file.name}.{os.getpid()}.tmp")
-        partial.write_text(json.dumps({**cache, **new}, indent=0, sort_keys=True))
-        partial.replace(cache_file)
+        stored = _read_cache(cache_file)  # again: another plan may have written since
+        stored[version] = {**stored.get(version, {}), **cache, **new}
+        _write_cache(cache_file, stored, version)
     return errors, sorted(set(warnings))
 
 

@@ -22,7 +22,6 @@ import numpy as np
 import pandas as pd
 
 from mpac.plan.sweeps import SweepError
-from mpac.report.figures import write_figure
 from mpac.report.runs import RunSet, left_out_notes, seeds_text
 
 ARTEFACT = "ale_aggregate"
@@ -127,8 +126,12 @@ def _footer(fig, text: str) -> None:
 
 def ale_aggregate_figures(agg: Aggregate, scale: str, budget: str, out: str | Path) -> list[Path]:
     """``out.png/.pdf`` (interval estimates) and ``out-profile.png/.pdf`` (performance profile)."""
+    # here, not at the top: the workflow imports this module for ARTEFACT and SWEEP on every
+    # parse, and the figure libraries cost seconds there
     import matplotlib.pyplot as plt
     from rliable import plot_utils
+
+    from mpac.report.figures import write_figure
 
     scores = {agg.labels[v]: s for v, s in agg.scores.items() if len(s)}
     if not scores:

@@ -26,9 +26,7 @@ SCALE = config["scale"]
 # would compose them (mpac/plan/check.py): its targets refuse with that line, before anything is
 # deleted or run, and the other sweeps plan as usual.
 PLAN = load_sweeps(config["sweeps"], user=True, keep_broken=True)
-_errors, _warnings = check_variants(
-    PLAN, lambda name: PLAN.scale_of(name, SCALE), ".snakemake/mpac/variant-checks.json"
-)
+_errors, _warnings = check_variants(PLAN, lambda name: PLAN.scale_of(name, SCALE))
 PLAN = PLAN.without(_errors)
 for _line in _warnings:
     print(f"warning: {_line}", file=sys.stderr)
@@ -266,9 +264,11 @@ def study_digest(artefact):
     """What the robustness table reads beyond its own runs: the run files of the baselines'
     sweeps that are there (a param, so that a changed or a new baseline run remakes it; not an
     input, so that `robustness` plans no baseline training)."""
-    from mpac.report.readings import studied_artefacts
 
     def made_from(wildcards):
+        # here, when a plan holds the study, not on every parse (the claims pull in scipy)
+        from mpac.report.readings import studied_artefacts
+
         scale = artefact_scale(artefact)  # mpac.report reads the baselines at the study's scale
         read = [a for a in studied_artefacts() if a in PLAN.sweeps]
         files = [f"{layout.run_dir(RESULTS, scale, c.env, c.variant.id, c.seed)}/{name}"
