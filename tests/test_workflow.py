@@ -847,6 +847,12 @@ def test_every_artefact_has_a_caption():
         assert (captions / f"{name}.rst").read_text().strip(), name
 
 
+# The end-to-end smoke run's seeds: each sweep's smoke seeds (0-2; 0 for the robustness study)
+# unless set. CI sets 0-1: two seeds take every code path that three do (each interval, each
+# table and figure) in three quarters of the jobs, the ALE ones being 25 s each on an AVX2 CPU.
+SMOKE_SEEDS = os.environ.get("MPAC_SMOKE_SEEDS") or None
+
+
 @pytest.mark.slow
 @pytest.mark.skipif(
     os.environ.get("MPAC_SMOKE_E2E") != "1", reason="trains every smoke cell; set MPAC_SMOKE_E2E=1"
@@ -854,9 +860,13 @@ def test_every_artefact_has_a_caption():
 def test_smoke_scale_makes_every_artefact_and_a_fresh_clone_reuses_the_runs(tmp_path):
     """`snakemake --cores 2 all --config scale=smoke` on a copy of the tree, then a git clone."""
     work = working_tree_copy(tmp_path / "work")
+    seeds = {} if SMOKE_SEEDS is None else {"seeds": SMOKE_SEEDS}
+    config = [f"{key}={value}" for key, value in {"scale": "smoke", **seeds}.items()]
+    n_seeds = 3 if SMOKE_SEEDS is None else len(parse_seeds(SMOKE_SEEDS))  # Table 1's
     started = time.perf_counter()
-    snakemake("--cores", "2", "all", "--config", "scale=smoke", cwd=work)
+    made = snakemake("--cores", "2", "all", "--config", *config, cwd=work)
     elapsed = time.perf_counter() - started
+    runs_made = re.findall(r"^(?:local)?rule (?:train|expert):", made.stdout + made.stderr, re.M)
     print(f"smoke all: {elapsed:.0f} s")
     for name in ("table1.md", "table1.tex", "table1.csv"):
         text = (work / "results" / "smoke" / "tables" / name).read_text()
@@ -865,8 +875,8 @@ def test_smoke_scale_makes_every_artefact_and_a_fresh_clone_reuses_the_runs(tmp_
         for ext in ("pdf", "png"):
             assert (work / "results" / "smoke" / "figures" / f"{fig}.{ext}").stat().st_size > 5000
     table = (work / "results" / "smoke" / "tables" / "table1.md").read_text()
-    assert table.count("(n=3)") == 14 and "left out" not in table
-    counts, _ = plan(["all"], work / "results", scale="smoke")
+    assert table.count(f"(n={n_seeds})") == 14 and "left out" not in table
+    counts, _ = plan(["all"], work / "results", scale="smoke", **seeds)
     assert counts == Counter()  # everything is made: nothing to do
     keep = os.environ.get("MPAC_SMOKE_KEEP_RESULTS")
     if keep:  # CI's cluster step compares its SLURM runs with these (tests/test_slurm_cluster.py)
@@ -879,10 +889,11 @@ def test_smoke_scale_makes_every_artefact_and_a_fresh_clone_reuses_the_runs(tmp_
         ["git", "ls-files", "results"], cwd=work, capture_output=True, text=True, check=True
     ).stdout.split()
     assert not [f for f in committed if f.endswith(".pt") or "/demos/" in f or "/logs/" in f]
-    assert len([f for f in committed if f.endswith("/summary.json")]) >= 72
+    # every run trained (and expert) is committed, each with its summary
+    assert len([f for f in committed if f.endswith("/summary.json")]) == len(runs_made) > 70
     clone = tmp_path / "clone"
     subprocess.run(["git", "clone", "-q", str(work), str(clone)], check=True)
-    out = snakemake("-n", "all", "--config", "scale=smoke", cwd=clone)
+    out = snakemake("-n", "all", "--config", *config, cwd=clone)
     text = out.stdout + out.stderr
     for rule in TRAIN_RULES:
         assert f"rule {rule}:" not in text, text[-3000:]
