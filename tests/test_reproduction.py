@@ -789,3 +789,18 @@ def test_a_part_text_reads_its_own_numbers_before_any_run_is_read():
     assert rep.template_text(odd) == "{unknown:.0%} of epochs"
     texts = [t for c in claims_data.CLAIMS for t in rep.part_texts(c, [])]
     assert not any("min_share" in t for t in texts)
+
+
+def test_the_report_names_the_runs_resumed_from_a_checkpoint(cache, tmp_path):
+    import shutil
+
+    results = tmp_path / "results"
+    shutil.copytree(cache, results)
+    assert rep.resumed_runs(rep.load_context(results, SWEEPS, PUBLISHED)) == "none"
+    for seed in (3, 1):
+        path = results / "paper" / "runs" / "pendulum" / "a2c" / f"seed{seed}" / "summary.json"
+        path.write_text(json.dumps({**json.loads(path.read_text()), "resumed": True}))
+    # a2c on pendulum at paper scale is read by several artefacts: each run counts once
+    assert rep.resumed_runs(rep.load_context(results, SWEEPS, PUBLISHED)) == (
+        "2: `paper/pendulum/a2c` seeds 1,3"
+    )

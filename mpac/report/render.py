@@ -618,6 +618,7 @@ def page(
     experts: str,
     inventory: str,
     versions: str,
+    resumed: str = "none",
     numerics: str | None = None,
     paired_error: dict[int, float] | None = None,
     moved: str = "",
@@ -717,6 +718,9 @@ def page(
         "",
         f"Code versions of the runs (commit, number of runs; `-dirty`: the checkout had "
         f"uncommitted changes): {versions}.",
+        "Runs that continued from their checkpoint after a stop (`resumed` in `summary.json`; "
+        "on ALE, whose emulators have no snapshot, a statistically equivalent continuation, not "
+        f"the identical run: paper/CHOICES.md, *Seeds*): {resumed}.",
         *(
             [
                 f"Every run read was made at numerics version `{numerics}` (`mpac.numerics`: a "

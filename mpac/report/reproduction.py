@@ -1221,6 +1221,24 @@ def code_versions(ctx: Context) -> str:
     return ", ".join(f"`{v}` ({n})" for v, n in sorted(versions.items())) or "none"
 
 
+def resumed_runs(ctx: Context) -> str:
+    """The runs that continued from a checkpoint after a stop (``resumed`` in their summary),
+    as ``scale/env/variant`` with their seeds."""
+    seeds: dict[str, set[int]] = {}
+    for groups in ctx.runsets.values():
+        for g in groups.values():
+            for r in g.runs.values():
+                if r.summary.get("resumed"):
+                    variant, env, scale = r.path.parent, r.path.parent.parent, r.path.parents[3]
+                    seeds.setdefault(f"{scale.name}/{env.name}/{variant.name}", set()).add(r.seed)
+    total = sum(len(s) for s in seeds.values())
+    listed = "; ".join(
+        f"`{k}` seed{'s' if len(v) > 1 else ''} {','.join(map(str, sorted(v)))}"
+        for k, v in sorted(seeds.items())
+    )
+    return f"{total}: {listed}" if total else "none"
+
+
 def draw_figures(ctx: Context, out_dir: Path) -> list[Path]:
     out_dir.mkdir(parents=True, exist_ok=True)
     paths = []
@@ -1275,6 +1293,7 @@ def report_text(
         experts=experts(ctx),
         inventory=inventory(ctx),
         versions=code_versions(ctx),
+        resumed=resumed_runs(ctx),
         numerics=ctx.numerics,
         paired_error={n: false_positive_rate("paired", n) for n in (MIN_SEEDS, 10)},
         moved=moved_section,
