@@ -21,6 +21,11 @@ folder of local-executor runs of this commit (CI: the end-to-end smoke step's, k
 ``MPAC_SMOKE_KEEP_RESULTS``): then its runs of the planned cells are copied into the clone, which
 only aggregates them into the table (the reuse of committed runs that step checks).
 
+``MPAC_CLUSTER_TRAIN=N`` (with a reference) has SLURM train only N of the planned runs, the first
+N in path order (at least 2: one to cancel, one to finish beside it); the others are copied from
+the reference into the SLURM clone first, so its plan must leave them alone. CI: 4 (a queue on the
+2-CPU node, a2c and M-PAC, about 150 s less than all 14 on a 2-core AVX2 machine).
+
 Everything runs in fresh ``git clone``s in a temp dir, so the repository's results stay as they
 are. ``MPAC_CLUSTER_WORKTREE=1`` copies uncommitted changes into the clones (to try them out).
 """
@@ -55,6 +60,7 @@ SCALE = "smoke"
 TRAIN_RULE = "train"  # workflow/rules/train.smk
 PROFILE = "profiles/slurm-local-test"
 SEEDS = os.environ.get("MPAC_CLUSTER_SEEDS", "0")
+TRAIN_ON_SLURM = os.environ.get("MPAC_CLUSTER_TRAIN")  # how many runs SLURM trains; None: all
 TARGET = ["table1", "--config", f"scale={SCALE}", f"seeds={SEEDS}"]
 TIMING_COLUMNS = {"wall_s", "sps"}  # metrics.csv columns that depend on the machine's load
 RUN_STABLE_KEYS = (
@@ -222,6 +228,16 @@ def table_csv(workdir: Path) -> list[dict]:
         return list(csv.DictReader(f))
 
 
+def slurm_trains(runs: list[Path]) -> list[Path]:
+    """The runs SLURM is to train (``MPAC_CLUSTER_TRAIN``): the first N, else all."""
+    if TRAIN_ON_SLURM is None:
+        return runs
+    n = int(TRAIN_ON_SLURM)
+    assert n >= 2, f"MPAC_CLUSTER_TRAIN={n}: at least 2 (one is cancelled)"
+    assert os.environ.get("MPAC_CLUSTER_REFERENCE"), "MPAC_CLUSTER_TRAIN needs a reference"
+    return runs[:n]
+
+
 def reuse_reference_runs(ref: Path, runs: list[Path]) -> int:
     """Copy the runs ``MPAC_CLUSTER_REFERENCE`` (a results folder, local executor, this commit)
     has of the planned cells into the reference clone; return how many. The clone's workflow
@@ -255,6 +271,11 @@ def test_table1_on_slurm_survives_a_cancelled_job(slurm_env, tmp_path):
     env = workflow_env(slurm_env, work)
     expected = expected_runs(work, env)
     log(f"{len(expected)} training runs planned at scale {SCALE}")
+    on_slurm = slurm_trains(expected)
+    if on_slurm != expected:  # the rest come from the reference, as committed runs would
+        rest = [run.relative_to(work) for run in expected if run not in on_slurm]
+        assert reuse_reference_runs(work, rest) == len(rest), "the reference lacks runs"
+        log(f"{len(rest)} copied from the reference; SLURM trains {len(on_slurm)}")
 
     # --- 1. the workflow on SLURM; one running training job cancelled midway -----------------
     cmd = snakemake("--workflow-profile", PROFILE)
@@ -271,6 +292,9 @@ def test_table1_on_slurm_survives_a_cancelled_job(slurm_env, tmp_path):
     pass1_s = time.monotonic() - started
     text1 = log1.read_text()
     log(f"pass 1 (cancel {job_id}): rc={rc1} in {pass1_s:.0f} s")
+    submitted = sum(line.startswith(f"rule {TRAIN_RULE}:") for line in text1.splitlines())
+    assert submitted == len(on_slurm), f"SLURM was given {submitted} runs, not {len(on_slurm)}"
+    assert cancelled in on_slurm
     assert rc1 != 0, f"snakemake did not report the cancelled job:\n{text1[-3000:]}"
     assert f"SLURM-job '{job_id}' failed" in text1 and "CANCELLED" in text1, text1[-3000:]
     assert not (cancelled / "summary.json").exists(), "a cancelled run published a result"
