@@ -24,7 +24,8 @@ only aggregates them into the table (the reuse of committed runs that step check
 ``MPAC_CLUSTER_TRAIN=N`` (with a reference) has SLURM train only N of the planned runs, the first
 N in path order (at least 2: one to cancel, one to finish beside it); the others are copied from
 the reference into the SLURM clone first, so its plan must leave them alone. CI: 4 (a queue on the
-2-CPU node, a2c and M-PAC, about 150 s less than all 14 on a 2-core AVX2 machine).
+2-CPU node, a2c and M-PAC): 248 s against 501 s for all 14, back to back on a 2-core AVX2
+machine beside two training runs.
 
 Everything runs in fresh ``git clone``s in a temp dir, so the repository's results stay as they
 are. ``MPAC_CLUSTER_WORKTREE=1`` copies uncommitted changes into the clones (to try them out).
