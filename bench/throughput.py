@@ -1,6 +1,7 @@
 """Training throughput, side by side: our A2C / M-PAC, Stable-Baselines3 A2C, and the floors.
 
     python -m bench.throughput [--repeats 3] [--seconds 6] [--threads 1] [--envs pong,pendulum]
+                               [--num-envs N]
 
 For each env (pong: 16 envs and the Nature CNN; pendulum: 8 envs and the 2x512 MLP) one process
 builds every row, warms each up, then measures them round-robin (``--repeats`` rounds, the order
@@ -99,9 +100,11 @@ class Row:
 # -- our side ---------------------------------------------------------------------------------
 
 
-def base_overrides(env: str, threads: int) -> list[str]:
+def base_overrides(env: str, threads: int, num_envs: int | None = None) -> list[str]:
+    """``num_envs``: other than the env's own (16 on Pong, 8 on Pendulum), for a quick check."""
+    envs = [f"env.num_envs={num_envs}"] if num_envs else []
     return [f"env={env}", f"threads={threads}", "device=cpu", "scale=smoke", "seed=0",
-            "run_dir=/tmp/mpac-bench-unused", "progress=none"]  # fmt: skip
+            "run_dir=/tmp/mpac-bench-unused", "progress=none", *envs]  # fmt: skip
 
 
 def make_demo_file(env: str, out: Path, transitions: int = DEMO_TRANSITIONS) -> Path:
@@ -192,10 +195,10 @@ def trainer_row(name: str, trainer_module: ModuleType, overrides: list[str],
 # -- SB3 --------------------------------------------------------------------------------------
 
 
-def sb3_row(env: str, threads: int) -> Row:
+def sb3_row(env: str, threads: int, num_envs: int | None = None) -> Row:
     from bench.sb3_side import make_sb3_a2c
 
-    cfg = compose_config([*base_overrides(env, threads), "algo=a2c"])
+    cfg = compose_config([*base_overrides(env, threads, num_envs), "algo=a2c"])
     model = make_sb3_a2c(cfg, make_train_env(cfg.env, num_threads=threads))
     steps = cfg.algo.n_steps * cfg.env.num_envs
 
@@ -205,7 +208,7 @@ def sb3_row(env: str, threads: int) -> Row:
     return Row("sb3/a2c", run, steps, sb3=True)
 
 
-def sb3_user_row(env: str, threads: int) -> Row:
+def sb3_user_row(env: str, threads: int, num_envs: int | None = None) -> Row:
     """SB3 A2C as its documentation runs it: its own env wrappers and its default settings."""
     import ale_py
     import gymnasium as gym
@@ -216,10 +219,11 @@ def sb3_user_row(env: str, threads: int) -> Row:
     torch.set_num_threads(threads)
     if env == "pong":
         gym.register_envs(ale_py)
-        vec = VecFrameStack(make_atari_env("PongNoFrameskip-v4", n_envs=16, seed=0), n_stack=4)
+        atari = make_atari_env("PongNoFrameskip-v4", n_envs=num_envs or 16, seed=0)
+        vec = VecFrameStack(atari, n_stack=4)
         model = A2C("CnnPolicy", vec, device="cpu", seed=0)
     else:
-        vec = make_vec_env("Pendulum-v1", n_envs=8, seed=0)
+        vec = make_vec_env("Pendulum-v1", n_envs=num_envs or 8, seed=0)
         model = A2C("MlpPolicy", vec, device="cpu", seed=0,
                     policy_kwargs={"net_arch": [512, 512]})  # fmt: skip
     steps = model.n_steps * vec.num_envs
@@ -240,9 +244,9 @@ def foreach_adam(trainer) -> None:
 # -- floors -----------------------------------------------------------------------------------
 
 
-def floor_rows(env: str, threads: int) -> list[Row]:
+def floor_rows(env: str, threads: int, num_envs: int | None = None) -> list[Row]:
     """Env stepping, acting and the update alone, for one update's worth of steps each."""
-    cfg = compose_config([*base_overrides(env, threads), "algo=a2c"])
+    cfg = compose_config([*base_overrides(env, threads, num_envs), "algo=a2c"])
     T, N = cfg.algo.n_steps, cfg.env.num_envs
     steps = T * N
     vec = make_train_env(cfg.env, num_threads=threads)
@@ -350,11 +354,15 @@ def raw_env_row(cfg, threads: int) -> Row:
 
 
 def build_rows(
-    env: str, threads: int, demos: Path | None, baseline: tuple[str, ModuleType] | None
+    env: str,
+    threads: int,
+    demos: Path | None,
+    baseline: tuple[str, ModuleType] | None,
+    num_envs: int | None = None,
 ) -> list[Row]:
     import mpac.trainer
 
-    base = base_overrides(env, threads)
+    base = base_overrides(env, threads, num_envs)
     a2c = [*base, "algo=a2c"]
     ec = [*base, "algo=mpac", "preferences=[entropy,conserve]"]
     every = [*base, "algo=mpac", "preferences=[entropy,conserve,reference,gail]", f"demos={demos}"]
@@ -380,9 +388,9 @@ def build_rows(
     rows.append(update_row("floor/update-mpac-ec", ec))
     if demos is not None:
         rows.append(update_row("floor/update-mpac-all", every))
-    rows.append(sb3_row(env, threads))
-    rows.append(sb3_user_row(env, threads))
-    rows += floor_rows(env, threads)
+    rows.append(sb3_row(env, threads, num_envs))
+    rows.append(sb3_user_row(env, threads, num_envs))
+    rows += floor_rows(env, threads, num_envs)
     return rows
 
 
@@ -554,6 +562,8 @@ def main(argv: list[str] | None = None) -> list[dict]:
     parser.add_argument("--updates", type=int, default=None, help="fixed updates per measurement")
     parser.add_argument("--threads", type=int, default=1)
     parser.add_argument("--envs", default=",".join(ENVS))
+    parser.add_argument("--num-envs", type=int, default=None,
+                        help="parallel envs of every row (default: each env's own)")  # fmt: skip
     parser.add_argument("--baseline", default=BASELINE_TAG,
                         help="git tag of the trainer to compare with ('' for none)")  # fmt: skip
     parser.add_argument("--no-demos", action="store_true", help="skip the mpac-all rows")
@@ -570,7 +580,7 @@ def main(argv: list[str] | None = None) -> list[dict]:
             remove_worktree(checkout)  # the module is loaded; the checkout is no longer needed
         for env in args.envs.split(","):
             demos = None if args.no_demos else make_demo_file(env, Path(tmp) / f"{env}.npz")
-            rows = build_rows(env, args.threads, demos, baseline)
+            rows = build_rows(env, args.threads, demos, baseline, args.num_envs)
             measure(rows, args.repeats, args.seconds, args.threads, args.updates)
             entries += table(env, add_floor_sums(rows))
             del rows

@@ -25,8 +25,9 @@ def expected_rows(network: str) -> set[str]:
     return rows
 
 
-def run_tiny(tmp_path, env: str) -> pd.DataFrame:
-    throughput.main(["--envs", env, "--repeats", "1", "--updates", "1", "--out", str(tmp_path)])
+def run_tiny(tmp_path, env: str, *extra: str) -> pd.DataFrame:
+    throughput.main(["--envs", env, "--repeats", "1", "--updates", "1", "--out", str(tmp_path),
+                     *extra])  # fmt: skip
     for name in ("throughput.csv", "throughput.md", "throughput.json"):
         assert (tmp_path / name).exists()
     return pd.read_csv(tmp_path / "throughput.csv")
@@ -53,4 +54,5 @@ def test_bench_tiny_pendulum(tmp_path):
 
 @pytest.mark.slow
 def test_bench_tiny_pong(tmp_path):
-    check(run_tiny(tmp_path, "pong"), "cnn")
+    # 4 envs, not 16: every row is still built and timed, at about a third of the cost
+    check(run_tiny(tmp_path, "pong", "--num-envs", "4"), "cnn")
