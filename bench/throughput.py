@@ -569,6 +569,8 @@ def main(argv: list[str] | None = None) -> list[dict]:
     parser.add_argument("--no-demos", action="store_true", help="skip the mpac-all rows")
     parser.add_argument("--out", type=Path, default=ROOT / "results" / "bench")
     args = parser.parse_args(argv)
+    if args.num_envs is not None and args.num_envs < 1:
+        parser.error(f"--num-envs must be at least 1, not {args.num_envs}")
     torch.set_num_threads(args.threads)
     info = machine_info(args.threads, argv)
     entries: list[dict] = []
