@@ -2,12 +2,12 @@
 
 from __future__ import annotations
 
-import functools
 import os
 import platform
 import re
 import shutil
 import tempfile
+import warnings
 from collections.abc import Callable
 from pathlib import Path
 
@@ -68,15 +68,29 @@ def pinned_curves(request, num_regression, original_datadir) -> Callable[..., No
     """``num_regression.check`` against the curves pinned for this CPU kind (see ``cpu_kind``).
 
     Where none are pinned for it, the test is skipped before it trains, naming the command that
-    pins them (``--force-regen`` writes the file, which is then committed)."""
+    pins them (``--force-regen`` writes the file, which is then committed). A test may pin a
+    second table beside them (``part="losses"``, its own file): where that one is not pinned for
+    this CPU, it is left unchecked with a warning that names the same command."""
     test_name = re.sub(r"\W", "_", request.node.name)  # as pytest-regressions names its files
     kind = cpu_kind()
     basename = f"{test_name.rstrip('_')}_{kind}"
     forced = request.config.getoption("force_regen") or request.config.getoption("regen_all")
-    if not (original_datadir / f"{basename}.csv").exists() and not forced:
-        pytest.skip(
-            f"no curves pinned for this CPU ({kind}): pin them with "
-            f"`python -m pytest {request.node.path.name} --force-regen` and commit "
-            f"{original_datadir.name}/{basename}.csv"
+
+    def how_to_pin(name: str) -> str:
+        return (
+            f"pin them with `python -m pytest {request.node.path.name} --force-regen` and "
+            f"commit {original_datadir.name}/{name}.csv"
         )
-    return functools.partial(num_regression.check, basename=basename)
+
+    if not (original_datadir / f"{basename}.csv").exists() and not forced:
+        pytest.skip(f"no curves pinned for this CPU ({kind}): {how_to_pin(basename)}")
+
+    def check(curves: dict, tolerances: dict, part: str = "") -> None:
+        name = f"{basename}_{part}" if part else basename
+        if part and not (original_datadir / f"{name}.csv").exists() and not forced:
+            warnings.warn(f"no {part} pinned for this CPU ({kind}), not checked: "
+                          f"{how_to_pin(name)}", stacklevel=2)  # fmt: skip
+            return
+        num_regression.check(curves, basename=name, tolerances=tolerances)
+
+    return check
