@@ -56,8 +56,25 @@ CASES = [
     (["env.shared_trunk=maybe"], "is not a valid bool"),
 ]
 
+# Known defects (paper/CHOICES.md, "Known defects"): the seed streams give a run 128 training and
+# 128 evaluation env seeds (mpac/seeding.py), but config.py checks these only for > 0, so 129 ends
+# in a traceback (the second after config.yaml is written). The fix is in a hashed file, so it
+# waits for the next numerics change; strict, so the fix shows here as a failure to unmark.
+SEED_STREAM_LIMIT = pytest.mark.xfail(
+    raises=ValueError, strict=True, reason="known defect: fixed with the next numerics change"
+)
+DEFECTS = [
+    pytest.param(overrides, f"{key} must be at most 128", marks=SEED_STREAM_LIMIT, id=overrides[0])
+    for key, overrides in [
+        ("env.num_envs", ["env.num_envs=129"]),
+        ("budget.eval_episodes", ["budget.eval_episodes=129"]),
+    ]
+]
 
-@pytest.mark.parametrize(("overrides", "expected"), CASES, ids=[" ".join(c[0]) for c in CASES])
+
+@pytest.mark.parametrize(
+    ("overrides", "expected"), [pytest.param(*c, id=" ".join(c[0])) for c in CASES] + DEFECTS
+)
 def test_bad_value_is_one_line_exit_2_nothing_written(overrides, expected, tmp_path, capsys):
     run_dir = tmp_path / "run"
     assert main([*BASE, *overrides, f"run_dir={run_dir}"]) == 2
