@@ -750,6 +750,12 @@ def test_each_verdict_and_part_says_whether_it_moved_with_its_numbers(cache, tmp
     assert (
         "reads the 40 runs of numerics version abc (the current code's) and leaves out 260" in text
     )
+    assert "The committed runs are being remade" in text
+    # every run read is the current code's and none is left out: the rerun is over
+    done = {"version": "abc", "current": "abc", "read": 300, "left_out": 0}
+    assert "The committed runs were remade" in moved.section(list(found.values()), made_from, done)
+    older = {**done, "version": "old"}  # all of one version, but not the current code's
+    assert "are being remade" in moved.section(list(found.values()), made_from, older)
 
 
 # -- the precision evidence (issue 14) ------------------------------------------------------------

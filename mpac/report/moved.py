@@ -360,11 +360,14 @@ def section(
             )
         else:
             status += " and no others"
+    # "were remade" once every run read is the current code's and none is left out
+    done = version is not None and version == numerics["current"] and not numerics["left_out"]
     lines = [
         "## Did the verdicts move with the rerun? (issue 15)",
         "",
-        "The committed runs are being remade on independent seeds (mpac/seeding.py) under a "
-        "numerics version. *Before*: the verdicts saved in paper/claims_before_rerun.json, "
+        f"The committed runs {'were' if done else 'are being'} remade on independent seeds "
+        "(mpac/seeding.py) under a numerics version. *Before*: the verdicts saved in "
+        "paper/claims_before_rerun.json, "
         f"{before_text(made_from, rules)}. *After*: this report's: {status}. Each part shows "
         "its state and, in brackets, the numbers that decided it.",
         "",
