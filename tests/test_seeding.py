@@ -1,5 +1,8 @@
 """The seeding scheme: no two runs, and no two streams of a run, share a seed (mpac.seeding)."""
 
+import random
+
+import numpy as np
 import pytest
 import torch
 from gymnasium.utils import seeding as gym_seeding
@@ -7,7 +10,11 @@ from gymnasium.utils import seeding as gym_seeding
 from mpac.config import compose_config
 from mpac.errors import ConfigError
 from mpac.seeding import BLOCK, MAX_SEED, STREAMS, RunSeeds
+from mpac.train import train
 from mpac.trainer import Trainer
+from tests.demo_fixtures import write_demos
+
+PREFERENCES = ("entropy", "conserve", "reference", "gail")
 
 INT32_MAX = 2**31 - 1  # ale-py's seeds are int32; -1 means unseeded
 
@@ -81,3 +88,59 @@ def test_runs_reach_their_envs_with_distinct_seeds(monkeypatch):
         assert run["eval"] == RunSeeds(seed).many("eval_envs", 3)
     values = [s for run in runs for stream in run.values() for s in stream]
     assert len(set(values)) == len(values)
+
+
+def seeds_reaching_generators(seed: int, demos, run_dir, monkeypatch) -> list[tuple[str, int]]:
+    """Every seed that reaches a generator while run ``seed`` (M-PAC with all four preferences)
+    trains one epoch, evaluating before and after it: (consumer, seed) for Python's, NumPy's and
+    torch's global RNGs, every torch.Generator, and gymnasium's env generators."""
+    seen: list[tuple[str, int]] = []
+
+    def log(consumer: str, real):
+        def logged(value=None, *args, **kwargs):
+            if value is not None:  # gymnasium's unseeded placeholder generators
+                seen.append((consumer, int(value)))
+            return real(value, *args, **kwargs)
+
+        return logged
+
+    class LoggedGenerator(torch.Generator):
+        def manual_seed(self, value):
+            seen.append(("torch.Generator", int(value)))
+            return super().manual_seed(value)
+
+    monkeypatch.setattr(random, "seed", log("random.seed", random.seed))
+    monkeypatch.setattr(np.random, "seed", log("np.random.seed", np.random.seed))
+    monkeypatch.setattr(torch, "manual_seed", log("torch.manual_seed", torch.manual_seed))
+    monkeypatch.setattr(torch, "Generator", LoggedGenerator)
+    monkeypatch.setattr(gym_seeding, "np_random", log("env", gym_seeding.np_random))
+    cfg = compose_config(["env=pendulum", "algo=mpac", f"preferences=[{','.join(PREFERENCES)}]",
+                          f"demos={demos}", "scale=smoke", "budget.epochs=1", f"seed={seed}",
+                          "budget.eval_max_steps=2", "preferences.reference.bc_epochs=1",
+                          "threads=1", f"run_dir={run_dir}", "progress=none"])  # fmt: skip
+    train(cfg)
+    monkeypatch.undo()
+    return seen
+
+
+def test_no_seed_reaches_two_generators_within_or_across_runs(tmp_path, monkeypatch):
+    """What the seed table promises, checked where the seeds land: in two real runs (seeds 0
+    and 1, every preference), the envs, samplers and initialisations each get their own seed,
+    the same in no other generator of the run or of the other run."""
+    demos = write_demos(tmp_path, 200)
+    runs = {
+        seed: seeds_reaching_generators(seed, demos, tmp_path / f"seed{seed}", monkeypatch)
+        for seed in (0, 1)
+    }
+    for seed, seen in runs.items():
+        consumers = {consumer for consumer, _ in seen}
+        assert consumers == {"random.seed", "np.random.seed", "torch.manual_seed",
+                             "torch.Generator", "env"}, consumers  # fmt: skip
+        # 8 training and 3 evaluation envs (smoke), and at least init, actions, eval_actions,
+        # and the preferences' samplers and initialisations
+        assert sum(consumer == "env" for consumer, _ in seen) == 8 + 3
+        assert len(seen) >= 8 + 3 + 2 + 3 + 4, seen
+        block = range(seed * BLOCK, (seed + 1) * BLOCK)
+        assert all(value in block for _, value in seen), seen
+    values = [value for seen in runs.values() for _, value in seen]
+    assert len(set(values)) == len(values), sorted(values)
