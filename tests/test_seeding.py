@@ -11,7 +11,6 @@ from mpac.config import compose_config
 from mpac.errors import ConfigError
 from mpac.seeding import BLOCK, MAX_SEED, STREAMS, RunSeeds
 from mpac.train import train
-from mpac.trainer import Trainer
 from tests.demo_fixtures import write_demos
 
 PREFERENCES = ("entropy", "conserve", "reference", "gail")
@@ -62,43 +61,15 @@ def test_ale_paper_resume_fits():
     assert size >= 100 * 16
 
 
-def env_seeds_of_a_run(seed: int, monkeypatch) -> dict[str, list[int]]:
-    """The seeds gymnasium's np_random gets while run ``seed`` starts and evaluates once."""
-    seen: list[int] = []
-    real = gym_seeding.np_random
-
-    def logged(value=None):
-        if value is not None:  # None: an env's placeholder generator, made at construction
-            seen.append(value)
-        return real(value)
-
-    monkeypatch.setattr(gym_seeding, "np_random", logged)
-    cfg = compose_config(["env=pendulum", "algo=mpac", "preferences=[entropy]", "scale=smoke",
-                          f"seed={seed}", "budget.eval_max_steps=2", "threads=1"])  # fmt: skip
-    trainer = Trainer(cfg)
-    train = list(seen)
-    trainer.evaluate()
-    return {"train": train, "eval": seen[len(train) :]}
-
-
-def test_runs_reach_their_envs_with_distinct_seeds(monkeypatch):
-    runs = [env_seeds_of_a_run(seed, monkeypatch) for seed in (0, 1)]
-    for run, seed in zip(runs, (0, 1), strict=True):
-        assert run["train"] == RunSeeds(seed).many("train_envs", 8)
-        assert run["eval"] == RunSeeds(seed).many("eval_envs", 3)
-    values = [s for run in runs for stream in run.values() for s in stream]
-    assert len(set(values)) == len(values)
-
-
-def seeds_reaching_generators(seed: int, demos, run_dir, monkeypatch) -> list[tuple[str, int]]:
+def seeds_reaching_generators(seed: int, demos, run_dir) -> list[tuple[str, int]]:
     """Every seed that reaches a generator while run ``seed`` (M-PAC with all four preferences)
-    trains one epoch, evaluating before and after it: (consumer, seed) for Python's, NumPy's and
-    torch's global RNGs, every torch.Generator, and gymnasium's env generators."""
+    trains one epoch, evaluating before and after it: (consumer, seed) in order, for Python's,
+    NumPy's and torch's global RNGs, every torch.Generator, and gymnasium's env generators."""
     seen: list[tuple[str, int]] = []
 
     def log(consumer: str, real):
         def logged(value=None, *args, **kwargs):
-            if value is not None:  # gymnasium's unseeded placeholder generators
+            if value is not None:  # None: an env's placeholder generator, made at construction
                 seen.append((consumer, int(value)))
             return real(value, *args, **kwargs)
 
@@ -109,38 +80,49 @@ def seeds_reaching_generators(seed: int, demos, run_dir, monkeypatch) -> list[tu
             seen.append(("torch.Generator", int(value)))
             return super().manual_seed(value)
 
-    monkeypatch.setattr(random, "seed", log("random.seed", random.seed))
-    monkeypatch.setattr(np.random, "seed", log("np.random.seed", np.random.seed))
-    monkeypatch.setattr(torch, "manual_seed", log("torch.manual_seed", torch.manual_seed))
-    monkeypatch.setattr(torch, "Generator", LoggedGenerator)
-    monkeypatch.setattr(gym_seeding, "np_random", log("env", gym_seeding.np_random))
     cfg = compose_config(["env=pendulum", "algo=mpac", f"preferences=[{','.join(PREFERENCES)}]",
                           f"demos={demos}", "scale=smoke", "budget.epochs=1", f"seed={seed}",
                           "budget.eval_max_steps=2", "preferences.reference.bc_epochs=1",
                           "threads=1", f"run_dir={run_dir}", "progress=none"])  # fmt: skip
-    train(cfg)
-    monkeypatch.undo()
+    with pytest.MonkeyPatch.context() as patch:
+        patch.setattr(random, "seed", log("random.seed", random.seed))
+        patch.setattr(np.random, "seed", log("np.random.seed", np.random.seed))
+        patch.setattr(torch, "manual_seed", log("torch.manual_seed", torch.manual_seed))
+        patch.setattr(torch, "Generator", LoggedGenerator)
+        patch.setattr(gym_seeding, "np_random", log("env", gym_seeding.np_random))
+        train(cfg)
     return seen
 
 
-def test_no_seed_reaches_two_generators_within_or_across_runs(tmp_path, monkeypatch):
+@pytest.fixture(scope="module")
+def two_runs(tmp_path_factory) -> dict[int, list[tuple[str, int]]]:
+    """The seeds reaching generators in runs of seeds 0 and 1 (made once for the tests below)."""
+    folder = tmp_path_factory.mktemp("two_runs")
+    demos = write_demos(folder, 200)
+    return {seed: seeds_reaching_generators(seed, demos, folder / f"seed{seed}") for seed in (0, 1)}
+
+
+def test_runs_reach_their_envs_with_distinct_seeds(two_runs):
+    """Training env i gets train_envs seed i, the test env's sub-env i eval_envs seed i: no
+    evaluation env starts from a training env's seed."""
+    for seed, seen in two_runs.items():
+        envs = [value for consumer, value in seen if consumer == "env"]
+        assert envs[:8] == RunSeeds(seed).many("train_envs", 8)  # smoke: 8 envs, 3 episodes
+        assert envs[8:] == RunSeeds(seed).many("eval_envs", 3)
+
+
+def test_no_seed_reaches_two_generators_within_or_across_runs(two_runs):
     """What the seed table promises, checked where the seeds land: in two real runs (seeds 0
     and 1, every preference), the envs, samplers and initialisations each get their own seed,
     the same in no other generator of the run or of the other run."""
-    demos = write_demos(tmp_path, 200)
-    runs = {
-        seed: seeds_reaching_generators(seed, demos, tmp_path / f"seed{seed}", monkeypatch)
-        for seed in (0, 1)
-    }
-    for seed, seen in runs.items():
+    for seed, seen in two_runs.items():
         consumers = {consumer for consumer, _ in seen}
         assert consumers == {"random.seed", "np.random.seed", "torch.manual_seed",
                              "torch.Generator", "env"}, consumers  # fmt: skip
-        # 8 training and 3 evaluation envs (smoke), and at least init, actions, eval_actions,
-        # and the preferences' samplers and initialisations
-        assert sum(consumer == "env" for consumer, _ in seen) == 8 + 3
+        # 8 training and 3 evaluation envs; python and numpy; init, actions, eval_actions; and
+        # GAIL's sampler and initialisation, the reference's initialisation and BC shuffles
         assert len(seen) >= 8 + 3 + 2 + 3 + 4, seen
         block = range(seed * BLOCK, (seed + 1) * BLOCK)
         assert all(value in block for _, value in seen), seen
-    values = [value for seen in runs.values() for _, value in seen]
+    values = [value for seen in two_runs.values() for _, value in seen]
     assert len(set(values)) == len(values), sorted(values)
