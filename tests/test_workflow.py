@@ -550,7 +550,67 @@ MISTAKES = [
         "variant 'mpac' is defined differently",
     ),
     ([], None, "report", 1, "report: 465 runs are missing"),
+    # three that once passed Snakemake's parse as a traceback, a schema dump or a planned job
+    (["logger=mlflow"], None, "table1", 2, "--config logger=mlflow: expected one of csv,"),
+    (["sweeps=nowhere"], None, "table1", 2, "--config sweeps=nowhere: no sweep files"),
+    (["seeds=1000001"], None, "table1", 2, "--config seeds=1000001: seeds must be in 0..1000000"),
 ]
+
+# Bad --config values as Snakemake's own parser reads them (`key=` is None, `[a,b]` a list of
+# strings), each refused by the Snakefile's check in one line; the rows above run some of these
+# through snakemake itself (exit 2, nothing written).
+CONFIG_MISTAKES = [
+    ("scale=large", "expected one of reproduction, smoke, small, medium, paper"),
+    ("scale=SMALL", "did you mean small?"),
+    ("scale=", "--config scale=: expected one of"),
+    ("seeds=abc", "expected an int, a list or a range"),
+    ("seeds=-1", "seeds must be in 0..1000000"),
+    ("seeds=1000001", "seeds must be in 0..1000000"),
+    ("seeds=9-0", "range '9-0' runs backwards"),
+    ("seeds=1.5", "expected an int, a list or a range"),
+    ("seeds=[]", "the selection is empty"),
+    ("seeds=[3,x]", "--config seeds=[3,x]: expected an int, a list or a range"),
+    ("threads=0", "expected an integer >= 1"),
+    ("threads=-2", "expected an integer >= 1"),
+    ("threads=two", "expected an integer >= 1"),
+    ("threads=1.5", "expected an integer >= 1"),
+    ("threads=", "--config threads=: expected an integer >= 1"),
+    ("device=gpu", "expected one of auto, cpu, cuda; did you mean cpu?"),
+    ("device=CPU", "did you mean cpu?"),
+    ("logger=mlflow", "expected one of csv, tensorboard, wandb, or a list of them"),
+    ("logger=[csv,Tensorboard]", "did you mean tensorboard?"),
+    ("logger=[csv,csv]", "a logger is named twice"),
+    ("logger=[]", "expected one of csv, tensorboard, wandb"),
+    ("logger=", "expected one of csv, tensorboard, wandb"),
+    ("results=", "--config results=: expected a path"),
+    ("sweeps=", "--config sweeps=: expected a path"),
+    ("sweeps=nowhere", "no sweep files (*.yaml) there"),
+    ("sweeps=[a,b]", "expected a string"),
+    ("seed=3", "--config seed: unknown key"),
+    ("Scale=small", "did you mean scale?"),
+]
+
+
+def config_check(entry: str) -> str | None:
+    """What the Snakefile's check says of the default config with ``--config <entry>``."""
+    from snakemake.cli import parse_config
+
+    from mpac.plan.check import check_config
+
+    schema = yaml.safe_load((ROOT / "workflow/schemas/config.schema.yaml").read_text())
+    config = yaml.safe_load((ROOT / "workflow/config/config.yaml").read_text())
+    return check_config({**config, **parse_config([entry])}, schema)
+
+
+@pytest.mark.parametrize(("entry", "message"), CONFIG_MISTAKES)
+def test_each_bad_config_value_is_one_line(entry, message):
+    line = config_check(entry)
+    assert line is not None and "\n" not in line and message in line, line
+
+
+@pytest.mark.parametrize("entry", ["seeds=0-9", "seeds=[3,7]", "logger=[csv,wandb]", "seeds="])
+def test_a_good_config_value_passes_the_check(entry):
+    assert config_check(entry) is None
 
 
 @pytest.mark.parametrize(("config", "sweep", "target", "status", "message"), MISTAKES)
@@ -727,7 +787,7 @@ def test_parse_seeds():
     assert parse_seeds("0-9") == tuple(range(10))
     assert parse_seeds("0,2,5-7") == (0, 2, 5, 6, 7)
     assert parse_seeds([3, 1, 3]) == (1, 3) and parse_seeds(4) == (4,)
-    for bad in ("nine", "-1", [True], "", "5-2"):
+    for bad in ("nine", "-1", [True], "", "5-2", 1_000_001):
         with pytest.raises(SweepError):
             parse_seeds(bad)
 

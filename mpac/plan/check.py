@@ -39,7 +39,13 @@ _SOURCE = hashlib.sha256(Path(__file__).read_bytes()).hexdigest()[:12]  # this m
 
 
 def check_config(config: dict[str, Any], schema: dict[str, Any]) -> str | None:
-    """One line saying what is wrong with the workflow's config, or None."""
+    """One line saying what is wrong with the workflow's config, or None.
+
+    ``config`` holds the values as Snakemake's ``--config`` parser gives them (``key=`` is None,
+    ``key=[a,b]`` a list of strings). The schema's own validation stays the full check; this
+    says in one line what a person is likely to get wrong, and falls back on the schema's first
+    complaint for the rest.
+    """
     known = schema["properties"]
     for key in config:
         if key not in known:
@@ -47,23 +53,71 @@ def check_config(config: dict[str, Any], schema: dict[str, Any]) -> str | None:
             hint = f"; did you mean {close[0]}?" if close else ""
             return f"--config {key}: unknown key (known: {', '.join(known)}){hint}"
     for key, value in config.items():
-        spec = known[key]
-        if key == "seeds" and value is not None:
-            try:
-                parse_seeds(value)
-            except SweepError as error:
-                return f"--config seeds={value}: {str(error).removeprefix('seeds: ')}"
-        elif "enum" in spec and value not in spec["enum"]:
-            close = difflib.get_close_matches(str(value), spec["enum"], n=1, cutoff=0.5)
-            hint = f"; did you mean {close[0]}?" if close else ""
-            return f"--config {key}={value}: expected one of {', '.join(spec['enum'])}{hint}"
-        elif spec.get("type") == "integer" and (
-            not isinstance(value, int) or isinstance(value, bool) or value < spec.get("minimum", 0)
-        ):
-            return f"--config {key}={value}: expected an integer >= {spec.get('minimum', 0)}"
-        elif spec.get("type") == "string" and not isinstance(value, str):
-            return f"--config {key}={value}: expected a string"
+        problem = _value_problem(key, value, known[key])
+        if problem:
+            return f"--config {key}={_shown(value)}: {problem}"
+    import jsonschema
+
+    error = jsonschema.exceptions.best_match(
+        jsonschema.validators.validator_for(schema)(schema).iter_errors(config)
+    )
+    if error is not None:
+        where = ".".join(str(part) for part in error.path) or "config"
+        return f"--config {where}: {error.message}"
     return None
+
+
+def _value_problem(key: str, value: Any, spec: dict[str, Any]) -> str | None:
+    """What is wrong with one config value, or None (the schema may still refuse it)."""
+    if key == "seeds":
+        if value is None:
+            return None
+        try:
+            parse_seeds(value)
+        except SweepError as error:
+            return str(error).removeprefix("seeds: ")
+        return None
+    if key == "logger":  # one name or a list of them, each known, none twice
+        names = spec["oneOf"][0]["enum"]
+        given = value if isinstance(value, list) else [value]
+        for name in given:
+            if name not in names:
+                return f"expected one of {', '.join(names)}, or a list of them{_hint(name, names)}"
+        if not given:
+            return f"expected one of {', '.join(names)}, or a list of them"
+        if len(set(given)) < len(given):
+            return "a logger is named twice"
+        return None
+    if "enum" in spec and value not in spec["enum"]:
+        return f"expected one of {', '.join(spec['enum'])}{_hint(value, spec['enum'])}"
+    if spec.get("type") == "integer" and (
+        not isinstance(value, int) or isinstance(value, bool) or value < spec.get("minimum", 0)
+    ):
+        return f"expected an integer >= {spec.get('minimum', 0)}"
+    if spec.get("type") == "string":  # the results and sweeps folders
+        if value is None or value == "":
+            return "expected a path"
+        if not isinstance(value, str):
+            return "expected a string"
+        if key == "sweeps" and not any(Path(value).glob("*.yaml")):
+            return "no sweep files (*.yaml) there"
+    return None
+
+
+def _hint(value: Any, choices: list[str]) -> str:
+    """The "; did you mean x?" of a near miss (case aside), else an empty string."""
+    lower = {choice.lower(): choice for choice in choices}
+    close = difflib.get_close_matches(str(value).lower(), lower, n=1, cutoff=0.5)
+    return f"; did you mean {lower[close[0]]}?" if close else ""
+
+
+def _shown(value: Any) -> str:
+    """A config value as it was typed: ``key=`` for none, ``[a,b]`` for a list."""
+    if value is None:
+        return ""
+    if isinstance(value, list):
+        return "[" + ",".join(str(item) for item in value) + "]"
+    return str(value)
 
 
 def variant_checks_file() -> Path:

@@ -43,6 +43,7 @@ from mpac.conf import group_names, group_option
 from mpac.config import ALGOS, NO_PREFERENCES
 from mpac.plan.layout import run_dir
 from mpac.preferences import REGISTRY
+from mpac.seeding import MAX_SEED
 
 SCALES = ("smoke", "small", "medium", "paper")  # mpac.config.Scale
 REPRODUCTION = "reproduction"  # the workflow's default scale: each sweep at its own reproduce_at
@@ -149,8 +150,8 @@ def parse_seeds(value: Any) -> tuple[int, ...]:
             items += range(first, last + 1)
     else:
         raise SweepError(f"seeds: expected an int, a list or a range like '0-9', got {value!r}")
-    if any(s < 0 for s in items):
-        raise SweepError(f"seeds must be >= 0, got {value!r}")
+    if any(not 0 <= s <= MAX_SEED for s in items):  # mpac.train refuses the others
+        raise SweepError(f"seeds must be in 0..{MAX_SEED}, got {value!r}")
     if not items:
         raise SweepError("seeds: the selection is empty")
     return tuple(sorted(set(items)))
