@@ -180,7 +180,7 @@ def test_the_ale_peer_check_is_planned_at_medium_on_table_1s_a2c_runs(tmp_path):
 
 def test_the_measured_costs_time_finished_runs_and_count_the_rest(tmp_path, capsys):
     """`python -m mpac.plan.cost --measured`: the wall times of finished runs beside the model,
-    a resumed run (its wall time is its last stretch only) and a missing one counted apart."""
+    a resumed run (its stretches, perhaps on other machines) and a missing one counted apart."""
     import json
 
     from mpac.plan.cost import main, run_seconds

@@ -133,8 +133,10 @@ def measured_lines(
 ) -> list[str]:
     """The wall times the finished runs recorded, per (env, variant), beside the estimate.
 
-    A run's ``wall_s`` is its own time as it ran (beside other jobs, at its threads); a resumed
-    run counts only its last stretch, so those are left out and counted."""
+    A run's ``wall_s`` is its own time as it ran (beside other jobs, at its threads). A resumed
+    run's sums its stretches (mpac.run carries it in the checkpoint) but not the part of an epoch
+    each stop cut off, and its stretches may have run on other machines, so those are counted
+    apart, not timed."""
     groups: dict[tuple[str, str], dict] = {}
     for cell in plan.cells(scale, seeds, artefacts):
         key = (cell.env, cell.variant.id)

@@ -681,11 +681,14 @@ def page(
         "",
         "Our A2C and Stable-Baselines3's A2C with the same settings (mpac/peers/sb3.py: same "
         "envs and preprocessing, network, Adam, n-step returns, coefficients, budget) and the "
-        "same evaluation; the one difference is precision on ALE, where ours trains in bf16 "
-        "and SB3 in fp32 (said per env below). A correct base learner shows no detectable "
-        "difference, but no detectable difference alone does not show the two equal: read the "
-        "intervals' width beside it. Each comparison is at 95%, so one score differing while "
-        "the others of the same runs do not is weak evidence of a difference.",
+        "same evaluation. The one setting that differs is precision on ALE, where ours trains "
+        "in bf16 and SB3 in fp32 (said per env below); the runs also draw other random streams "
+        "(SB3 initialises the layers in another order and samples actions its own way) and "
+        "catch a non-finite loss after the update, not before it, so a seed gives each learner "
+        "a statistically equivalent run, not the same one. A correct base learner shows no "
+        "detectable difference, but no detectable difference alone does not show the two "
+        "equal: read the intervals' width beside it. Each comparison is at 95%, so one score "
+        "differing while the others of the same runs do not is weak evidence of a difference.",
         "",
         *[peer_block(check) + "\n" for check in peers],
     ]
