@@ -284,12 +284,10 @@ def test_the_logger_is_not_part_of_a_runs_identity(tmp_path):
 
 
 def test_a_bad_config_is_refused_before_planning(tmp_path):
-    out = snakemake("-n", *config_args(tmp_path, scale="huge"), "--", "table1", check=False)
-    assert out.returncode != 0 and "huge" in out.stdout + out.stderr
-    out = snakemake("-n", *config_args(tmp_path, seeds="nine"), "--", "table1", check=False)
-    assert out.returncode != 0 and "seeds" in out.stdout + out.stderr
-    out = snakemake("-n", *config_args(tmp_path, logger="mlflow"), "--", "table1", check=False)
-    assert out.returncode != 0 and "mlflow" in out.stdout + out.stderr
+    for key, value in [("scale", "huge"), ("seeds", "nine"), ("logger", "mlflow")]:
+        out = snakemake("-n", *config_args(tmp_path, **{key: value}), "--", "table1", check=False)
+        line = error_line(out)
+        assert out.returncode == 2 and line.startswith(f"--config {key}={value}:"), line
 
 
 def test_slurm_profile_gives_each_rule_its_resources(tmp_path):
