@@ -568,6 +568,8 @@ CONFIG_MISTAKES = [
     ("seeds=1.5", "expected an int, a list or a range"),
     ("seeds=[]", "the selection is empty"),
     ("seeds=[3,x]", "--config seeds=[3,x]: expected an int, a list or a range"),
+    ("seeds=0-10000000000", "seeds must be in 0..1000000"),  # refused before the range is built
+    ("seeds=[0,[1]]", "--config seeds=[0,[1]]: "),  # parse_seeds takes it, the schema does not
     ("threads=0", "expected an integer >= 1"),
     ("threads=-2", "expected an integer >= 1"),
     ("threads=two", "expected an integer >= 1"),
@@ -597,6 +599,7 @@ def config_check(entry: str) -> str | None:
 
     schema = yaml.safe_load((ROOT / "workflow/schemas/config.schema.yaml").read_text())
     config = yaml.safe_load((ROOT / "workflow/config/config.yaml").read_text())
+    config["sweeps"] = str(ROOT / config["sweeps"])  # the Snakefile's folder, wherever pytest runs
     return check_config({**config, **parse_config([entry])}, schema)
 
 
@@ -609,6 +612,16 @@ def test_each_bad_config_value_is_one_line(entry, message):
 @pytest.mark.parametrize("entry", ["seeds=0-9", "seeds=[3,7]", "logger=[csv,wandb]", "seeds="])
 def test_a_good_config_value_passes_the_check(entry):
     assert config_check(entry) is None
+
+
+def test_a_sweeps_folder_is_one_the_planner_can_load(tmp_path):
+    """The check reads a folder as load_sweeps does: the demonstrations' file alone is no sweep,
+    a user sweep alone is one."""
+    (tmp_path / "demonstrations.yaml").write_text("{}")
+    assert "no sweep files" in config_check(f"sweeps={tmp_path}")
+    (tmp_path / "user").mkdir()
+    shutil.copy(ROOT / "sweeps" / "fig1a.yaml", tmp_path / "user" / "mine.yaml")
+    assert config_check(f"sweeps={tmp_path}") is None
 
 
 @pytest.mark.parametrize(("config", "sweep", "target", "status", "message"), MISTAKES)

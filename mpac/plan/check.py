@@ -30,7 +30,7 @@ from typing import Any
 
 from mpac.errors import ConfigError
 from mpac.numerics import numerics_libraries, numerics_version
-from mpac.plan.sweeps import Cell, Plan, SweepError, parse_seeds, train_overrides
+from mpac.plan.sweeps import Cell, Plan, SweepError, parse_seeds, sweep_files, train_overrides
 
 PLACEHOLDER_DEMOS = "demos.npz"  # composing reads no file; the path's value is not checked here
 CACHE_DIR_VARIABLE = "MPAC_CACHE_DIR"  # where the verdicts are kept, if set (CI and tests set it)
@@ -61,8 +61,9 @@ def check_config(config: dict[str, Any], schema: dict[str, Any]) -> str | None:
     error = jsonschema.exceptions.best_match(
         jsonschema.validators.validator_for(schema)(schema).iter_errors(config)
     )
-    if error is not None:
-        where = ".".join(str(part) for part in error.path) or "config"
+    if error is not None:  # its absolute path starts at the key (a oneOf's own path does not)
+        key = error.absolute_path[0] if error.absolute_path else None
+        where = f"{key}={_shown(config[key])}" if key in config else "config"
         return f"--config {where}: {error.message}"
     return None
 
@@ -99,7 +100,7 @@ def _value_problem(key: str, value: Any, spec: dict[str, Any]) -> str | None:
             return "expected a path"
         if not isinstance(value, str):
             return "expected a string"
-        if key == "sweeps" and not any(Path(value).glob("*.yaml")):
+        if key == "sweeps" and not sweep_files(value, user=True):  # as the Snakefile loads them
             return "no sweep files (*.yaml) there"
     return None
 
@@ -116,7 +117,7 @@ def _shown(value: Any) -> str:
     if value is None:
         return ""
     if isinstance(value, list):
-        return "[" + ",".join(str(item) for item in value) + "]"
+        return "[" + ",".join(_shown(item) for item in value) + "]"
     return str(value)
 
 

@@ -147,6 +147,8 @@ def parse_seeds(value: Any) -> tuple[int, ...]:
             first, last = int(lo), int(hi or lo)
             if last < first:
                 raise SweepError(f"seeds: range {part.strip()!r} runs backwards")
+            if last > MAX_SEED:  # before the range is built: 0-10000000000 would not end
+                raise SweepError(f"seeds must be in 0..{MAX_SEED}, got {value!r}")
             items += range(first, last + 1)
     else:
         raise SweepError(f"seeds: expected an int, a list or a range like '0-9', got {value!r}")
@@ -369,6 +371,16 @@ def _check_against(name: str, sweep: Sweep, by_id: dict, by_identity: dict) -> N
     by_identity.update(identities)
 
 
+def sweep_files(directory: str | Path, user: bool = False) -> list[Path]:
+    """The sweep files of ``directory``: its ``*.yaml`` but ``demonstrations.yaml``, then, with
+    ``user``, those of ``directory/user/``."""
+    directory = Path(directory)
+    paths = [p for p in sorted(directory.glob("*.yaml")) if p.name != DEMOS_FILE]
+    if user:
+        paths += sorted((directory / USER_DIR).glob("*.yaml"))
+    return paths
+
+
 def load_sweeps(
     directory: str | Path = "sweeps", user: bool = False, keep_broken: bool = False
 ) -> Plan:
@@ -379,9 +391,7 @@ def load_sweeps(
     the paper's sweeps are checked first, so a user sweep never breaks one of them.
     """
     directory = Path(directory)
-    paths = [p for p in sorted(directory.glob("*.yaml")) if p.name != DEMOS_FILE]
-    if user:
-        paths += sorted((directory / USER_DIR).glob("*.yaml"))
+    paths = sweep_files(directory, user)
     if not paths:
         raise SweepError(f"no sweep files in {directory}")
     demos_path = directory / DEMOS_FILE
