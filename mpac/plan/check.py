@@ -49,9 +49,8 @@ def check_config(config: dict[str, Any], schema: dict[str, Any]) -> str | None:
     known = schema["properties"]
     for key in config:
         if key not in known:
-            close = difflib.get_close_matches(key, known, n=1, cutoff=0.5)
-            hint = f"; did you mean {close[0]}?" if close else ""
-            return f"--config {key}: unknown key (known: {', '.join(known)}){hint}"
+            names = list(known)
+            return f"--config {key}: unknown key (known: {', '.join(names)}){_hint(key, names)}"
     for key, value in config.items():
         problem = _value_problem(key, value, known[key])
         if problem:
