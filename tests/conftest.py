@@ -16,7 +16,7 @@ import pytest
 import torch
 
 from mpac.config import compose_config
-from mpac.plan.check import CACHE_DIR_VARIABLE
+from mpac.plan.usercache import CACHE_DIR_VARIABLE
 from mpac.train import train
 
 TIMING_COLUMNS = ["wall_s", "sps"]

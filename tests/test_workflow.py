@@ -316,7 +316,9 @@ def test_lint_is_clean():
 
 def test_planning_leaves_the_figure_and_statistics_libraries_unloaded():
     """Every snakemake call parses the workflow (each job of a cluster run too): it loads what
-    planning needs, not the report's plotting and statistics stacks, seconds of each parse."""
+    planning needs, not the report's plotting and statistics stacks nor, once this code's
+    registry and variant checks are cached, torch and Hydra: seconds of each parse."""
+    snakemake("-n", "table1", "--quiet")  # the first plan of this code caches them
     out = subprocess.run(
         [*SNAKEMAKE[:1], "-X", "importtime", *SNAKEMAKE[1:], "-n", "table1", "--quiet"],
         cwd=ROOT, capture_output=True, text=True,
@@ -325,13 +327,54 @@ def test_planning_leaves_the_figure_and_statistics_libraries_unloaded():
     loaded = {line.rsplit("|", 1)[-1].strip() for line in out.stderr.splitlines()
               if line.startswith("import time:")}  # fmt: skip
     assert "mpac.plan.check" in loaded  # the check reads the output it means to
-    assert not {"matplotlib", "scipy", "rliable"} & loaded
+    assert not {"matplotlib", "scipy", "rliable", "torch", "hydra"} & loaded
+
+
+def test_the_registry_planning_reads_is_the_packages_cached_per_numerics_version(
+    tmp_path, monkeypatch
+):
+    """Planning's registry equals the package's own names; the cached file answers a later plan
+    of the same code without the package, other code reads the package again, and a broken file
+    or a cache folder that cannot be made still plans."""
+    from mpac import config, preferences, seeding
+    from mpac.plan import registry as planned
+    from mpac.plan.usercache import CACHE_DIR_VARIABLE
+
+    monkeypatch.setenv(CACHE_DIR_VARIABLE, str(tmp_path / "cache"))
+    version = ["v0"]
+    monkeypatch.setattr(planned, "numerics_version", lambda: version[0])
+    reads: list[int] = []
+    from_package = planned.Registry.from_package
+    monkeypatch.setattr(planned.Registry, "from_package",
+                        classmethod(lambda cls: reads.append(1) or from_package()))  # fmt: skip
+
+    def lookup() -> planned.Registry:
+        planned.registry.cache_clear()  # a new process
+        return planned.registry()
+
+    first = lookup()
+    assert first.algos == tuple(config.ALGOS) and first.no_preferences == config.NO_PREFERENCES
+    assert first.needs_demonstrations == {
+        name: cls.needs_demonstrations for name, cls in preferences.REGISTRY.items()
+    }
+    assert first.max_seed == seeding.MAX_SEED and len(reads) == 1
+    assert lookup() == first and len(reads) == 1  # the file answers
+    version[0] = "v1"
+    assert lookup() == first and len(reads) == 2  # other code: the package again
+    cache = tmp_path / "cache" / planned.REGISTRY_FILE
+    assert list(json.loads(cache.read_text())) == ["v0", "v1"]
+    cache.write_text("{half written")
+    assert lookup() == first and len(reads) == 3 and lookup() == first and len(reads) == 3
+    monkeypatch.setenv(CACHE_DIR_VARIABLE, str(tmp_path / "a file"))
+    (tmp_path / "a file").write_text("")  # a cache folder that cannot be made
+    assert lookup() == first and lookup() == first and len(reads) == 5
+    planned.registry.cache_clear()
 
 
 def test_variant_checks_are_shared_by_checkouts_and_keyed_by_the_code(tmp_path, monkeypatch):
     """A second checkout of the same code composes nothing; other numerics or other check rules
     compose again; the file keeps the most recent versions only, and a broken one is remade."""
-    from mpac.plan import check
+    from mpac.plan import check, usercache
 
     whole = load_sweeps(ROOT / "sweeps")
     plan_ = whole.without({name: "left out" for name in whole.sweeps if name != "fig1b"})
@@ -351,7 +394,7 @@ def test_variant_checks_are_shared_by_checkouts_and_keyed_by_the_code(tmp_path, 
     first = checked()
     assert first == len({tuple(o) for o in composed}) > 0  # each variant on each env, once
     assert checked() == 0  # another checkout, the same code: the same file answers
-    later = [f"v{i}" for i in range(1, check.KEPT_VERSIONS + 1)]
+    later = [f"v{i}" for i in range(1, usercache.KEPT_VERSIONS + 1)]
     for newer in later:
         version[0] = newer
         assert checked() == first
@@ -363,7 +406,7 @@ def test_variant_checks_are_shared_by_checkouts_and_keyed_by_the_code(tmp_path, 
     cache = tmp_path / "a file" / "variant-checks.json"
     cache.parent.write_text("")  # a cache folder that cannot be made: it plans all the same
     assert checked() == first and checked() == first
-    monkeypatch.setenv(check.CACHE_DIR_VARIABLE, str(tmp_path / "elsewhere"))
+    monkeypatch.setenv(usercache.CACHE_DIR_VARIABLE, str(tmp_path / "elsewhere"))
     assert check.variant_checks_file() == tmp_path / "elsewhere" / "variant-checks.json"
 
 

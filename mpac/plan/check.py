@@ -24,17 +24,17 @@ import os
 import sys
 from collections import Counter
 from collections.abc import Callable, Iterator
-from contextlib import contextmanager, suppress
+from contextlib import contextmanager
 from pathlib import Path
 from typing import Any
 
 from mpac.errors import ConfigError
 from mpac.numerics import numerics_libraries, numerics_version
 from mpac.plan.sweeps import Cell, Plan, SweepError, parse_seeds, sweep_files, train_overrides
+from mpac.plan.usercache import cache_file as user_cache_file
+from mpac.plan.usercache import read_versions, write_versions
 
 PLACEHOLDER_DEMOS = "demos.npz"  # composing reads no file; the path's value is not checked here
-CACHE_DIR_VARIABLE = "MPAC_CACHE_DIR"  # where the verdicts are kept, if set (CI and tests set it)
-KEPT_VERSIONS = 8  # numerics versions whose verdicts the cache keeps, the most recent
 _SOURCE = hashlib.sha256(Path(__file__).read_bytes()).hexdigest()[:12]  # this module's rules
 
 
@@ -121,46 +121,15 @@ def _shown(value: Any) -> str:
 
 
 def variant_checks_file() -> Path:
-    """``$MPAC_CACHE_DIR``, else ``$XDG_CACHE_HOME/mpac``, else ``~/.cache/mpac``, then
-    ``variant-checks.json``: one file for every checkout of this user (the keys say which code
-    a verdict is of, so clones and copies share it)."""
-    folder = os.environ.get(CACHE_DIR_VARIABLE)
-    if not folder:
-        folder = Path(os.environ.get("XDG_CACHE_HOME") or Path.home() / ".cache") / "mpac"
-    return Path(folder) / "variant-checks.json"
+    """``variant-checks.json`` in the per-user cache (:func:`mpac.plan.usercache.cache_file`): one
+    file for every checkout of this user (the keys say which code a verdict is of, so clones and
+    copies share it)."""
+    return user_cache_file("variant-checks.json")
 
 
 def _key(overrides: list[str]) -> str:
     text = json.dumps([_SOURCE, overrides])
     return hashlib.sha256(text.encode()).hexdigest()[:20]
-
-
-def _read_cache(cache_file: Path) -> dict[str, dict[str, dict]]:
-    """``{numerics version: {key: verdict}}``, oldest version first; {} if absent or unreadable."""
-    try:
-        cache = json.loads(cache_file.read_text())
-    except (OSError, ValueError):
-        return {}
-    if not isinstance(cache, dict) or not all(isinstance(v, dict) for v in cache.values()):
-        return {}  # not this layout: start anew
-    return cache
-
-
-def _write_cache(cache_file: Path, cache: dict[str, dict[str, dict]], version: str) -> None:
-    """Save with ``version`` the most recent and only :data:`KEPT_VERSIONS` kept. Atomic: cluster
-    jobs and other checkouts parse the workflow at once and read the file while it is written;
-    of two plans writing at once one's new verdicts may be lost, and are composed again later."""
-    ordered = {v: entries for v, entries in cache.items() if v != version}
-    ordered[version] = cache.get(version, {})
-    kept = dict(list(ordered.items())[-KEPT_VERSIONS:])
-    partial = cache_file.with_name(f"{cache_file.name}.{os.getpid()}.tmp")
-    try:
-        cache_file.parent.mkdir(parents=True, exist_ok=True)
-        partial.write_text(json.dumps(kept, indent=0))
-        partial.replace(cache_file)
-    except OSError:  # a read-only home: plan without a cache, as correct and only slower
-        with suppress(OSError):
-            partial.unlink(missing_ok=True)
 
 
 def _action_count(cfg: Any) -> int:
@@ -238,7 +207,7 @@ def check_variants(
     """
     cache_file = Path(cache_file) if cache_file is not None else variant_checks_file()
     version = numerics_version()
-    stored = _read_cache(cache_file)
+    stored = read_versions(cache_file)
     cache = stored.get(version, {})
     errors: dict[str, str] = {}
     warnings: list[str] = []
@@ -259,9 +228,9 @@ def check_variants(
                     errors[name] = f"{where}: {verdict['error']}"
                 warnings += [f"{where}: {w}" for w in verdict["warnings"]]
     if new:
-        stored = _read_cache(cache_file)  # again: another plan may have written since
+        stored = read_versions(cache_file)  # again: another plan may have written since
         stored[version] = {**stored.get(version, {}), **cache, **new}
-        _write_cache(cache_file, stored, version)
+        write_versions(cache_file, stored, version)
     return errors, sorted(set(warnings))
 
 

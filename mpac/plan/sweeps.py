@@ -6,8 +6,9 @@ seed)``, and lives in :func:`mpac.plan.layout.run_dir`. A variant used by two ar
 pendulum serves Figs. 1a and 1b) has one id and so one directory: it runs once.
 :func:`load_sweeps` refuses sweeps that would make that ambiguous (one id defined two ways, two
 ids defined the same way) and any name that its registry does not know: envs and algos are the
-files of ``mpac/conf/env/`` and ``mpac/conf/algo/``, preferences :data:`mpac.preferences.REGISTRY`.
-A sweep that uses a new preference therefore needs no edit anywhere else.
+files of ``mpac/conf/env/`` and ``mpac/conf/algo/``, preferences :data:`mpac.preferences.REGISTRY`
+(both read through :func:`mpac.plan.registry.registry`, which spares planning torch). A sweep that
+uses a new preference therefore needs no edit anywhere else.
 
 Budgets have one home, the env configs (``mpac/conf/env/*.yaml``, ``budgets.<scale>``), and a
 sweep only names a scale. Not the sweeps, because a bare ``python -m mpac.train env=pong
@@ -40,10 +41,8 @@ from typing import Any
 import yaml
 
 from mpac.conf import group_names, group_option
-from mpac.config import ALGOS, NO_PREFERENCES
 from mpac.plan.layout import run_dir
-from mpac.preferences import REGISTRY
-from mpac.seeding import MAX_SEED
+from mpac.plan.registry import registry
 
 SCALES = ("smoke", "small", "medium", "paper")  # mpac.config.Scale
 REPRODUCTION = "reproduction"  # the workflow's default scale: each sweep at its own reproduce_at
@@ -75,7 +74,7 @@ class Variant:
 
     @property
     def needs_demos(self) -> bool:
-        return any(REGISTRY[p].needs_demonstrations for p in self.preferences)
+        return any(registry().needs_demonstrations[p] for p in self.preferences)
 
 
 @dataclass(frozen=True)
@@ -132,6 +131,7 @@ def parse_seeds(value: Any) -> tuple[int, ...]:
     """Seeds from config or YAML: ``3``, ``[0, 1]``, ``"0-9"``, ``"0,2,5-7"``; sorted, unique."""
     if isinstance(value, bool):
         raise SweepError(f"seeds: expected integers, got {value!r}")
+    max_seed = registry().max_seed
     if isinstance(value, int):
         items: list[int] = [value]
     elif isinstance(value, list | tuple):
@@ -147,13 +147,13 @@ def parse_seeds(value: Any) -> tuple[int, ...]:
             first, last = int(lo), int(hi or lo)
             if last < first:
                 raise SweepError(f"seeds: range {part.strip()!r} runs backwards")
-            if last > MAX_SEED:  # before the range is built: 0-10000000000 would not end
-                raise SweepError(f"seeds must be in 0..{MAX_SEED}, got {value!r}")
+            if last > max_seed:  # before the range is built: 0-10000000000 would not end
+                raise SweepError(f"seeds must be in 0..{max_seed}, got {value!r}")
             items += range(first, last + 1)
     else:
         raise SweepError(f"seeds: expected an int, a list or a range like '0-9', got {value!r}")
-    if any(not 0 <= s <= MAX_SEED for s in items):  # mpac.train refuses the others
-        raise SweepError(f"seeds must be in 0..{MAX_SEED}, got {value!r}")
+    if any(not 0 <= s <= max_seed for s in items):  # mpac.train refuses the others
+        raise SweepError(f"seeds must be in 0..{max_seed}, got {value!r}")
     if not items:
         raise SweepError("seeds: the selection is empty")
     return tuple(sorted(set(items)))
@@ -229,10 +229,11 @@ def load_sweep(path: str | Path) -> Sweep:
             preferences=tuple(raw.get("preferences", [])),
             overrides=tuple(raw.get("overrides", [])),
         )
-        _known(path, "algo", variant.algo, ALGOS, "mpac/conf/algo/")
+        known = registry()
+        _known(path, "algo", variant.algo, known.algos, "mpac/conf/algo/")
         for name in variant.preferences:
-            _known(path, "preference", name, REGISTRY, "mpac/preferences/")
-        if variant.algo in NO_PREFERENCES and variant.preferences:
+            _known(path, "preference", name, known.needs_demonstrations, "mpac/preferences/")
+        if variant.algo in known.no_preferences and variant.preferences:
             raise SweepError(
                 f"{path}: variant {variant.id}: algo {variant.algo} takes no preferences"
             )

@@ -17,12 +17,15 @@ from __future__ import annotations
 import textwrap
 from dataclasses import dataclass
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
 import pandas as pd
 
 from mpac.plan.sweeps import SweepError
-from mpac.report.runs import RunSet, left_out_notes, seeds_text
+
+if TYPE_CHECKING:  # mpac.report.runs imports torch: see normalised_matrix
+    from mpac.report.runs import RunSet
 
 ARTEFACT = "ale_aggregate"
 SWEEP = "table1"  # its runs: the seven games, A2C and M-PAC
@@ -56,6 +59,10 @@ def normalised_matrix(
     runsets: dict[tuple[str, str], RunSet], envs: list[str], table: pd.DataFrame
 ) -> Aggregate:
     """Each variant's human-normalised final scores over the seeds it has on every game."""
+    # here, not at the top: the workflow reads ARTEFACT and SWEEP on every parse, and
+    # mpac.report.runs imports mpac.config, and so torch (seconds of each snakemake call)
+    from mpac.report.runs import left_out_notes, seeds_text
+
     notes = left_out_notes(list(runsets.values()))
     labels, scores, used = {}, {}, {}
     for vid in dict.fromkeys(v for _, v in runsets):
