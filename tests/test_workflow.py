@@ -314,13 +314,14 @@ def test_lint_is_clean():
     assert "Congratulations, your workflow is in a good condition" in out.stdout + out.stderr
 
 
-def test_planning_leaves_the_figure_and_statistics_libraries_unloaded():
+@pytest.mark.parametrize("target", ["table1", "all"])  # all holds the robustness study
+def test_planning_leaves_the_figure_and_statistics_libraries_unloaded(target):
     """Every snakemake call parses the workflow (each job of a cluster run too): it loads what
     planning needs, not the report's plotting and statistics stacks nor, once this code's
     registry and variant checks are cached, torch and Hydra: seconds of each parse."""
-    snakemake("-n", "table1", "--quiet")  # the first plan of this code caches them
+    snakemake("-n", target, "--quiet")  # the first plan of this code caches them
     out = subprocess.run(
-        [*SNAKEMAKE[:1], "-X", "importtime", *SNAKEMAKE[1:], "-n", "table1", "--quiet"],
+        [*SNAKEMAKE[:1], "-X", "importtime", *SNAKEMAKE[1:], "-n", target, "--quiet"],
         cwd=ROOT, capture_output=True, text=True,
     )  # fmt: skip
     assert out.returncode == 0, out.stderr[-3000:]
@@ -369,6 +370,40 @@ def test_the_registry_planning_reads_is_the_packages_cached_per_numerics_version
     (tmp_path / "a file").write_text("")  # a cache folder that cannot be made
     assert lookup() == first and lookup() == first and len(reads) == 5
     planned.registry.cache_clear()
+
+
+def test_the_sweeps_the_study_reads_are_the_reports_cached_per_report_version(
+    tmp_path, monkeypatch
+):
+    """The robustness study's baselines, as the report's readings say (a param of its rule):
+    a later plan of the same code reads the cached list, a change to mpac/report/ reads again."""
+    from mpac.plan.usercache import CACHE_DIR_VARIABLE
+    from mpac.report import readings, studied
+
+    monkeypatch.setenv(CACHE_DIR_VARIABLE, str(tmp_path / "cache"))
+    asked: list[int] = []
+    reference = readings.studied_artefacts
+    monkeypatch.setattr(readings, "studied_artefacts", lambda: asked.append(1) or reference())
+    report_version = studied._report_version
+    version = ["r0"]
+    monkeypatch.setattr(studied, "_report_version", lambda: version[0])
+
+    def lookup() -> list[str]:
+        studied.studied_artefacts.cache_clear()  # a new process
+        return studied.studied_artefacts()
+
+    assert lookup() == reference() == ["fig1a", "fig1b", "fig1b_acrobot", "fig2"]
+    assert lookup() == reference() and len(asked) == 1  # the file answers
+    version[0] = "r1"
+    assert lookup() == reference() and len(asked) == 2
+    studied.studied_artefacts.cache_clear()
+    report = tmp_path / "report"  # the version follows every file of mpac/report/
+    shutil.copytree(studied.REPORT, report, ignore=shutil.ignore_patterns("__pycache__"))
+    monkeypatch.setattr(studied, "REPORT", report)
+    first = report_version()
+    assert report_version() == first
+    (report / "readings.py").write_text((report / "readings.py").read_text() + "# edited\n")
+    assert report_version() != first
 
 
 def test_variant_checks_are_shared_by_checkouts_and_keyed_by_the_code(tmp_path, monkeypatch):

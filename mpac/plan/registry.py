@@ -65,3 +65,4 @@ def registry() -> Registry:
         stored[version] = asdict(found)
         write_versions(path, stored, version)
     return found
+

@@ -9,6 +9,8 @@ What was run, and where it lives, is :mod:`mpac.plan` (the sweeps); this package
 - :mod:`mpac.report.claims` declares the paper's claims as data (what each part reads, its rule,
   its wording); :mod:`mpac.report.reproduction` computes them into results (``claims.json``) and
   :mod:`mpac.report.render` writes the report's Markdown from those results.
+- :mod:`mpac.report.studied` tells planning which sweeps the robustness study reads, without
+  importing the claims (cached per user).
 
 ``python -m mpac.report --help`` lists the commands the workflow calls.
 """

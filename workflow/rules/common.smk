@@ -19,6 +19,7 @@ from mpac.plan.sweeps import (
     parse_seeds,
     train_overrides,
 )
+from mpac.report.studied import studied_artefacts
 
 SCALE = config["scale"]
 # Every sweep, the user's (sweeps/user/) included; a sweep that cannot be run is set aside with
@@ -263,12 +264,10 @@ def study_files(artefact):
 def study_digest(artefact):
     """What the robustness table reads beyond its own runs: the run files of the baselines'
     sweeps that are there (a param, so that a changed or a new baseline run remakes it; not an
-    input, so that `robustness` plans no baseline training)."""
+    input, so that `robustness` plans no baseline training). Which sweeps those are is cached
+    (mpac.report.studied): the claims that decide it import torch and scipy."""
 
     def made_from(wildcards):
-        # here, when a plan holds the study, not on every parse (the claims pull in scipy)
-        from mpac.report.readings import studied_artefacts
-
         scale = artefact_scale(artefact)  # mpac.report reads the baselines at the study's scale
         read = [a for a in studied_artefacts() if a in PLAN.sweeps]
         files = [f"{layout.run_dir(RESULTS, scale, c.env, c.variant.id, c.seed)}/{name}"

@@ -1,0 +1,46 @@
+"""Which sweeps' runs the robustness study reads, known to planning without the claims.
+
+The workflow makes the study's table from its own runs and from those of other sweeps (the
+baselines of the claims it re-evaluates, and Acrobot's runs of a reading); which sweeps those are
+is :func:`mpac.report.readings.studied_artefacts`, decided by the claims, which import torch and
+scipy: seconds of every plan that holds the study (``all``, ``robustness``, ``report``). So the
+answer is kept in the per-user cache (:mod:`mpac.plan.usercache`) under the numerics version and
+a digest of every file of ``mpac/report/``: only the first plan of new code imports the claims.
+"""
+
+from __future__ import annotations
+
+import hashlib
+from functools import cache
+from pathlib import Path
+
+from mpac.numerics import numerics_version
+from mpac.plan.usercache import cache_file, read_versions, write_versions
+
+STUDY_FILE = "study-reads.json"
+REPORT = Path(__file__).resolve().parent  # mpac/report/
+
+
+def _report_version() -> str:
+    """The numerics version and a digest of every file of ``mpac/report/``."""
+    digest = hashlib.sha256(numerics_version().encode())
+    for path in sorted(REPORT.rglob("*")):
+        if path.is_file() and "__pycache__" not in path.parts:
+            digest.update(path.relative_to(REPORT).as_posix().encode() + b"\0")
+            digest.update(hashlib.sha256(path.read_bytes()).digest())
+    return digest.hexdigest()[:16]
+
+
+@cache
+def studied_artefacts() -> list[str]:
+    """:func:`mpac.report.readings.studied_artefacts`, from the cache where this code's is there."""
+    path, version = cache_file(STUDY_FILE), _report_version()
+    found = read_versions(path).get(version, {}).get("artefacts")
+    if not (isinstance(found, list) and all(isinstance(a, str) for a in found)):
+        from mpac.report import readings  # here: it imports the claims (torch, scipy)
+
+        found = readings.studied_artefacts()
+        stored = read_versions(path)  # again: another plan may have written since
+        stored[version] = {"artefacts": found}
+        write_versions(path, stored, version)
+    return list(found)
