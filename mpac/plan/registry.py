@@ -5,9 +5,8 @@ preferences does. Those facts have one home each: :data:`mpac.config.ALGOS` (the
 ``mpac/conf/algo/``), :data:`mpac.config.NO_PREFERENCES`, :data:`mpac.preferences.REGISTRY` and
 :data:`mpac.seeding.MAX_SEED`. Those modules import torch, about 2 s of every ``snakemake``
 call (and every cluster job parses the workflow again), so :func:`registry` keeps the facts in
-the per-user cache
-(:mod:`mpac.plan.usercache`) under the numerics version, which covers those modules and their
-configs: only the first plan of new code imports them.
+the per-user cache (:mod:`mpac.plan.usercache`) under the numerics version, which covers those
+modules and their configs: only the first plan of new code imports them.
 """
 
 from __future__ import annotations
