@@ -990,6 +990,19 @@ def test_snakemakes_html_report_shows_the_figures_and_tables(tmp_path):
     assert all(category in text for category in ("Figures", "Peer checks", "Table 1", "Robustness"))
 
 
+def test_the_html_report_needs_only_the_core_install():
+    """`snakemake --report` needs pygments, which Snakemake pulls only with its `reports` extra.
+    The test install has it through pytest, so only the dependency itself shows whether README's
+    first command can build the report (it once stopped: "pygments must be installed")."""
+    import tomllib
+
+    from packaging.requirements import Requirement
+
+    project = tomllib.loads((ROOT / "pyproject.toml").read_text())["project"]
+    core = {(r := Requirement(d)).name.lower(): r for d in project["dependencies"]}
+    assert "reports" in core["snakemake"].extras
+
+
 def test_every_artefact_has_a_caption():
     captions = ROOT / "workflow" / "report"
     for name in [*load_sweeps(ROOT / "sweeps").sweeps, "ale_aggregate"]:
