@@ -42,6 +42,14 @@ class EpochStats:
         into[name] = into.get(name, 0.0) + value
 
 
+def pick_device(name: str) -> torch.device:
+    if name == "auto":
+        return torch.device("cuda" if torch.cuda.is_available() else "cpu")
+    if name == "cuda" and not torch.cuda.is_available():
+        raise RuntimeError("device=cuda but torch sees no CUDA device")
+    return torch.device(name)
+
+
 def rng_states(eval_generator: torch.Generator) -> dict:
     """The global RNGs' states and the evaluation generator's, for a checkpoint."""
     return {

@@ -14,8 +14,8 @@ from pathlib import Path
 from omegaconf import DictConfig
 
 from mpac.config import config_hash
+from mpac.identity import code_identity, run_kind
 from mpac.learner import EpochStats, Learner
-from mpac.numerics import numerics_version
 from mpac.runfiles import (
     load_checkpoint,
     publish,
@@ -44,8 +44,8 @@ def run(learner: Learner, cfg: DictConfig, *, started: float | None = None) -> d
     began, so that the summary's ``wall_s`` counts it."""
     started = time.perf_counter() if started is None else started
     run_dir = Path(cfg.run_dir)
-    # a checkpoint of other code is not resumed: a run is made by one numerics version
-    cfg_hash = f"{config_hash(cfg)}+{numerics_version()}"
+    # a checkpoint of other code is not resumed: a run is made by one identity (mpac.identity)
+    cfg_hash = f"{config_hash(cfg)}+{code_identity(run_kind(cfg))}"
     checkpoint = load_checkpoint(run_dir, cfg_hash)
     run_dir.mkdir(parents=True, exist_ok=True)
     for stale in ("summary.json", "policy.pt"):

@@ -29,13 +29,22 @@ import torch
 from omegaconf import DictConfig, OmegaConf
 
 from mpac.config import config_hash
-from mpac.numerics import numerics_version
-from mpac.runio import atomic_write, code_version, machine_info, write_json, write_text
+from mpac.identity import code_identity, run_kind
+from mpac.runio import (
+    atomic_write,
+    code_version,
+    demos_digest,
+    file_digests,
+    machine_info,
+    write_json,
+    write_text,
+)
 
 CHECKPOINT = "checkpoint.pt"
 REFUSED = "checkpoint.pt.refused"  # a checkpoint that would not load safely, kept to look at
 NDARRAY = "__ndarray__"  # to_plain's mark of a NumPy array stored as a tensor
 TIMING_COLUMNS = ("wall_s", "sps")  # metrics.csv columns that depend on the machine's load
+DIGESTED = ("metrics.csv", "config.yaml")  # the files summary.json records the sha256 of
 
 
 def metrics_csv(rows: list[dict]) -> str:
@@ -122,7 +131,10 @@ def run_summary(cfg: DictConfig, rows: list[dict], *, env_steps: int, updates: i
                 versions: dict[str, str]) -> dict:  # fmt: skip
     """``summary.json``: the final score (the last evaluation) and what made it."""
     last = rows[-1]
+    # the demonstrations read, by content: a run is stale once its file is another
+    demos = {"demos_sha256": demos_digest(cfg.demos)} if cfg.get("demos") else {}
     return {
+        **demos,
         "env": cfg.env.name,
         "algo": cfg.algo.name,
         "preferences": list(cfg.preferences),
@@ -138,7 +150,7 @@ def run_summary(cfg: DictConfig, rows: list[dict], *, env_steps: int, updates: i
         "resumed": resumed,
         "config_hash": config_hash(cfg),
         "code_version": code_version(),
-        "numerics_version": numerics_version(),
+        "code_identity": code_identity(run_kind(cfg)),
         "versions": versions,
         "machine": machine_info(),
         "device": device,
@@ -150,5 +162,5 @@ def run_summary(cfg: DictConfig, rows: list[dict], *, env_steps: int, updates: i
 def publish(run_dir: Path, policy: dict, summary: dict) -> None:
     """The final files: ``policy.pt``, then ``summary.json`` (the mark of a complete run)."""
     atomic_write(run_dir / "policy.pt", lambda f: torch.save(policy, f), mode="wb")
-    write_json(run_dir / "summary.json", summary)
+    write_json(run_dir / "summary.json", {**summary, "files": file_digests(run_dir, DIGESTED)})
     (run_dir / CHECKPOINT).unlink(missing_ok=True)

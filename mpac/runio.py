@@ -3,6 +3,7 @@ machine, library versions). Which files a run writes, and what they hold: :mod:`
 
 from __future__ import annotations
 
+import hashlib
 import json
 import os
 import platform
@@ -82,3 +83,26 @@ def library_versions() -> dict[str, str]:
         except metadata.PackageNotFoundError:
             versions[name] = "absent"
     return versions
+
+
+def file_sha256(path: str | Path) -> str:
+    """The sha256 of a file's bytes, read in blocks."""
+    digest = hashlib.sha256()
+    with open(path, "rb") as handle:
+        for block in iter(lambda: handle.read(1 << 20), b""):
+            digest.update(block)
+    return digest.hexdigest()
+
+
+def file_digests(folder: str | Path, names: tuple[str, ...]) -> dict[str, str]:
+    """``{name: sha256}`` of the files of ``folder`` that a run's summary vouches for."""
+    return {name: file_sha256(Path(folder, name)) for name in names if Path(folder, name).exists()}
+
+
+def demos_digest(path: str | Path) -> str:
+    """What a demonstration file holds, by content: the digest of its arrays that its ``meta``
+    records (:mod:`mpac.demos`), not of the file, whose ``created_at`` differs at each remake."""
+    import numpy as np  # lazily: the file IO above needs none
+
+    with np.load(path) as npz:
+        return json.loads(npz["meta"].tobytes().decode())["sha256"]

@@ -21,31 +21,23 @@ from omegaconf import DictConfig, OmegaConf
 
 from mpac.config import ConfigError, compose_config
 from mpac.learner import Learner, NonFiniteError
+from mpac.learners import PEERS, learner_class
 from mpac.run import run
-from mpac.trainer import Trainer
-
-PEERS = {"sb3_a2c": "pip install -e '.[bench]'"}  # another library's algorithm: how to get it
-
-
-def peer_learner(cfg: DictConfig) -> Learner:
-    """A peer algorithm's learner (:mod:`mpac.peers`), its library imported only now;
-    ConfigError where that library is not installed."""
-    try:
-        from mpac.peers.sb3 import SB3A2C
-    except ModuleNotFoundError as exc:
-        if (exc.name or "").partition(".")[0] != "stable_baselines3":
-            raise
-        raise ConfigError(
-            f"algo={cfg.algo.name} needs Stable-Baselines3, which is not installed: "
-            f"{PEERS[cfg.algo.name]}"
-        ) from exc
-    return SB3A2C(cfg)
 
 
 def make_learner(cfg: DictConfig) -> Learner:
-    """The learner for ``cfg.algo``: a peer's, or our trainer (``a2c``, ``mpac``). It builds
-    envs and networks, and so refuses bad input, before anything is written."""
-    return peer_learner(cfg) if cfg.algo.name in PEERS else Trainer(cfg)
+    """The learner for ``cfg.algo`` (:mod:`mpac.learners`): a peer's, or our trainer (``a2c``,
+    ``mpac``). It builds envs and networks, and so refuses bad input, before anything is
+    written; ConfigError where a peer's library is not installed."""
+    try:
+        return learner_class(cfg.algo.name)(cfg)
+    except ModuleNotFoundError as exc:
+        peer = PEERS.get(cfg.algo.name)
+        if peer is None or (exc.name or "").partition(".")[0] != "stable_baselines3":
+            raise
+        raise ConfigError(
+            f"algo={cfg.algo.name} needs Stable-Baselines3, which is not installed: {peer[1]}"
+        ) from exc
 
 
 def train(cfg: DictConfig) -> dict:

@@ -18,7 +18,14 @@ import torch
 from omegaconf import DictConfig
 
 from mpac.envs import StepResult, make_eval_env, make_train_env
-from mpac.learner import EpochStats, Learner, NonFiniteError, load_rng_states, rng_states
+from mpac.learner import (
+    EpochStats,
+    Learner,
+    NonFiniteError,
+    load_rng_states,
+    pick_device,
+    rng_states,
+)
 from mpac.networks import ActorCritic
 from mpac.objective import LagrangeMultipliers, a2c_loss, mpac_loss
 from mpac.preferences import Preference, PreferenceContext, build_preference
@@ -26,17 +33,6 @@ from mpac.returns import nstep_returns
 from mpac.rollout import Rollout
 from mpac.seeding import RunSeeds
 from mpac.tracking import update_scalars
-
-
-def pick_device(name: str) -> torch.device:
-    if name == "auto":
-        return torch.device("cuda" if torch.cuda.is_available() else "cpu")
-    if name == "cuda" and not torch.cuda.is_available():
-        raise RuntimeError("device=cuda but torch sees no CUDA device")
-    return torch.device(name)
-
-
-
 
 
 @dataclass(frozen=True)

@@ -78,11 +78,17 @@ from torch import nn
 
 from mpac.envs import make_eval_env, make_train_env
 from mpac.envs.base import VectorEnv
-from mpac.learner import EpochStats, Learner, NonFiniteError, load_rng_states, rng_states
+from mpac.learner import (
+    EpochStats,
+    Learner,
+    NonFiniteError,
+    load_rng_states,
+    pick_device,
+    rng_states,
+)
 from mpac.networks import FEATURES, ActorCritic
 from mpac.runio import library_versions
 from mpac.seeding import RunSeeds
-from mpac.trainer import pick_device
 
 
 class OurVecEnv(VecEnv):

@@ -9,18 +9,9 @@ from __future__ import annotations
 from pathlib import Path
 
 RUN_FILES = ("metrics.csv", "summary.json", "config.yaml")  # what a finished run leaves (committed)
-NUMERICS_PREFIX = "numerics-"
+# beside them, committed too: its identity marker, identity-<id>.json (mpac.plan.current)
+LEGACY_PREFIX = "numerics-"  # the marker of the scheme before identities (mpac.plan.adopt)
 STAGING_SUFFIX = ".staging"
-
-
-def numerics_marker(version: str) -> str:
-    """The empty file, committed beside a run's files, that says which numerics version made it.
-
-    The workflow names it as an output of the run (``numerics-<version>``), so a run made by
-    other numerics lacks the output and is planned again: Snakemake compares file names even on
-    a fresh clone, which has none of the metadata its params trigger reads.
-    """
-    return f"{NUMERICS_PREFIX}{version}"
 
 
 def staging_dir(run_dir: str | Path) -> str:

@@ -1,17 +1,19 @@
-"""Move a finished job's files from its staging folder into its run folder.
+"""Put a finished job's product in place, with the marker of its identity.
 
-``python -m mpac.plan.stage <staging> <run_dir> <numerics version>``, the last step of the
-workflow's training and expert jobs. A job trains into ``<run_dir>.staging``
-(:func:`mpac.plan.layout.staging_dir`) and only a finished run replaces the earlier one, so a
-rerun that crashes, is killed or is refused leaves the cell's committed ``metrics.csv``,
-``summary.json`` and ``config.yaml`` as they were (the rules mark them ``update()``, so that
-Snakemake does not delete them before the job either). ``summary.json`` moves last, then the
-numerics marker (:func:`mpac.plan.layout.numerics_marker`) replaces the old one.
+``python -m mpac.plan.stage <staging> <run_dir> <marker> <run|expert> [--reads k=id] -- <args>``
+is the last step of the workflow's training and expert jobs. A job trains into
+``<run_dir>.staging`` (:func:`mpac.plan.layout.staging_dir`) and only a finished run replaces
+the earlier one, so a rerun that crashes, is killed or is refused leaves the cell's committed
+``metrics.csv``, ``summary.json`` and ``config.yaml`` as they were. ``summary.json`` moves last,
+then the identity marker (:mod:`mpac.plan.current`) replaces the old one.
 
-The job's own numerics version (recorded in its ``summary.json``) must be the planner's: the
-planner names the marker, the job computes the version from the libraries of the environment it
-runs in. A job run in another environment (a conda env of other versions, say) is refused here,
-with its staging folder kept, rather than committed under a version it was not made by.
+``python -m mpac.plan.stage --mark <folder> <marker> demos [--reads k=id] -- <overrides>``
+marks a demonstration file (``<folder>/demos.npz``) the same way.
+
+The identity is computed here, in the job's environment, from the job's own overrides, and must
+be the one the plan asked for (the marker's name): a job run in another environment (a conda env
+of other library versions, say) is refused, with its staging folder kept, rather than committed
+under an identity it was not made by.
 """
 
 from __future__ import annotations
@@ -21,52 +23,104 @@ import re
 import shutil
 import sys
 from pathlib import Path
+from typing import Any
 
-from mpac.plan.layout import NUMERICS_PREFIX, numerics_marker
+from mpac.identity import MARKER_RE, manifest
+from mpac.plan.layout import LEGACY_PREFIX
+from mpac.runio import file_digests, file_sha256, write_json
 
 LAST = "summary.json"  # its presence marks a complete run (mpac.runfiles)
+DIGESTED = ("metrics.csv", "config.yaml")  # mpac.runfiles.DIGESTED (which imports torch)
+DEMOS = "demos.npz"  # layout.demos_file's name
 
 
 class StageError(RuntimeError):
-    """A staging folder that is not a finished run of the expected numerics version."""
+    """A staging folder that is not a finished product of the expected identity."""
 
 
-def publish_staged(staging: Path, run_dir: Path, version: str) -> None:
-    """Replace ``run_dir``'s files with ``staging``'s, then mark them with ``version``."""
+def expected(marker: str, entry: str, overrides: list[str], reads: dict[str, str]) -> dict:
+    """The product's manifest, checked against the identity the plan asked for."""
+    match = MARKER_RE.match(marker)
+    if not match:
+        raise StageError(f"{marker!r} is not an identity marker (identity-<16 hex>.json)")
+    data = manifest(entry, overrides, reads=reads)
+    if data["identity"] != match.group(1):
+        raise StageError(
+            f"this environment computes identity {data['identity']}, the plan asked for "
+            f"{match.group(1)}: plan and run the jobs in one software environment "
+            "(docs/WORKFLOW.md)"
+        )
+    return data
+
+
+def write_marker(folder: Path, marker: str, data: dict[str, Any], files: dict[str, str]) -> None:
+    """Replace every earlier marker of ``folder`` with ``marker``, recording ``files``."""
+    for old in folder.iterdir():
+        if MARKER_RE.match(old.name) or old.name.startswith(LEGACY_PREFIX):
+            old.unlink()
+    write_json(folder / marker, {**data, "files": files})
+
+
+def publish_staged(staging: Path, run_dir: Path, marker: str, data: dict[str, Any]) -> None:
+    """Replace ``run_dir``'s files with ``staging``'s, then mark them."""
     summary_path = staging / LAST
     if not summary_path.exists():
         raise StageError(f"{staging}: no {LAST}; the run did not finish")
-    made_by = json.loads(summary_path.read_text()).get("numerics_version")
-    if made_by != version:
-        raise StageError(
-            f"{staging}: made by numerics version {made_by}, the plan expects {version}: "
-            "plan and run the jobs in one software environment (docs/WORKFLOW.md)"
-        )
     config = staging / "config.yaml"
     if config.exists():  # the config says where the run lives, not where it was staged
         text = re.sub(r"(?m)^run_dir: .*$", f"run_dir: {run_dir}", config.read_text(), count=1)
         config.write_text(text)
+    summary = json.loads(summary_path.read_text())
+    write_json(summary_path, {**summary, "files": file_digests(staging, DIGESTED)})
     run_dir.mkdir(parents=True, exist_ok=True)
-    entries = sorted(staging.iterdir(), key=lambda p: p.name == LAST)
-    for entry in entries:
+    for entry in sorted(staging.iterdir(), key=lambda p: p.name == LAST):
         target = run_dir / entry.name
         if target.is_dir() and not target.is_symlink():
             shutil.rmtree(target)
         entry.replace(target)
-    for old in run_dir.glob(f"{NUMERICS_PREFIX}*"):
-        old.unlink()
-    (run_dir / numerics_marker(version)).write_text(version + "\n")
+    write_marker(run_dir, marker, data, {LAST: file_sha256(run_dir / LAST)})
     staging.rmdir()
 
 
+def _parse(args: list[str]) -> tuple[list[str], dict[str, str], list[str]]:
+    """(positional, reads, overrides) of the command line."""
+    if "--" not in args:
+        raise StageError("no overrides: expected ... -- <overrides>")
+    split = args.index("--")
+    head, overrides = args[:split], args[split + 1 :]
+    reads, positional = {}, []
+    while head:
+        word = head.pop(0)
+        if word == "--reads" and head:
+            key, _, value = head.pop(0).partition("=")
+            reads[key] = value
+        else:
+            positional.append(word)
+    return positional, reads, overrides
+
+
+USAGE = (
+    "usage: python -m mpac.plan.stage <staging> <run_dir> <marker> <run|expert> "
+    "[--reads key=identity] -- <overrides>\n"
+    "       python -m mpac.plan.stage --mark <folder> <marker> demos [--reads ...] -- <overrides>"
+)
+
+
 def main(argv: list[str] | None = None) -> int:
-    args = sys.argv[1:] if argv is None else argv
-    if len(args) != 3:
-        print("usage: python -m mpac.plan.stage <staging> <run_dir> <numerics version>",
-              file=sys.stderr)  # fmt: skip
-        return 2
+    args = list(sys.argv[1:] if argv is None else argv)
     try:
-        publish_staged(Path(args[0]), Path(args[1]), args[2])
+        positional, reads, overrides = _parse(args)
+        if positional[:1] == ["--mark"] and len(positional) == 4:
+            folder, marker, entry = Path(positional[1]), positional[2], positional[3]
+            data = expected(marker, entry, overrides, reads)
+            write_marker(folder, marker, data, {DEMOS: file_sha256(folder / DEMOS)})
+        elif len(positional) == 4:
+            staging, run_dir, marker, entry = positional
+            data = expected(marker, entry, overrides, reads)
+            publish_staged(Path(staging), Path(run_dir), marker, data)
+        else:
+            print(USAGE, file=sys.stderr)
+            return 2
     except StageError as error:
         print(f"mpac.plan.stage: {error}", file=sys.stderr)
         return 1

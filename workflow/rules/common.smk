@@ -3,18 +3,27 @@
 import hashlib
 import shlex
 import sys
+from functools import cache
 from pathlib import Path
 
-from mpac.numerics import numerics_version
 from mpac.plan import layout
-from mpac.plan.check import cache_numerics_note, check_variants
+from mpac.plan.check import check_variants
+from mpac.plan.current import (
+    Expected,
+    State,
+    demos_overrides,
+    demos_recorded,
+    expert_overrides,
+    run_state,
+    stale_lines,
+    state,
+)
 from mpac.plan.cost import env_info, run_seconds, runtime_minutes
 from mpac.plan.sweeps import (
     FIGURE_KINDS,
     REPRODUCTION,
     SCALES,
     Cell,
-    budget_overrides,
     load_sweeps,
     parse_seeds,
     train_overrides,
@@ -64,21 +73,20 @@ REPORT_BENCH = [p for p in (f"{RESULTS}/bench/precision_ale{s}.csv" for s in (""
 RUN = layout.run_dir(RESULTS, "{scale}", "{env}", "{variant}", "{seed}")
 EXPERT = layout.expert_dir(RESULTS, "{scale}", "{env}")
 DEMOS = layout.demos_file(RESULTS, "{scale}", "{env}")
-# The numerics version of this checkout (mpac/numerics.py), from the planning environment's
-# libraries: plan and run in one environment (docs/WORKFLOW.md). A run is done only with its
-# marker of this version (layout.numerics_marker): after a change to the code that decides a
-# run's numbers every run is planned again; after one to the report, docs or tests none is.
-NUMERICS = numerics_version()
-MARKER = layout.numerics_marker(NUMERICS)
-_STALE_CACHE = cache_numerics_note(RESULTS, NUMERICS)  # another torch, say: every run again
-if _STALE_CACHE:
-    print(f"mpac: warning: {_STALE_CACHE}", file=sys.stderr)
+# What each product is expected to be (mpac/identity.py, mpac/plan/current.py), from the planning
+# environment's code, configs and libraries: plan and run in one environment (docs/WORKFLOW.md).
+# A product is done only with the marker of its expected identity: after a change to what
+# decides some runs' numbers exactly those runs are planned again; after a change to the
+# report, docs, tests or comments none is.
+EXPECTED = Expected(PLAN, RESULTS)
+IDENTITY = r"[0-9a-f]{16}(\.remade)?"
 
 
 wildcard_constraints:
     scale="|".join(SCALES),
     variant="[a-z0-9][a-z0-9-]*",
     seed=r"\d+",
+    identity=IDENTITY,
 
 
 def refuse_if_broken(artefacts):
@@ -155,12 +163,45 @@ for _study in STUDIES:
               f"{','.join(map(str, _own))} ({PLAN.sweeps[_study].path})", file=sys.stderr)  # fmt: skip
 
 
+def cell_of(scale, env, variant_id, seed):
+    return Cell(env, PLAN.variant(variant_id), int(seed))
+
+
+@cache
+def cell_state(scale, cell):
+    """A run's state (mpac/plan/current.py): the marker to ask for, and why it is not current."""
+    folder = layout.run_dir(RESULTS, scale, cell.env, cell.variant.id, cell.seed)
+    demos = layout.demos_file(RESULTS, scale, cell.env) if cell.variant.needs_demos else None
+    return run_state(EXPECTED.run(scale, cell), folder, demos)
+
+
 def cell_files(artefact, scale=SCALE):
-    """The run files an artefact reads, for its scale and seeds."""
+    """The identity markers of the runs an artefact reads, for its scale and seeds: a run whose
+    marker is not the one asked for is trained (mpac/plan/current.py)."""
     scale = artefact_scale(artefact, scale)
     seeds = artefact_seeds(artefact, scale)
-    return [f"{layout.run_dir(RESULTS, scale, c.env, c.variant.id, c.seed)}/{name}"
-            for c in PLAN.cells(scale, seeds, [artefact]) for name in (*layout.RUN_FILES, MARKER)]
+    return [f"{layout.run_dir(RESULTS, scale, c.env, c.variant.id, c.seed)}/"
+            f"{cell_state(scale, c).marker}" for c in PLAN.cells(scale, seeds, [artefact])]  # fmt: skip
+
+
+def _planned_states():
+    """Every run of every sweep at the scale it is planned at, with its state."""
+    states, family = {}, {}
+    for artefact in PLAN.sweeps:
+        scale = artefact_scale(artefact)
+        for cell in PLAN.cells(scale, artefact_seeds(artefact, scale), [artefact]):
+            s = cell_state(scale, cell)
+            states[s.folder] = s
+            family[s.folder] = env_info(cell.env)[0]
+    return list(states.values()), family
+
+
+# Why cached runs are planned again: one line per cause, whenever any cached run is stale.
+_stale = stale_lines(*_planned_states())
+if _stale:
+    print(f"mpac: cached runs planned again, by cause (mpac/identity.py):", file=sys.stderr)
+    for _line in _stale:
+        print(f"  {_line}", file=sys.stderr)
 
 
 def env_mem_mb(wildcards):
@@ -174,18 +215,52 @@ def env_disk_mb(wildcards):
 
 
 def train_demos(wildcards):
-    """A finished run does not depend on its demonstration file (which is not committed).
+    """A run's inputs: none once it is current, and its demonstrations' marker while it is to do.
 
-    Snakemake plans the producer of any missing input (`ancient()` and rerun-triggers only
-    relax inputs that exist), so without this a fresh clone would plan the expert and the
-    demonstrations again, and with them every run that used them. A run that is still to do
-    depends on the file as usual.
-    """
-    variant = PLAN.variant(wildcards.variant)
-    done = all(Path(run_dir(wildcards), name).exists() for name in (*layout.RUN_FILES, MARKER))
-    if not variant.needs_demos or done:
+    A finished run does not depend on its demonstration file (which is not committed): Snakemake
+    plans the producer of any missing input, so a fresh clone would otherwise plan the expert and
+    the demonstrations again, and with them every run that used them. It refuses an identity that
+    is not this checkout's (a marker asked for by hand)."""
+    cell = cell_of(wildcards.scale, wildcards.env, wildcards.variant, wildcards.seed)
+    want = EXPECTED.run(wildcards.scale, cell)["identity"]
+    if wildcards.identity.partition(".")[0] != want:
+        sys.exit(f"{run_dir(wildcards)}: identity {wildcards.identity} is not this checkout's "
+                 f"({want}); ask for a target, not for a marker")  # fmt: skip
+    if not cell.variant.needs_demos or cell_state(wildcards.scale, cell).cause is None:
         return []
-    return [layout.demos_file(RESULTS, wildcards.scale, wildcards.env)]
+    return [demos_marker(wildcards.scale, wildcards.env)]
+
+
+def demos_marker(scale, env):
+    """The marker an env's demonstrations are asked for by (their file is not committed)."""
+    folder = str(Path(layout.demos_file(RESULTS, scale, env)).parent)
+    expected = EXPECTED.demos(scale, env)
+    made = Path(folder, "demos.npz")
+    problem = None if made.exists() else "demos.npz is missing"
+    return f"{folder}/{state(folder, expected, problem).marker}"
+
+
+def expert_marker(scale, env):
+    """The marker an env's expert is asked for by; without its policy.pt (not committed) it is
+    trained again."""
+    folder = layout.expert_dir(RESULTS, scale, env)
+    expected = EXPECTED.expert(scale, env)
+    problem = None if Path(folder, "policy.pt").exists() else "policy.pt is missing"
+    return f"{folder}/{state(folder, expected, problem).marker}"
+
+
+def stage_reads(entry):
+    """mpac.plan.stage's --reads: the identity of each file the product reads."""
+
+    def reads(wildcards):
+        if entry == "run":
+            cell = cell_of(wildcards.scale, wildcards.env, wildcards.variant, wildcards.seed)
+            pairs = EXPECTED.run_reads(wildcards.scale, cell)
+        else:  # demos
+            pairs = {"policy": EXPECTED.expert(wildcards.scale, wildcards.env)["identity"]}
+        return " ".join(f"--reads {k}={v}" for k, v in pairs.items())
+
+    return reads
 
 
 def staging_dir(wildcards):
@@ -210,10 +285,7 @@ def train_runtime(wildcards):
 
 
 def expert_args(wildcards):
-    source = PLAN.demo_sources[wildcards.env]
-    args = [f"env={wildcards.env}", f"seed={source.expert_seed}", f"scale={wildcards.scale}",
-            *budget_overrides(source.expert_budgets[wildcards.scale]), *source.expert_overrides]
-    return shlex.join(args)
+    return shlex.join(expert_overrides(PLAN.demo_sources[wildcards.env], wildcards.scale))
 
 
 def expert_runtime(wildcards):
@@ -222,11 +294,12 @@ def expert_runtime(wildcards):
 
 
 def demo_args(wildcards):
-    source = PLAN.demo_sources[wildcards.env]
-    size = source.demo_size[wildcards.scale]
-    args = [f"env={wildcards.env}", f"seed={source.demo_seed}",
-            *[f"{key}={value}" for key, value in size.items()]]
-    return shlex.join(args)
+    return shlex.join(demos_overrides(PLAN.demo_sources[wildcards.env], wildcards.scale))
+
+
+def demo_identity_args(wildcards):
+    """What mpac.demos composes, for the demonstrations' identity (mpac.plan.current)."""
+    return shlex.join(demos_recorded(PLAN.demo_sources[wildcards.env], wildcards.scale))
 
 
 def digest(paths):
