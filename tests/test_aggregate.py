@@ -266,62 +266,54 @@ def test_a_seed_of_another_config_is_left_out_not_mixed(cache, tmp_path, plan):
     assert "qbert / mpac: seed 2 left out (made with config" in md and "not the other seeds'" in md
 
 
-def set_numerics(cache: Path, env: str, variant: str, seed: int, version: str) -> None:
-    path = cache / SCALE / "runs" / env / variant / f"seed{seed}" / "summary.json"
-    summary = json.loads(path.read_text())
-    path.write_text(json.dumps({**summary, "numerics_version": version}))
+def test_a_cut_or_edited_run_file_is_left_out_and_named(cache, plan, tmp_path):
+    """A run's summary records the digests of what it wrote (mpac.runcheck): a metrics.csv cut
+    short no longer matches, and no table reads it."""
+    from mpac.runio import file_digests
+
+    run = cache / SCALE / "runs" / "pong" / "a2c" / "seed1"
+    summary = json.loads((run / "summary.json").read_text())
+    digests = file_digests(run, ("metrics.csv", "config.yaml"))
+    (run / "summary.json").write_text(json.dumps({**summary, "files": digests}))
+    rows, md, _ = table(cache, tmp_path)
+    n = len(plan.sweeps["table1"].seeds[SCALE])
+    assert rows.set_index("env").loc["pong"].ours_a2c_n == n  # whole: read
+    metrics = (run / "metrics.csv").read_bytes()
+    (run / "metrics.csv").write_bytes(metrics[: len(metrics) // 2])
+    rows, md, _ = table(cache, tmp_path / "cut")
+    assert rows.set_index("env").loc["pong"].ours_a2c_n == n - 1
+    assert "pong / a2c: seed 1 left out (made with damaged files (metrics.csv is not the file" in md
 
 
-def test_a_report_reads_one_numerics_version_across_its_groups(cache, plan, tmp_path):
-    """Groups are compared seed by seed, so a rerun group is never set against an old one: the
-    report reads the current code's version where a run has it, else the most common one."""
-    import shutil
-
-    from mpac.plan.layout import run_dir
-    from mpac.report.runs import choose_numerics, collect
-
-    results = tmp_path / "versions" / "results"
-    shutil.copytree(cache, results)
-    sweep = plan.sweeps["table1"]
-    seeds, budget = sweep.seeds[SCALE], sweep.budgets[SCALE]
-    pong = {v: [run_dir(results, SCALE, "pong", v, s) for s in seeds] for v in ("a2c", "mpac")}
-    assert choose_numerics([*pong["a2c"], *pong["mpac"]], "current") is None  # none recorded
-    for seed in seeds:
-        set_numerics(results, "pong", "a2c", seed, "new")
-    set_numerics(results, "pong", "mpac", seeds[0], "current")
-    folders = [*pong["a2c"], *pong["mpac"]]
-    assert choose_numerics(folders, "current") == "current"  # the code's own, though rarer
-    assert choose_numerics(folders, "other") == "new"  # else the most common
-    a2c = collect(results, SCALE, "pong", plan.variant("a2c"), seeds, budget, "new")
-    mpac = collect(results, SCALE, "pong", plan.variant("mpac"), seeds, budget, "new")
-    assert a2c.n == len(seeds) and mpac.n == 0  # the old and the "current" run: left out
-    assert mpac.stale[seeds[0]] == "numerics version current, not the report's new"
-    assert mpac.stale[seeds[1]] == "no numerics version, not the report's new"
-
-
-def test_runs_of_other_numerics_versions_are_listed_not_pooled(cache, plan):
+def test_a_run_made_by_other_code_is_left_out_with_what_changed(cache, plan):
+    """Given what each run is expected to be, a run whose identity marker is another is left out,
+    named with the cause (here: the trainer's code changed)."""
+    from mpac.identity import manifest
     from mpac.report.runs import collect, left_out_notes
 
     sweep = plan.sweeps["table1"]
     seeds, budget = sweep.seeds[SCALE], sweep.budgets[SCALE]
+    expected = manifest("run", ["env=pong", "algo=a2c", "preferences=[]"])
+    made = {**expected, "code": {**expected["code"], "mpac/trainer.py": "0" * 16}}
+    made["identity"] = "1" * 16
+    for seed in seeds:
+        marker = expected if seed != seeds[0] else made
+        run = cache / SCALE / "runs" / "pong" / "a2c" / f"seed{seed}"
+        (run / f"identity-{marker['identity']}.json").write_text(json.dumps(marker))
+    a2c = collect(cache, SCALE, "pong", plan.variant("a2c"), seeds, budget, lambda s: expected)
+    assert sorted(a2c.runs) == list(seeds[1:])
+    assert a2c.stale == {seeds[0]: "other code: mpac/trainer.py changed"}
+    assert left_out_notes([a2c]) == [
+        f"pong / a2c: seed {seeds[0]} left out (made with other code: mpac/trainer.py changed)"
+    ]
 
-    def pong(variant: str):
-        return collect(cache, SCALE, "pong", plan.variant(variant), seeds, budget)
 
-    # runs made before the version was recorded: read as they are
-    assert pong("mpac").n == len(seeds) and pong("mpac").stale == {}
-    for seed in seeds[1:]:
-        set_numerics(cache, "pong", "mpac", seed, "new")
-    set_numerics(cache, "pong", "a2c", seeds[0], "old")
-    set_numerics(cache, "pong", "a2c", seeds[1], "new")
-    mpac = pong("mpac")  # one run without a version beside runs with one: another version
-    assert sorted(mpac.runs) == list(seeds[1:])
-    assert mpac.stale == {seeds[0]: "no numerics version, not the other seeds' new"}
-    a2c = pong("a2c")  # a tie of two versions: the lowest seed's; the unversioned ones go too
-    assert sorted(a2c.runs) == [seeds[0]] and set(a2c.stale) == set(seeds[1:])
-    notes = left_out_notes([a2c])
-    assert f"pong / a2c: seed {seeds[1]} left out (made with numerics version new" in notes[0]
-    # the seeds left out for one reason make one note
+def test_the_seeds_left_out_for_one_reason_make_one_note(cache, plan):
+    from mpac.report.runs import collect, left_out_notes
+
+    sweep = plan.sweeps["table1"]
+    seeds, budget = sweep.seeds[SCALE], sweep.budgets[SCALE]
+    a2c = collect(cache, SCALE, "pong", plan.variant("a2c"), seeds, budget)
     a2c.stale = {0: "budget x", 1: "budget x", 2: "budget x", 5: "scale 'y'"}
     assert left_out_notes([a2c]) == [
         "pong / a2c: seeds 0-2 left out (made with budget x)",

@@ -3,8 +3,10 @@
 The layers, lowest first (a module may import its own layer and those below):
 
 0. foundations: ``errors``, ``runio`` (atomic writes, provenance), ``networks``, ``returns``,
-   ``rollout``, ``seeding``, ``numerics``, ``tracking``, the package itself;
-1. ``envs``;
+   ``rollout``, ``seeding``, ``tracking``, ``learners`` (which module trains each algo), the
+   package itself;
+1. ``envs``, and ``identity`` and ``runcheck`` (what decides a run, and whether its files are
+   whole: they read the env registry, never torch);
 2. ``objective``, ``evaluate`` (on networks and envs);
 3. ``demos`` (demonstration files: networks, envs);
 4. ``preferences`` (some read demonstrations);
@@ -36,10 +38,10 @@ LAYERS = [
         "mpac.returns",
         "mpac.rollout",
         "mpac.seeding",
-        "mpac.numerics",
         "mpac.tracking",
+        "mpac.learners",
     ],
-    ["mpac.envs"],
+    ["mpac.envs", "mpac.identity", "mpac.runcheck"],
     ["mpac.objective", "mpac.evaluate"],
     ["mpac.demos"],
     ["mpac.preferences"],
@@ -89,7 +91,7 @@ def layer(name: str) -> int:
 
 
 def test_the_graph_is_read():
-    assert "mpac.peers.sb3" in GRAPH["mpac.train"]  # a lazy import counts
+    assert "mpac.learners" in GRAPH["mpac.run"] or "mpac.learners" in GRAPH["mpac.train"]
     assert "mpac.train" in GRAPH["mpac.expert"]  # ``from mpac import train``
     assert {"mpac.learner", "mpac.runfiles"} <= GRAPH["mpac.run"]
 

@@ -4,8 +4,10 @@ import json
 
 import torch
 import yaml
+from omegaconf import OmegaConf
 
-from mpac.numerics import numerics_version
+from mpac.identity import code_identity, run_kind
+from mpac.runio import file_sha256
 from tests.conftest import run_training
 
 
@@ -29,7 +31,11 @@ def test_run_dir_has_config_metrics_summary_and_checkpoint(tmp_path):
     for key in ("config_hash", "code_version", "wall_s", "versions", "machine"):
         assert summary[key]
     assert {"torch", "gymnasium", "ale-py"} <= set(summary["versions"])
-    assert summary["numerics_version"] == numerics_version()
+    cfg = yaml.safe_load((tmp_path / "config.yaml").read_text())
+    assert summary["code_identity"] == code_identity(run_kind(OmegaConf.create(cfg)))
+    for name in ("metrics.csv", "config.yaml"):  # what it wrote, by digest (mpac.runcheck)
+        assert summary["files"][name] == file_sha256(tmp_path / name)
     state = torch.load(tmp_path / "policy.pt", weights_only=False)
     assert state["meta"]["n_actions"] == 11 and "policy" in state
     assert not list(tmp_path.glob(".*.tmp"))  # no half-written leftovers
+

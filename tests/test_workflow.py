@@ -24,8 +24,6 @@ from pathlib import Path
 import pytest
 import yaml
 
-from mpac.numerics import numerics_version
-from mpac.plan.layout import numerics_marker
 from mpac.plan.sweeps import FIGURE_KINDS, SCALES, SweepError, load_sweeps, parse_seeds
 from tests.test_aggregate import write_run
 
@@ -241,11 +239,20 @@ def test_shell_commands_follow_the_training_and_demonstration_contracts(tmp_path
         f"run_dir={base}/runs/pendulum/mpac-all/seed7.staging threads=1"
     )
     assert run in text
-    # trained into a staging folder, then moved into place with the numerics marker
-    from mpac.numerics import numerics_version as current
+    # trained into a staging folder, then moved into place with the marker of its identity,
+    # which the job computes again from its overrides and the identity of its demonstrations
+    from mpac.plan.current import Expected
+    from mpac.plan.sweeps import Cell
 
+    plan_ = load_sweeps(ROOT / "sweeps")
+    expected = Expected(plan_, tmp_path)
+    cell = Cell("pendulum", plan_.variant("mpac-all"), 7)
+    identity, demos = expected.run("paper", cell)["identity"], expected.demos("paper", "pendulum")
     run_dir = f"{base}/runs/pendulum/mpac-all/seed7"
-    assert f"python -m mpac.plan.stage {run_dir}.staging {run_dir} {current()}" in text
+    assert (
+        f"python -m mpac.plan.stage {run_dir}.staging {run_dir} identity-{identity}.json run "
+        f"--reads demos={demos['identity']} -- env=pendulum algo=mpac"
+    ) in text
 
 
 def test_table1_at_medium_scale_is_planned_at_1m_agent_steps(tmp_path):
@@ -448,9 +455,25 @@ def test_variant_checks_are_shared_by_checkouts_and_keyed_by_the_code(tmp_path, 
 # -- the cache -----------------------------------------------------------------------------------
 
 
-def mark_numerics(run: Path) -> None:
-    """The marker a run of this checkout's numerics carries (as mpac.plan.stage leaves it)."""
-    (run / numerics_marker(numerics_version())).write_text(numerics_version() + "\n")
+def mark_current(run: Path, sweeps: Path = ROOT / "sweeps") -> dict:
+    """Give a run folder (``<results>/<scale>/runs/<env>/<variant>/seed<s>``) the marker of the
+    identity this checkout expects of it, as mpac.plan.stage leaves it; returns its manifest."""
+    from mpac.plan.current import Expected
+    from mpac.plan.stage import write_marker
+    from mpac.plan.sweeps import Cell
+
+    results, (scale, _, env, variant, seed) = run.parents[4], run.parts[-5:]
+    plan_ = load_sweeps(sweeps, user=True)
+    cell = Cell(env, plan_.variant(variant), int(seed.removeprefix("seed")))
+    expected = Expected(plan_, results).run(scale, cell)
+    from mpac.runio import file_digests, file_sha256
+
+    summary = json.loads((run / "summary.json").read_text())
+    digests = file_digests(run, ("metrics.csv", "config.yaml"))
+    (run / "summary.json").write_text(json.dumps({**summary, "files": digests}))
+    files = {"summary.json": file_sha256(run / "summary.json")}
+    write_marker(run, f"identity-{expected['identity']}.json", expected, files)
+    return expected
 
 
 def fill_cache(results: Path, scale: str = "smoke") -> None:
@@ -459,7 +482,7 @@ def fill_cache(results: Path, scale: str = "smoke") -> None:
     old = time.time() - 10 * 365 * 86400
     for cell in sweeps.cells(scale):
         run = write_run(results, sweeps, cell.env, cell.variant.id, cell.seed)
-        mark_numerics(run)
+        mark_current(run)
         for f in run.iterdir():
             os.utime(f, (old, old))
 
@@ -505,22 +528,35 @@ def test_a_fresh_clone_with_committed_runs_plans_no_training(tmp_path):
     assert "rule table1:" in text and "rule fig1a:" in text
 
 
-def test_the_numerics_version_decides_what_a_clone_retrains(tmp_path):
-    """Runs of this checkout's numerics are done; a change to the code that makes the numbers
-    plans every run again, a change to the report, the docs or the tests plans none."""
+def test_a_runs_identity_decides_what_a_clone_retrains(tmp_path):
+    """Runs of their current identity are done. An edit to the report, docs, tests, or a comment
+    in the training code plans none again; an edit that can move the numbers of ALE runs plans
+    exactly those; one to our trainer every run of ours (experts and their demonstrations too),
+    and each stale run's cause is one line."""
     work = working_tree_copy(tmp_path / "work")
     fill_cache(work / "results")
     counts, _ = plan(["all"], work / "results", scale="smoke", cwd=work)
     assert training(counts) == {} and counts["table1"] == 1
-    for path in ("mpac/report/table.py", "docs/WORKFLOW.md", "tests/test_workflow.py"):
+    for path in ("mpac/report/table.py", "docs/WORKFLOW.md", "tests/test_workflow.py",
+                 "mpac/trainer.py", "mpac/networks.py", "mpac/envs/atari.py"):  # fmt: skip
         with open(work / path, "a") as f:
             f.write("\n# an edit that changes no number\n")
     counts, _ = plan(["all"], work / "results", scale="smoke", cwd=work)
     assert training(counts) == {}
-    with open(work / "mpac" / "trainer.py", "a") as f:
-        f.write("\n# an edit to the code that makes the numbers\n")
+    sweeps = load_sweeps(ROOT / "sweeps")
+    with open(work / "mpac" / "envs" / "atari.py", "a") as f:
+        f.write("\nNOOP_MAX = 30  # a new constant: the module's code is other code\n")
+    out = snakemake("-n", *config_args(work / "results", scale="smoke"), "--", "all", cwd=work)
     counts, cells = plan(["all"], work / "results", scale="smoke", cwd=work)
-    assert cells == expected_cells(list(load_sweeps(ROOT / "sweeps").sweeps), "smoke")
+    ale = {c for c in expected_cells(list(sweeps.sweeps), "smoke") if c[1] in ATARI}
+    # and Ms. Pac-Man's expert and its demonstrations, which are ALE products too
+    assert cells == ale and training(counts) == {"train": len(ale), "expert": 1, "demos": 1}
+    assert f"  mpac/envs/atari.py changed: {len(ale)} runs (atari {len(ale)})" in out.stderr
+    with open(work / "mpac" / "trainer.py", "a") as f:
+        f.write("\nUNUSED = 1  # other code\n")
+    counts, cells = plan(["all"], work / "results", scale="smoke", cwd=work)
+    ours = {c for c in expected_cells(list(sweeps.sweeps), "smoke") if not c[2].startswith("sb3")}
+    assert ours | ale == cells
     assert training(counts) == {"train": len(cells), "expert": 2, "demos": 2}
 
 
@@ -532,7 +568,7 @@ def test_a_rerun_that_fails_leaves_the_earlier_result_in_place(tmp_path):
     before = {}
     for cell in plan_.cells("smoke", [0], ["fig1b"]):
         run = write_run(work / "results", plan_, cell.env, cell.variant.id, cell.seed)
-        mark_numerics(run)
+        mark_current(run)
         before.update({f: f.read_bytes() for f in run.iterdir()})
     (work / "mpac" / "train.py").write_text(
         "import sys\nfrom pathlib import Path\n\n"
@@ -746,7 +782,7 @@ def test_a_user_sweep_is_planned_apart_from_the_paper(repo, tmp_path):
     for cell in sweep.cells("smoke"):
         budget = sweep.budgets["smoke"]
         write_reproduction_run(tmp_path, "smoke", cell.env, cell.variant, cell.seed, budget)
-        mark_numerics(Path(cell.run_dir(tmp_path, "smoke")))
+        mark_current(Path(cell.run_dir(tmp_path, "smoke")))
     paper = {f: f.read_bytes() for f in (repo / "paper").rglob("*") if f.is_file()}
     out = snakemake("--cores", "1", *config_args(tmp_path, scale="smoke"), "--", "acrobot_eta",
                     cwd=repo)  # fmt: skip
@@ -853,10 +889,9 @@ def test_a_sweep_with_a_new_preference_is_planned_with_no_other_edit(tmp_path):
             (repo / name).parent.mkdir(parents=True, exist_ok=True)
             shutil.copy2(ROOT / name, repo / name)
     assert (repo / "mpac" / "preferences" / "torque.py").exists()  # committed with the code
-    # the committed runs as they are once rerun under the current numerics (issue 15, part 3)
-    for run in (repo / "results").glob("*/runs/*/*/seed*"):
+    for run in (repo / "results").glob("*/runs/*/*/seed*"):  # the committed runs, current
         if (run / "summary.json").exists():
-            mark_numerics(run)
+            mark_current(run)
     subprocess.run([*GIT, "init", "-q"], cwd=repo, check=True)
     commit_all(repo, "the repository as committed")
     (repo / "sweeps" / "torque_pendulum.yaml").write_text(readme_torque_sweep())
@@ -870,6 +905,55 @@ def test_a_sweep_with_a_new_preference_is_planned_with_no_other_edit(tmp_path):
         ["git", "status", "--porcelain"], cwd=repo, capture_output=True, text=True, check=True
     ).stdout
     assert status.splitlines() == ["?? sweeps/torque_pendulum.yaml"]
+
+
+LAZY = """from mpac.preferences.base import Preference
+
+
+class Lazy(Preference):
+    \"\"\"Keep the mean probability of the first action at most the threshold.\"\"\"
+
+    name = "lazy"
+
+    def violation(self, batch, out):
+        return out.logits.softmax(-1)[:, 0]
+"""
+
+
+def test_the_readmes_new_preference_retrains_nothing_and_its_sweep_only_its_runs(tmp_path):
+    """The README's recipe (one module, one config) on a clone of the repository with its
+    committed runs as they are: `all` plans no training; a sweep naming it plans its runs."""
+    repo = tmp_path / "repo"
+    subprocess.run(["git", "clone", "-q", str(ROOT), str(repo)], check=True)
+    (repo / "mpac" / "preferences" / "lazy.py").write_text(LAZY)
+    (repo / "mpac" / "conf" / "preferences" / "lazy.yaml").write_text("lazy:\n  threshold: 0.5\n")
+    env = {"PYTHONPATH": str(repo)}
+    out = snakemake("-n", "all", cwd=repo, env=env)
+    text = out.stdout + out.stderr
+    assert not [rule for rule in TRAIN_RULES if f"rule {rule}:" in text], text[-3000:]
+    assert "planned again" not in text  # no cached run is stale
+    sweep = readme_torque_sweep().replace("torque_pendulum", "lazy_pendulum")
+    (repo / "sweeps" / "user").mkdir(exist_ok=True)
+    (repo / "sweeps" / "user" / "lazy_pendulum.yaml").write_text(sweep.replace("torque", "lazy"))
+    counts, cells = plan(["lazy_pendulum"], repo / "results", cwd=repo)
+    assert cells == {("paper", "pendulum", "mpac-entropy-lazy", s) for s in range(10)}
+    assert training(counts) == {"train": 10}
+
+
+def test_a_cut_metrics_file_is_named_and_its_run_planned_again(tmp_path):
+    """A cached run counts only while its files are whole: cut short, it is named in one line
+    and trained again, and only it."""
+    results = tmp_path / "results"
+    fill_cache(results)
+    run = results / "smoke" / "runs" / "pong" / "a2c" / "seed1"
+    metrics = (run / "metrics.csv").read_bytes()
+    (run / "metrics.csv").write_bytes(metrics[: len(metrics) // 2])
+    out = snakemake("-n", *config_args(results, scale="smoke"), "--", "all")
+    counts, cells = plan(["all"], results, scale="smoke")
+    assert cells == {("smoke", "pong", "a2c", 1)} and training(counts) == {"train": 1}
+    named = [line for line in out.stderr.splitlines() if str(run) in line]
+    assert named == [f"  {run}: metrics.csv is not the file its summary.json records (cut or "
+                     "edited); planned again"]  # fmt: skip
 
 
 def test_parse_seeds():
@@ -910,7 +994,7 @@ def fill_reproduction_cache(results: Path) -> None:
         for cell in sweep.cells(scale):
             budget = sweep.budgets[scale]
             write_reproduction_run(results, scale, cell.env, cell.variant, cell.seed, budget)
-            mark_numerics(Path(cell.run_dir(results, scale)))
+            mark_current(Path(cell.run_dir(results, scale)))
 
 
 def test_report_is_rebuilt_from_a_complete_cache_without_training(tmp_path):

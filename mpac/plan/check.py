@@ -8,7 +8,7 @@ before Snakemake deletes or runs anything. It also warns where a threshold canno
 
 Composing takes about half a second per variant and env (two Hydra composes; on a 2-core AMD
 EPYC the 64 of a plan at one scale took 32 CPU s), so the verdicts are cached
-(:func:`variant_checks_file`) keyed by what decides them: the overrides, the numerics version
+(:func:`variant_checks_file`) keyed by what decides them: the overrides, the code key
 (which covers ``mpac/conf/``, ``mpac/config.py`` and the libraries) and this module's own
 source. The cache is per user, not per checkout: a plan on an unchanged checkout composes
 nothing, and neither does the first plan of a fresh clone of code already checked.
@@ -22,17 +22,15 @@ import json
 import math
 import os
 import sys
-from collections import Counter
 from collections.abc import Callable, Iterator
 from contextlib import contextmanager
 from pathlib import Path
 from typing import Any
 
 from mpac.errors import ConfigError
-from mpac.numerics import numerics_libraries, numerics_version
 from mpac.plan.sweeps import Cell, Plan, SweepError, parse_seeds, sweep_files, train_overrides
 from mpac.plan.usercache import cache_file as user_cache_file
-from mpac.plan.usercache import read_versions, write_versions
+from mpac.plan.usercache import code_key, read_versions, write_versions
 
 PLACEHOLDER_DEMOS = "demos.npz"  # composing reads no file; the path's value is not checked here
 _SOURCE = hashlib.sha256(Path(__file__).read_bytes()).hexdigest()[:12]  # this module's rules
@@ -206,7 +204,7 @@ def check_variants(
     The verdicts are cached in ``cache_file`` (default: :func:`variant_checks_file`).
     """
     cache_file = Path(cache_file) if cache_file is not None else variant_checks_file()
-    version = numerics_version()
+    version = code_key()
     stored = read_versions(cache_file)
     cache = stored.get(version, {})
     errors: dict[str, str] = {}
@@ -232,35 +230,3 @@ def check_variants(
         stored[version] = {**stored.get(version, {}), **cache, **new}
         write_versions(cache_file, stored, version)
     return errors, sorted(set(warnings))
-
-
-def cache_numerics_note(
-    results: str | Path, version: str, libraries: dict[str, str] | None = None
-) -> str | None:
-    """Why no cached run counts as this environment's, where none does: a clone whose pinned
-    libraries (or numbers-deciding code) differ from the cache's plans every run again, and
-    should hear why before it starts. None where some run is of ``version``, or none is cached."""
-    markers = list(Path(results).glob("*/runs/*/*/seed*/numerics-*"))
-    versions = Counter(m.name.removeprefix("numerics-") for m in markers)
-    if not versions or version in versions:
-        return None
-    cached, count = versions.most_common(1)[0]
-    summary = next(m for m in markers if m.name == f"numerics-{cached}").parent / "summary.json"
-    recorded = json.loads(summary.read_text()).get("versions", {}) if summary.exists() else {}
-    here = numerics_libraries() if libraries is None else libraries
-    differ = [
-        f"{name} {made} there, {here.get(name, 'absent')} here"
-        for name, made in sorted(recorded.items())
-        if here.get(name) != made
-    ]
-    why = (
-        "its libraries differ from the cache's runs ("
-        + "; ".join(differ)
-        + "): install with -c constraints.txt, and torch as the README says"
-        if differ
-        else "the code that decides the numbers differs from the cache's (mpac/numerics.py)"
-    )
-    return (
-        f"no cached run is of this environment's numerics version {version} (the cache's: "
-        f"{cached}, {count} runs), so every run is planned again: {why}"
-    )

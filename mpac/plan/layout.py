@@ -10,7 +10,8 @@ from pathlib import Path
 
 RUN_FILES = ("metrics.csv", "summary.json", "config.yaml")  # what a finished run leaves (committed)
 # beside them, committed too: its identity marker, identity-<id>.json (mpac.plan.current)
-LEGACY_PREFIX = "numerics-"  # the marker of the scheme before identities (mpac.plan.adopt)
+# the marker of the scheme before identities, which mpac.plan.vouch carries over
+LEGACY_PREFIX = "numerics-"
 STAGING_SUFFIX = ".staging"
 
 

@@ -5,7 +5,7 @@ preferences does. Those facts have one home each: :data:`mpac.config.ALGOS` (the
 ``mpac/conf/algo/``), :data:`mpac.config.NO_PREFERENCES`, :data:`mpac.preferences.REGISTRY` and
 :data:`mpac.seeding.MAX_SEED`. Those modules import torch, about 2 s of every ``snakemake``
 call (and every cluster job parses the workflow again), so :func:`registry` keeps the facts in
-the per-user cache (:mod:`mpac.plan.usercache`) under the numerics version, which covers those
+the per-user cache (:mod:`mpac.plan.usercache`) under the code key, which covers those
 modules and their configs: only the first plan of new code imports them.
 """
 
@@ -14,8 +14,7 @@ from __future__ import annotations
 from dataclasses import asdict, dataclass
 from functools import cache
 
-from mpac.numerics import numerics_version
-from mpac.plan.usercache import cache_file, read_versions, write_versions
+from mpac.plan.usercache import cache_file, code_key, read_versions, write_versions
 
 REGISTRY_FILE = "registry.json"
 
@@ -54,9 +53,9 @@ class Registry:
 
 @cache
 def registry() -> Registry:
-    """This checkout's registry: from the cache where its numerics version is there, else read
+    """This checkout's registry: from the cache where its code key is there, else read
     from the package and cached."""
-    path, version = cache_file(REGISTRY_FILE), numerics_version()
+    path, version = cache_file(REGISTRY_FILE), code_key()
     found = Registry.from_entry(read_versions(path).get(version))
     if found is None:
         found = Registry.from_package()

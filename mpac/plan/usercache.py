@@ -2,19 +2,22 @@
 
 Planning checks things that cost seconds and depend on the code alone: each variant's composed
 config (:mod:`mpac.plan.check`) and the names the package's registries know
-(:mod:`mpac.plan.registry`). Each is a JSON file of ``{numerics version: entries}`` in one
+(:mod:`mpac.plan.registry`). Each is a JSON file of ``{code key: entries}`` in one
 folder per user, not per checkout, so that clones and copies of checked code share it.
 """
 
 from __future__ import annotations
 
+import hashlib
 import json
 import os
 from contextlib import suppress
+from functools import cache
+from importlib import metadata
 from pathlib import Path
 
 CACHE_DIR_VARIABLE = "MPAC_CACHE_DIR"  # where the cache is kept, if set (CI and tests set it)
-KEPT_VERSIONS = 8  # numerics versions whose entries a file keeps, the most recent
+KEPT_VERSIONS = 8  # code keys whose entries a file keeps, the most recent
 
 
 def cache_file(name: str) -> Path:
@@ -26,7 +29,7 @@ def cache_file(name: str) -> Path:
 
 
 def read_versions(path: Path) -> dict[str, dict]:
-    """``{numerics version: entries}``, oldest version first; {} if absent or unreadable."""
+    """``{code key: entries}``, oldest first; {} if absent or unreadable."""
     try:
         stored = json.loads(path.read_text())
     except (OSError, ValueError):
@@ -51,3 +54,23 @@ def write_versions(path: Path, stored: dict[str, dict], version: str) -> None:
     except OSError:  # a read-only home: plan without a cache, as correct and only slower
         with suppress(OSError):
             partial.unlink(missing_ok=True)
+
+
+PACKAGE = Path(__file__).resolve().parent.parent  # mpac/
+KEY_LIBRARIES = ("hydra-core", "omegaconf")  # what composes the configs planning checks
+
+
+@cache
+def code_key() -> str:
+    """The key of this code's entries: a digest of every source and config of the package and
+    of the libraries that compose configs. A cache key, not a run's identity (mpac.identity):
+    any edit makes new entries, which costs only the first plan of the new code."""
+    digest = hashlib.sha256()
+    for path in sorted(PACKAGE.rglob("*")):
+        if path.suffix in (".py", ".yaml") and "__pycache__" not in path.parts:
+            digest.update(path.relative_to(PACKAGE).as_posix().encode() + b"\0")
+            digest.update(hashlib.sha256(path.read_bytes()).digest())
+    for name in KEY_LIBRARIES:
+        with suppress(metadata.PackageNotFoundError):
+            digest.update(f"{name}=={metadata.version(name)}".encode())
+    return digest.hexdigest()[:16]

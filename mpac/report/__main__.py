@@ -22,8 +22,6 @@ import argparse
 import sys
 from pathlib import Path
 
-from mpac.numerics import numerics_version
-from mpac.plan.layout import run_dir
 from mpac.plan.sweeps import (
     REPRODUCTION,
     SCALES,
@@ -45,7 +43,7 @@ from mpac.report.figures import curves_figure, lambdas_figure, write_figure
 from mpac.report.moved import BEFORE
 from mpac.report.reproduction import make_report, write_before
 from mpac.report.robustness import make_study
-from mpac.report.runs import RunSet, choose_numerics, collect, left_out_notes
+from mpac.report.runs import RunSet, collect, expected_of, left_out_notes
 from mpac.report.table import build_table1, load_published, write_table1
 
 
@@ -53,15 +51,9 @@ def gather(
     plan: Plan, artefact: str, results: str | Path, scale: str, seeds: tuple[int, ...]
 ) -> dict[tuple[str, str], RunSet]:
     sweep = plan.sweeps[artefact]
-    folders = [
-        run_dir(results, scale, env, v.id, seed)
-        for env in sweep.envs
-        for v in sweep.variants
-        for seed in seeds
-    ]
-    numerics = choose_numerics(folders, numerics_version())  # one version across the groups
     return {
-        (env, v.id): collect(results, scale, env, v, seeds, sweep.budgets[scale], numerics)
+        (env, v.id): collect(results, scale, env, v, seeds, sweep.budgets[scale],
+                             expected_of(plan, results, scale, env, v))  # fmt: skip
         for env in sweep.envs
         for v in sweep.variants
     }

@@ -43,6 +43,7 @@ from mpac.report.claims import (
     UsedThroughout,
 )
 from mpac.report.render import fmt, fmt_est, fmt_p
+from mpac.report.runs import OTHER_CODE
 from mpac.report.scores import NO_DIFFERENCE
 from mpac.report.stats import Estimate
 
@@ -281,24 +282,18 @@ def compare_verdicts(
     return out
 
 
-def numerics_read(
-    runsets: dict[str, dict[Any, Any]], version: str | None, current: str
-) -> dict[str, Any]:
-    """What the report read: its one numerics ``version``, the code's ``current`` one, how many
-    runs it read and how many it left out as of another version (a run shared by artefacts
-    counts once)."""
+def identities_read(runsets: dict[str, dict[Any, Any]]) -> dict[str, Any]:
+    """What the report read: how many runs, and how many it left out as made by other code
+    than the current checkout's (a run shared by artefacts counts once)."""
     groups = [g for by_group in runsets.values() for g in by_group.values()]
     read = {r.path for g in groups for r in g.runs.values()}
     left_out = {
         (g.env, g.variant.id, seed)
         for g in groups
         for seed, why in g.stale.items()
-        if "numerics version" in why
+        if why.startswith(OTHER_CODE)
     }
-    return {"version": version, "current": current, "read": len(read), "left_out": len(left_out)}
-
-
-# --- the section --------------------------------------------------------------------------------
+    return {"read": len(read), "left_out": len(left_out)}
 
 
 def _moved_text(moved: bool | None) -> str:
@@ -334,39 +329,26 @@ def before_text(made_from: dict[str, Any], rules: str | None) -> str:
 def section(
     compared: list[dict[str, Any]],
     made_from: dict[str, Any],
-    numerics: dict[str, Any],
+    read: dict[str, Any],
     rules: str | None = None,
 ) -> str:
     """The report's section on whether each verdict moved, as Markdown; ``rules``: the digest of
     the current verdict rules, against the one *before* was judged by."""
-    version, runs = numerics["version"], numerics["read"]
-    if version is None:
-        status = (
-            f"none of the {runs} runs read carries one yet: the rerun has not landed, so "
-            "*after* reads the very runs *before* was made from, and a verdict that did not "
-            "move says nothing yet"
+    runs = read["read"]
+    status = f"the report reads {runs} runs, each of the identity the current code computes"
+    if read["left_out"]:
+        status += (
+            f" and leaves out {read['left_out']} runs made by other code, so a claim that reads "
+            "a group not rerun yet is pending"
         )
     else:
-        whose = (
-            "the current code's"
-            if version == numerics["current"]
-            else f"not the current code's {numerics['current']}"
-        )
-        status = f"the report reads the {runs} runs of numerics version {version} ({whose})"
-        if numerics["left_out"]:
-            status += (
-                f" and leaves out {numerics['left_out']} runs of another version or none, so "
-                "a claim that reads a group not rerun yet is pending"
-            )
-        else:
-            status += " and no others"
-    # "were remade" once every run read is the current code's and none is left out
-    done = version is not None and version == numerics["current"] and not numerics["left_out"]
+        status += " and no others"
+    done = not read["left_out"]
     lines = [
         "## Did the verdicts move with the rerun? (issue 15)",
         "",
         f"The committed runs {'were' if done else 'are being'} remade on independent seeds "
-        "(mpac/seeding.py) under a numerics version. *Before*: the verdicts saved in "
+        "(mpac/seeding.py). *Before*: the verdicts saved in "
         "paper/claims_before_rerun.json, "
         f"{before_text(made_from, rules)}. *After*: this report's: {status}. Each part shows "
         "its state and, in brackets, the numbers that decided it.",

@@ -619,7 +619,6 @@ def page(
     inventory: str,
     versions: str,
     resumed: str = "none",
-    numerics: str | None = None,
     paired_error: dict[int, float] | None = None,
     moved: str = "",
     appendices: list[str] | None = None,
@@ -724,16 +723,10 @@ def page(
         "Runs that continued from their checkpoint after a stop (`resumed` in `summary.json`; "
         "on ALE, whose emulators have no snapshot, a statistically equivalent continuation, not "
         f"the identical run: paper/CHOICES.md, *Seeds*): {resumed}.",
-        *(
-            [
-                f"Every run read was made at numerics version `{numerics}` (`mpac.numerics`: a "
-                "hash of the package's sources but the report and planning code, its configs and "
-                "the pinned libraries' versions), so a dirty checkout's changes lay outside what "
-                "that hashes; each run's own settings are in its `config.yaml`.",
-            ]
-            if numerics
-            else []
-        ),
+        "Every run read carries the identity marker the current code computes for it "
+        "(mpac/identity.py: the code its kind of run imports, its configs, libraries and "
+        "overrides), so a dirty checkout's changes lay outside what decides its numbers; each "
+        "run's own settings are in its `config.yaml`.",
         "",
     ]
     for appendix in appendices or []:  # sections of their own (e.g. mpac/report/precision.py)

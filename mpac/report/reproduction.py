@@ -48,10 +48,8 @@ from typing import Any
 
 import numpy as np
 
-from mpac.numerics import numerics_version
 from mpac.plan.check import PLACEHOLDER_DEMOS, entropy_bound
 from mpac.plan.cost import env_info
-from mpac.plan.layout import run_dir
 from mpac.plan.sweeps import (
     FIGURE_KINDS,
     REPRODUCTION,
@@ -122,7 +120,7 @@ from mpac.report.readings import (
     swap_groups,
 )
 from mpac.report.render import fmt
-from mpac.report.runs import RunSet, choose_numerics, collect, left_out_notes, load_run
+from mpac.report.runs import RunSet, collect, expected_of, left_out_notes, load_run
 from mpac.report.scores import (
     BETTER,
     IDENTICAL,
@@ -154,7 +152,7 @@ class Context:
     published: Any = None
     sweeps: Path = Path("sweeps")
     at: str = REPRODUCTION
-    numerics: str | None = None  # the one numerics version read (None: no run records one)
+    identities: bool = True  # every run read was checked against its expected identity
 
     def group(self, artefact: str, env: str, variant: str) -> RunSet:
         return self.runsets[artefact][(env, variant)]
@@ -177,24 +175,17 @@ def load_context(
     ``published``, the claims that quote the paper's Table 1 (claim 5) cannot be computed."""
     plan = load_sweeps(sweeps)
     scales = {name: plan.scale_of(name, scale) for name in plan.sweeps}
-    folders = [
-        run_dir(results, scales[name], env, v.id, seed)
-        for name, sweep in plan.sweeps.items()
-        for env in sweep.envs
-        for v in sweep.variants
-        for seed in sweep.seeds[scales[name]]
-    ]
-    numerics = choose_numerics(folders, numerics_version())  # one version across all groups
     runsets = {}
     for name, sweep in plan.sweeps.items():
         at = scales[name]
         runsets[name] = {
-            (env, v.id): collect(results, at, env, v, sweep.seeds[at], sweep.budgets[at], numerics)
+            (env, v.id): collect(results, at, env, v, sweep.seeds[at], sweep.budgets[at],
+                                 expected_of(plan, results, at, env, v))  # fmt: skip
             for env in sweep.envs
             for v in sweep.variants
         }
     table = None if published is None else load_published(published)
-    return Context(plan, Path(results), runsets, table, Path(sweeps), scale, numerics)
+    return Context(plan, Path(results), runsets, table, Path(sweeps), scale)
 
 
 def score_of(name: str) -> Score:
@@ -1294,7 +1285,6 @@ def report_text(
         inventory=inventory(ctx),
         versions=code_versions(ctx),
         resumed=resumed_runs(ctx),
-        numerics=ctx.numerics,
         paired_error={n: false_positive_rate("paired", n) for n in (MIN_SEEDS, 10)},
         moved=moved_section,
         appendices=[precision_section] if precision_section else [],
@@ -1383,8 +1373,8 @@ def make_report(
     saved = moved.load_before(before)
     if saved is not None:
         compared_verdicts = moved.compare_verdicts(saved["claims"], after, list(CLAIMS))
-        numerics = moved.numerics_read(ctx.runsets, ctx.numerics, numerics_version())
-        moved_text = moved.section(compared_verdicts, saved["made_from"], numerics, rules_digest())
+        read = moved.identities_read(ctx.runsets)
+        moved_text = moved.section(compared_verdicts, saved["made_from"], read, rules_digest())
         moved_json = figure_dir / "moved.json"
         _write(moved_json, json.dumps(compared_verdicts, indent=1, allow_nan=False) + "\n")
         written.append(moved_json)

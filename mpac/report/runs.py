@@ -5,24 +5,22 @@ writes the summary last), and only when it was made at the scale and budget the 
 Anything else is listed as missing or stale, so that a table shows fewer seeds rather than
 quietly averaging over fewer, or over runs of another budget.
 
-The seeds of a group must also be runs of one config and of one numerics version
-(``summary.json``'s ``numerics_version``, :mod:`mpac.numerics`): the most common one is kept,
-the others are listed as left out. A run without a numerics version (made before it was
-recorded) counts as another version only beside runs that have one; a group made entirely of
-such runs is still read, so that a report builds from a cache that predates the version.
-
-A report or table compares groups with each other, so it reads one numerics version across
-all of them (:func:`choose_numerics`, passed to :func:`collect` as ``numerics``): otherwise a
-group of rerun runs would be compared, seed by seed, with a group of old ones.
+A run counts only while its files are whole and belong together (:func:`mpac.runcheck.run_problem`:
+a cut or edited ``metrics.csv`` is left out, named), and, where the caller says what each run is
+expected to be (``expected``, from :class:`mpac.plan.current.Expected`), only while its identity
+marker is that identity: a run made by other code is listed as left out, with what changed. The
+seeds of a group must also be runs of one config: the most common one is kept, the others are
+listed as left out.
 """
 
 from __future__ import annotations
 
 import json
 from collections import Counter
-from collections.abc import Iterable
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 import pandas as pd
@@ -30,8 +28,10 @@ import yaml
 from omegaconf import OmegaConf
 
 from mpac.config import config_hash
+from mpac.identity import causes
 from mpac.plan.layout import run_dir
-from mpac.plan.sweeps import Variant
+from mpac.plan.sweeps import Cell, Plan, Variant
+from mpac.runcheck import markers, read_marker, run_problem
 
 
 @dataclass
@@ -141,23 +141,35 @@ def variant_hash(run: Run) -> str | None:
     return config_hash(OmegaConf.load(path), ignore_seed=True) if path.exists() else None
 
 
-def choose_numerics(run_dirs: Iterable[Path], current: str | None = None) -> str | None:
-    """The one numerics version a report reads from these run folders: ``current`` (the code's
-    own) where a run has it, else the most common one recorded (ties to the larger string, so
-    the choice does not depend on the order of the folders). None where no run records one: a
-    cache from before the version, read as it is."""
-    counts: Counter[str] = Counter()
-    for path in run_dirs:
-        summary = Path(path) / "summary.json"
-        if summary.exists():
-            version = json.loads(summary.read_text()).get("numerics_version")
-            if version is not None:
-                counts[version] += 1
-    if not counts:
+OTHER_CODE = "other code"  # the stale reason of a run whose identity is not the expected one
+
+
+def expected_of(
+    plan: Plan, results: str | Path, scale: str, env: str, variant: Variant
+) -> Callable[[int], dict]:
+    """seed -> the identity this checkout expects of the run (:mod:`mpac.plan.current`)."""
+
+    expected = _expected(plan, str(results))
+    return lambda seed: expected.run(scale, Cell(env, variant, seed))
+
+
+_EXPECTED: dict[tuple[int, str], Any] = {}
+
+
+def _expected(plan: Plan, results: str) -> Any:
+    from mpac.plan.current import Expected
+
+    return _EXPECTED.setdefault((id(plan), results), Expected(plan, results))
+
+
+def identity_problem(run: Run, expected: dict) -> str | None:
+    """Why a run is not of its expected identity (its marker is another), or None."""
+    found = markers(run.path)
+    if not found:
+        return None  # a hand-made cache without markers is read as it is
+    if found[-1].name.startswith(f"identity-{expected['identity']}"):
         return None
-    if current in counts:
-        return current
-    return max(counts, key=lambda v: (counts[v], v))
+    return f"{OTHER_CODE}: {'; '.join(causes(read_marker(found[-1]), expected))}"
 
 
 def collect(
@@ -167,29 +179,27 @@ def collect(
     variant: Variant,
     seeds: tuple[int, ...],
     budget: dict[str, int],
-    numerics: str | None = None,
+    expected: Callable[[int], dict] | None = None,
 ) -> RunSet:
-    """Load the finished runs of ``(env, variant)``; the others are missing or stale. With
-    ``numerics``, runs of any other numerics version (or none) are stale."""
+    """Load the finished runs of ``(env, variant)``; the others are missing or stale (damaged
+    files, another env, scale or budget, and with ``expected`` (seed -> its expected identity's
+    manifest) another identity)."""
     runset = RunSet(env, variant, tuple(seeds))
     for seed in seeds:
-        run = load_run(run_dir(results, scale, env, variant.id, seed), seed)
+        folder = run_dir(results, scale, env, variant.id, seed)
+        run = load_run(folder, seed)
         if run is None:
             continue
-        reason = stale_reason(run, env, scale, budget, variant)
-        version = run.summary.get("numerics_version")
-        if reason is None and numerics is not None and version != numerics:
-            made = "no numerics version" if version is None else f"numerics version {version}"
-            reason = f"{made}, not the report's {numerics}"
+        problem = run_problem(folder)
+        reason = f"damaged files ({problem.removeprefix(f'{folder}: ')})" if problem else None
+        reason = reason or stale_reason(run, env, scale, budget, variant)
+        if reason is None and expected is not None:
+            reason = identity_problem(run, expected(seed))
         if reason is None:
             runset.runs[seed] = run
         else:
             runset.stale[seed] = reason
-    # The seeds of a cell must be runs of one numerics version and one config: keep the most
-    # common of each, list the rest.
-    versions = {seed: run.summary.get("numerics_version") for seed, run in runset.runs.items()}
-    if any(v is not None for v in versions.values()):
-        _keep_one(runset, versions, "numerics version", unknown="no numerics version")
+    # The seeds of a cell must be runs of one config: keep the most common, list the rest.
     _keep_one(runset, {seed: variant_hash(run) for seed, run in runset.runs.items()}, "config")
     return runset
 

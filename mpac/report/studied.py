@@ -4,7 +4,7 @@ The workflow makes the study's table from its own runs and from those of other s
 baselines of the claims it re-evaluates, and Acrobot's runs of a reading); which sweeps those are
 is :func:`mpac.report.readings.studied_artefacts`, decided by the claims, which import torch and
 scipy: seconds of every plan that holds the study (``all``, ``robustness``, ``report``). So the
-answer is kept in the per-user cache (:mod:`mpac.plan.usercache`) under the numerics version and
+answer is kept in the per-user cache (:mod:`mpac.plan.usercache`) under the code key and
 a digest of every file of ``mpac/report/``: only the first plan of new code imports the claims.
 """
 
@@ -14,16 +14,15 @@ import hashlib
 from functools import cache
 from pathlib import Path
 
-from mpac.numerics import numerics_version
-from mpac.plan.usercache import cache_file, read_versions, write_versions
+from mpac.plan.usercache import cache_file, code_key, read_versions, write_versions
 
 STUDY_FILE = "study-reads.json"
 REPORT = Path(__file__).resolve().parent  # mpac/report/
 
 
 def _report_version() -> str:
-    """The numerics version and a digest of every file of ``mpac/report/``."""
-    digest = hashlib.sha256(numerics_version().encode())
+    """The code key and a digest of every file of ``mpac/report/``."""
+    digest = hashlib.sha256(code_key().encode())
     for path in sorted(REPORT.rglob("*")):
         if path.is_file() and "__pycache__" not in path.parts:
             digest.update(path.relative_to(REPORT).as_posix().encode() + b"\0")
