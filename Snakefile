@@ -5,8 +5,8 @@
 # See docs/WORKFLOW.md.
 #
 # Runs live in results/<scale>/runs/<env>/<variant>/seed<s>/ and are committed (metrics.csv,
-# summary.json, config.yaml, and the numerics-<version> marker of the code that made them): with
-# the default profile's rerun triggers, a complete cache of the current numerics plans no
+# summary.json, config.yaml, and the identity-<id>.json marker of what decides their numbers): with
+# the default profile's rerun triggers, a complete cache of current identities plans no
 # training job, on a fresh clone too. User sweeps: sweeps/user/, target `user`.
 import sys
 

@@ -30,6 +30,7 @@ import hashlib
 import json
 import re
 import sys
+from collections.abc import Callable
 from dataclasses import asdict, dataclass
 from functools import cache
 from importlib import metadata
@@ -303,23 +304,34 @@ def _identity_overrides(overrides: list[str], reads: dict[str, str]) -> list[str
     return kept
 
 
+def kind_parts(kind: Kind, package: Path = PACKAGE) -> tuple[dict[str, str], dict[str, str]]:
+    """``(code, libraries)`` of a kind: each module it executes with its digest, and the
+    version of each library those modules import."""
+    modules, external = closure(kind.roots, package)
+    code = {_rel(p, package): code_digest(p) for p in sorted(modules.values())}
+    return code, libraries(external)
+
+
 def manifest(
     entry: str,
     overrides: list[str],
     reads: dict[str, str] | None = None,
     package: Path = PACKAGE,
+    parts: Callable[[Kind], tuple[dict[str, str], dict[str, str]]] | None = None,
 ) -> dict[str, Any]:
     """The identity of a run (``entry="run"``), an expert or a demonstration file made with
     ``overrides``. ``reads``: the identity of each file an override names (``demos``: the
-    demonstrations a run reads, ``policy``: the expert that demonstrations are recorded from)."""
+    demonstrations a run reads, ``policy``: the expert that demonstrations are recorded from).
+    ``parts``: :func:`kind_parts` of a kind, where a caller keeps them (a planner computes them
+    once per kind, not once per run)."""
     if entry == "expert":
         overrides = [*EXPERT_FIXED, *overrides]
     kind = kind_of(entry, overrides, package)
-    modules, external = closure(kind.roots, package)
+    code, libs = parts(kind) if parts is not None else kind_parts(kind, package)
     data: dict[str, Any] = {
         "kind": asdict(kind),
-        "code": {_rel(p, package): code_digest(p) for p in sorted(modules.values())},
-        "libraries": libraries(external),
+        "code": code,
+        "libraries": libs,
         "configs": {
             _rel(p, package): config_digest(p) for p in composed_configs(overrides, package)
         },
@@ -336,9 +348,7 @@ def identity_of(data: dict[str, Any]) -> str:
 def code_identity(kind: Kind, package: Path = PACKAGE) -> str:
     """The identity of what a kind executes (its code and libraries), for a run to record and
     to refuse a checkpoint of other code."""
-    modules, external = closure(kind.roots, package)
-    code = {_rel(p, package): code_digest(p) for p in sorted(modules.values())}
-    return _digest(json.dumps([asdict(kind), code, libraries(external)], sort_keys=True).encode())
+    return _digest(json.dumps([asdict(kind), *kind_parts(kind, package)], sort_keys=True).encode())
 
 
 def run_kind(cfg: Any, entry: str = "run") -> Kind:

@@ -294,8 +294,9 @@ class Trainer(Learner):
         """Continue from ``state``; returns whether the envs were restored exactly.
 
         Where the env cannot be snapshotted (ALE), the training envs are re-seeded with seeds
-        that depend on the epoch, and the test env continues unseeded: the resumed run is then
-        a statistically equivalent continuation, not an identical one."""
+        that depend on the epoch, and the test env restarts from its ``eval_envs`` seeds at the
+        next evaluation (``eval_seeded = False``): the resumed run is then a statistically
+        equivalent continuation, not an identical one."""
         self.policy.load_state_dict(state["policy"])
         for k, pref in self.preferences.items():
             pref.load_state_dict(state["preferences"][k])

@@ -517,26 +517,23 @@ def test_report_is_written_whole_with_its_figures_and_rebuilds_byte_for_byte(cac
     assert reward["paired"]["relation"] == BETTER and reward["paired"]["non_inferior"]
     assert reward["primary_relation"] == BETTER
     assert "`synthetic` (" in text  # the runs' code versions
-    assert "Every run read was made at numerics version" not in text  # the runs record none
     rep.make_report(out, cache, SWEEPS, PUBLISHED)
     assert out.read_text() == text
     assert not list(out.parent.glob(".*tmp*"))
 
 
-def test_the_report_names_the_one_numerics_version_its_runs_were_made_at(cache, tmp_path):
+def test_the_report_names_the_code_versions_its_runs_were_made_at(cache, tmp_path):
     import shutil
 
     results = tmp_path / "results"
     shutil.copytree(cache, results)
     for summary in results.glob("*/runs/*/*/seed*/summary.json"):
         s = json.loads(summary.read_text())
-        summary.write_text(
-            json.dumps({**s, "numerics_version": "abc123", "code_version": "c0-dirty"})
-        )
+        summary.write_text(json.dumps({**s, "code_version": "c0-dirty"}))
     out = tmp_path / "paper" / "REPRODUCTION.md"
     rep.make_report(out, results, SWEEPS, PUBLISHED)
     text = out.read_text()
-    assert "`c0-dirty` (" in text and "Every run read was made at numerics version `abc123`" in text
+    assert "`c0-dirty` (" in text and "Every run read carries the identity marker" in text
 
 
 # -- Acrobot beside claim 3, the entropy bound, the ALE peer check -----------------------------
@@ -741,21 +738,16 @@ def test_each_verdict_and_part_says_whether_it_moved_with_its_numbers(cache, tmp
     assert found[3]["after"] == PENDING and found[3]["moved"] is None
     assert all(r["after"]["state"] == "pending" and r["moved"] is None for r in found[3]["parts"])
     made_from = {"file": "f", "commit": "e84dc7a8"}
-    before_rerun = {"version": None, "current": "abc", "read": 300, "left_out": 0}
-    text = moved.section(list(found.values()), made_from, before_rerun)
-    assert "| 3 | not supported | pending: runs missing | not yet known |" in text
-    assert "none of the 300 runs read carries one yet: the rerun has not landed" in text
-    midway = {"version": "abc", "current": "abc", "read": 40, "left_out": 260}
+    midway = {"read": 40, "left_out": 260}
     text = moved.section(list(found.values()), made_from, midway)
-    assert (
-        "reads the 40 runs of numerics version abc (the current code's) and leaves out 260" in text
+    assert "| 3 | not supported | pending: runs missing | not yet known |" in text
+    assert "reads 40 runs, each of the identity the current code computes and leaves out 260" in (
+        text
     )
     assert "The committed runs are being remade" in text
     # every run read is the current code's and none is left out: the rerun is over
-    done = {"version": "abc", "current": "abc", "read": 300, "left_out": 0}
+    done = {"read": 300, "left_out": 0}
     assert "The committed runs were remade" in moved.section(list(found.values()), made_from, done)
-    older = {**done, "version": "old"}  # all of one version, but not the current code's
-    assert "are being remade" in moved.section(list(found.values()), made_from, older)
 
 
 # -- the precision evidence (issue 14) ------------------------------------------------------------

@@ -338,7 +338,7 @@ def test_planning_leaves_the_figure_and_statistics_libraries_unloaded(target):
     assert not {"matplotlib", "scipy", "rliable", "torch", "hydra"} & loaded
 
 
-def test_the_registry_planning_reads_is_the_packages_cached_per_numerics_version(
+def test_the_registry_planning_reads_is_the_packages_cached_per_code_key(
     tmp_path, monkeypatch
 ):
     """Planning's registry equals the package's own names; the cached file answers a later plan
@@ -350,7 +350,7 @@ def test_the_registry_planning_reads_is_the_packages_cached_per_numerics_version
 
     monkeypatch.setenv(CACHE_DIR_VARIABLE, str(tmp_path / "cache"))
     version = ["v0"]
-    monkeypatch.setattr(planned, "numerics_version", lambda: version[0])
+    monkeypatch.setattr(planned, "code_key", lambda: version[0])
     reads: list[int] = []
     from_package = planned.Registry.from_package
     monkeypatch.setattr(planned.Registry, "from_package",
@@ -425,7 +425,7 @@ def test_variant_checks_are_shared_by_checkouts_and_keyed_by_the_code(tmp_path, 
         check, "_compose", lambda o: composed.append(o) or {"error": None, "warnings": []}
     )
     version = ["v0"]
-    monkeypatch.setattr(check, "numerics_version", lambda: version[0])
+    monkeypatch.setattr(check, "code_key", lambda: version[0])
     cache = tmp_path / "cache" / "variant-checks.json"
 
     def checked() -> int:

@@ -19,7 +19,7 @@ from functools import cache
 from pathlib import Path
 from typing import Any
 
-from mpac.identity import MARKER_RE, PACKAGE, causes, manifest
+from mpac.identity import MARKER_RE, PACKAGE, Kind, causes, kind_parts, manifest
 from mpac.plan import layout
 from mpac.plan.sweeps import Cell, DemoSource, Plan, budget_overrides, train_overrides
 from mpac.runcheck import markers, read_marker, run_problem
@@ -54,17 +54,24 @@ class Expected:
 
     def __init__(self, plan: Plan, results: str | Path, package: Path = PACKAGE) -> None:
         self.plan, self.results, self.package = plan, str(results), package
+        self._parts: dict[Kind, tuple[dict[str, str], dict[str, str]]] = {}
+
+    def _kind_parts(self, kind: Kind) -> tuple[dict[str, str], dict[str, str]]:
+        if kind not in self._parts:
+            self._parts[kind] = kind_parts(kind, self.package)
+        return self._parts[kind]
+
+    def _manifest(self, entry: str, overrides: list[str], reads: dict[str, str] | None = None):
+        return manifest(entry, overrides, reads, self.package, parts=self._kind_parts)
 
     @cache  # noqa: B019 (one per planning process)
     def expert(self, scale: str, env: str) -> dict[str, Any]:
-        overrides = expert_overrides(self.plan.demo_sources[env], scale)
-        return manifest("expert", overrides, package=self.package)
+        return self._manifest("expert", expert_overrides(self.plan.demo_sources[env], scale))
 
     @cache  # noqa: B019
     def demos(self, scale: str, env: str) -> dict[str, Any]:
         reads = {"policy": self.expert(scale, env)["identity"]}
-        recorded = demos_recorded(self.plan.demo_sources[env], scale)
-        return manifest("demos", recorded, reads=reads, package=self.package)
+        return self._manifest("demos", demos_recorded(self.plan.demo_sources[env], scale), reads)
 
     def run_overrides(self, scale: str, cell: Cell) -> list[str]:
         needs = cell.variant.needs_demos
@@ -79,7 +86,7 @@ class Expected:
     @cache  # noqa: B019
     def run(self, scale: str, cell: Cell) -> dict[str, Any]:
         overrides = self.run_overrides(scale, cell)
-        return manifest("run", overrides, reads=self.run_reads(scale, cell), package=self.package)
+        return self._manifest("run", overrides, self.run_reads(scale, cell))
 
 
 # ----------------------------------------------------------------------------- a product's state

@@ -245,6 +245,8 @@ def compare(base: Path, head: Path, groups: list[Group], work: Path, jobs: int) 
     demo_envs = sorted({g.env for g in groups if g.needs_demos})
     demos = {env: brief_demos(head, env, work / "demos") for env in demo_envs}
 
+    done: list[int] = []
+
     def one(index: int) -> dict:
         group = groups[index]
         paths = {"fresh": False, **({"resumed": True} if group.resumed else {})}
@@ -256,6 +258,10 @@ def compare(base: Path, head: Path, groups: list[Group], work: Path, jobs: int) 
                 for side, tree in (("base", base), ("head", head))
             }  # fmt: skip
         equal = all(d["base"] == d["head"] for d in digests.values())
+        done.append(index)
+        what = f"{group.entry} {' '.join(group.overrides)}" + (" resumed" if group.resumed else "")
+        print(f"mpac.plan.vouch: {len(done)}/{len(groups)} {what}: "
+              f"{'equal' if equal else 'DIFFERS'}", file=sys.stderr, flush=True)  # fmt: skip
         return {"entry": group.entry, "env": group.env, "overrides": group.overrides,
                 "needs_demos": group.needs_demos, "resumed": group.resumed, "outputs": digests,
                 "equal": equal, "runs": group.folders}  # fmt: skip
@@ -352,9 +358,12 @@ def check(root: Path, record_path: Path, jobs: int) -> int:
             if e["entry"] != "demos"
         ]
         again = compare(base_tree, head_tree, groups, work, jobs)
-    for entry in again:
-        if not entry["equal"]:
-            problems.append(f"differs now: {entry['entry']} {' '.join(entry['overrides'])}")
+    recorded = [e for e in record["compared"] if e["entry"] != "demos"]
+    for was, now in zip(recorded, [e for e in again if e["entry"] != "demos"], strict=True):
+        if was["equal"] != now["equal"]:
+            verdicts = {True: "equal", False: "differing"}
+            problems.append(f"{now['entry']} {' '.join(now['overrides'])}: recorded as "
+                            f"{verdicts[was['equal']]}, {verdicts[now['equal']]} now")  # fmt: skip
     for entry in record["compared"]:
         for folder in entry["runs"] if entry["equal"] else []:
             found = markers(folder)
@@ -363,7 +372,7 @@ def check(root: Path, record_path: Path, jobs: int) -> int:
                 problems.append(f"{folder}: its marker does not name this record")
     for line in problems:
         print(f"mpac.plan.vouch: {line}", file=sys.stderr)
-    verdict = f"{len(problems)} problems" if problems else "all equal, every marker in place"
+    verdict = f"{len(problems)} problems" if problems else "each as recorded, every marker in place"
     print(f"mpac.plan.vouch: {record_path}: {len(again)} comparisons run again: {verdict}",
           file=sys.stderr)  # fmt: skip
     return 1 if problems else 0
