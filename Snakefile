@@ -48,14 +48,14 @@ rule all:
     default_target: True
     input:
         refuse_if_broken(PAPER),
-        [artefact_files(a) for a in PAPER if a in PLAN.sweeps],
-        ale_aggregate_files(),
+        [artefact_targets(a) for a in PAPER if a in PLAN.sweeps],
+        ale_aggregate_targets(),
 
 
 rule user:
     input:
         refuse_if_broken(USER),
-        [artefact_files(a) for a in USER if a in PLAN.sweeps],
+        [artefact_targets(a) for a in USER if a in PLAN.sweeps],
     localrule: True
 
 

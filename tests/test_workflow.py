@@ -782,7 +782,7 @@ def test_a_user_sweep_is_planned_apart_from_the_paper(repo, tmp_path):
     for cell in sweep.cells("smoke"):
         budget = sweep.budgets["smoke"]
         write_reproduction_run(tmp_path, "smoke", cell.env, cell.variant, cell.seed, budget)
-        mark_current(Path(cell.run_dir(tmp_path, "smoke")))
+        mark_current(Path(cell.run_dir(tmp_path, "smoke")), repo / "sweeps")
     paper = {f: f.read_bytes() for f in (repo / "paper").rglob("*") if f.is_file()}
     out = snakemake("--cores", "1", *config_args(tmp_path, scale="smoke"), "--", "acrobot_eta",
                     cwd=repo)  # fmt: skip

@@ -18,6 +18,7 @@ for _artefact in PLAN.sweeps:
             published=["paper/published_table1.csv"] if _artefact in TABLES else [],
         output:
             in_report(_artefact, artefact_files(_artefact)),
+            stamp=touch(made_stamp(_artefact)),
         params:
             **report_params(_artefact),
             artefact=_artefact,
@@ -49,6 +50,7 @@ if ALE_AGGREGATE_OF in PLAN.sweeps:  # not while Table 1's sweep is set aside as
             random_human="paper/atari_random_human.csv",
         output:
             in_report(ALE_AGGREGATE, ale_aggregate_files()),
+            stamp=touch(made_stamp(ALE_AGGREGATE_OF, ALE_AGGREGATE)),
         params:
             **report_params(ALE_AGGREGATE_OF),
             results=results_dir,
@@ -67,8 +69,8 @@ if ALE_AGGREGATE_OF in PLAN.sweeps:  # not while Table 1's sweep is set aside as
 
 rule figures:
     input:
-        [figure_files(f) for f in FIGURES],
-        ale_aggregate_files(),
+        [artefact_targets(f) for f in FIGURES],
+        ale_aggregate_targets(),
     localrule: True
 
 

@@ -316,6 +316,24 @@ def results_dir(wildcards):
     return RESULTS
 
 
+def made_stamp(artefact, name=None):
+    """An empty output of an artefact's rule, named by the markers of the runs it reads.
+
+    Snakemake looks for the inputs' producers only of a job that must run, and a table that
+    exists has no other reason to (mtimes are no trigger: a fresh clone's are arbitrary), so a
+    stale run under an existing table would never be trained. A run gone stale is asked for under
+    a new marker; that changes this name, and the rule's missing output makes it run, and its
+    missing input the run's training. Under logs/, not committed."""
+    names = "\n".join(cell_files(artefact))
+    digest = hashlib.sha256(names.encode()).hexdigest()[:12]
+    return f"{RESULTS}/{artefact_scale(artefact)}/logs/made/{name or artefact}.{digest}"
+
+
+def artefact_targets(artefact):
+    """What asking for an artefact asks for: its files and its stamp (made_stamp)."""
+    return [*artefact_files(artefact), made_stamp(artefact)]
+
+
 def artefact_files(artefact):
     if artefact in TABLES:
         return table_files(artefact)

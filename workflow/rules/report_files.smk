@@ -37,3 +37,10 @@ def ale_aggregate_files():
     prefix = f"{RESULTS}/{scale}/figures/{ALE_AGGREGATE}"
     return [f"{prefix}{part}.{ext}" for part in ("", "-profile") for ext in ("pdf", "png")]
 
+
+
+def ale_aggregate_targets():
+    """Its files and its stamp (common.smk: made_stamp)."""
+    if ALE_AGGREGATE_OF not in PLAN.sweeps:
+        return []
+    return [*ale_aggregate_files(), made_stamp(ALE_AGGREGATE_OF, ALE_AGGREGATE)]
