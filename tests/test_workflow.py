@@ -261,7 +261,8 @@ def test_table1_at_medium_scale_is_planned_at_1m_agent_steps(tmp_path):
     assert cells == {("medium", g, v, s) for g in ATARI for v in ("a2c", "mpac") for s in range(10)}
     out = snakemake("-n", "-p", *config_args(tmp_path, scale="medium"), "--", "table1")
     budget = "budget.epochs=100 budget.steps_per_epoch=625 budget.eval_episodes=5"
-    assert (out.stdout + out.stderr).count(budget) == 140
+    commands = [line for line in out.stdout.splitlines() if "python -m mpac.train" in line]
+    assert len(commands) == 140 and all(budget in line for line in commands)
 
 
 @pytest.mark.parametrize(
@@ -282,8 +283,13 @@ def test_the_logger_is_passed_to_every_training_job(tmp_path, logger, passed):
 
 def test_the_logger_is_not_part_of_a_runs_identity(tmp_path):
     """A run the workflow made (so with Snakemake's metadata) is not redone for another logger."""
+    from mpac.plan.current import Expected
+    from mpac.plan.sweeps import Cell
+
     work = working_tree_copy(tmp_path / "work")
-    target = "results/smoke/runs/pendulum/a2c/seed0/metrics.csv"
+    plan_ = load_sweeps(work / "sweeps")
+    identity = Expected(plan_, "results").run("smoke", Cell("pendulum", plan_.variant("a2c"), 0))
+    target = f"results/smoke/runs/pendulum/a2c/seed0/identity-{identity['identity']}.json"
     snakemake("--cores", "1", target, "--config", "scale=smoke", cwd=work)
     for logger in ("tensorboard", "[tensorboard,wandb]"):
         out = snakemake("-n", target, "--config", "scale=smoke", f"logger={logger}", cwd=work)
