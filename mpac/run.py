@@ -15,10 +15,10 @@ from omegaconf import DictConfig
 
 from mpac.config import config_hash
 from mpac.learner import EpochStats, Learner
-from mpac.numerics import numerics_version
 from mpac.runfiles import (
     load_checkpoint,
     publish,
+    run_identity,
     run_summary,
     save_checkpoint,
     write_config,
@@ -45,7 +45,7 @@ def run(learner: Learner, cfg: DictConfig, *, started: float | None = None) -> d
     started = time.perf_counter() if started is None else started
     run_dir = Path(cfg.run_dir)
     # a checkpoint of other code is not resumed: a run is made by one numerics version
-    cfg_hash = f"{config_hash(cfg)}+{numerics_version()}"
+    cfg_hash = run_identity(cfg)
     checkpoint = load_checkpoint(run_dir, cfg_hash)
     run_dir.mkdir(parents=True, exist_ok=True)
     for stale in ("summary.json", "policy.pt"):

@@ -18,9 +18,11 @@ from __future__ import annotations
 
 import csv
 import io
+import json
 import math
 import pickle
 import sys
+from dataclasses import dataclass
 from datetime import UTC, datetime
 from pathlib import Path
 
@@ -83,6 +85,82 @@ def from_plain(obj: object) -> object:
     if isinstance(obj, list | tuple):
         return type(obj)(from_plain(v) for v in obj)
     return obj
+
+
+def run_identity(cfg: DictConfig) -> str:
+    """What a checkpoint or a finished run must carry to be this config's run: its config hash
+    and the numerics version (a run is made by one version of the code)."""
+    return f"{config_hash(cfg)}+{numerics_version()}"
+
+
+@dataclass(frozen=True)
+class Occupant:
+    """What a ``run_dir`` holds before a run starts there (:func:`occupant`).
+
+    ``kind`` is ``"none"`` (nothing a run would lose: no run files, or this config's checkpoint
+    to resume, or its first files before any epoch ended), ``"done"`` (this config's finished
+    run) or ``"other"`` (another config's or other code's run, which a new run would replace);
+    ``what`` says it in words, for one line."""
+
+    kind: str
+    what: str = ""
+
+
+def _described(summary: dict) -> str:
+    seed = summary.get("seed")
+    return ", ".join(str(x) for x in (summary.get("env"), summary.get("algo"),
+                                      None if seed is None else f"seed {seed}") if x)  # fmt: skip
+
+
+def peek_checkpoint(run_dir: Path) -> dict | None:
+    """The checkpoint's plain fields (its tensors mapped, not read), or None where there is none
+    or it will not load safely (:func:`load_checkpoint` says why when the run starts)."""
+    try:
+        return torch.load(run_dir / CHECKPOINT, weights_only=True, map_location="cpu", mmap=True)
+    except Exception:  # missing, an object, a corrupt file
+        return None
+
+
+def occupant(run_dir: Path, cfg: DictConfig) -> Occupant:
+    """What ``run_dir`` holds that a run of ``cfg`` would resume, find done or replace.
+
+    Read before anything is built or written: the summary (a finished run), else the checkpoint's
+    identity (loaded lazily, ``mmap``: its tensors are not read), else ``config.yaml`` (a run
+    killed before its first epoch ended). A checkpoint that will not load is left to
+    :func:`load_checkpoint`, which says so and starts afresh."""
+    identity = run_identity(cfg)
+    summary_path = run_dir / "summary.json"
+    if summary_path.exists():
+        try:
+            summary = json.loads(summary_path.read_text())
+            made = f"{summary['config_hash']}+{summary['numerics_version']}"
+        except (ValueError, KeyError, TypeError, OSError):
+            return Occupant("other", "a summary.json that is no run's")
+        if made == identity:
+            score = summary.get("final_score")
+            return Occupant("done", f"final score {score:.2f}" if isinstance(score, float) else "")
+        same_config = summary["config_hash"] == config_hash(cfg)
+        other = "this config made by other code" if same_config else "another config"
+        return Occupant("other", f"a finished run of {other} ({_described(summary)})")
+    if (run_dir / CHECKPOINT).exists():
+        state = peek_checkpoint(run_dir)
+        if state is None or state.get("config_hash") == identity:  # unloadable: load_checkpoint's
+            return Occupant("none")
+        return Occupant("other", f"a checkpoint of another config or code, after epoch "
+                                 f"{state.get('epoch')}")  # fmt: skip
+    config_path = run_dir / "config.yaml"
+    if config_path.exists():
+        try:
+            same = config_hash(OmegaConf.load(config_path)) == config_hash(cfg)
+        except Exception:  # any YAML or OmegaConf error: a config.yaml of something else
+            same = False
+        if same:
+            return Occupant("none")
+    found = [name for name in ("config.yaml", "metrics.csv", "policy.pt")
+             if (run_dir / name).exists()]  # fmt: skip
+    if found:
+        return Occupant("other", f"the files of another run ({', '.join(found)})")
+    return Occupant("none")
 
 
 def save_checkpoint(run_dir: Path, state: dict) -> None:

@@ -1,13 +1,16 @@
 """Bad input at the command line: one clear line on stderr, exit status 2, nothing written.
 
 Each case runs ``mpac.train.main`` in-process on a tiny Pendulum run; its ``run_dir`` must not
-exist afterwards (or, where the case is that ``run_dir`` is a file, be that file unchanged)."""
+exist afterwards (or, where the case is that ``run_dir`` is a file or holds another run, be as it
+was)."""
 
 from pathlib import Path
 
 import pytest
 import torch
 
+from mpac.preferences.torque import Torque
+from mpac.runfiles import save_checkpoint
 from mpac.train import main
 
 BASE = ["env=pendulum", "algo=mpac", "budget.epochs=1", "budget.steps_per_epoch=100",
@@ -54,26 +57,20 @@ CASES = [
     (["algo=sb3_a2c", "precision=bf16"], "algo=sb3_a2c trains in fp32 only"),
     (["preferences.gail.violation=sometimes"], "preferences.gail"),
     (["env.shared_trunk=maybe"], "is not a valid bool"),
-]
-
-# Known defects (paper/CHOICES.md, "Known defects"): the seed streams give a run 128 training and
-# 128 evaluation env seeds (mpac/seeding.py), but config.py checks these only for > 0, so 129 ends
-# in a traceback (the second after config.yaml is written). The fix is in a hashed file, so it
-# waits for the next numerics change; strict, so the fix shows here as a failure to unmark.
-SEED_STREAM_LIMIT = pytest.mark.xfail(
-    raises=ValueError, strict=True, reason="known defect: fixed with the next numerics change"
-)
-DEFECTS = [
-    pytest.param(overrides, f"{key} must be at most 128", marks=SEED_STREAM_LIMIT, id=overrides[0])
-    for key, overrides in [
-        ("env.num_envs", ["env.num_envs=129"]),
-        ("budget.eval_episodes", ["budget.eval_episodes=129"]),
-    ]
-]
+    # more envs or evaluation episodes than their seed streams hold (mpac/seeding.py), and an ALE
+    # run longer than the seeds its resume re-seeds from
+    (["env.num_envs=129"], "env.num_envs must be at most 128"),
+    (["budget.eval_episodes=129"], "budget.eval_episodes must be at most 128"),
+    (["env=pong", "budget.epochs=114"], "budget.epochs x env.num_envs must be at most 1811"),
+    # refused by what the config builds: a preference (README, "Adding a preference") or an env
+    (["env=acrobot", "preferences=[entropy,torque]"],
+     "torque needs an env with torque_bins (pendulum), not Acrobot-v1"),
+    (["env=pong", "env.env_groups=3"], "16 envs do not split into 3 equal groups"),
+]  # fmt: skip
 
 
 @pytest.mark.parametrize(
-    ("overrides", "expected"), [pytest.param(*c, id=" ".join(c[0])) for c in CASES] + DEFECTS
+    ("overrides", "expected"), [pytest.param(*c, id=" ".join(c[0])) for c in CASES]
 )
 def test_bad_value_is_one_line_exit_2_nothing_written(overrides, expected, tmp_path, capsys):
     run_dir = tmp_path / "run"
@@ -113,3 +110,82 @@ def test_the_command_line_itself(tmp_path):
     proc = subprocess.run(cmd, capture_output=True, text=True, cwd=Path(__file__).parents[1])
     assert proc.returncode == 2 and len(proc.stderr.strip().splitlines()) == 1, proc.stderr
     assert not run_dir.exists()
+
+
+def test_a_users_preference_refuses_a_config_in_one_line(tmp_path, capsys, monkeypatch):
+    """A preference's ``__init__`` may refuse the env it is given with a ValueError (README,
+    "Adding a preference"): one line naming it, exit 2, nothing written."""
+
+    def refuse(self, cfg, ctx):
+        raise ValueError(f"torque wants at least 21 bins, not {ctx.env_cfg.torque_bins}\nmore")
+
+    monkeypatch.setattr(Torque, "__init__", refuse)
+    run_dir = tmp_path / "run"
+    assert main([*BASE, "preferences=[entropy,torque]", f"run_dir={run_dir}"]) == 2
+    err = capsys.readouterr().err.strip()
+    assert err == "mpac.train: error: torque wants at least 21 bins, not 11", err
+    assert not run_dir.exists()
+
+
+def finished(run_dir: Path, *overrides: str) -> dict[Path, bytes]:
+    """A finished run in ``run_dir``; its files' bytes."""
+    assert main([*BASE, *overrides, f"run_dir={run_dir}"]) == 0
+    return {f: f.read_bytes() for f in run_dir.iterdir()}
+
+
+def one_line(capsys) -> str:
+    err = capsys.readouterr().err.strip()
+    assert len(err.splitlines()) == 1, err
+    return err
+
+
+def test_a_finished_run_is_neither_overwritten_nor_trained_again(tmp_path, capsys):
+    run_dir = tmp_path / "run"
+    before = finished(run_dir, "seed=0")
+    capsys.readouterr()
+    assert main([*BASE, "seed=1", f"run_dir={run_dir}"]) == 2
+    line = one_line(capsys)
+    assert line == (
+        f"mpac.train: error: run_dir {run_dir} holds a finished run of another config (pendulum, "
+        f"mpac, seed 0); choose another run_dir, or add --overwrite to replace it"
+    )
+    assert {f: f.read_bytes() for f in run_dir.iterdir()} == before
+    assert main([*BASE, "seed=0", "progress=log", f"run_dir={run_dir}"]) == 0  # not identity
+    assert "holds this run, finished (final score " in one_line(capsys)
+    assert {f: f.read_bytes() for f in run_dir.iterdir()} == before
+    assert main([*BASE, "seed=1", f"run_dir={run_dir}", "--overwrite"]) == 0
+    assert '"seed": 1' in (run_dir / "summary.json").read_text()
+
+
+@pytest.mark.parametrize("left", ["checkpoint", "config"])
+def test_another_configs_unfinished_run_is_not_replaced(left, tmp_path, capsys):
+    """A killed run of another config (its checkpoint), or one killed before its first epoch
+    ended (its config.yaml): refused, as it was; --overwrite starts afresh."""
+    run_dir = tmp_path / "run"
+    run_dir.mkdir()
+    (run_dir / "metrics.csv").write_text("epoch\n0\n1\n")
+    if left == "checkpoint":
+        save_checkpoint(run_dir, {"config_hash": "another", "epoch": 1, "rows": []})
+        what = "a checkpoint of another config or code, after epoch 1"
+    else:
+        (run_dir / "config.yaml").write_text("seed: 3\n")
+        what = "the files of another run (config.yaml, metrics.csv)"
+    before = {f: f.read_bytes() for f in run_dir.iterdir()}
+    assert main([*BASE, f"run_dir={run_dir}"]) == 2
+    assert f"holds {what}; choose another run_dir, or add --overwrite" in one_line(capsys)
+    assert {f: f.read_bytes() for f in run_dir.iterdir()} == before
+    assert main([*BASE, f"run_dir={run_dir}", "--overwrite"]) == 0
+    assert (run_dir / "summary.json").exists()
+
+
+def test_files_are_readable_as_the_umask_says(tmp_path):
+    import os
+
+    previous = os.umask(0o022)
+    try:
+        finished(tmp_path / "run")
+    finally:
+        os.umask(previous)
+    modes = {f.name: f.stat().st_mode & 0o777 for f in (tmp_path / "run").iterdir()}
+    files = ("config.yaml", "metrics.csv", "summary.json", "policy.pt")
+    assert modes == dict.fromkeys(files, 0o644)

@@ -19,18 +19,32 @@ ARGS = ["env=pendulum", "algo=mpac", "seed=5", "budget.epochs=4", "budget.steps_
         "budget.eval_episodes=2"]  # fmt: skip
 
 
+def command(run_dir: Path, *args: str) -> list[str]:
+    return [sys.executable, "-m", "mpac.train", *args, f"run_dir={run_dir}", "progress=none"]
+
+
+def default_signals() -> None:
+    """In the child: Ctrl-C as at a terminal, whatever the test runner ignores."""
+    signal.signal(signal.SIGINT, signal.SIG_DFL)
+
+
 def start(run_dir: Path, *args: str) -> subprocess.Popen:
-    cmd = [sys.executable, "-m", "mpac.train", *args, f"run_dir={run_dir}", "progress=none"]
     env = {**os.environ, "OMP_NUM_THREADS": "1"}
-    return subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, env=env)
+    out, err = subprocess.DEVNULL, subprocess.PIPE
+    return subprocess.Popen(
+        command(run_dir, *args), stdout=out, stderr=err, env=env, preexec_fn=default_signals
+    )
 
 
 def checkpoint_epoch(run_dir: Path) -> int:
     return torch.load(run_dir / "checkpoint.pt", weights_only=True)["epoch"]
 
 
-def kill_mid_epoch(proc: subprocess.Popen, run_dir: Path, after_epoch: int) -> pd.DataFrame:
-    """SIGKILL ``proc`` a little after its checkpoint of ``after_epoch``; the rows seen then."""
+def kill_mid_epoch(
+    proc: subprocess.Popen, run_dir: Path, after_epoch: int, sig: int = signal.SIGKILL
+) -> pd.DataFrame:
+    """Signal ``proc`` (SIGKILL) a little after its checkpoint of ``after_epoch``; the rows
+    seen then."""
     deadline = time.time() + 240
     while time.time() < deadline:
         # The epoch's metrics row lands before its checkpoint, so wait for the checkpoint itself
@@ -42,7 +56,7 @@ def kill_mid_epoch(proc: subprocess.Popen, run_dir: Path, after_epoch: int) -> p
         assert proc.poll() is None, proc.stderr.read().decode()
         time.sleep(0.05)
     time.sleep(0.3)  # into the next epoch
-    proc.send_signal(signal.SIGKILL)
+    proc.send_signal(sig)
     proc.wait()
     assert not (run_dir / "summary.json").exists()
     return pd.read_csv(run_dir / "metrics.csv")
@@ -63,6 +77,27 @@ def test_sigkill_then_rerun_gives_the_uninterrupted_curve(tmp_path):
     # Classic-control envs are snapshotted, so the continuation is identical.
     pd.testing.assert_frame_equal(resumed, reference)
     assert not (run_dir / "checkpoint.pt").exists() and (run_dir / "summary.json").exists()
+
+
+@pytest.mark.parametrize(
+    ("sig", "status", "said"),
+    [(signal.SIGINT, 130, "interrupted"), (signal.SIGTERM, 143, "terminated")],
+)
+def test_ctrl_c_or_sigterm_is_one_line_and_the_same_command_resumes(sig, status, said, tmp_path):
+    reference = run_training(tmp_path / "whole", *ARGS).drop(columns=TIMING_COLUMNS)
+    run_dir = tmp_path / "run"
+    proc = start(run_dir, *ARGS)
+    kill_mid_epoch(proc, run_dir, after_epoch=1, sig=sig)
+    epoch = checkpoint_epoch(run_dir)
+    assert proc.returncode == status and 1 <= epoch < 4
+    assert proc.stderr.read().decode().splitlines() == [
+        f"mpac.train: {said} after epoch {epoch} of 4 ({run_dir / 'checkpoint.pt'} holds it); "
+        "the same command resumes from there"
+    ]
+    again = subprocess.run(command(run_dir, *ARGS), capture_output=True, text=True)
+    assert again.returncode == 0, again.stderr
+    resumed = pd.read_csv(run_dir / "metrics.csv").drop(columns=TIMING_COLUMNS)
+    pd.testing.assert_frame_equal(resumed, reference)
 
 
 def test_checkpoint_of_another_config_is_not_resumed(tmp_path):

@@ -241,6 +241,8 @@ def test_shell_commands_follow_the_training_and_demonstration_contracts(tmp_path
         f"run_dir={base}/runs/pendulum/mpac-all/seed7.staging threads=1"
     )
     assert run in text
+    # the staging folders are the workflow's: what another config left there is replaced
+    assert text.count("progress=log --overwrite >") == 11  # 10 runs and the expert
     # trained into a staging folder, then moved into place with the numerics marker
     from mpac.numerics import numerics_version as current
 

@@ -1,7 +1,8 @@
 # The demonstration chain of sweeps/demonstrations.yaml: an A2C expert, then its demonstrations.
 # Neither file is committed (*.pt, results/*/demos/); finished runs do not depend on them
 # (common.smk: train_demos), so a fresh clone with a complete cache never remakes them.
-# The expert trains into a staging folder and carries a numerics marker, as a run does (train.smk).
+# The expert trains into a staging folder and carries a numerics marker, as a run does (train.smk,
+# --overwrite included).
 
 
 rule expert:
@@ -23,7 +24,7 @@ rule expert:
         "../envs/mpac.yaml"
     shell:
         f"python -m mpac.expert {{params.overrides}} run_dir={{params.staging}} "
-        f"threads={{threads}} device={DEVICE} progress=log > {{log}} 2>&1 && "
+        f"threads={{threads}} device={DEVICE} progress=log --overwrite > {{log}} 2>&1 && "
         f"python -m mpac.plan.stage {{params.staging}} {{params.run_dir}} {NUMERICS} >> {{log}} 2>&1"
 
 

@@ -5,6 +5,8 @@
 # place, with the marker of the numerics version it was made by. The run files are update():
 # Snakemake does not delete them before the job, so a rerun that fails (a crash, a kill, a bad
 # value) leaves the earlier result as it was; a killed job resumes in its staging folder.
+# --overwrite: the staging folder is the workflow's own, so what another config (an edited
+# variant's killed job) left there is replaced, not refused; this config's checkpoint resumes.
 
 
 rule train:
@@ -30,5 +32,5 @@ rule train:
         "../envs/mpac.yaml"
     shell:
         f"python -m mpac.train {{params.overrides}} run_dir={{params.staging}} "
-        f"threads={{threads}} device={DEVICE} {LOGGER} progress=log > {{log}} 2>&1 && "
+        f"threads={{threads}} device={DEVICE} {LOGGER} progress=log --overwrite > {{log}} 2>&1 && "
         f"python -m mpac.plan.stage {{params.staging}} {{params.run_dir}} {NUMERICS} >> {{log}} 2>&1"
