@@ -25,7 +25,7 @@ from mpac.conf import group_names
 from mpac.envs import ENV_KINDS
 from mpac.errors import ConfigError
 from mpac.preferences import REGISTRY, preference_config
-from mpac.seeding import MAX_SEED
+from mpac.seeding import MAX_SEED, STREAMS
 from mpac.tracking import INSTALL, LOGGERS, missing_package
 
 
@@ -235,6 +235,19 @@ def validate(cfg: DictConfig) -> DictConfig:
     for key, value in positive.items():
         if value <= 0:
             fail(f"{key} must be > 0, got {value}")
+    # each env and evaluation episode takes a seed of its own stream (mpac.seeding), and an ALE
+    # run re-seeds its envs at a resume from one more (its emulators cannot be snapshotted)
+    drawn = {"env.num_envs": ("train_envs", checked.env.num_envs),
+             "budget.eval_episodes": ("eval_envs", checked.budget.eval_episodes)}  # fmt: skip
+    for key, (stream, value) in drawn.items():
+        if value > STREAMS[stream][1]:
+            fail(f"{key} must be at most {STREAMS[stream][1]} (the seeds of its stream), "
+                 f"got {value}")  # fmt: skip
+    resumable = STREAMS["resume_train_envs"][1]
+    if checked.env.kind == "atari" and checked.budget.epochs * checked.env.num_envs > resumable:
+        fail(f"budget.epochs x env.num_envs must be at most {resumable} on ALE (the seeds a "
+             f"resume re-seeds its envs from), got {checked.budget.epochs} x "
+             f"{checked.env.num_envs}")  # fmt: skip
     if checked.budget.steps_per_epoch % checked.algo.n_steps:
         fail(
             f"budget.steps_per_epoch ({checked.budget.steps_per_epoch}) must be a multiple of "
