@@ -15,8 +15,16 @@ from pathlib import Path
 from typing import IO, Any
 
 
+def umask() -> int:
+    """The process's umask (read by setting it, the only portable way, and setting it back)."""
+    mask = os.umask(0o022)
+    os.umask(mask)
+    return mask
+
+
 def atomic_write(path: str | Path, write: Callable[[IO], None], mode: str = "w") -> None:
-    """Write to a temporary file beside ``path``, then rename it into place."""
+    """Write to a temporary file beside ``path``, then rename it into place, readable as the
+    umask says (as ``open`` would make it)."""
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
     fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
@@ -24,6 +32,9 @@ def atomic_write(path: str | Path, write: Callable[[IO], None], mode: str = "w")
         with os.fdopen(fd, mode) as handle:
             write(handle)
             handle.flush()
+            # mkstemp makes the file 0600 whatever the umask: on a shared filesystem nobody
+            # else could read a run
+            os.fchmod(handle.fileno(), 0o666 & ~umask())
             os.fsync(handle.fileno())
         os.replace(tmp, path)
     except BaseException:
