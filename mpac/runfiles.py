@@ -25,6 +25,7 @@ import sys
 from dataclasses import dataclass
 from datetime import UTC, datetime
 from pathlib import Path
+from typing import Literal
 
 import numpy as np
 import torch
@@ -93,6 +94,11 @@ def run_identity(cfg: DictConfig) -> str:
     return f"{config_hash(cfg)}+{numerics_version()}"
 
 
+def summary_identity(summary: dict) -> str:
+    """:func:`run_identity` of the run a ``summary.json`` (:func:`run_summary`) is of."""
+    return f"{summary.get('config_hash')}+{summary.get('numerics_version')}"
+
+
 @dataclass(frozen=True)
 class Occupant:
     """What a ``run_dir`` holds before a run starts there (:func:`occupant`).
@@ -102,7 +108,7 @@ class Occupant:
     run) or ``"other"`` (another config's or other code's run, which a new run would replace);
     ``what`` says it in words, for one line."""
 
-    kind: str
+    kind: Literal["none", "done", "other"]
     what: str = ""
 
 
@@ -133,13 +139,14 @@ def occupant(run_dir: Path, cfg: DictConfig) -> Occupant:
     if summary_path.exists():
         try:
             summary = json.loads(summary_path.read_text())
-            made = f"{summary['config_hash']}+{summary['numerics_version']}"
-        except (ValueError, KeyError, TypeError, OSError):
+        except (ValueError, OSError):
+            return Occupant("other", "an unreadable summary.json")
+        if not isinstance(summary, dict):
             return Occupant("other", "a summary.json that is no run's")
-        if made == identity:
+        if summary_identity(summary) == identity:
             score = summary.get("final_score")
             return Occupant("done", f"final score {score:.2f}" if isinstance(score, float) else "")
-        same_config = summary["config_hash"] == config_hash(cfg)
+        same_config = summary.get("config_hash") == config_hash(cfg)
         other = "this config made by other code" if same_config else "another config"
         return Occupant("other", f"a finished run of {other} ({_described(summary)})")
     if (run_dir / CHECKPOINT).exists():
