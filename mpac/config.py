@@ -8,10 +8,8 @@ from __future__ import annotations
 
 import math
 import re
-import tempfile
 from dataclasses import dataclass, field
 from enum import StrEnum
-from pathlib import Path
 from typing import Any
 
 import torch
@@ -25,6 +23,7 @@ from mpac.conf import group_names
 from mpac.envs import ENV_KINDS
 from mpac.errors import ConfigError
 from mpac.preferences import REGISTRY, preference_config
+from mpac.runio import folder_problem
 from mpac.seeding import MAX_SEED, STREAMS
 from mpac.tracking import INSTALL, LOGGERS, missing_package
 
@@ -277,15 +276,9 @@ def validate(cfg: DictConfig) -> DictConfig:
             preference_config(name, pref_cfg)
         except (OmegaConfBaseException, ValueError) as exc:
             raise ConfigError(f"preferences.{name}: {_one_line(exc)}") from exc
-    run_dir = Path(checked.run_dir)
-    if run_dir.exists() and not run_dir.is_dir():
-        fail(f"run_dir {run_dir} exists and is not a directory")
-    existing = next(p for p in (run_dir, *run_dir.absolute().parents) if p.exists())
-    try:  # os.access is not to be trusted as root: try it, leaving nothing behind
-        with tempfile.TemporaryFile(dir=existing):
-            pass
-    except OSError as exc:
-        fail(f"run_dir {run_dir} is not writable ({existing}: {exc.strerror})")
+    problem = folder_problem(checked.run_dir)
+    if problem:
+        fail(f"run_dir {checked.run_dir} {problem}")
     OmegaConf.set_readonly(checked, True)
     return checked
 

@@ -44,7 +44,7 @@ import torch
 
 from mpac.envs import EnvSpec, VectorEnv
 from mpac.errors import ConfigError
-from mpac.runio import atomic_write
+from mpac.runio import atomic_write, folder_problem
 from mpac.seeding import RunSeeds
 
 FORMAT = "mpac-demos"
@@ -385,6 +385,11 @@ def parse_args(args: list[str]) -> tuple[dict[str, str], list[str]]:
             raise ConfigError(f"missing {key}=<...>")
     if ("transitions" in options) == ("episodes" in options):
         raise ConfigError("give exactly one of transitions=<n> or episodes=<n>")
+    out = Path(options["out"])
+    if out.is_dir():
+        raise ConfigError(f"out={out} is a directory; name the .npz file to write")
+    if problem := folder_problem(out.parent):  # before the recording, not after it
+        raise ConfigError(f"out={out}: {out.parent} {problem}")
     if "env" in options:
         env_overrides.insert(0, f"env={options['env']}")
     return options, env_overrides

@@ -42,6 +42,23 @@ def atomic_write(path: str | Path, write: Callable[[IO], None], mode: str = "w")
         raise
 
 
+def folder_problem(folder: str | Path) -> str | None:
+    """Why files cannot be written in ``folder`` (made if need be), in a few words, or None: a
+    file where it or a folder above it must be, or a folder that is not writable."""
+    folder = Path(folder)
+    if folder.exists() and not folder.is_dir():
+        return "exists and is not a directory"
+    existing = next(p for p in (folder, *folder.absolute().parents) if p.exists())
+    if not existing.is_dir():
+        return f"{existing} is a file, not a directory"
+    try:  # os.access is not to be trusted as root: try it, leaving nothing behind
+        with tempfile.TemporaryFile(dir=existing):
+            pass
+    except OSError as exc:
+        return f"is not writable ({existing}: {exc.strerror})"
+    return None
+
+
 def write_text(path: str | Path, text: str) -> None:
     atomic_write(path, lambda f: f.write(text))
 

@@ -218,14 +218,19 @@ def test_writer_records_whole_episodes_and_is_reproducible(tmp_path):
         (["policy={policy}", "transitions=10", "out=x.npz", "colour=red"], "unknown argument"),
         (["policy={policy}", "env=acrobot", "transitions=10", "out=x.npz"], "trained on"),
         (["policy=nope.pt", "transitions=10", "out=x.npz"], "does not exist"),
+        # where the file cannot go: refused before the recording
+        (["policy={policy}", "transitions=10", "out={tmp}"], "is a directory; name the .npz"),
+        (["policy={policy}", "transitions=10", "out={policy}/x.npz"], "exists and is not a dir"),
     ],
 )
 def test_writer_refuses_bad_arguments(args, phrase, tmp_path, capsys):
     policy = save_checkpoint(fixed_policy(), tmp_path / "expert.pt")
-    args = [a.format(policy=policy) for a in args]
+    args = [a.format(policy=policy, tmp=tmp_path) for a in args]
+    before = sorted(tmp_path.rglob("*"))
     assert demos_main(args) == 2
     err = capsys.readouterr().err.strip()
     assert len(err.splitlines()) == 1 and phrase in err
+    assert sorted(tmp_path.rglob("*")) == before
 
 
 def test_a_failed_write_leaves_the_old_file_whole(demo_file, tmp_path, monkeypatch):
