@@ -60,14 +60,16 @@ from dataclasses import dataclass, field
 from datetime import UTC, datetime
 from pathlib import Path
 from types import ModuleType
+from typing import NoReturn
 
 import numpy as np
 import torch
 
-from mpac.config import compose_config
+from mpac.config import ConfigError, compose_config
 from mpac.envs import make_eval_env, make_train_env
 from mpac.networks import ActorCritic
 from mpac.objective import a2c_loss
+from mpac.runio import folder_problem
 
 ROOT = Path(__file__).resolve().parent.parent
 BASELINE_TAG = "pre-round"  # the commit before the issue-14 speed-ups
@@ -135,9 +137,14 @@ def make_demo_file(env: str, out: Path, transitions: int = DEMO_TRANSITIONS) -> 
     return out
 
 
+class BaselineError(RuntimeError):
+    """A baseline tag that cannot be checked out."""
+
+
 def baseline_trainer(tag: str, checkout: Path) -> ModuleType:
     """``mpac/trainer.py`` as of git tag ``tag``, from a ``git worktree`` at ``checkout`` (the
-    rest of ``mpac`` is this tree's). Raises if the tag cannot be checked out or imported."""
+    rest of ``mpac`` is this tree's). Raises BaselineError if the tag cannot be checked out, and
+    whatever importing it raises."""
     ref = tag
     verify = ["git", "-C", str(ROOT), "rev-parse", "--verify", "--quiet", f"{tag}^{{commit}}"]
     if tag in KNOWN_REFS and subprocess.run(verify, capture_output=True).returncode:
@@ -145,7 +152,9 @@ def baseline_trainer(tag: str, checkout: Path) -> ModuleType:
     result = subprocess.run(["git", "-C", str(ROOT), "worktree", "add", "--detach", "--force",
                              str(checkout), ref], capture_output=True, text=True)  # fmt: skip
     if result.returncode:
-        raise RuntimeError(f"bench: cannot check out baseline {tag!r}: {result.stderr.strip()}")
+        why = result.stderr.strip().splitlines()[-1:] or [f"git exited {result.returncode}"]
+        raise BaselineError(f"--baseline {tag}: cannot check it out ({why[0]}); name another "
+                            "tag, or --baseline '' for none")  # fmt: skip
     name = f"mpac_trainer_at_{tag.replace('-', '_')}"
     spec = importlib.util.spec_from_file_location(name, checkout / "mpac" / "trainer.py")
     module = importlib.util.module_from_spec(spec)
@@ -554,9 +563,34 @@ def write(entries: list[dict], info: dict, out: Path) -> None:
         (out / f"throughput{suffix}.json").write_text(payload)
 
 
+class OneLineParser(argparse.ArgumentParser):
+    """A mistake is one line and exit status 2, as every command line of the project's."""
+
+    def error(self, message: str) -> NoReturn:
+        self.exit(2, f"bench.throughput: error: {message}\n")
+
+
+def check_args(args: argparse.Namespace, parser: OneLineParser) -> None:
+    """Refuse, before anything is built or timed, what would fail later."""
+    at_least = {"--repeats": (args.repeats, 1), "--updates": (args.updates, 1),
+                "--threads": (args.threads, 1), "--num-envs": (args.num_envs, 1)}  # fmt: skip
+    for flag, (value, least) in at_least.items():
+        if value is not None and value < least:
+            parser.error(f"{flag} must be at least {least}, not {value}")
+    if not args.seconds > 0:
+        parser.error(f"--seconds must be > 0, not {args.seconds}")
+    for env in args.envs.split(","):
+        try:  # the env's config as every row composes it
+            compose_config([*base_overrides(env, args.threads, args.num_envs), "algo=a2c"])
+        except ConfigError as exc:
+            parser.error(f"--envs {env}: {exc}")
+    if problem := folder_problem(args.out):
+        parser.error(f"--out {args.out} {problem}")
+
+
 def main(argv: list[str] | None = None) -> list[dict]:
     argv = sys.argv[1:] if argv is None else argv
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser = OneLineParser(description=__doc__.splitlines()[0])
     parser.add_argument("--repeats", type=int, default=3)
     parser.add_argument("--seconds", type=float, default=6.0, help="per measurement")
     parser.add_argument("--updates", type=int, default=None, help="fixed updates per measurement")
@@ -569,8 +603,7 @@ def main(argv: list[str] | None = None) -> list[dict]:
     parser.add_argument("--no-demos", action="store_true", help="skip the mpac-all rows")
     parser.add_argument("--out", type=Path, default=ROOT / "results" / "bench")
     args = parser.parse_args(argv)
-    if args.num_envs is not None and args.num_envs < 1:
-        parser.error(f"--num-envs must be at least 1, not {args.num_envs}")
+    check_args(args, parser)
     torch.set_num_threads(args.threads)
     info = machine_info(args.threads, argv)
     entries: list[dict] = []
@@ -578,7 +611,10 @@ def main(argv: list[str] | None = None) -> list[dict]:
         checkout = Path(tmp) / "baseline"
         baseline = None
         if args.baseline:
-            baseline = (args.baseline, baseline_trainer(args.baseline, checkout))
+            try:
+                baseline = (args.baseline, baseline_trainer(args.baseline, checkout))
+            except BaselineError as exc:
+                parser.error(str(exc))
             remove_worktree(checkout)  # the module is loaded; the checkout is no longer needed
         for env in args.envs.split(","):
             demos = None if args.no_demos else make_demo_file(env, Path(tmp) / f"{env}.npz")

@@ -56,3 +56,28 @@ def test_bench_tiny_pendulum(tmp_path):
 def test_bench_tiny_pong(tmp_path):
     # 4 envs, not 16: every row is still built and timed, at about a third of the cost
     check(run_tiny(tmp_path, "pong", "--num-envs", "4"), "cnn")
+
+
+@pytest.mark.parametrize(
+    "args, phrase",
+    [
+        (["--repeats", "x"], "argument --repeats: invalid int value: 'x'"),
+        (["--threads", "0"], "--threads must be at least 1, not 0"),
+        (["--seconds", "-1"], "--seconds must be > 0"),
+        (["--envs", "pendulum,nope"], "--envs nope: Could not find 'env/nope'"),
+        (["--envs", "pendulum", "--num-envs", "200"], "env.num_envs must be at most 128"),
+        (["--envs", "pendulum", "--out", "{file}"], "exists and is not a directory"),
+        (["--envs", "pendulum", "--baseline", "no-such-tag"], "--baseline no-such-tag: cannot"),
+    ],
+)
+def test_a_mistake_is_one_line_and_exit_2_before_anything_runs(args, phrase, tmp_path, capsys):
+    file = tmp_path / "a_file"
+    file.write_text("mine")
+    args = [a.format(file=file) for a in args]
+    quick = ["--out", str(tmp_path / "out"), "--repeats", "1", "--updates", "1", "--no-demos"]
+    with pytest.raises(SystemExit) as exit_:
+        throughput.main([*quick, *args])  # the last of an option given twice counts
+    err = capsys.readouterr().err.strip()
+    assert exit_.value.code == 2 and len(err.splitlines()) == 1, err
+    assert err.startswith("bench.throughput: error: ") and phrase in err, err
+    assert sorted(tmp_path.iterdir()) == [file] and file.read_text() == "mine"
