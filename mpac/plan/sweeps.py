@@ -210,10 +210,34 @@ def _sweep_budgets(envs: tuple[str, ...], path: Path) -> dict[str, dict[str, int
     return budgets[first]
 
 
+def read_yaml(path: Path) -> dict[str, Any]:
+    """A sweep file's mapping; SweepError, in one line naming the file and where, for a file that
+    cannot be read or parsed or holds no mapping."""
+    try:
+        data = yaml.safe_load(path.read_text())
+    except yaml.MarkedYAMLError as error:
+
+        def at(mark: yaml.Mark | None) -> str:
+            return f" (line {mark.line + 1}, column {mark.column + 1})" if mark else ""
+
+        # the context is where the broken construct began (an unclosed '['), the problem where
+        # the parser gave up
+        parts = [f"{text}{at(mark)}" for text, mark in ((error.context, error.context_mark),
+                 (error.problem, error.problem_mark)) if text]  # fmt: skip
+        raise SweepError(f"{path}: not valid YAML: {': '.join(parts)}") from None
+    except (yaml.YAMLError, OSError, UnicodeDecodeError) as error:
+        raise SweepError(f"{path}: cannot be read: {str(error).splitlines()[0]}") from None
+    if data is None:
+        raise SweepError(f"{path}: is empty")
+    if not isinstance(data, dict):
+        raise SweepError(f"{path}: holds a {type(data).__name__}, not a mapping of keys")
+    return data
+
+
 def load_sweep(path: str | Path) -> Sweep:
     """Read and check one artefact's sweep file."""
     path = Path(path)
-    data = yaml.safe_load(path.read_text())
+    data = read_yaml(path)
     _schema_check(data, path)
     if data["artefact"] != path.stem:
         raise SweepError(f"{path}: artefact {data['artefact']!r} must match the file name")
@@ -274,7 +298,7 @@ def _expert_budgets(env: str, longer: dict) -> dict[str, dict[str, int]]:
 
 def load_demo_sources(path: str | Path) -> dict[str, DemoSource]:
     path = Path(path)
-    data = yaml.safe_load(path.read_text())
+    data = read_yaml(path)
     _schema_check(data, path)
     sources = {}
     for env, raw in data["envs"].items():
