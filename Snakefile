@@ -24,7 +24,7 @@ configfile: "workflow/config/config.yaml"
 
 # A bad --config is one line and exit status 2 (with "did you mean" for an unknown key); the
 # schema's validate stays as the full check.
-from mpac.plan.check import check_config
+from mpac.plan.check import check_config, check_targets, invocation
 
 _problem = check_config(config, yaml.safe_load(open("workflow/schemas/config.schema.yaml")))
 if _problem:
@@ -50,12 +50,16 @@ rule all:
         refuse_if_broken(PAPER),
         [artefact_files(a) for a in PAPER if a in PLAN.sweeps],
         ale_aggregate_files(),
+    message:
+        f"all: the tables and figures of the paper's sweeps, under {RESULTS}/"
 
 
 rule user:
     input:
         refuse_if_broken(USER),
         [artefact_files(a) for a in USER if a in PLAN.sweeps],
+    message:
+        f"user: the tables and figures of the sweeps in {config['sweeps']}/user/, under {RESULTS}/"
     localrule: True
 
 
@@ -70,3 +74,22 @@ for _name in PLAN.broken:
             input:
                 refuse_if_broken([_name]),
             localrule: True
+
+
+# The command line, now that every rule is known (None through Snakemake's API): a misspelt
+# target, or one --forcerun swallowed, is one line and exit status 2 (with "did you mean"); a
+# sweep set aside is named in one line, by its targets' refusal where one is asked for
+# (refuse_if_broken), else here, while every other target plans; linting says every sweep's
+# standing warnings, which a plan says only of the sweeps it plans (common.smk: WARNINGS).
+ASKED = invocation(sys.argv)
+if ASKED is not None and not ASKED.job:
+    _problem = check_targets(ASKED, {r.name: not r.has_wildcards() for r in workflow.rules})
+    if _problem:
+        print(_problem, file=sys.stderr)
+        sys.exit(2)
+    for _name, _line in PLAN.broken.items():
+        if not ASKED.asks_for({_name, "all", "report"} if _name in PAPER else {_name, "user"}):
+            print(f"warning: {_line}; set aside: its targets refuse", file=sys.stderr)
+    if ASKED.lint:
+        for _line in sorted(line for lines in WARNINGS.values() for line in lines):
+            print(f"warning: {_line}", file=sys.stderr)

@@ -425,7 +425,7 @@ def test_variant_checks_are_shared_by_checkouts_and_keyed_by_the_code(tmp_path, 
 
     def checked() -> int:
         before = len(composed)
-        assert check.check_variants(plan_, lambda name: "paper", cache) == ({}, [])
+        assert check.check_variants(plan_, lambda name: "paper", cache) == ({}, {})
         return len(composed) - before
 
     first = checked()
@@ -504,7 +504,18 @@ def test_a_fresh_clone_with_committed_runs_plans_no_training(tmp_path):
     out = snakemake("-n", "all", "--config", "scale=smoke", cwd=clone)
     text = out.stdout + out.stderr
     assert not [rule for rule in TRAIN_RULES if f"rule {rule}:" in text], text[-3000:]
-    assert "rule table1:" in text and "rule fig1a:" in text
+    # each artefact's job says what it makes and from how many runs, not the files it reads
+    assert made(text, "table1", 42) and made(text, "fig1a", 18), text[-3000:]
+    assert max(map(len, text.splitlines())) < 1000
+
+
+def made(text: str, artefact: str, runs: int | None = None) -> bool:
+    """Whether a plan's console says it makes ``artefact``'s files (from ``runs`` runs): the
+    rule's message (common.smk: made_message)."""
+    made = rf"Job \d+: {artefact}: \S+/{artefact}\.\w+ .*"
+    count = r"\d+" if runs is None else str(runs)
+    line = rf"{made}from the {count} runs of \S+{artefact}\.yaml"
+    return re.search(line, text) is not None
 
 
 def test_the_numerics_version_decides_what_a_clone_retrains(tmp_path):
@@ -592,6 +603,16 @@ def user_sweep(change) -> dict:
     return sweep
 
 
+def user_sweep_text(sweep: dict | str) -> str:
+    """A user sweep's file: ``sweep`` as YAML; "BROKEN", it with a bracket left open (a typo);
+    any other string, as it is."""
+    if isinstance(sweep, dict):
+        return yaml.safe_dump(sweep, sort_keys=False)
+    if sweep == "BROKEN":
+        return user_sweep_text(USER_SWEEP).replace("envs:\n- acrobot\n", "envs: [acrobot\n")
+    return sweep
+
+
 @pytest.fixture(scope="module")
 def repo(tmp_path_factory) -> Path:
     return working_tree_copy(tmp_path_factory.mktemp("mistakes") / "repo")
@@ -608,7 +629,7 @@ MISTAKES = [
         [],
         user_sweep(lambda s: s["variants"][1].update(overrides=["preferences.conserv.eta=0.05"])),
         "acrobot_eta",
-        1,
+        2,
         "sweeps/user/acrobot_eta.yaml: variant mpac-conserve-eta005 on acrobot: Could not "
         "override 'preferences.conserv.eta'",
     ),
@@ -616,17 +637,30 @@ MISTAKES = [
         [],
         user_sweep(lambda s: s["variants"][0].update(algo="a2cc")),
         "acrobot_eta",
-        1,
+        2,
         "unknown algo 'a2cc'",
     ),
-    ([], user_sweep(lambda s: s.update(envs=["acrobat"])), "user", 1, "unknown env 'acrobat'"),
+    ([], user_sweep(lambda s: s.update(envs=["acrobat"])), "user", 2, "unknown env 'acrobat'"),
     (
         [],
         user_sweep(lambda s: s["variants"][1].update(id="mpac")),
         "acrobot_eta",
-        1,
+        2,
         "variant 'mpac' is defined differently",
     ),
+    # a YAML typo (no closing bracket): its targets refuse, naming the file and the line
+    (
+        [],
+        "BROKEN",
+        "acrobot_eta",
+        2,
+        "sweeps/user/acrobot_eta.yaml: not valid YAML: while "
+        "parsing a flow sequence (line 4, column 7): expected ',' or ']'",
+    ),
+    ([], "BROKEN", "user", 2, "sweeps/user/acrobot_eta.yaml: not valid YAML"),
+    ([], "", "acrobot_eta", 2, "sweeps/user/acrobot_eta.yaml: is empty"),
+    (["results=README.md"], None, "table1", 2, "--config results=README.md: README.md is a file"),
+    ([], None, "tabel1", 2, "target tabel1: no such target (targets: "),
     ([], None, "report", 1, "report: 465 runs are missing"),
     # three that once passed Snakemake's parse as a traceback, a schema dump or a planned job
     (["logger=mlflow"], None, "table1", 2, "--config logger=mlflow: expected one of csv,"),
@@ -666,6 +700,8 @@ CONFIG_MISTAKES = [
     ("sweeps=", "--config sweeps=: expected a path"),
     ("sweeps=nowhere", "no sweep files (*.yaml) there"),
     ("sweeps=[a,b]", "expected a string"),
+    (f"results={ROOT / 'README.md'}", "README.md is a file, not a directory"),
+    (f"results={ROOT / 'README.md' / 'runs'}", "README.md is a file, not a directory"),
     ("seed=3", "--config seed: unknown key"),
     ("Scale=small", "did you mean scale?"),
 ]
@@ -714,7 +750,7 @@ def test_each_workflow_mistake_is_one_line(repo, tmp_path, config, sweep, target
     shutil.rmtree(user, ignore_errors=True)
     if sweep is not None:
         user.mkdir()
-        (user / "acrobot_eta.yaml").write_text(yaml.safe_dump(sweep, sort_keys=False))
+        (user / "acrobot_eta.yaml").write_text(user_sweep_text(sweep))
     args = ["-n", "--config", f"results={tmp_path}", *config, "--", target]
     out = snakemake(*args, cwd=repo, check=False)
     line = error_line(out)
@@ -722,8 +758,68 @@ def test_each_workflow_mistake_is_one_line(repo, tmp_path, config, sweep, target
     assert {f: f.read_bytes() for f in run.iterdir()} == before
     if config == ["seed=3"]:
         assert line.endswith("did you mean seeds?")
+    if target == "tabel1":
+        assert line.endswith("; did you mean table1?")
     if sweep is not None:  # a broken user sweep breaks only its own targets
         plan(["table1"], tmp_path, cwd=repo, scale="smoke")
+
+
+def test_a_broken_user_sweep_is_named_in_one_line_and_every_other_target_plans(repo, tmp_path):
+    user = repo / "sweeps" / "user"
+    shutil.rmtree(user, ignore_errors=True)
+    args = ["-n", "--config", f"results={tmp_path}", "scale=smoke", "--", "table1"]
+    clean = snakemake(*args, cwd=repo)
+    user.mkdir()
+    (user / "acrobot_eta.yaml").write_text(user_sweep_text("BROKEN"))
+    broken = snakemake(*args, cwd=repo)
+    named = [line for line in broken.stderr.splitlines() if "acrobot_eta" in line]
+    assert named == [
+        "warning: sweeps/user/acrobot_eta.yaml: not valid YAML: while parsing a flow sequence "
+        "(line 4, column 7): expected ',' or ']', but got ':' (line 5, column 9); set aside: its "
+        "targets refuse"
+    ]
+
+    def jobs(out: subprocess.CompletedProcess) -> str:
+        return re.search(r"Job stats:\n(.*?)\ntotal.*", out.stdout + out.stderr, re.S).group(0)
+
+    assert jobs(broken) == jobs(clean)
+
+
+@pytest.mark.parametrize(
+    ("args", "message"),
+    [
+        (["--forcerun", "table1", "table1"], "--forcerun took every word after it (table1 table1)"),
+        (["table1", "--forcerun=tabel1"], "--forcerun tabel1: no such rule (rules: "),
+        (["Table1"], "did you mean table1?"),
+    ],
+)
+def test_a_target_misspelt_or_swallowed_is_one_line(repo, tmp_path, args, message):
+    # the targets first: --config, too, takes every word after it
+    out = snakemake("-n", *args, "--config", f"results={tmp_path}", cwd=repo, check=False)
+    line = error_line(out)
+    assert out.returncode == 2 and message in line, (out.returncode, line)
+
+
+def test_the_readmes_forcerun_form_keeps_its_target():
+    from mpac.plan.check import invocation
+
+    asked = invocation(["snakemake", "--cores", "2", "--forcerun=report", "report"])
+    assert asked.targets == ("report",) and asked.forcerun == ("report",) and not asked.swallowed
+    readme = (ROOT / "README.md").read_text() + (ROOT / "docs" / "WORKFLOW.md").read_text()
+    assert re.findall(r"--forcerun[ =]\S+", readme) and not re.findall(r"--forcerun \w", readme)
+
+
+@pytest.mark.parametrize(
+    ("target", "warned"),
+    [("fig1a", []), ("table1", ["sweeps/table1.yaml"]),
+     ("all", ["sweeps/fig1b_acrobot.yaml", "sweeps/fig4.yaml", "sweeps/robustness.yaml",
+              "sweeps/table1.yaml"])],
+)  # fmt: skip
+def test_a_sweeps_standing_warning_is_said_only_when_it_is_planned(tmp_path, target, warned):
+    out = snakemake("-n", *config_args(tmp_path), "--", target)
+    said = {line.split(":")[1].strip() for line in out.stderr.splitlines()
+            if line.startswith("warning: ") and "cannot bind" in line}  # fmt: skip
+    assert sorted(said) == warned
 
 
 def test_a_user_sweep_is_planned_apart_from_the_paper(repo, tmp_path):
@@ -866,7 +962,7 @@ def test_a_sweep_with_a_new_preference_is_planned_with_no_other_edit(tmp_path):
     text = out.stdout + out.stderr
     cells = {(s, e, v, int(seed)) for s, e, v, seed in WILDCARDS.findall(text)}
     assert cells == {("paper", "pendulum", "mpac-entropy-torque", s) for s in range(10)}
-    assert "'preferences=[entropy,torque]'" in text and "rule torque_pendulum:" in text
+    assert "'preferences=[entropy,torque]'" in text and made(text, "torque_pendulum", 20)
     assert "rule expert:" not in text  # torque needs no demonstrations
     status = subprocess.run(
         ["git", "status", "--porcelain"], cwd=repo, capture_output=True, text=True, check=True
@@ -1061,4 +1157,4 @@ def test_smoke_scale_makes_every_artefact_and_a_fresh_clone_reuses_the_runs(tmp_
     text = out.stdout + out.stderr
     for rule in TRAIN_RULES:
         assert f"rule {rule}:" not in text, text[-3000:]
-    assert "rule table1:" in text  # tables and figures are rebuilt from the committed runs
+    assert made(text, "table1")  # tables and figures are rebuilt from the committed runs

@@ -1,6 +1,8 @@
 """Plan-time checks: the workflow's config, and every variant's full config before anything runs.
 
-``check_config`` turns a bad ``--config`` into one line (with "did you mean" for an unknown key).
+``check_config`` turns a bad ``--config`` into one line (with "did you mean" for an unknown key),
+and ``check_targets`` a misspelt target, or one that ``--forcerun`` swallowed, of the command
+line that :func:`invocation` reads.
 ``check_variants`` composes each variant's config on each of its envs as ``mpac.train`` would
 (:func:`mpac.config.compose_config` with the overrides :func:`mpac.plan.sweeps.train_overrides`
 gives), so a misspelt override (``preferences.conserv.eta``) refuses the sweep at planning,
@@ -23,8 +25,9 @@ import math
 import os
 import sys
 from collections import Counter
-from collections.abc import Callable, Iterator
+from collections.abc import Callable, Iterable, Iterator
 from contextlib import contextmanager
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
@@ -101,6 +104,10 @@ def _value_problem(key: str, value: Any, spec: dict[str, Any]) -> str | None:
             return "expected a string"
         if key == "sweeps" and not sweep_files(value, user=True):  # as the Snakefile loads them
             return "no sweep files (*.yaml) there"
+        if key == "results":  # runs, tables and figures are made under it
+            existing = next(p for p in (Path(value), *Path(value).parents) if p.exists())
+            if not existing.is_dir():
+                return f"{existing} is a file, not a directory"
     return None
 
 
@@ -199,8 +206,9 @@ def entropy_bound(cfg: Any) -> tuple[float, int] | None:
 
 def check_variants(
     plan: Plan, scale_of: Callable[[str], str], cache_file: str | Path | None = None
-) -> tuple[dict[str, str], list[str]]:
-    """``({artefact: one-line error}, [warning lines])`` over every sweep of ``plan``.
+) -> tuple[dict[str, str], dict[str, list[str]]]:
+    """``({artefact: one-line error}, {artefact: [warning lines]})`` over every sweep of
+    ``plan`` (an artefact without warnings has none in the second).
 
     ``scale_of(artefact)`` is the scale the workflow makes it at (budgets differ, keys do not).
     The verdicts are cached in ``cache_file`` (default: :func:`variant_checks_file`).
@@ -210,7 +218,7 @@ def check_variants(
     stored = read_versions(cache_file)
     cache = stored.get(version, {})
     errors: dict[str, str] = {}
-    warnings: list[str] = []
+    warnings: dict[str, list[str]] = {}
     new: dict[str, dict] = {}
     for name, sweep in plan.sweeps.items():
         scale = scale_of(name)
@@ -226,12 +234,13 @@ def check_variants(
                 where = f"{sweep.path}: variant {variant.id} on {env}"
                 if verdict["error"] and name not in errors:
                     errors[name] = f"{where}: {verdict['error']}"
-                warnings += [f"{where}: {w}" for w in verdict["warnings"]]
+                for warning in verdict["warnings"]:
+                    warnings.setdefault(name, []).append(f"{where}: {warning}")
     if new:
         stored = read_versions(cache_file)  # again: another plan may have written since
         stored[version] = {**stored.get(version, {}), **cache, **new}
         write_versions(cache_file, stored, version)
-    return errors, sorted(set(warnings))
+    return errors, {name: sorted(set(lines)) for name, lines in warnings.items()}
 
 
 def cache_numerics_note(
@@ -264,3 +273,85 @@ def cache_numerics_note(
         f"no cached run is of this environment's numerics version {version} (the cache's: "
         f"{cached}, {count} runs), so every run is planned again: {why}"
     )
+
+
+# -- the command line ----------------------------------------------------------------------------
+
+FORCERUN = ("--forcerun", "-R")  # Snakemake's option that takes every word after it
+
+
+@dataclass(frozen=True)
+class Invocation:
+    """What a ``snakemake`` command line asks the workflow for, read with Snakemake's own parser:
+    Snakemake knows its targets only once the Snakefile has loaded, too late to refuse a misspelt
+    one in one line or to print a sweep's warnings only when it is planned."""
+
+    targets: tuple[str, ...]  # as given; none: the default target
+    forcerun: tuple[str, ...]  # the rules and files --forcerun names, in any of its forms
+    swallowed: tuple[str, ...]  # the words after --forcerun or -R (not --forcerun=x), as typed
+    lint: bool
+    job: bool  # one job of a run (a cluster's, say): it plans nothing and says nothing
+
+    def asks_for(self, targets: Iterable[str], default: str = "all") -> bool:
+        """Whether the plan builds any of ``targets`` by name (a file target names none)."""
+        return bool(set(self.targets or [default]) & set(targets))
+
+
+def invocation(argv: list[str]) -> Invocation | None:
+    """The Invocation of ``argv`` (``sys.argv``), or None where it is not Snakemake's own command
+    line (its API, a test) or does not parse."""
+    program = Path(argv[0]) if argv else Path()
+    if "snakemake" not in (program.name, program.parent.name):  # `python -m snakemake` too
+        return None
+    words = list(argv[1:])
+    # as Snakemake does: words after "--" are targets, whatever the options before them take
+    explicit = words[words.index("--") + 1 :] if "--" in words else []
+    options = words[: words.index("--")] if "--" in words else words
+    try:
+        from snakemake.cli import get_argument_parser
+
+        args, _ = get_argument_parser().parse_known_args(options)
+    except (Exception, SystemExit):  # whatever it is, Snakemake reports it itself
+        return None
+    swallowed: list[str] = []
+    for i, word in enumerate(options):
+        if word in FORCERUN:
+            for taken in options[i + 1 :]:
+                if taken.startswith("-"):
+                    break
+                swallowed.append(taken)
+    mode = str(getattr(args, "mode", "default")).lower()
+    return Invocation(
+        targets=(*args.targets, *explicit),
+        forcerun=tuple(sorted(args.forcerun or ())),
+        swallowed=tuple(swallowed),
+        lint=bool(args.lint),
+        job=bool(args.target_jobs) or not mode.endswith("default"),
+    )
+
+
+def check_targets(asked: Invocation, rules: dict[str, bool]) -> str | None:
+    """One line saying what is wrong with the targets asked for, or None.
+
+    ``rules`` maps each rule's name to whether it is a target (it has no wildcards). A word that
+    is neither a rule, nor a path (it has no ``/`` or ``.``), nor a file there, is a misspelt
+    target; words that ``--forcerun`` took while no target is named were most likely meant as
+    targets (README: ``--forcerun=<rule>`` takes one word)."""
+    targets = sorted(name for name, is_target in rules.items() if is_target)
+    names = sorted(rules)
+    for word in asked.targets:
+        if word not in rules and not set("/.") & set(word) and not Path(word).exists():
+            known = f"targets: {', '.join(targets)}"
+            return f"target {word}: no such target ({known}){_hint(word, targets)}"
+    for word in asked.forcerun:
+        if word not in rules and not set("/.") & set(word):
+            known = f"rules: {', '.join(names)}"
+            return f"--forcerun {word}: no such rule ({known}){_hint(word, names)}"
+    if not asked.targets and len(asked.swallowed) > 1:
+        words = " ".join(asked.swallowed)
+        return (
+            f"--forcerun took every word after it ({words}), so no target is named and the "
+            f"default target would be made: name the targets first (snakemake <target> "
+            f"--forcerun {words}), or write --forcerun=<rule> <target>"
+        )
+    return None

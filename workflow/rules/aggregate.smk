@@ -16,8 +16,12 @@ for _artefact in PLAN.sweeps:
             # a table sits beside the published numbers; a figure and the robustness study read
             # none
             published=["paper/published_table1.csv"] if _artefact in TABLES else [],
+            warned=warn_when_planned(_artefact),
         output:
             in_report(_artefact, artefact_files(_artefact)),
+        # what it makes, not the hundreds of run files it reads (Snakemake's default listing)
+        message:
+            made_message(_artefact)
         params:
             **report_params(_artefact),
             artefact=_artefact,
@@ -47,8 +51,11 @@ if ALE_AGGREGATE_OF in PLAN.sweeps:  # not while Table 1's sweep is set aside as
             runs=cell_files(ALE_AGGREGATE_OF),
             sweep=str(PLAN.sweeps[ALE_AGGREGATE_OF].path),
             random_human="paper/atari_random_human.csv",
+            warned=warn_when_planned(ALE_AGGREGATE_OF),
         output:
             in_report(ALE_AGGREGATE, ale_aggregate_files()),
+        message:
+            made_message(ALE_AGGREGATE_OF, ALE_AGGREGATE)
         params:
             **report_params(ALE_AGGREGATE_OF),
             results=results_dir,
@@ -69,6 +76,8 @@ rule figures:
     input:
         [figure_files(f) for f in FIGURES],
         ale_aggregate_files(),
+    message:
+        f"figures: every figure, under {RESULTS}/"
     localrule: True
 
 

@@ -14,6 +14,7 @@ from mpac.plan.sweeps import (
     REPRODUCTION,
     SCALES,
     Cell,
+    SweepError,
     budget_overrides,
     load_sweeps,
     parse_seeds,
@@ -26,11 +27,15 @@ SCALE = config["scale"]
 # its one-line reason (PLAN.broken), and so is one whose variants do not compose as mpac.train
 # would compose them (mpac/plan/check.py): its targets refuse with that line, before anything is
 # deleted or run, and the other sweeps plan as usual.
-PLAN = load_sweeps(config["sweeps"], user=True, keep_broken=True)
-_errors, _warnings = check_variants(PLAN, lambda name: PLAN.scale_of(name, SCALE))
+try:
+    PLAN = load_sweeps(config["sweeps"], user=True, keep_broken=True)
+except SweepError as _error:  # what no sweep can do without (demonstrations.yaml): one line
+    print(_error, file=sys.stderr)
+    sys.exit(2)
+# WARNINGS: per sweep, lines that stand as long as it does (a threshold that cannot bind), said
+# when the sweep is planned (warn_when_planned) or linted, not at every invocation
+_errors, WARNINGS = check_variants(PLAN, lambda name: PLAN.scale_of(name, SCALE))
 PLAN = PLAN.without(_errors)
-for _line in _warnings:
-    print(f"warning: {_line}", file=sys.stderr)
 _names = (*PLAN.sweeps, *PLAN.broken)
 PAPER = sorted(n for n in _names if Path(config["sweeps"], f"{n}.yaml").exists())  # sweeps/
 USER = sorted(n for n in _names if n not in PAPER)  # sweeps/user/
@@ -82,16 +87,33 @@ wildcard_constraints:
 
 
 def refuse_if_broken(artefacts):
-    """An input function that ends the plan with the first broken sweep's line (exit 1): as an
-    input of a target, it is called only when that target is asked for."""
+    """An input function that ends the plan with the first broken sweep's line (exit 2, a file
+    to fix): as an input of a target, it is called only when that target is asked for."""
     broken = [PLAN.broken[a] for a in artefacts if a in PLAN.broken]
 
     def refuse(wildcards):
         if broken:
-            sys.exit(broken[0])
+            print(broken[0], file=sys.stderr)
+            sys.exit(2)
         return []
 
     return refuse
+
+
+_WARNED = set()  # the artefacts whose WARNINGS have been said
+
+
+def warn_when_planned(artefact):
+    """An input function that says the artefact's WARNINGS, once, when its rule is planned."""
+
+    def warn(wildcards):
+        if artefact not in _WARNED:
+            _WARNED.add(artefact)
+            for line in WARNINGS.get(artefact, []):
+                print(f"warning: {line}", file=sys.stderr)
+        return []
+
+    return warn
 
 
 def sweeps_dir(wildcards):
@@ -151,8 +173,9 @@ def artefact_seeds(artefact, scale):
 for _study in STUDIES:
     _own = artefact_seeds(_study, artefact_scale(_study))
     if SEEDS is not None and _own != SEEDS:
-        print(f"mpac: warning: --config seeds does not apply to {_study}, which runs seeds "
-              f"{','.join(map(str, _own))} ({PLAN.sweeps[_study].path})", file=sys.stderr)  # fmt: skip
+        WARNINGS.setdefault(_study, []).append(
+            f"--config seeds does not apply to {_study}, which runs seeds "
+            f"{','.join(map(str, _own))} ({PLAN.sweeps[_study].path})")  # fmt: skip
 
 
 def cell_files(artefact, scale=SCALE):
@@ -292,3 +315,12 @@ def report_params(artefact):
     if artefact in STUDIES:
         params["made_from"] = study_digest(artefact)
     return params
+
+
+def made_message(artefact, made=None):
+    """The console's line for the job that makes ``made`` (the artefact's table or figure by
+    default) from the artefact's runs: what it writes and where, from how many runs."""
+    scale = artefact_scale(artefact)
+    runs = len(PLAN.cells(scale, artefact_seeds(artefact, scale), [artefact]))
+    sweep = str(PLAN.sweeps[artefact].path).replace("{", "{{").replace("}", "}}")
+    return f"{made or artefact}: {{output}} from the {runs} runs of {sweep}"
