@@ -506,7 +506,7 @@ def test_a_fresh_clone_with_committed_runs_plans_no_training(tmp_path):
     assert not [rule for rule in TRAIN_RULES if f"rule {rule}:" in text], text[-3000:]
     # each artefact's job says what it makes and from how many runs, not the files it reads
     assert made(text, "table1", 42) and made(text, "fig1a", 18), text[-3000:]
-    assert max(map(len, text.splitlines())) < 1000
+    assert max(line.count("/runs/") for line in text.splitlines()) <= 1
 
 
 def made(text: str, artefact: str, runs: int | None = None) -> bool:
@@ -780,7 +780,7 @@ def test_a_broken_user_sweep_is_named_in_one_line_and_every_other_target_plans(r
     ]
 
     def jobs(out: subprocess.CompletedProcess) -> str:
-        return re.search(r"Job stats:\n(.*?)\ntotal.*", out.stdout + out.stderr, re.S).group(0)
+        return re.search(r"Job stats:\n.*?\ntotal +\d+", out.stdout + out.stderr, re.S).group(0)
 
     assert jobs(broken) == jobs(clean)
 
