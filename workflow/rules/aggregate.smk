@@ -85,7 +85,7 @@ rule figures:
 # whatever --config scale says. It only aggregates: it never plans training (common.smk).
 # It is remade when what it is made from changes: the params hold a digest of its runs, sweeps,
 # published table and the report's code (mpac/report/), since the profiles' rerun triggers look
-# at params, not at mtimes. `snakemake --cores 2 --forcerun report report` remakes it anyway (seconds, from the
+# at params, not at mtimes. `snakemake --cores 2 --forcerun=report report` remakes it anyway (seconds, from the
 # cached runs).
 rule report:
     input:
