@@ -348,10 +348,12 @@ def check_targets(asked: Invocation, rules: dict[str, bool]) -> str | None:
             known = f"rules: {', '.join(names)}"
             return f"--forcerun {word}: no such rule ({known}){_hint(word, names)}"
     if not asked.targets and len(asked.swallowed) > 1:
-        words = " ".join(asked.swallowed)
+        *rules_, target = asked.swallowed  # most likely meant: force these, make that
+        forced = " ".join(rules_)
+        one = f", or --forcerun={rules_[0]} {target}" if len(rules_) == 1 else ""
         return (
-            f"--forcerun took every word after it ({words}), so no target is named and the "
-            f"default target would be made: name the targets first (snakemake <target> "
-            f"--forcerun {words}), or write --forcerun=<rule> <target>"
+            f"--forcerun took every word after it ({forced} {target}), so no target is named "
+            f"and the default target would be made: put the target first ({target} --forcerun "
+            f"{forced}){one}"
         )
     return None
