@@ -514,7 +514,7 @@ def made(text: str, artefact: str, runs: int | None = None) -> bool:
     rule's message (common.smk: made_message)."""
     made = rf"Job \d+: {artefact}: \S+/{artefact}\.\w+ .*"
     count = r"\d+" if runs is None else str(runs)
-    line = rf"{made}from the {count} runs of \S+{artefact}\.yaml"
+    line = rf"{made}from the {count} runs? of \S+{artefact}\.yaml"
     return re.search(line, text) is not None
 
 

@@ -323,4 +323,4 @@ def made_message(artefact, made=None):
     scale = artefact_scale(artefact)
     runs = len(PLAN.cells(scale, artefact_seeds(artefact, scale), [artefact]))
     sweep = str(PLAN.sweeps[artefact].path).replace("{", "{{").replace("}", "}}")
-    return f"{made or artefact}: {{output}} from the {runs} runs of {sweep}"
+    return f"{made or artefact}: {{output}} from the {runs} run{'s' * (runs != 1)} of {sweep}"
