@@ -800,6 +800,19 @@ def test_a_target_misspelt_or_swallowed_is_one_line(repo, tmp_path, args, messag
     assert out.returncode == 2 and message in line, (out.returncode, line)
 
 
+def test_the_command_line_is_read_as_snakemake_reads_it():
+    """Targets after "--" count; a cluster's job plans nothing and is told nothing; Snakemake's
+    API (no snakemake command line) is not read at all."""
+    from mpac.plan.check import invocation
+
+    asked = invocation(["/venv/lib/snakemake/__main__.py", "-n", "--config", "x=1", "--", "fig2"])
+    assert asked.targets == ("fig2",) and not asked.job and not asked.lint
+    job = ["snakemake", "--target-jobs", "train:scale=smoke,env=pendulum", "--mode", "remote"]
+    assert invocation(job).job
+    assert invocation(["snakemake", "--lint"]).lint
+    assert invocation(["python", "-c", "..."]) is None
+
+
 def test_the_readmes_forcerun_form_keeps_its_target():
     from mpac.plan.check import invocation
 
