@@ -941,6 +941,28 @@ def test_a_bad_sweep_is_refused_with_a_clear_message(tmp_path, file, change, mes
         load_sweeps(sweeps)
 
 
+@pytest.mark.parametrize(
+    ("text", "message"),
+    [
+        ("artefact: fig2\nenvs: [pendulum\nkind: curves\n", "not valid YAML: while parsing a flow "
+         "sequence (line 2, column 7): expected ',' or ']', but got ':' (line 3, column 5)"),
+        ("\tartefact: fig2\n", "not valid YAML: while scanning for the next token: found"),
+        ("", "is empty"),
+        ("- fig2\n", "holds a list, not a mapping of keys"),
+        (b"\xff\xfe", "cannot be read: 'utf-8' codec can't decode"),
+    ],
+)  # fmt: skip
+def test_a_sweep_file_that_cannot_be_read_is_one_line_naming_it(tmp_path, text, message):
+    sweeps = copy_sweeps(tmp_path)
+    path = sweeps / "fig2.yaml"
+    path.write_bytes(text if isinstance(text, bytes) else text.encode())
+    with pytest.raises(SweepError) as error:
+        load_sweeps(sweeps)
+    assert str(error.value).startswith(f"{path}: {message}") and "\n" not in str(error.value)
+    plan_ = load_sweeps(sweeps, keep_broken=True)  # the workflow's: set aside, the rest plans
+    assert "fig2" in plan_.broken and "fig1b" in plan_.sweeps
+
+
 def readme_torque_sweep() -> str:
     """The sweep of the README's worked example ("Adding a preference"), as printed there."""
     readme = (ROOT / "README.md").read_text()
