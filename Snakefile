@@ -87,9 +87,10 @@ if ASKED is not None and not ASKED.job:
     if _problem:
         print(_problem, file=sys.stderr)
         sys.exit(2)
-    for _name, _line in PLAN.broken.items():
-        if not ASKED.asks_for({_name, "all", "report"} if _name in PAPER else {_name, "user"}):
-            print(f"warning: {_line}; set aside: its targets refuse", file=sys.stderr)
-    if ASKED.lint:
-        for _line in sorted(line for lines in WARNINGS.values() for line in lines):
-            print(f"warning: {_line}", file=sys.stderr)
+for _name, _line in PLAN.broken.items():
+    _refusing = {_name, "all", "report"} if _name in PAPER else {_name, "user"}
+    if ASKED is None or not (ASKED.job or ASKED.asks_for(_refusing)):
+        print(f"warning: {_line}; set aside: its targets refuse", file=sys.stderr)
+if ASKED is not None and ASKED.lint:
+    for _line in sorted(line for lines in WARNINGS.values() for line in lines):
+        print(f"warning: {_line}", file=sys.stderr)
