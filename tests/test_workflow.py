@@ -1069,7 +1069,7 @@ def test_report_is_rebuilt_from_a_complete_cache_without_training(tmp_path):
         out = snakemake("-n", *args, "report", cwd=work)
         return "rule report:" in out.stdout + out.stderr
 
-    assert remade("--forcerun", "report")  # remade on request, up to date as it is
+    assert remade("--forcerun=report")  # remade on request, up to date as it is
     summary = next((work / "results").glob("paper/runs/pendulum/a2c/seed0/summary.json"))
     summary.write_text(summary.read_text() + "\n")  # a run it reads changed: it is remade
     assert remade()
