@@ -8,10 +8,8 @@ from __future__ import annotations
 
 import math
 import re
-import tempfile
 from dataclasses import dataclass, field
 from enum import StrEnum
-from pathlib import Path
 from typing import Any
 
 import torch
@@ -25,7 +23,8 @@ from mpac.conf import group_names
 from mpac.envs import ENV_KINDS
 from mpac.errors import ConfigError
 from mpac.preferences import REGISTRY, preference_config
-from mpac.seeding import MAX_SEED
+from mpac.runio import folder_problem
+from mpac.seeding import MAX_SEED, STREAMS
 from mpac.tracking import INSTALL, LOGGERS, missing_package
 
 
@@ -235,6 +234,19 @@ def validate(cfg: DictConfig) -> DictConfig:
     for key, value in positive.items():
         if value <= 0:
             fail(f"{key} must be > 0, got {value}")
+    # each env and evaluation episode takes a seed of its own stream (mpac.seeding), and an ALE
+    # run re-seeds its envs at a resume from one more (its emulators cannot be snapshotted)
+    drawn = {"env.num_envs": ("train_envs", checked.env.num_envs),
+             "budget.eval_episodes": ("eval_envs", checked.budget.eval_episodes)}  # fmt: skip
+    for key, (stream, value) in drawn.items():
+        if value > STREAMS[stream][1]:
+            fail(f"{key} must be at most {STREAMS[stream][1]} (the seeds of its stream), "
+                 f"got {value}")  # fmt: skip
+    resumable = STREAMS["resume_train_envs"][1]
+    if checked.env.kind == "atari" and checked.budget.epochs * checked.env.num_envs > resumable:
+        fail(f"budget.epochs x env.num_envs must be at most {resumable} on ALE (the seeds a "
+             f"resume re-seeds its envs from), got {checked.budget.epochs} x "
+             f"{checked.env.num_envs}")  # fmt: skip
     if checked.budget.steps_per_epoch % checked.algo.n_steps:
         fail(
             f"budget.steps_per_epoch ({checked.budget.steps_per_epoch}) must be a multiple of "
@@ -264,15 +276,9 @@ def validate(cfg: DictConfig) -> DictConfig:
             preference_config(name, pref_cfg)
         except (OmegaConfBaseException, ValueError) as exc:
             raise ConfigError(f"preferences.{name}: {_one_line(exc)}") from exc
-    run_dir = Path(checked.run_dir)
-    if run_dir.exists() and not run_dir.is_dir():
-        fail(f"run_dir {run_dir} exists and is not a directory")
-    existing = next(p for p in (run_dir, *run_dir.absolute().parents) if p.exists())
-    try:  # os.access is not to be trusted as root: try it, leaving nothing behind
-        with tempfile.TemporaryFile(dir=existing):
-            pass
-    except OSError as exc:
-        fail(f"run_dir {run_dir} is not writable ({existing}: {exc.strerror})")
+    problem = folder_problem(checked.run_dir)
+    if problem:
+        fail(f"run_dir {checked.run_dir} {problem}")
     OmegaConf.set_readonly(checked, True)
     return checked
 

@@ -16,8 +16,16 @@ from pathlib import Path
 from typing import IO, Any
 
 
+def umask() -> int:
+    """The process's umask (read by setting it, the only portable way, and setting it back)."""
+    mask = os.umask(0o022)
+    os.umask(mask)
+    return mask
+
+
 def atomic_write(path: str | Path, write: Callable[[IO], None], mode: str = "w") -> None:
-    """Write to a temporary file beside ``path``, then rename it into place."""
+    """Write to a temporary file beside ``path``, then rename it into place, readable as the
+    umask says (as ``open`` would make it)."""
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
     fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
@@ -25,11 +33,31 @@ def atomic_write(path: str | Path, write: Callable[[IO], None], mode: str = "w")
         with os.fdopen(fd, mode) as handle:
             write(handle)
             handle.flush()
+            # mkstemp makes the file 0600 whatever the umask: on a shared filesystem nobody
+            # else could read a run
+            os.fchmod(handle.fileno(), 0o666 & ~umask())
             os.fsync(handle.fileno())
         os.replace(tmp, path)
     except BaseException:
         Path(tmp).unlink(missing_ok=True)
         raise
+
+
+def folder_problem(folder: str | Path) -> str | None:
+    """Why files cannot be written in ``folder`` (made if need be), in a few words, or None: a
+    file where it or a folder above it must be, or a folder that is not writable."""
+    folder = Path(folder)
+    if folder.exists() and not folder.is_dir():
+        return "exists and is not a directory"
+    existing = next(p for p in (folder, *folder.absolute().parents) if p.exists())
+    if not existing.is_dir():
+        return f"{existing} is a file, not a directory"
+    try:  # os.access is not to be trusted as root: try it, leaving nothing behind
+        with tempfile.TemporaryFile(dir=existing):
+            pass
+    except OSError as exc:
+        return f"is not writable ({existing}: {exc.strerror})"
+    return None
 
 
 def write_text(path: str | Path, text: str) -> None:

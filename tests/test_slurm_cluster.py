@@ -242,7 +242,7 @@ def slurm_trains(runs: list[Path]) -> list[Path]:
 def reuse_reference_runs(ref: Path, runs: list[Path]) -> int:
     """Copy the runs ``MPAC_CLUSTER_REFERENCE`` (a results folder, local executor, this commit)
     has of the planned cells into the reference clone; return how many. The clone's workflow
-    then trains only what is missing (the marker of another numerics version counts as missing).
+    then trains only what is missing (the marker of another identity counts as missing).
     """
     source = os.environ.get("MPAC_CLUSTER_REFERENCE")
     if not source:
@@ -337,7 +337,7 @@ def test_table1_on_slurm_survives_a_cancelled_job(slurm_env, tmp_path):
     log(f"reference (local executor, no cancel): rc={rc3} in {ref_s:.0f} s, {reused} runs "
         f"reused from {os.environ.get('MPAC_CLUSTER_REFERENCE')}, {trained} trained")  # fmt: skip
     assert rc3 == 0, text3[-3000:]
-    # a reused run trained again was of other numerics than this commit's (an old or edited tree)
+    # a reused run trained again was of another identity than this commit's (an old or edited tree)
     assert reused + trained == len(expected), f"{reused} reused, {trained} trained: {text3[-2000:]}"
 
     ours, theirs = summaries(work), summaries(ref)

@@ -239,6 +239,8 @@ def test_shell_commands_follow_the_training_and_demonstration_contracts(tmp_path
         f"run_dir={base}/runs/pendulum/mpac-all/seed7.staging threads=1"
     )
     assert run in text
+    # the staging folders are the workflow's: what another config left there is replaced
+    assert text.count("progress=log --overwrite >") == 11  # 10 runs and the expert
     # trained into a staging folder, then moved into place with the marker of its identity,
     # which the job computes again from its overrides and the identity of its demonstrations
     from mpac.plan.current import Expected
@@ -436,7 +438,7 @@ def test_variant_checks_are_shared_by_checkouts_and_keyed_by_the_code(tmp_path, 
 
     def checked() -> int:
         before = len(composed)
-        assert check.check_variants(plan_, lambda name: "paper", cache) == ({}, [])
+        assert check.check_variants(plan_, lambda name: "paper", cache) == ({}, {})
         return len(composed) - before
 
     first = checked()
@@ -531,7 +533,18 @@ def test_a_fresh_clone_with_committed_runs_plans_no_training(tmp_path):
     out = snakemake("-n", "all", "--config", "scale=smoke", cwd=clone)
     text = out.stdout + out.stderr
     assert not [rule for rule in TRAIN_RULES if f"rule {rule}:" in text], text[-3000:]
-    assert "rule table1:" in text and "rule fig1a:" in text
+    # each artefact's job says what it makes and from how many runs, not the files it reads
+    assert made(text, "table1", 42) and made(text, "fig1a", 18), text[-3000:]
+    assert max(line.count("/runs/") for line in text.splitlines()) <= 1
+
+
+def made(text: str, artefact: str, runs: int | None = None) -> bool:
+    """Whether a plan's console says it makes ``artefact``'s files (from ``runs`` runs): the
+    rule's message (common.smk: made_message)."""
+    made = rf"Job \d+: {artefact}: \S+/{artefact}\.\w+ .*"
+    count = r"\d+" if runs is None else str(runs)
+    line = rf"{made}from the {count} runs? of \S+{artefact}\.yaml"
+    return re.search(line, text) is not None
 
 
 def test_a_runs_identity_decides_what_a_clone_retrains(tmp_path):
@@ -568,7 +581,7 @@ def test_a_runs_identity_decides_what_a_clone_retrains(tmp_path):
 
 def test_a_rerun_that_fails_leaves_the_earlier_result_in_place(tmp_path):
     """The committed cells of a copy whose training now fails midway (after writing a partial
-    metrics.csv): the jobs are planned (other numerics), run and fail; every file is as it was."""
+    metrics.csv): the jobs are planned (other code), run and fail; every file is as it was."""
     work = working_tree_copy(tmp_path / "work")
     plan_ = load_sweeps(ROOT / "sweeps")
     before = {}
@@ -632,6 +645,16 @@ def user_sweep(change) -> dict:
     return sweep
 
 
+def user_sweep_text(sweep: dict | str) -> str:
+    """A user sweep's file: ``sweep`` as YAML; "BROKEN", it with a bracket left open (a typo);
+    any other string, as it is."""
+    if isinstance(sweep, dict):
+        return yaml.safe_dump(sweep, sort_keys=False)
+    if sweep == "BROKEN":
+        return user_sweep_text(USER_SWEEP).replace("envs:\n- acrobot\n", "envs: [acrobot\n")
+    return sweep
+
+
 @pytest.fixture(scope="module")
 def repo(tmp_path_factory) -> Path:
     return working_tree_copy(tmp_path_factory.mktemp("mistakes") / "repo")
@@ -648,7 +671,7 @@ MISTAKES = [
         [],
         user_sweep(lambda s: s["variants"][1].update(overrides=["preferences.conserv.eta=0.05"])),
         "acrobot_eta",
-        1,
+        2,
         "sweeps/user/acrobot_eta.yaml: variant mpac-conserve-eta005 on acrobot: Could not "
         "override 'preferences.conserv.eta'",
     ),
@@ -656,17 +679,30 @@ MISTAKES = [
         [],
         user_sweep(lambda s: s["variants"][0].update(algo="a2cc")),
         "acrobot_eta",
-        1,
+        2,
         "unknown algo 'a2cc'",
     ),
-    ([], user_sweep(lambda s: s.update(envs=["acrobat"])), "user", 1, "unknown env 'acrobat'"),
+    ([], user_sweep(lambda s: s.update(envs=["acrobat"])), "user", 2, "unknown env 'acrobat'"),
     (
         [],
         user_sweep(lambda s: s["variants"][1].update(id="mpac")),
         "acrobot_eta",
-        1,
+        2,
         "variant 'mpac' is defined differently",
     ),
+    # a YAML typo (no closing bracket): its targets refuse, naming the file and the line
+    (
+        [],
+        "BROKEN",
+        "acrobot_eta",
+        2,
+        "sweeps/user/acrobot_eta.yaml: not valid YAML: while "
+        "parsing a flow sequence (line 4, column 7): expected ',' or ']'",
+    ),
+    ([], "BROKEN", "user", 2, "sweeps/user/acrobot_eta.yaml: not valid YAML"),
+    ([], "", "acrobot_eta", 2, "sweeps/user/acrobot_eta.yaml: is empty"),
+    (["results=README.md"], None, "table1", 2, "--config results=README.md: README.md is a file"),
+    ([], None, "tabel1", 2, "target tabel1: no such target (targets: "),
     ([], None, "report", 1, "report: 465 runs are missing"),
     # three that once passed Snakemake's parse as a traceback, a schema dump or a planned job
     (["logger=mlflow"], None, "table1", 2, "--config logger=mlflow: expected one of csv,"),
@@ -706,6 +742,8 @@ CONFIG_MISTAKES = [
     ("sweeps=", "--config sweeps=: expected a path"),
     ("sweeps=nowhere", "no sweep files (*.yaml) there"),
     ("sweeps=[a,b]", "expected a string"),
+    (f"results={ROOT / 'README.md'}", "README.md is a file, not a directory"),
+    (f"results={ROOT / 'README.md' / 'runs'}", "README.md is a file, not a directory"),
     ("seed=3", "--config seed: unknown key"),
     ("Scale=small", "did you mean scale?"),
 ]
@@ -754,7 +792,7 @@ def test_each_workflow_mistake_is_one_line(repo, tmp_path, config, sweep, target
     shutil.rmtree(user, ignore_errors=True)
     if sweep is not None:
         user.mkdir()
-        (user / "acrobot_eta.yaml").write_text(yaml.safe_dump(sweep, sort_keys=False))
+        (user / "acrobot_eta.yaml").write_text(user_sweep_text(sweep))
     args = ["-n", "--config", f"results={tmp_path}", *config, "--", target]
     out = snakemake(*args, cwd=repo, check=False)
     line = error_line(out)
@@ -762,8 +800,81 @@ def test_each_workflow_mistake_is_one_line(repo, tmp_path, config, sweep, target
     assert {f: f.read_bytes() for f in run.iterdir()} == before
     if config == ["seed=3"]:
         assert line.endswith("did you mean seeds?")
+    if target == "tabel1":
+        assert line.endswith("; did you mean table1?")
     if sweep is not None:  # a broken user sweep breaks only its own targets
         plan(["table1"], tmp_path, cwd=repo, scale="smoke")
+
+
+def test_a_broken_user_sweep_is_named_in_one_line_and_every_other_target_plans(repo, tmp_path):
+    user = repo / "sweeps" / "user"
+    shutil.rmtree(user, ignore_errors=True)
+    args = ["-n", "--config", f"results={tmp_path}", "scale=smoke", "--", "table1"]
+    clean = snakemake(*args, cwd=repo)
+    user.mkdir()
+    (user / "acrobot_eta.yaml").write_text(user_sweep_text("BROKEN"))
+    broken = snakemake(*args, cwd=repo)
+    named = [line for line in broken.stderr.splitlines() if "acrobot_eta" in line]
+    assert named == [
+        "warning: sweeps/user/acrobot_eta.yaml: not valid YAML: while parsing a flow sequence "
+        "(line 4, column 7): expected ',' or ']', but got ':' (line 5, column 9); set aside: its "
+        "targets refuse"
+    ]
+
+    def jobs(out: subprocess.CompletedProcess) -> str:
+        return re.search(r"Job stats:\n.*?\ntotal +\d+", out.stdout + out.stderr, re.S).group(0)
+
+    assert jobs(broken) == jobs(clean)
+
+
+@pytest.mark.parametrize(
+    ("args", "message"),
+    [
+        (["--forcerun", "table1", "table1"], "--forcerun took every word after it (table1 table1)"),
+        (["table1", "--forcerun=tabel1"], "--forcerun tabel1: no such rule (rules: "),
+        (["Table1"], "did you mean table1?"),
+    ],
+)
+def test_a_target_misspelt_or_swallowed_is_one_line(repo, tmp_path, args, message):
+    # the targets first: --config, too, takes every word after it
+    out = snakemake("-n", *args, "--config", f"results={tmp_path}", cwd=repo, check=False)
+    line = error_line(out)
+    assert out.returncode == 2 and message in line, (out.returncode, line)
+
+
+def test_the_command_line_is_read_as_snakemake_reads_it():
+    """Targets after "--" count; a cluster's job plans nothing and is told nothing; Snakemake's
+    API (no snakemake command line) is not read at all."""
+    from mpac.plan.check import invocation
+
+    asked = invocation(["/venv/lib/snakemake/__main__.py", "-n", "--config", "x=1", "--", "fig2"])
+    assert asked.targets == ("fig2",) and not asked.job and not asked.lint
+    job = ["snakemake", "--target-jobs", "train:scale=smoke,env=pendulum", "--mode", "remote"]
+    assert invocation(job).job
+    assert invocation(["snakemake", "--lint"]).lint
+    assert invocation(["python", "-c", "..."]) is None
+
+
+def test_the_readmes_forcerun_form_keeps_its_target():
+    from mpac.plan.check import invocation
+
+    asked = invocation(["snakemake", "--cores", "2", "--forcerun=report", "report"])
+    assert asked.targets == ("report",) and asked.forcerun == ("report",) and not asked.swallowed
+    readme = (ROOT / "README.md").read_text() + (ROOT / "docs" / "WORKFLOW.md").read_text()
+    assert re.findall(r"--forcerun[ =]\S+", readme) and not re.findall(r"--forcerun \w", readme)
+
+
+@pytest.mark.parametrize(
+    ("target", "warned"),
+    [("fig1a", []), ("table1", ["sweeps/table1.yaml"]),
+     ("all", ["sweeps/fig1b_acrobot.yaml", "sweeps/fig4.yaml", "sweeps/robustness.yaml",
+              "sweeps/table1.yaml"])],
+)  # fmt: skip
+def test_a_sweeps_standing_warning_is_said_only_when_it_is_planned(tmp_path, target, warned):
+    out = snakemake("-n", *config_args(tmp_path), "--", target)
+    said = {line.split(":")[1].strip() for line in out.stderr.splitlines()
+            if line.startswith("warning: ") and "cannot bind" in line}  # fmt: skip
+    assert sorted(said) == warned
 
 
 def test_a_user_sweep_is_planned_apart_from_the_paper(repo, tmp_path):
@@ -872,6 +983,28 @@ def test_a_bad_sweep_is_refused_with_a_clear_message(tmp_path, file, change, mes
         load_sweeps(sweeps)
 
 
+@pytest.mark.parametrize(
+    ("text", "message"),
+    [
+        ("artefact: fig2\nenvs: [pendulum\nkind: curves\n", "not valid YAML: while parsing a flow "
+         "sequence (line 2, column 7): expected ',' or ']', but got ':' (line 3, column 5)"),
+        ("\tartefact: fig2\n", "not valid YAML: while scanning for the next token: found"),
+        ("", "is empty"),
+        ("- fig2\n", "holds a list, not a mapping of keys"),
+        (b"\xff\xfe", "cannot be read: 'utf-8' codec can't decode"),
+    ],
+)  # fmt: skip
+def test_a_sweep_file_that_cannot_be_read_is_one_line_naming_it(tmp_path, text, message):
+    sweeps = copy_sweeps(tmp_path)
+    path = sweeps / "fig2.yaml"
+    path.write_bytes(text if isinstance(text, bytes) else text.encode())
+    with pytest.raises(SweepError) as error:
+        load_sweeps(sweeps)
+    assert str(error.value).startswith(f"{path}: {message}") and "\n" not in str(error.value)
+    plan_ = load_sweeps(sweeps, keep_broken=True)  # the workflow's: set aside, the rest plans
+    assert "fig2" in plan_.broken and "fig1b" in plan_.sweeps
+
+
 def readme_torque_sweep() -> str:
     """The sweep of the README's worked example ("Adding a preference"), as printed there."""
     readme = (ROOT / "README.md").read_text()
@@ -905,7 +1038,7 @@ def test_a_sweep_with_a_new_preference_is_planned_with_no_other_edit(tmp_path):
     text = out.stdout + out.stderr
     cells = {(s, e, v, int(seed)) for s, e, v, seed in WILDCARDS.findall(text)}
     assert cells == {("paper", "pendulum", "mpac-entropy-torque", s) for s in range(10)}
-    assert "'preferences=[entropy,torque]'" in text and "rule torque_pendulum:" in text
+    assert "'preferences=[entropy,torque]'" in text and made(text, "torque_pendulum", 20)
     assert "rule expert:" not in text  # torque needs no demonstrations
     status = subprocess.run(
         ["git", "status", "--porcelain"], cwd=repo, capture_output=True, text=True, check=True
@@ -1026,7 +1159,7 @@ def test_report_is_rebuilt_from_a_complete_cache_without_training(tmp_path):
         out = snakemake("-n", *args, "report", cwd=work)
         return "rule report:" in out.stdout + out.stderr
 
-    assert remade("--forcerun", "report")  # remade on request, up to date as it is
+    assert remade("--forcerun=report")  # remade on request, up to date as it is
     summary = next((work / "results").glob("paper/runs/pendulum/a2c/seed0/summary.json"))
     summary.write_text(summary.read_text() + "\n")  # a run it reads changed: it is remade
     assert remade()
@@ -1149,4 +1282,4 @@ def test_smoke_scale_makes_every_artefact_and_a_fresh_clone_reuses_the_runs(tmp_
     text = out.stdout + out.stderr
     for rule in TRAIN_RULES:
         assert f"rule {rule}:" not in text, text[-3000:]
-    assert "rule table1:" in text  # tables and figures are rebuilt from the committed runs
+    assert made(text, "table1")  # tables and figures are rebuilt from the committed runs

@@ -16,9 +16,13 @@ for _artefact in PLAN.sweeps:
             # a table sits beside the published numbers; a figure and the robustness study read
             # none
             published=["paper/published_table1.csv"] if _artefact in TABLES else [],
+            warned=warn_when_planned(_artefact),
         output:
             in_report(_artefact, artefact_files(_artefact)),
             stamp=touch(made_stamp(_artefact)),
+        # what it makes, not the hundreds of run files it reads (Snakemake's default listing)
+        message:
+            made_message(_artefact)
         params:
             **report_params(_artefact),
             artefact=_artefact,
@@ -48,9 +52,12 @@ if ALE_AGGREGATE_OF in PLAN.sweeps:  # not while Table 1's sweep is set aside as
             runs=cell_files(ALE_AGGREGATE_OF),
             sweep=str(PLAN.sweeps[ALE_AGGREGATE_OF].path),
             random_human="paper/atari_random_human.csv",
+            warned=warn_when_planned(ALE_AGGREGATE_OF),
         output:
             in_report(ALE_AGGREGATE, ale_aggregate_files()),
             stamp=touch(made_stamp(ALE_AGGREGATE_OF, ALE_AGGREGATE)),
+        message:
+            made_message(ALE_AGGREGATE_OF, ALE_AGGREGATE)
         params:
             **report_params(ALE_AGGREGATE_OF),
             results=results_dir,
@@ -71,6 +78,8 @@ rule figures:
     input:
         [artefact_targets(f) for f in FIGURES],
         ale_aggregate_targets(),
+    message:
+        f"figures: every figure, under {RESULTS}/"
     localrule: True
 
 
@@ -78,7 +87,7 @@ rule figures:
 # whatever --config scale says. It only aggregates: it never plans training (common.smk).
 # It is remade when what it is made from changes: the params hold a digest of its runs, sweeps,
 # published table and the report's code (mpac/report/), since the profiles' rerun triggers look
-# at params, not at mtimes. `snakemake --cores 2 --forcerun report report` remakes it anyway (seconds, from the
+# at params, not at mtimes. `snakemake --cores 2 --forcerun=report report` remakes it anyway (seconds, from the
 # cached runs).
 rule report:
     input:

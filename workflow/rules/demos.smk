@@ -2,7 +2,7 @@
 # Each carries the marker of its identity, as a run does (train.smk); the demonstrations' identity
 # holds their expert's. Neither policy.pt nor the demonstration file is committed; finished runs
 # do not depend on them (common.smk: train_demos), so a fresh clone with a complete cache never
-# remakes them.
+# remakes them. The expert's job passes --overwrite, as a run's does (train.smk).
 
 
 rule expert:
@@ -23,7 +23,7 @@ rule expert:
         "../envs/mpac.yaml"
     shell:
         f"python -m mpac.expert {{params.overrides}} run_dir={{params.staging}} "
-        f"threads={{threads}} device={DEVICE} progress=log > {{log}} 2>&1 && "
+        f"threads={{threads}} device={DEVICE} progress=log --overwrite > {{log}} 2>&1 && "
         "python -m mpac.plan.stage {params.staging} {params.run_dir} identity-{wildcards.identity}.json "
         "expert -- {params.overrides} >> {log} 2>&1"
 

@@ -6,6 +6,8 @@
 # the marker the run is expected to carry). The run files are not outputs: Snakemake never
 # deletes them, so a rerun that fails (a crash, a kill, a bad value) leaves the earlier result
 # as it was; a killed job resumes in its staging folder.
+# --overwrite: the staging folder is the workflow's own, so what another config (an edited
+# variant's killed job) left there is replaced, not refused; this config's checkpoint resumes.
 
 
 rule train:
@@ -31,6 +33,6 @@ rule train:
         "../envs/mpac.yaml"
     shell:
         f"python -m mpac.train {{params.overrides}} run_dir={{params.staging}} "
-        f"threads={{threads}} device={DEVICE} {LOGGER} progress=log > {{log}} 2>&1 && "
+        f"threads={{threads}} device={DEVICE} {LOGGER} progress=log --overwrite > {{log}} 2>&1 && "
         "python -m mpac.plan.stage {params.staging} {params.run_dir} identity-{wildcards.identity}.json "
         "run {params.reads} -- {params.overrides} >> {log} 2>&1"
