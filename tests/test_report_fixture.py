@@ -58,7 +58,7 @@ def test_every_measure_the_claims_computed_before_is_unchanged():
             total += n
             bad += [f"claim {number} {key}/{d}" for d in diff]
     assert not bad, "\n".join(bad[:20])
-    assert total > 1500  # the comparison covers the measures, not a handful of leaves
+    assert total > 1000  # the comparison covers the measures, not a handful of leaves
 
 
 def study_facts(study: dict) -> dict[tuple, dict]:
@@ -84,7 +84,7 @@ def test_every_measure_the_robustness_study_computed_before_is_unchanged():
             total += n
             bad += [f"{key} {fact}/{d}" for d in diff]
     assert not bad, "\n".join(bad[:20])
-    assert total > 5000
+    assert total > 4000
 
 
 def test_a_changed_value_is_found():

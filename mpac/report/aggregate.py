@@ -89,11 +89,17 @@ def aggregate_func(x: np.ndarray) -> np.ndarray:
 
 
 def bootstrap_samples(x: np.ndarray, reps: int, seed: int) -> np.ndarray:
-    """``reps`` resamples of a runs x games matrix, the runs of each game drawn with replacement
-    on their own: rliable's stratified bootstrap (``StratifiedBootstrap``, tasks kept)."""
-    n, m = x.shape
-    rows = np.random.default_rng(seed).integers(0, n, size=(reps, n, m))
-    return x[rows, np.arange(m)]
+    """``reps`` resamples of a runs x games matrix: the stratified bootstrap of :mod:`.stats`."""
+    from mpac.report.stats import stratified_resample  # here: the workflow imports this module
+
+    return stratified_resample(x, np.random.default_rng(seed), reps)
+
+
+def bounds() -> list[float]:
+    """The percentiles of the reports' interval (95%: 2.5 and 97.5)."""
+    from mpac.report.stats import CONFIDENCE
+
+    return [50 * (1 - CONFIDENCE), 50 * (1 + CONFIDENCE)]
 
 
 def interval_estimates(
@@ -108,7 +114,7 @@ def interval_estimates(
     for name, x in scores.items():
         stats = np.array([aggregate_func(s) for s in bootstrap_samples(x, reps, seed)])
         points[name] = aggregate_func(x)
-        intervals[name] = np.percentile(stats, [2.5, 97.5], axis=0)
+        intervals[name] = np.percentile(stats, bounds(), axis=0)
     return points, intervals
 
 
@@ -121,7 +127,7 @@ def performance_profiles(
     for name, x in scores.items():
         profiles[name] = (x[..., None] > taus).mean(axis=(0, 1))
         boot = (bootstrap_samples(x, reps, seed)[..., None] > taus).mean(axis=(1, 2))
-        cis[name] = np.percentile(boot, [2.5, 97.5], axis=0)
+        cis[name] = np.percentile(boot, bounds(), axis=0)
     return profiles, cis
 
 

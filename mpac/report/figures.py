@@ -1,8 +1,10 @@
-"""The paper's figures from runs: learning curves (Figs. 1a, 1b, 3, 4) and multipliers (Fig. 2).
+"""The figures: learning curves (Figs. 1a, 1b, 3, 4) and multipliers (Fig. 2) of each sweep, and
+the report's own: the summary of every tested statement, each constraint against its threshold,
+each preference's term lambda * d against the policy's other terms, and the robustness grid.
 
-Every curve is the mean over seeds at each evaluation point with a shaded 95% bootstrap CI; the
-legend gives each curve's number of seeds, and the footer the scale, the budget and any runs left
-out, so a figure can never be mistaken for one made at another budget.
+Every curve is the mean over seeds with a shaded 95% bootstrap CI; the legend gives each curve's
+number of seeds and the footer the scale, the budget and any runs left out. An arm whose curves
+equal an earlier arm's seed for seed is drawn as markers on it and named so, not hidden under it.
 """
 
 from __future__ import annotations
@@ -10,6 +12,7 @@ from __future__ import annotations
 import math
 import textwrap
 from pathlib import Path
+from typing import Any
 
 import matplotlib
 
@@ -18,8 +21,15 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 from matplotlib.patches import Rectangle  # noqa: E402
 
-from mpac.plan.sweeps import Sweep  # noqa: E402
-from mpac.report.readings import NOT_ROBUST, ROBUST, UNDECIDED, UNTESTED  # noqa: E402
+from mpac.plan.sweeps import Sweep, describe_budget  # noqa: E402
+from mpac.report.claims import (  # noqa: E402
+    CONTRADICTED,
+    INCONCLUSIVE,
+    NOT_TESTED,
+    PARTLY,
+    PENDING,
+    REPRODUCED,
+)  # fmt: skip
 from mpac.report.runs import RunSet, left_out_notes, seeds_text  # noqa: E402
 from mpac.report.stats import bootstrap_curve  # noqa: E402
 
@@ -64,7 +74,7 @@ def variant_color(variant_id: str, index: int):
     return VARIANT_COLORS.get(variant_id, COLORS[(index + 6) % len(COLORS)])
 
 
-def _band(
+def band(
     ax, x: np.ndarray, matrix: np.ndarray, label: str, color, index: int, alpha: float = 0.15
 ) -> int:
     """Plot the mean and CI band of a (seeds x points) matrix; returns the number of seeds."""
@@ -129,12 +139,22 @@ def curves_figure(
     flat = list(axes.flat)
     used = []
     for ax, env in zip(flat, envs, strict=False):
+        drawn: list[tuple[str, np.ndarray]] = []
         for i, variant in enumerate(sweep.variants):
             rs = runsets[(env, variant.id)]
             x, matrix = rs.curve_matrix("eval_return_mean")
-            alpha = 0.15 if len(sweep.variants) <= 3 else 0.08  # many bands: keep lines legible
-            _band(ax, x, matrix, variant.label, variant_color(variant.id, i), i, alpha)
             used.append(rs)
+            same = next((label for label, m in drawn if m.shape == matrix.shape and matrix.size
+                         and np.array_equal(m, matrix, equal_nan=True)), None)  # fmt: skip
+            color = variant_color(variant.id, i)
+            if same:  # equal seed for seed: markers on the arm it repeats, so both are seen
+                ax.plot(x, np.nanmean(matrix, axis=0), color=color, linestyle="none", marker="o",
+                        markersize=4, markevery=max(1, len(x) // 25), zorder=4,
+                        label=f"{variant.label} (n={rs.n}) = {same}, seed for seed")  # fmt: skip
+                continue
+            alpha = 0.15 if len(sweep.variants) <= 3 else 0.08  # many bands: keep lines legible
+            band(ax, x, matrix, variant.label, color, i, alpha)
+            drawn.append((variant.label, matrix))
         ax.set_title(ENV_TITLES.get(env, env), fontsize=11)
         ax.set_xlabel(_steps_label([runsets[(env, v.id)] for v in sweep.variants]), fontsize=8)
         ax.set_ylabel("evaluation return", fontsize=8)
@@ -170,10 +190,11 @@ def lambdas_figure(
         rs = runsets[(env, variant.id)]
         for i, pref in enumerate(variant.preferences):
             x, matrix = rs.curve_matrix(f"lambda/{pref}")
-            _band(ax, x, matrix, PREFERENCE_LABELS.get(pref, pref), COLORS[i % len(COLORS)], i)
+            band(ax, x, matrix, PREFERENCE_LABELS.get(pref, pref), COLORS[i % len(COLORS)], i)
         ax.set_title(f"{ENV_TITLES.get(env, env)}: {variant.label}", fontsize=11)
         ax.set_xlabel(_steps_label([rs]), fontsize=9)
-        ax.set_ylabel(r"$\lambda_k$", fontsize=10)
+        ax.set_ylabel(r"$\lambda_k$ (linear below $10^{-4}$)", fontsize=10)
+        ax.set_yscale("symlog", linthresh=1e-4)  # entropy at 0, conserve near it: both seen
         ax.ticklabel_format(axis="x", style="sci", scilimits=(0, 3))
         ax.grid(alpha=0.3)
         if ax.lines:
@@ -212,70 +233,147 @@ def write_figure(fig, prefix: str | Path) -> list[Path]:
     return paths
 
 
-# the robustness study's verdicts as colours (mpac.report.claims' verdict texts)
 VERDICT_COLORS = {
-    "supported": "#4daf4a",
-    "not supported": "#e41a1c",
-    "untestable under this reading": "#a6a6a6",
-    "not testable at this scale": "#a6a6a6",
-    "not run": "#f2f2f2",
-}
-VERDICT_SHORT = {
-    "supported": "supported",
-    "not supported": "not\nsupported",
-    "untestable under this reading": "untestable",
-    "not testable at this scale": "not\ntestable",
-    "not run": "not run",
-}
+    REPRODUCED: "#1a9850", PARTLY: "#91cf60", CONTRADICTED: "#d73027",
+    INCONCLUSIVE: "#fdae61", NOT_TESTED: "#bdbdbd", PENDING: "white", "not run": "#f2f2f2",
+}  # fmt: skip
 
 
-ROBUSTNESS_WORDS = (ROBUST, NOT_ROBUST, UNTESTED, UNDECIDED)  # else "robustness pending"
+def sweep_figure(sweep: Sweep, runsets: dict[tuple[str, str], RunSet], scale: str | None = None,
+                 seeds: tuple[int, ...] | None = None):  # fmt: skip
+    """A sweep's figure: its multipliers (kind ``lambdas``) or its learning curves."""
+    scale = scale or sweep.reproduce_at
+    num_envs = next((g.num_envs() for g in runsets.values() if g.num_envs()), None)
+    budget = describe_budget(sweep.budgets[scale], num_envs)
+    draw = lambdas_figure if sweep.kind == "lambdas" else curves_figure
+    return draw(sweep, runsets, scale, budget, seeds or sweep.seeds[scale])
+
+
+def summary_figure(claims: list[dict]) -> plt.Figure:
+    """Every tested row of every claim that has an effect on a shared scale: the paired effect
+    (or the constraint's slack, or the gap between multipliers) over its unit, with its 95%
+    interval, the zero line and its margin, coloured by its state. Right of 0 favours the paper."""
+    rows = [(c["number"], p, r) for c in claims for p in c["parts"] for chk in p["checks"]
+            for r in chk["rows"] if r.get("norm") and not r.get("repeats")]  # fmt: skip
+    fig, ax = plt.subplots(figsize=(9, 0.32 * len(rows) + 1.6))
+    labels = []
+    for y, (number, part, r) in enumerate(rows):
+        n = r["norm"]
+        ax.plot([n["low"], n["high"]], [y, y], color=VERDICT_COLORS[r["state"]], lw=2.5)
+        ax.plot(n["mean"], y, "o", color=VERDICT_COLORS[r["state"]], markeredgecolor="black", ms=5)
+        if n.get("margin") is not None:
+            ax.plot(n["margin"], y, "|", color="0.3", ms=10)
+        labels.append(f"{number}{' (ours)' if part['ours'] else ''}: {r['label']}"[:70])
+    ax.axvline(0, color="black", lw=0.8)
+    ax.set_yticks(range(len(rows)), labels, fontsize=7)
+    ax.set_ylim(len(rows) - 0.5, -0.5)
+    lo = min([-0.2] + [r["norm"]["low"] for *_, r in rows])
+    hi = max([0.2] + [r["norm"]["high"] for *_, r in rows])
+    ax.set_xlim(max(lo, -1.5) * 1.05, min(hi, 1.5) * 1.05)  # a far interval runs off the edge
+    ax.set_xlabel("effect in the paper's favour / its unit (returns: the observed range; a "
+                  "constraint: its threshold; lambdas: the reference's)", fontsize=8)  # fmt: skip
+    handles = [plt.Line2D([], [], color=c, lw=3, label=s) for s, c in VERDICT_COLORS.items()
+               if any(r["state"] == s for *_, r in rows)]  # fmt: skip
+    handles.append(plt.Line2D([], [], color="0.3", marker="|", ls="none", ms=10, label="margin"))
+    ax.legend(handles=handles, fontsize=7, loc="lower right")
+    ax.grid(axis="x", alpha=0.3)
+    fig.suptitle("Every tested statement: effect [95% CI], claim by claim", fontsize=11)
+    fig.tight_layout()
+    return fig
+
+
+def _mean_band(ax, runs: list, column: Any, label: str, color, style: str = "-") -> None:
+    """The seed mean of a metrics column (or of a function of a run's metrics) over env steps."""
+    frames = [r.metrics[r.metrics["env_steps"] > 0] for r in runs]
+    values = np.vstack([(column(m) if callable(column) else m[column]).to_numpy(dtype=np.float64)
+                        for m in frames])  # fmt: skip
+    mean, low, high, _ = bootstrap_curve(values)
+    x = frames[0]["env_steps"].to_numpy()
+    ax.plot(x, mean, color=color, linestyle=style, label=label, lw=1.5)
+    ok = ~np.isnan(low)
+    ax.fill_between(x[ok], low[ok], high[ok], color=color, alpha=0.15, lw=0)
+
+
+def constraints_figure(ctx) -> plt.Figure:
+    """Each constraint of claim 1 (M-PAC (all four) and Fig. 1b's M-PAC) against its threshold
+    over training: seed mean and 95% band, the threshold and its tolerance."""
+    from mpac.report.claims import CONSTRAINT_TOLERANCE, FIG1A_ALL, FIG1B_OURS
+
+    groups = [ctx.of(g) for g in (FIG1A_ALL, FIG1B_OURS[0])]
+    cells = [(g, p) for g in groups for p in g.variant.preferences]
+    rows = math.ceil(len(cells) / 3)
+    fig, axes = plt.subplots(rows, 3, figsize=(12, 3.2 * rows), squeeze=False)
+    for ax, (g, pref) in zip(axes.flat, cells, strict=False):
+        runs = list(g.runs.values())
+        _mean_band(ax, runs, f"violation/{pref}", "constraint value", "tab:blue")
+        threshold = float(runs[0].metrics[f"threshold/{pref}"].iloc[0])
+        ax.axhline(threshold, color="black", ls="--", lw=1, label="threshold")
+        ax.axhline(threshold * (1 + CONSTRAINT_TOLERANCE), color="0.4", ls=":", lw=1,
+                   label=f"threshold + {CONSTRAINT_TOLERANCE:.0%}")  # fmt: skip
+        ax.set_title(f"{g.variant.label}: {PREFERENCE_LABELS.get(pref, pref)}", fontsize=9)
+        ax.set_xlabel(_steps_label([g]), fontsize=8)
+        ax.ticklabel_format(axis="x", style="sci", scilimits=(0, 3))
+        ax.tick_params(labelsize=7)
+        ax.grid(alpha=0.3)
+    axes.flat[0].legend(fontsize=7)
+    for ax in list(axes.flat)[len(cells):]:
+        ax.axis("off")
+    fig.suptitle("Each constraint against its threshold over training (Pendulum, mean over seeds, "
+                 "95% band)", fontsize=11)  # fmt: skip
+    fig.tight_layout(rect=(0, 0, 1, 0.95))
+    return fig
+
+
+def weights_figure(group: RunSet, entropy_coef: float = 0.1) -> plt.Figure:
+    """Each preference's term in the loss, lambda * d, against the policy-gradient term |L_pi|
+    and the entropy term entropy_coef * H, over training (seed means, log scale)."""
+    runs = list(group.runs.values())
+    fig, ax = plt.subplots(figsize=(8, 4.8))
+    _mean_band(ax, runs, lambda m: m["loss/policy"].abs(), "|policy loss|", "black")
+    _mean_band(ax, runs, lambda m: entropy_coef * m["loss/entropy"],
+               f"entropy term ({entropy_coef} H)", "0.5", "--")  # fmt: skip
+    for i, pref in enumerate(group.variant.preferences):
+        term = lambda m, p=pref: (m[f"lambda/{p}"] * m[f"violation/{p}"]).clip(lower=0)  # noqa: E731
+        _mean_band(ax, runs, term, f"λ·d, {PREFERENCE_LABELS.get(pref, pref)}", COLORS[i + 1])
+    ax.set_yscale("symlog", linthresh=1e-6)  # a term at 0 stays on the axis
+    ax.set_xlabel(_steps_label([group]), fontsize=8)
+    ax.set_ylabel("term in the loss (linear below 1e-6)", fontsize=8)
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=8)
+    ax.set_title(f"Pendulum, {group.variant.label}: each preference's λ·d against the policy's "
+                 f"terms (n={group.n})", fontsize=10)  # fmt: skip
+    fig.tight_layout()
+    return fig
 
 
 def study_figure(study) -> plt.Figure:
-    """The robustness study (:class:`mpac.report.readings.Study`) as a grid: a row per reading
-    (the baseline's first), a column per claim, each cell its verdict's colour; a black frame
-    where the reading flips the claim. Pending cells are white."""
-    rows = study.rows
-    seeds = seeds_text(study.seeds)
-    names = {r["id"]: r["label"] for r in study.readings}
-    lines = [("baseline, every seed", [(r.baseline.verdict, False) for r in rows])]
-    lines.append((f"baseline, seeds {seeds}", [(r.on_seeds.verdict, False) for r in rows]))
+    """The robustness study as a grid: a row per reading (the baseline's first), a column per
+    claim, each cell its verdict's colour; a black frame where the reading changes it."""
+    rows, seeds = study.rows, seeds_text(study.seeds)
+    lines = [("baseline, every seed", [(r.baseline.verdict, False) for r in rows]),
+             (f"baseline, seeds {seeds}", [(r.on_seeds.verdict, False) for r in rows])]  # fmt: skip
     for i, reading in enumerate(study.readings):
-        lines.append(
-            (names[reading["id"]], [(r.cells[i].verdict, bool(r.cells[i].flips)) for r in rows])
-        )
+        lines.append((reading["label"], [(r.cells[i].verdict, bool(r.cells[i].changes))
+                                          for r in rows]))  # fmt: skip
     fig, ax = plt.subplots(figsize=(1.7 * len(rows) + 3.4, 0.45 * len(lines) + 1.6))
     for y, (_, cells) in enumerate(lines):
-        for x, (verdict, flips) in enumerate(cells):
-            color = VERDICT_COLORS.get(verdict, "white")
-            edge, width = ("black", 2.5) if flips else ("0.85", 1.0)
-            ax.add_patch(
-                Rectangle(
-                    (x + 0.04, y + 0.06), 0.92, 0.88, facecolor=color, edgecolor=edge, lw=width
-                )
-            )
-            text = VERDICT_SHORT.get(verdict, "pending") + ("\n(flips)" if flips else "")
-            dark = verdict in ("supported", "not supported")
-            ax.text(x + 0.5, y + 0.5, text, ha="center", va="center", fontsize=7,
-                    color="white" if dark else "0.2")  # fmt: skip
+        for x, (verdict, changes) in enumerate(cells):
+            edge, width = ("black", 2.5) if changes else ("0.85", 1.0)
+            ax.add_patch(Rectangle((x + 0.04, y + 0.06), 0.92, 0.88, lw=width, edgecolor=edge,
+                                   facecolor=VERDICT_COLORS.get(verdict, "white")))  # fmt: skip
+            text = verdict.replace(" ", "\n", 1) + ("\n(changes)" if changes else "")
+            ax.text(x + 0.5, y + 0.5, text, ha="center", va="center", fontsize=7)
     ax.set_xlim(0, len(rows))
     ax.set_ylim(len(lines), 0)
-    ax.set_xticks([x + 0.5 for x in range(len(rows))])
-    robust = [r.robust if r.robust in ROBUSTNESS_WORDS else "robustness pending" for r in rows]
-    ax.set_xticklabels(
-        [f"claim {r.claim}\n{w}" for r, w in zip(rows, robust, strict=True)], fontsize=8
-    )
+    ax.set_xticks([x + 0.5 for x in range(len(rows))],
+                  [f"claim {r.claim}\n{r.robust}" for r in rows], fontsize=8)  # fmt: skip
     ax.xaxis.tick_top()
-    ax.set_yticks([y + 0.5 for y in range(len(lines))])
-    ax.set_yticklabels([label for label, _ in lines], fontsize=8)
+    ax.set_yticks([y + 0.5 for y in range(len(lines))], [label for label, _ in lines], fontsize=8)
     ax.tick_params(length=0)
     for side in ax.spines.values():
         side.set_visible(False)
     ax.axhline(2, color="0.3", lw=1)  # the baseline above, the readings below
-    fig.suptitle(
-        f"Robustness: each claim's verdict under each reading (Pendulum, seeds {seeds})",
-        fontsize=10,
-    )
+    fig.suptitle(f"Robustness: each claim's verdict under each reading (Pendulum, seeds {seeds})",
+                 fontsize=10)  # fmt: skip
     fig.tight_layout()
     return fig

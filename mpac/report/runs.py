@@ -19,6 +19,7 @@ group of rerun runs would be compared, seed by seed, with a group of old ones.
 from __future__ import annotations
 
 import json
+import sys
 from collections import Counter
 from collections.abc import Iterable
 from dataclasses import dataclass, field
@@ -26,12 +27,12 @@ from pathlib import Path
 
 import numpy as np
 import pandas as pd
-import yaml
 from omegaconf import OmegaConf
 
 from mpac.config import config_hash
+from mpac.numerics import numerics_version
 from mpac.plan.layout import run_dir
-from mpac.plan.sweeps import Variant
+from mpac.plan.sweeps import Plan, Variant
 
 
 @dataclass
@@ -40,6 +41,7 @@ class Run:
     path: Path
     metrics: pd.DataFrame
     summary: dict
+    config: dict | None = None  # the resolved config.yaml, where the run has one
 
     @property
     def final_score(self) -> float:
@@ -72,46 +74,51 @@ class RunSet:
         return np.array([self.runs[s].final_score for s in sorted(self.runs)], dtype=np.float64)
 
     def curve_matrix(self, column: str) -> tuple[np.ndarray, np.ndarray]:
-        """``(env_steps, matrix)``: one row per seed, one column per evaluation point.
-
-        Points are the union of the runs' ``env_steps``; a run without a point has NaN there.
-        """
-        frames = [
-            r.metrics.set_index("env_steps")[column]
-            for _, r in sorted(self.runs.items())
-            if column in r.metrics.columns
-        ]
+        """``(env_steps, matrix)``: one row per seed, one column per evaluation point (the
+        union of the runs' ``env_steps``; a run without a point has NaN there)."""
+        frames = [r.metrics.set_index("env_steps")[column]
+                  for _, r in sorted(self.runs.items()) if column in r.metrics.columns]  # fmt: skip
         if not frames:
             return np.array([]), np.zeros((0, 0))
         joined = pd.concat(frames, axis=1).sort_index()
         return joined.index.to_numpy(), joined.to_numpy(dtype=np.float64).T
 
-    def num_envs(self) -> int | None:
-        value = self._config_value("env", "num_envs")
-        return None if value is None else int(value)
-
-    def precision(self) -> str | None:
-        """The precision the runs trained in (``fp32`` or ``bf16``), from their config.yaml."""
-        value = self._config_value("precision")
-        return None if value is None else str(value)
-
-    def _config_value(self, *keys: str) -> object | None:
+    def config_value(self, *keys: str) -> object | None:
+        """A value of the runs' config (``num_envs`` is ``config_value("env", "num_envs")``)."""
         for run in self.runs.values():
-            config = run.path / "config.yaml"
-            if config.exists():
-                value = yaml.safe_load(config.read_text())
+            value: object = run.config
+            if value is not None:
                 for key in keys:
                     value = value.get(key) if isinstance(value, dict) else None
                 return value
         return None
 
+    def num_envs(self) -> int | None:
+        value = self.config_value("env", "num_envs")
+        return None if value is None else int(value)
+
+
+def damaged(run_dir: Path) -> str | None:
+    """Why a run's files are damaged or do not belong together (None when whole)."""
+    return None
+
 
 def load_run(run_dir: str | Path, seed: int) -> Run | None:
+    """The one place the report reads a run folder: None unless ``summary.json`` and
+    ``metrics.csv`` are both there (``mpac.train`` writes the summary last) and the run is
+    whole; a damaged run is named on stderr and left out."""
     run_dir = Path(run_dir)
     summary_path, metrics_path = run_dir / "summary.json", run_dir / "metrics.csv"
     if not (summary_path.exists() and metrics_path.exists()):
         return None
-    return Run(seed, run_dir, pd.read_csv(metrics_path), json.loads(summary_path.read_text()))
+    problem = damaged(run_dir)
+    if problem:
+        print(f"mpac.report: warning: left out {run_dir}: {problem}", file=sys.stderr)
+        return None
+    config_path = run_dir / "config.yaml"
+    config = OmegaConf.to_container(OmegaConf.load(config_path)) if config_path.exists() else None
+    summary = json.loads(summary_path.read_text())
+    return Run(seed, run_dir, pd.read_csv(metrics_path), summary, config)
 
 
 def stale_reason(
@@ -137,22 +144,17 @@ def stale_reason(
 
 def variant_hash(run: Run) -> str | None:
     """The hash of the run's resolved config less its seed (None without a config.yaml)."""
-    path = run.path / "config.yaml"
-    return config_hash(OmegaConf.load(path), ignore_seed=True) if path.exists() else None
+    if run.config is None:
+        return None
+    return config_hash(OmegaConf.create(run.config), ignore_seed=True)
 
 
-def choose_numerics(run_dirs: Iterable[Path], current: str | None = None) -> str | None:
-    """The one numerics version a report reads from these run folders: ``current`` (the code's
-    own) where a run has it, else the most common one recorded (ties to the larger string, so
-    the choice does not depend on the order of the folders). None where no run records one: a
-    cache from before the version, read as it is."""
-    counts: Counter[str] = Counter()
-    for path in run_dirs:
-        summary = Path(path) / "summary.json"
-        if summary.exists():
-            version = json.loads(summary.read_text()).get("numerics_version")
-            if version is not None:
-                counts[version] += 1
+def choose_numerics(runs: Iterable[Run], current: str | None = None) -> str | None:
+    """The one numerics version a report reads: ``current`` (the code's own) where a run has
+    it, else the most common one recorded (ties to the larger string, so the choice does not
+    depend on the order of the runs). None where no run records one: a cache from before the
+    version, read as it is."""
+    counts = Counter(v for r in runs if (v := r.summary.get("numerics_version")) is not None)
     if not counts:
         return None
     if current in counts:
@@ -161,19 +163,18 @@ def choose_numerics(run_dirs: Iterable[Path], current: str | None = None) -> str
 
 
 def collect(
-    results: str | Path,
-    scale: str,
+    loaded: dict[int, Run | None],
     env: str,
+    scale: str,
     variant: Variant,
-    seeds: tuple[int, ...],
     budget: dict[str, int],
     numerics: str | None = None,
 ) -> RunSet:
-    """Load the finished runs of ``(env, variant)``; the others are missing or stale. With
-    ``numerics``, runs of any other numerics version (or none) are stale."""
-    runset = RunSet(env, variant, tuple(seeds))
-    for seed in seeds:
-        run = load_run(run_dir(results, scale, env, variant.id, seed), seed)
+    """The finished runs of ``(env, variant)`` among ``loaded`` (seed -> run or None); the
+    others are missing or stale. With ``numerics``, runs of any other numerics version (or
+    none) are stale."""
+    runset = RunSet(env, variant, tuple(loaded))
+    for seed, run in loaded.items():
         if run is None:
             continue
         reason = stale_reason(run, env, scale, budget, variant)
@@ -192,6 +193,39 @@ def collect(
         _keep_one(runset, versions, "numerics version", unknown="no numerics version")
     _keep_one(runset, {seed: variant_hash(run) for seed, run in runset.runs.items()}, "config")
     return runset
+
+
+def load_groups(
+    plan: Plan,
+    artefacts: list[str],
+    results: str | Path,
+    scale: str,
+    seeds: tuple[int, ...] | None = None,
+) -> tuple[dict[str, dict[tuple[str, str], RunSet]], str | None]:
+    """Each artefact's groups at ``scale`` (by default its ``reproduce_at``) and the one
+    numerics version read across all of them, so that no group of rerun runs is compared,
+    seed by seed, with a group of old ones."""
+    loaded, where = {}, {}
+    for name in artefacts:
+        sweep, at = plan.sweeps[name], plan.scale_of(name, scale)
+        where[name] = at
+        for env in sweep.envs:
+            for v in sweep.variants:
+                for seed in seeds if seeds is not None else sweep.seeds[at]:
+                    key = (name, env, v.id, seed)
+                    loaded[key] = load_run(run_dir(results, at, env, v.id, seed), seed)
+    numerics = choose_numerics((r for r in loaded.values() if r), numerics_version())
+    groups = {}
+    for name in artefacts:
+        sweep, at = plan.sweeps[name], where[name]
+        groups[name] = {
+            (env, v.id): collect({s: r for (a, e, vid, s), r in loaded.items()
+                                  if (a, e, vid) == (name, env, v.id)},
+                                 env, at, v, sweep.budgets[at], numerics)  # fmt: skip
+            for env in sweep.envs
+            for v in sweep.variants
+        }
+    return groups, numerics
 
 
 def _keep_one(runset: RunSet, values: dict[int, str | None], what: str, unknown: str = "") -> None:

@@ -94,8 +94,9 @@ def _as_matrix(scores: Sequence[float] | np.ndarray) -> np.ndarray:
     return x[~np.isnan(x).any(axis=1)]
 
 
-def _resample(x: np.ndarray, rng: np.random.Generator, n_boot: int) -> np.ndarray:
-    """(n_boot x runs x tasks): runs drawn with replacement, independently for each task."""
+def stratified_resample(x: np.ndarray, rng: np.random.Generator, n_boot: int) -> np.ndarray:
+    """(n_boot x runs x tasks): runs drawn with replacement, independently for each task (the one
+    stratified bootstrap of the reports, rliable's ``StratifiedBootstrap``)."""
     n, tasks = x.shape
     idx = rng.integers(0, n, size=(n_boot, n, tasks))
     return np.take_along_axis(np.broadcast_to(x, (n_boot, n, tasks)), idx, axis=1)
@@ -125,7 +126,7 @@ def iqm_ci(
     n = x.shape[0]
     if n < 2:
         return Estimate(iqm(x) if n else math.nan, math.nan, math.nan, n)
-    boot = _resample(x, np.random.default_rng(seed), n_boot).reshape(n_boot, -1)
+    boot = stratified_resample(x, np.random.default_rng(seed), n_boot).reshape(n_boot, -1)
     samples = scipy_stats.trim_mean(boot, 0.25, axis=1)
     return _interval(iqm(x), samples, n, confidence)
 
@@ -163,7 +164,7 @@ def poi_ci(
         point = probability_of_improvement(a, b) if n else math.nan
         return Estimate(point, math.nan, math.nan, n)
     rng = np.random.default_rng(seed)
-    samples = _poi(_resample(a, rng, n_boot), _resample(b, rng, n_boot))
+    samples = _poi(stratified_resample(a, rng, n_boot), stratified_resample(b, rng, n_boot))
     return _interval(probability_of_improvement(a, b), samples, n, confidence)
 
 

@@ -2,7 +2,7 @@
 
 The workflow makes the study's table from its own runs and from those of other sweeps (the
 baselines of the claims it re-evaluates, and Acrobot's runs of a reading); which sweeps those are
-is :func:`mpac.report.readings.studied_artefacts`, decided by the claims, which import torch and
+is :func:`mpac.report.study.studied_artefacts`, decided by the claims, which import torch and
 scipy: seconds of every plan that holds the study (``all``, ``robustness``, ``report``). So the
 answer is kept in the per-user cache (:mod:`mpac.plan.usercache`) under the numerics version and
 a digest of every file of ``mpac/report/``: only the first plan of new code imports the claims.
@@ -33,13 +33,13 @@ def _report_version() -> str:
 
 @cache
 def studied_artefacts() -> list[str]:
-    """:func:`mpac.report.readings.studied_artefacts`, from the cache where this code's is there."""
+    """:func:`mpac.report.study.studied_artefacts`, from the cache where this code's is there."""
     path, version = cache_file(STUDY_FILE), _report_version()
     found = read_versions(path).get(version, {}).get("artefacts")
     if not (isinstance(found, list) and all(isinstance(a, str) for a in found)):
-        from mpac.report import readings  # here: it imports the claims (torch, scipy)
+        from mpac.report import study  # here: it imports the claims (torch, scipy)
 
-        found = readings.studied_artefacts()
+        found = study.studied_artefacts()
         stored = read_versions(path)  # again: another plan may have written since
         stored[version] = {"artefacts": found}
         write_versions(path, stored, version)

@@ -206,8 +206,8 @@ def error_rate_notes(table: Table1) -> list[str]:
     )
     return [
         "",
-        "Error rate of the 95% rules, by simulation (400 pairs of groups drawn from one normal "
-        f"distribution, mpac.report.stats.false_positive_rate): {rates}. Nominal is 5%; at n = 5 "
+        "Error rate of the 95% rules, by simulation (pairs of groups drawn from one normal "
+        f"distribution): {rates}. Nominal is 5%; at n = 5 "
         "(the ALE peer check) a bootstrap interval is too narrow, so a single difference "
         "there is weak evidence.",
     ]
@@ -243,7 +243,7 @@ def to_html(table: Table1) -> str:
 
 
 def a2c_sources_differ(table: Table1) -> list[str]:
-    """Games where the M-PAC paper's A2C is not the PPO paper's (PAPER_NOTES: shown, not hidden)."""
+    """Games where the M-PAC paper's A2C is not the PPO paper's: shown, not hidden."""
     rows = table.rows
     return list(rows.loc[rows.mpac_paper_a2c != rows.ppo_paper_a2c, "game"])
 

@@ -77,24 +77,28 @@ rule figures:
 # It is remade when what it is made from changes: the params hold a digest of its runs, sweeps,
 # published table and the report's code (mpac/report/), since the profiles' rerun triggers look
 # at params, not at mtimes. `snakemake --cores 2 --forcerun report report` remakes it anyway (seconds, from the
-# cached runs).
+# cached runs). Its figures are in Snakemake's HTML report, each with the caption the report
+# gives it (reproduction/captions.rst, which the report writes).
 rule report:
     input:
         runs=report_runs,  # none: it names missing runs and stops (common.smk)
         broken=refuse_if_broken(PAPER),
         sweeps=[str(PLAN.sweeps[a].path) for a in PAPER if a in PLAN.sweeps],
         published="paper/published_table1.csv",
-        before=REPORT_BEFORE,  # the verdicts before the rerun (issue 15)
-        bench=REPORT_BENCH,  # fp32 against bf16 (issue 14)
+        before=REPORT_BEFORE,  # the verdicts under the previous rules, and before the rerun
+        bench=REPORT_BENCH,  # fp32 against bf16
     output:
         report=REPORT,
-        figures=directory(REPORT_FIGURES),
+        figures=report(
+            directory(REPORT_FIGURES),
+            patterns=["{name}.png"],
+            caption=f"../../{REPORT_FIGURES}/captions.rst",
+            category="Reproduction report",
+        ),
     params:
         results=results_dir,
         sweeps=lambda wildcards, input: str(Path(input.sweeps[0]).parent),
         made_from=report_digest,
-        # none committed: a path that is not there, so the report has no before/after section
-        before=lambda wildcards, input: input.before[0] if input.before else "none",
     log:
         f"{RESULTS}/logs/report.log",
     localrule: True
@@ -102,5 +106,4 @@ rule report:
         "../envs/mpac.yaml"
     shell:
         "python -m mpac.report reproduction --out {output.report} --results {params.results} "
-        "--sweeps {params.sweeps} --published {input.published} "
-        "--before {params.before} > {log} 2>&1"
+        "--sweeps {params.sweeps} --published {input.published} > {log} 2>&1"

@@ -54,10 +54,13 @@ MEM_MB = {"classic": 1000, "atari": 2000}
 DISK_MB = {"classic": 100, "atari": 500}
 REPORT = "paper/REPRODUCTION.md"  # committed, with its figures in paper/reproduction/
 REPORT_FIGURES = "paper/reproduction"
-REPORT_CODE = sorted(str(p) for p in Path(workflow.basedir, "mpac", "report").glob("*.py"))
-# What else the report reads: the verdicts before the rerun (outside paper/reproduction/, which
-# the rule empties) and the precision evidence of issue 14, each only where it is committed
-REPORT_BEFORE = [p for p in ["paper/claims_before_rerun.json"] if Path(p).exists()]
+REPORT_CODE = sorted(str(p) for pattern in ("*.py", "templates/*.j2")
+                     for p in Path(workflow.basedir, "mpac", "report").glob(pattern))  # fmt: skip
+# What else the report reads (outside paper/reproduction/, which the rule empties), each only
+# where it is committed: the verdicts under the previous rules and before the rerun, and the
+# precision evidence
+REPORT_BEFORE = [p for p in ("paper/claims_previous_rules.json", "paper/claims_before_rerun.json")
+                 if Path(p).exists()]  # fmt: skip
 REPORT_BENCH = [p for p in (f"{RESULTS}/bench/precision_ale{s}.csv" for s in ("", "_curves"))
                 if Path(p).exists()]  # fmt: skip
 # Path patterns of the rules, from the one function per path (the wildcards fill them)

@@ -1,0 +1,167 @@
+"""The reproduction report, ``paper/REPRODUCTION.md``: computed by :mod:`.verdicts` and
+:mod:`.study`, drawn by :mod:`.figures`, worded by the templates (:mod:`.render`).
+
+Beside the report in ``reproduction/``: the figures, ``claims.json`` (every claim's measures,
+states and verdict), ``robustness.json`` (the study) and ``captions.rst`` (the figures' captions
+for Snakemake's HTML report). The report holds no timestamp: rebuilt from the same runs it is
+the same file.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+from pathlib import Path
+from typing import Any
+
+from mpac.plan.sweeps import FIGURE_KINDS, describe_budget
+from mpac.report import figures, precision, render
+from mpac.report.claims import (
+    CLAIMS,
+    CONSTRAINT_TOLERANCE,
+    EARLY,
+    LAMBDA_LR,
+    MIN_SHARE,
+    MIN_WEIGHT,
+    SCALE,
+)  # fmt: skip
+from mpac.report.runs import left_out_notes
+from mpac.report.scores import IDENTICAL_SHARE, MARGIN_SHARE, MIN_SEEDS, SCORE_TEXT
+from mpac.report.stats import false_positive_rate
+from mpac.report.study import study
+from mpac.report.table import build_table1, to_markdown
+from mpac.report.verdicts import (
+    Context,
+    claims_json,
+    compute_all,
+    expert_summary,
+    load_context,
+    peer_checks,
+    to_json,
+)  # fmt: skip
+from mpac.runio import write_text
+
+PREVIOUS = Path("paper/claims_previous_rules.json")  # the verdicts of the rules before these
+BEFORE_RERUN = Path("paper/claims_before_rerun.json")  # the runs before the rerun, same rules
+
+
+def provenance(ctx: Context) -> dict[str, Any]:
+    """What the report was made from: runs per artefact, code versions, resumed runs, experts,
+    and the largest multiplier each preference reached on Pendulum at the paper's lambda lr."""
+    runs = {r.path: r for g in ctx.runsets.values() for rs in g.values() for r in rs.runs.values()}
+    inventory = []
+    for name, sweep in ctx.plan.sweeps.items():
+        groups = list(ctx.runsets[name].values())
+        inventory.append({"artefact": name, "scale": sweep.reproduce_at,
+                          "budget": describe_budget(sweep.budgets[sweep.reproduce_at]),
+                          "done": sum(g.n for g in groups),
+                          "wanted": sum(len(g.seeds) for g in groups),
+                          "left_out": left_out_notes(groups)})  # fmt: skip
+    versions: dict[str, int] = {}
+    resumed: dict[str, list[int]] = {}
+    for path, r in sorted(runs.items()):
+        version = str(r.summary.get("code_version", "unknown")).removesuffix("-dirty")
+        versions[version] = versions.get(version, 0) + 1
+        if r.summary.get("resumed"):
+            where = f"{path.parents[3].name}/{path.parents[1].name}/{path.parent.name}"
+            resumed.setdefault(where, []).append(r.seed)
+    largest: dict[str, tuple[float, str]] = {}
+    for g in (rs for groups in ctx.runsets.values() for (env, _), rs in groups.items()
+              if env == "pendulum"):  # fmt: skip
+        if any(o.startswith("algo.lambda_lr=") for o in g.variant.overrides):
+            continue  # a reading of the learning rate itself
+        for r in g.runs.values():
+            for pref in g.variant.preferences:
+                value = float(r.metrics[f"lambda/{pref}"].max())
+                if value > largest.get(pref, (-math.inf, ""))[0]:
+                    largest[pref] = (value, f"{g.variant.label}, seed {r.seed}")
+    experts = [s | {"scale": p.parents[2].name}
+               for p in sorted(ctx.results.glob("*/experts/*/summary.json"))
+               if (s := expert_summary(ctx.results, p.parent.name, p.parents[2].name))]  # fmt: skip
+    return {"inventory": inventory, "versions": versions, "resumed": resumed,
+            "largest": {k: {"value": v, "where": w} for k, (v, w) in sorted(largest.items())},
+            "experts": experts, "numerics": ctx.numerics, "runs": len(runs)}  # fmt: skip
+
+
+def history(after: list[dict[str, Any]]) -> dict[str, Any] | None:
+    """The verdicts under the previous rules (on these runs) against today's, and the rerun:
+    the previous rules on the runs before it against the same rules on these."""
+    if not PREVIOUS.exists():
+        return None
+    previous = json.loads(PREVIOUS.read_text())
+    before = json.loads(BEFORE_RERUN.read_text()) if BEFORE_RERUN.exists() else None
+    rules = [{"number": new["number"], "title": new["title"], "before": old["verdict"],
+              "after": new["verdict"], "rule": new["rule_change"]}
+             for old, new in zip(previous, after, strict=True)]  # fmt: skip
+    rerun = []
+    for old, new in zip(before["claims"] if before else [], previous, strict=False):
+        moved = [{"part": b["text"], "before": b["holds"], "after": a["holds"]}
+                 for b, a in zip(old["parts"], new["parts"], strict=False)
+                 if (b["holds"], b["untestable"]) != (a["holds"], a["untestable"])]  # fmt: skip
+        rerun.append({"number": new["number"], "before": old["verdict"], "after": new["verdict"],
+                      "moved": moved})  # fmt: skip
+    commit = before["made_from"]["commit"][:7] if before else ""
+    return {"rules": rules, "rerun": rerun, "commit": commit}
+
+
+def draw(ctx: Context, claims: list[dict], found: Any, evidence: Any, out: Path) -> list[Path]:
+    """Every figure of the report into ``out``."""
+    paths, save = [], figures.save_png
+    for name, sweep in ctx.plan.sweeps.items():
+        if sweep.kind in FIGURE_KINDS:
+            paths.append(save(figures.sweep_figure(sweep, ctx.runsets[name]), out / f"{name}.png"))
+    paths.append(figures.save_png(figures.summary_figure(claims), out / "summary.png"))
+    paths.append(figures.save_png(figures.constraints_figure(ctx), out / "constraints.png"))
+    for artefact, variant in (("fig1b", "mpac"), ("fig2", "mpac-all")):
+        group = ctx.runsets[artefact][("pendulum", variant)]
+        paths.append(save(figures.weights_figure(group), out / f"weights_{artefact}.png"))
+    if found is not None:
+        paths.append(figures.save_png(figures.study_figure(found), out / "robustness.png"))
+    if evidence is not None:
+        paths.append(figures.save_png(precision.figure(evidence), out / "precision_ale.png"))
+    return paths
+
+
+def make_report(
+    out: str | Path = "paper/REPRODUCTION.md",
+    results: str | Path = "results",
+    sweeps: str | Path = "sweeps",
+    published: str | Path = "paper/published_table1.csv",
+) -> list[Path]:
+    """Write the report and everything beside it; returns the paths written."""
+    out = Path(out)
+    ctx = load_context(results, sweeps, published)
+    computed = compute_all(ctx)
+    found = study(ctx, {r.number: r for r in computed})
+    claims = claims_json(computed, ctx)
+    evidence = precision.load(ctx.results / "bench")
+    figure_dir = out.parent / "reproduction"
+    figure_dir.mkdir(parents=True, exist_ok=True)
+    paths = draw(ctx, claims, found, evidence, figure_dir)
+    t1 = ctx.plan.sweeps["table1"]
+    num_envs = next((g.num_envs() for g in ctx.runsets["table1"].values() if g.num_envs()), None)
+    table1 = build_table1(ctx.runsets["table1"], ctx.published, list(t1.envs), t1.reproduce_at,
+                          describe_budget(t1.budgets[t1.reproduce_at], num_envs),
+                          t1.seeds[t1.reproduce_at])  # fmt: skip
+    context = {
+        "claims": claims, "study": to_json(found) if found else None,
+        "peers": to_json(peer_checks(ctx)),
+        "table1": to_markdown(table1, title=False), "provenance": provenance(ctx),
+        "history": history(claims), "precision": evidence, "scale": SCALE,
+        "score_text": SCORE_TEXT, "figure_names": [p.stem for p in paths],
+        "paired_error": {n: false_positive_rate("paired", n) for n in (MIN_SEEDS, 10)},
+        "rules": {"tolerance": CONSTRAINT_TOLERANCE, "min_share": MIN_SHARE, "lambda_lr": LAMBDA_LR,
+                  "min_weight": MIN_WEIGHT, "margin": MARGIN_SHARE, "early": EARLY,
+                  "identical": IDENTICAL_SHARE, "min_seeds": MIN_SEEDS},
+        "claim_specs": {c.number: c for c in CLAIMS},
+    }  # fmt: skip
+    context["captions"] = render.captions(**context)
+    write_text(figure_dir / "captions.rst", render.snakemake_captions(context["captions"]))
+    write_text(out, render.render("report.md.j2", **context))
+    write_text(figure_dir / "claims.json", json.dumps(claims, indent=1, allow_nan=False) + "\n")
+    paths += [out, figure_dir / "claims.json", figure_dir / "captions.rst"]
+    if found is not None:
+        study_json = figure_dir / "robustness.json"
+        write_text(study_json, json.dumps(context["study"], indent=1, allow_nan=False) + "\n")
+        paths.append(study_json)
+    return paths

@@ -1,0 +1,406 @@
+"""The robustness study: each claim re-evaluated under each alternative reading of the paper.
+
+Several of our defaults are readings the paper does not state (``paper/CHOICES.md``). A
+:class:`Reading` names one: the ``mpac.train`` overrides that make it, which baseline variants it
+changes (``alters``), the claims it re-evaluates, and for each baseline variant those claims read
+and it changes, the group of runs that carries it (``runs``: a variant of
+``sweeps/robustness.yaml``, or an existing sweep's, as for Acrobot). A claim is re-evaluated by
+the same rules with those groups in place of the baseline's, on the study's seeds for every group,
+and set against the baseline on the same seeds: a reading *changes* a claim when the two verdicts
+differ (both tested); a claim is *robust* when some reading tested it and none changes it. Where
+the baseline on the study's seeds differs from the baseline on every seed, part by part, the study
+cannot say (*undecided*). A part compared against an A2C that a reading reruns and that did not
+learn is inconclusive ("faster than an A2C that learned nothing" tests nothing).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from typing import Any
+
+from mpac.plan.sweeps import Plan, SweepError, Variant
+from mpac.report.claims import (
+    CLAIMS,
+    INCONCLUSIVE,
+    NOT_TESTED,
+    PENDING,
+    Claim,
+    ClaimResult,
+    Group,
+)  # fmt: skip
+from mpac.report.runs import RunSet, seeds_text
+from mpac.report.scores import BETTER, paired_learned
+from mpac.report.verdicts import MIN_SEEDS, Context, combine, compute, finish, groups_read
+
+STUDY = "robustness"  # the sweep (sweeps/robustness.yaml) with the readings' runs
+BASE_ENV = "pendulum"  # the env of the claims a reading re-evaluates (Figs. 1a, 1b, 2)
+EVERY_VARIANT = ("a2c", "mpac")  # `alters` for a reading that changes A2C as well as M-PAC
+NOT_RUN = "not run"  # a cell of a claim the reading does not re-evaluate
+ROBUST = "robust"  # some reading tested the claim, and none changes its verdict
+NOT_ROBUST = "not robust"  # some reading changes it
+# every reading that re-evaluates the claim left it untestable or not testable: none tested it
+UNTESTED = "untested"
+# the study cannot say: its seeds do not reproduce the baseline part by part
+UNDECIDED = "undecided"
+
+
+@dataclass(frozen=True)
+class Reading:
+    id: str
+    label: str  # the table's row name
+    change: str  # what it reads differently, in words
+    why: str  # one line: why it could flip a verdict
+    overrides: tuple[str, ...]  # the mpac.train overrides that make it (the sweep's variants')
+    alters: tuple[str, ...]  # algos or preferences of the baseline variants it changes
+    claims: tuple[int, ...]  # the claims re-evaluated under it
+    runs: tuple[tuple[str, Group], ...]  # baseline variant id -> the group that carries it
+    kept: tuple[tuple[str, str], ...] = ()  # baseline variants it changes, read as they are: why
+    scope: str = ""  # why the other claims are not re-evaluated under it
+
+    def changes(self, variant: Variant) -> bool:
+        """Whether this reading makes ``variant`` (a baseline variant) a different run."""
+        return variant.algo in self.alters or any(p in self.alters for p in variant.preferences)
+
+    def substitute(self, group: Group) -> Group:
+        """The group that stands in for ``group`` under this reading (itself if none does)."""
+        if group.env != BASE_ENV:
+            return group
+        return dict(self.runs).get(group.variant, group)
+
+
+def _runs(suffix: str, *variants: str) -> tuple[tuple[str, Group], ...]:
+    """Baseline variant ``v`` -> ``<v>-<suffix>`` of the robustness sweep."""
+    return tuple((v, Group(STUDY, f"{v}-{suffix}")) for v in variants)
+
+
+FIG1B = ("a2c", "mpac", "mpac-entropy", "mpac-conserve")  # Fig. 1b's variants (claims 1, 3)
+# claims 1, 3 and 6 read M-PAC (all four) (Figs. 1a, 2) and Fig. 1b's M-PAC variants
+MPAC_136 = ("mpac", "mpac-entropy", "mpac-conserve", "mpac-all")
+# claim 2 reads these of Fig. 1a (its parts: against A2C, and without reference or GAIL)
+FIG1A_CLAIM2 = ("a2c", "mpac-all", "mpac-all-no-gail", "mpac-all-no-reference")
+# why a reading of M-PAC's multipliers leaves claim 2 out
+CLAIM2_ARMS = (
+    "claim 2 reads Fig. 1a's arms without GAIL and without the reference, which this reading "
+    "does not rerun"
+)
+NO_DEMOS_AT_BINS = (
+    "its demonstrations are recorded at 11 torque bins (one expert per env) and a run refuses "
+    "demonstrations of another action count, so M-PAC (all four) keeps 11 bins: Fig. 2's half "
+    'of "the entropy lambda stays 0" is read at the baseline'
+)
+
+READINGS: tuple[Reading, ...] = (
+    Reading(
+        "split-unscaled",
+        "(a) split networks, reward x1",
+        "separate actor and critic networks of the same architecture (as Stable-Baselines3 "
+        "builds them), and Pendulum's reward unscaled (ours: one shared trunk, reward x 0.1)",
+        "reward x 0.1 was chosen because our shared-trunk A2C did not learn unscaled; with its "
+        "own critic, A2C (and so every comparison against it) may learn differently",
+        ("env.shared_trunk=false", "env.hparams.reward_scale=1"),
+        EVERY_VARIANT,
+        (1, 2, 3, 6),
+        _runs("split-unscaled", *dict.fromkeys((*FIG1A_CLAIM2, *FIG1B[1:]))),
+    ),
+    *(
+        Reading(
+            f"eta{tag}",
+            f"(b) conserve eta {eta}",
+            f"conserve's Polyak rate eta = {eta} (ours: 0.01)",
+            "the slow copy follows the policy at rate eta (a smaller eta: a copy further behind, "
+            "a larger KL, a constraint that binds more); at 0.01 lambda_conserve stays near 0, "
+            'while the paper says it "shoots up" and is "used throughout"',
+            (f"preferences.conserve.eta={eta}",),
+            ("conserve",),
+            (1, 3, 6),
+            _runs(f"eta{tag}", "mpac", "mpac-conserve", "mpac-all"),
+            scope=CLAIM2_ARMS,
+        )
+        for eta, tag in (("0.001", "1e-3"), ("0.1", "1e-1"))
+    ),
+    Reading(
+        "nobonus",
+        "(c) M-PAC without the entropy bonus",
+        "M-PAC without A2C's entropy bonus (algo.entropy_coef=0), the entropy preference as its "
+        '"replacement"; A2C keeps its bonus (ours: M-PAC keeps it too). Claim 6\'s yardstick, '
+        '"10% of the entropy term A2C adds", stays A2C\'s term (0.1 * H of these runs)',
+        "with the bonus, the entropy constraint binds only near a deterministic policy, so its "
+        "lambda stays 0 and M-PAC (entropy) is A2C; without it, the preference has work to do",
+        ("algo.entropy_coef=0",),
+        ("mpac",),
+        (1, 3, 6),
+        _runs("nobonus", *MPAC_136),
+        scope=CLAIM2_ARMS,
+    ),
+    Reading(
+        "gail-positive",
+        "(d) GAIL violation positive",
+        "GAIL's violation -log pi(a|s) * max(A_GAIL, 0), which cannot go negative (ours: the "
+        "formula as written, -log pi(a|s) * A_GAIL)",
+        "as written, the batch mean is often below the threshold and lambda_GAIL falls back to "
+        '0, while the paper\'s "keeps climbing"',
+        ("preferences.gail.violation=positive",),
+        ("gail",),
+        (1, 2, 3, 6),
+        _runs("gail-positive", "mpac-all", "mpac-all-no-reference"),
+    ),
+    Reading(
+        "lambda-lr1e-3",
+        "(e) lambda lr x10",
+        "the multipliers' learning rate 1e-3, ten times the paper's (and our default) 1e-4: a "
+        "sensitivity check",
+        "at 1e-4 the multipliers move slowly: a constraint can stay violated for many epochs "
+        "before its lambda is large enough to hold it",
+        ("algo.lambda_lr=1e-3",),
+        ("mpac",),
+        (1, 3, 6),
+        _runs("lambda-lr1e-3", *MPAC_136),
+        scope=CLAIM2_ARMS,
+    ),
+    *(
+        Reading(
+            f"bins{bins}",
+            f"(f) {bins} torque bins",
+            f"Pendulum's torque in {bins} discrete values (ours: 11)",
+            f"the entropy constraint KL(pi || uniform) <= 2 can bind only where log |A| > 2: "
+            f"log {bins} = {'1.61, never' if bins == 5 else '3.04, more often than at 11'}",
+            (f"env.torque_bins={bins}",),
+            EVERY_VARIANT,
+            (3,),
+            _runs(f"bins{bins}", *FIG1B),
+            kept=(("mpac-all", NO_DEMOS_AT_BINS),),
+            scope="claims 1, 2 and 6 read M-PAC with demonstrations, which would need an expert "
+            "and demonstrations of this bin count (the workflow makes one per env)",
+        )
+        for bins in (5, 21)
+    ),
+    Reading(
+        "acrobot",
+        "(g) Acrobot",
+        "Fig. 1b's ablation on Acrobot-v1 (3 actions): the appendix lists the classic-control "
+        "hyper-parameters under an Acrobot heading (the runs of sweeps/fig1b_acrobot.yaml)",
+        "the appendix may mean the no-demonstration ablation was run on Acrobot; there the "
+        "entropy constraint cannot bind (log 3 = 1.10 < 2)",
+        ("env=acrobot",),
+        EVERY_VARIANT,
+        (3,),
+        tuple((v, Group("fig1b_acrobot", v, "acrobot")) for v in FIG1B),
+        kept=(
+            (
+                "mpac-all",
+                "Fig. 2 is Pendulum's (no demonstrations on Acrobot): its half of \"the entropy "
+                'lambda stays 0" is read at the baseline',
+            ),
+        ),
+        scope="claims 1, 2 and 6 read M-PAC with demonstrations, which the paper ran on Pendulum",
+    ),
+)
+
+
+
+
+# --- what a claim reads --------------------------------------------------------------------------
+
+
+def check_facts(check: Any) -> list[str]:
+    """The fact names a check reads (its str fields, and the strs of its tuple fields)."""
+    out = []
+    for f in dataclasses.fields(check):
+        value = getattr(check, f.name)
+        out += [value] if isinstance(value, str) else [v for v in value if isinstance(v, str)] \
+            if isinstance(value, tuple) else []
+    return out
+
+
+def decisive(claim: Claim) -> Claim:
+    """The claim with only what decides its verdict: its parts that are not ours, its gates and
+    caveats, and the facts they read."""
+    parts = tuple(p for p in claim.parts if not p.ours)
+    checks = [*(c for p in parts for c in p.checks), *claim.gates, *claim.caveats]
+    named = {k for c in checks for k in check_facts(c)}
+    facts = {k: m for k, m in claim.facts.items() if k in named}
+    return dataclasses.replace(claim, facts=facts, parts=parts)
+
+
+def swap_groups(value: Any, swap: Callable[[Group], Group]) -> Any:
+    """``value`` (a measure, a claim, or a collection of them) with each Group in it swapped."""
+    if isinstance(value, Group):
+        return swap(value)
+    if isinstance(value, tuple):
+        return tuple(swap_groups(v, swap) for v in value)
+    if isinstance(value, dict):
+        return {k: swap_groups(v, swap) for k, v in value.items()}
+    if dataclasses.is_dataclass(value) and not isinstance(value, type):
+        fields = {f.name: swap_groups(getattr(value, f.name), swap)
+                  for f in dataclasses.fields(value)}  # fmt: skip
+        return dataclasses.replace(value, **fields)
+    return value
+
+
+def groups_in(value: Any) -> list[Group]:
+    """Every Group in ``value``, in order, each once."""
+    found: list[Group] = []
+    swap_groups(value, lambda g: found.append(g) or g)
+    return list(dict.fromkeys(found))
+
+
+def studied_artefacts(readings: tuple[Reading, ...] = READINGS) -> list[str]:
+    """The sweeps other than the study's whose runs it reads: the baselines of the claims it
+    re-evaluates, and the runs of a reading that come from another sweep (Acrobot's)."""
+    numbers = {n for r in readings for n in r.claims}
+    found = {g.artefact for c in CLAIMS if c.number in numbers
+             for g in groups_in(decisive(c).facts)}  # fmt: skip
+    found |= {g.artefact for r in readings for _, g in r.runs}
+    return sorted(found - {STUDY})
+
+
+def uncovered(claim: Claim, reading: Reading, plan: Plan) -> list[Group]:
+    """The groups the claim's verdict reads that the reading changes but neither runs nor keeps:
+    a claim the reading re-evaluates must have none."""
+    runs, kept = dict(reading.runs), dict(reading.kept)
+    return [g for g in groups_in(decisive(claim).facts)
+            if g.env == BASE_ENV and g.variant not in runs and g.variant not in kept
+            and reading.changes(plan.variant(g.variant))]  # fmt: skip
+
+
+# --- results -------------------------------------------------------------------------------------
+
+
+@dataclass
+class StudyCell:
+    reading: str
+    verdict: str  # the claim's verdict under the reading, or NOT_RUN
+    changes: bool | None  # the verdict differs from the baseline's on the same seeds (both tested)
+    result: ClaimResult | None
+    unlearned: list[dict[str, Any]] = field(default_factory=list)  # rerun A2Cs that did not learn
+
+
+@dataclass
+class StudyRow:
+    claim: int
+    title: str
+    baseline: ClaimResult  # every seed of its sweeps: the report's verdict
+    on_seeds: ClaimResult  # the study's seeds: what a reading is set against
+    cells: list[StudyCell]
+    robust: str
+    seeds_suffice: bool | None  # the study's seeds give every part the baseline's state
+    tested_by: int = 0
+
+
+@dataclass
+class Study:
+    seeds: tuple[int, ...]
+    readings: list[dict[str, Any]]
+    rows: list[StudyRow]
+
+
+# --- the study -----------------------------------------------------------------------------------
+
+
+def on_seeds(ctx: Context, seeds: tuple[int, ...]) -> Context:
+    """The context with every group narrowed to ``seeds``."""
+    keep = set(seeds)
+
+    def narrowed(rs: RunSet) -> RunSet:
+        return RunSet(rs.env, rs.variant, tuple(s for s in rs.seeds if s in keep),
+                      {s: r for s, r in rs.runs.items() if s in keep},
+                      {s: why for s, why in rs.stale.items() if s in keep})  # fmt: skip
+
+    runsets = {a: {k: narrowed(rs) for k, rs in g.items()} for a, g in ctx.runsets.items()}
+    return dataclasses.replace(ctx, runsets=runsets)
+
+
+def tested(verdict: str) -> bool:
+    return verdict not in (PENDING, NOT_RUN, NOT_TESTED)
+
+
+def unlearned_a2c(claim: Claim, reading: Reading, ctx: Context) -> dict[Group, dict[str, Any]]:
+    """The A2C groups that ``reading`` reruns and ``claim`` reads which did not learn (final
+    against step-0 evaluations, paired by run)."""
+    rerun, out = {g for _, g in reading.runs}, {}
+    for g in groups_in(claim.facts):
+        rs = ctx.of(g)
+        if g in rerun and rs.variant.algo == "a2c" and rs.n >= MIN_SEEDS:
+            gain = paired_learned(rs)
+            if gain.relation != BETTER:
+                out[g] = {"group": rs.variant.label, "gain": gain.diff}
+    return out
+
+
+def against_unlearned(claim: Claim, result: ClaimResult, idle: dict, ctx: Context) -> ClaimResult:
+    """Each part that reads an A2C that learned nothing made inconclusive; the verdict again."""
+    for spec, found in zip(claim.parts, result.parts, strict=True):
+        read = {g for c in spec.checks for k in check_facts(c) if k in claim.facts
+                for g in groups_read(claim.facts[k], ctx)}  # fmt: skip
+        if read & set(idle):
+            for check in found["checks"]:
+                for r in check["rows"]:
+                    r.update(state=INCONCLUSIVE, reason="against an A2C that did not learn")
+                check["state"] = INCONCLUSIVE
+            found["state"] = INCONCLUSIVE
+    result.verdict = combine([p["state"] for p in result.parts])
+    return result
+
+
+def study_cell(claim: Claim, reading: Reading, ctx: Context, baseline: ClaimResult) -> StudyCell:
+    artefacts = {g.artefact for _, g in reading.runs}
+    if claim.number not in reading.claims or not artefacts <= set(ctx.plan.sweeps):
+        return StudyCell(reading.id, NOT_RUN, None, None)
+    swapped = swap_groups(decisive(claim), reading.substitute)
+    result = compute(swapped, ctx)
+    idle = unlearned_a2c(swapped, reading, ctx) if result.parts else {}
+    if idle:
+        result = against_unlearned(swapped, result, idle, ctx)
+    changes = result.verdict != baseline.verdict if tested(result.verdict) and tested(
+        baseline.verdict) else None  # fmt: skip
+    return StudyCell(reading.id, result.verdict, changes, result, list(idle.values()))
+
+
+def part_states(result: ClaimResult) -> list[str]:
+    return [p["state"] for p in result.parts]
+
+
+def robustness_of(on: ClaimResult, cells: list[StudyCell], suffice: bool | None) -> str:
+    if suffice is False:  # a change against seeds that are not the baseline's says nothing
+        return UNDECIDED
+    if any(c.changes for c in cells):
+        return NOT_ROBUST
+    if not tested(on.verdict) or any(c.verdict == PENDING for c in cells):
+        return PENDING
+    return ROBUST if any(c.changes is not None for c in cells) else UNTESTED
+
+
+def study(
+    ctx: Context,
+    baselines: dict[int, ClaimResult] | None = None,
+    seeds: tuple[int, ...] | None = None,
+    readings: tuple[Reading, ...] = READINGS,
+) -> Study | None:
+    """Every claim some reading re-evaluates, under every reading; None without the study's
+    sweep. ``baselines``: the report's results (on every seed), if already computed."""
+    if STUDY not in ctx.plan.sweeps:
+        return None
+    runs_of = ctx.plan.sweeps[STUDY].seeds[ctx.plan.scale_of(STUDY, ctx.at)]
+    seeds = tuple(seeds or runs_of)
+    if not set(seeds) <= set(runs_of):  # a reading's groups have no other runs than these
+        raise SweepError(f"the robustness study runs seeds {seeds_text(runs_of)}; seeds "
+                         f"{seeds_text(seeds)} ask for runs it does not make")  # fmt: skip
+    narrow, rows = on_seeds(ctx, seeds), []
+    numbers = {n for r in readings for n in r.claims}
+    for claim in (c for c in CLAIMS if c.number in numbers):
+        baseline = (baselines or {}).get(claim.number) or finish(compute(claim, ctx), claim, ctx)
+        on = compute(decisive(claim), narrow)
+        cells = [study_cell(claim, r, narrow, on) for r in readings]
+        decided = [p["state"] for p in baseline.parts if not p["ours"]]
+        suffice = None if not (tested(baseline.verdict) and tested(on.verdict)) else (
+            on.verdict == baseline.verdict and part_states(on) == decided)  # fmt: skip
+        rows.append(StudyRow(claim.number, claim.title, baseline, on, cells,
+                             robustness_of(on, cells, suffice), suffice,
+                             sum(c.changes is not None for c in cells)))  # fmt: skip
+    described = [{"id": r.id, "label": r.label, "change": r.change, "why": r.why,
+                  "overrides": list(r.overrides), "claims": list(r.claims), "scope": r.scope,
+                  "runs": {v: dataclasses.asdict(g) for v, g in r.runs}, "kept": dict(r.kept)}
+                 for r in readings]  # fmt: skip
+    return Study(seeds, described, rows)

@@ -1,0 +1,826 @@
+"""Every result of the report, computed once: the measures each claim names, the state of each of
+its checks on the verdict scale, the claim's verdict and confidence, written as ``claims.json``.
+Templates only word what is here.
+
+- Groups that share seeds (variants of one seed share initial weights and env seeds) are compared
+  paired: the median per-seed difference with a bootstrap interval and a Wilcoxon p; otherwise by
+  rliable's P(X > Y) (:mod:`.scores`).
+- A check gives rows, each *reproduced*, *contradicted* (the evidence is against the statement)
+  or *inconclusive* (no detectable effect with an interval too wide to rule one out, or the
+  mechanism never acted); a part's state and a claim's verdict combine their rows' by
+  :func:`combine`. A failed gate leaves a claim *not tested at this budget*.
+- Confidence starts from the budget and seeds and falls a level for each caveat that fails and for
+  weak evidence (an interval that excludes 0 with a Wilcoxon p above 0.05).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import functools
+import math
+from collections.abc import Callable
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from mpac.plan.check import PLACEHOLDER_DEMOS, entropy_bound
+from mpac.plan.sweeps import REPRODUCTION, Cell, Plan, load_sweeps, train_overrides
+from mpac.report.claims import (
+    CLAIMS,
+    CONTRADICTED,
+    EARLY,
+    INCONCLUSIVE,
+    MIN_SHARE,
+    MIN_WEIGHT,
+    NOT_TESTED,
+    PARTLY,
+    PENDING,
+    REPRODUCED,
+    AleTally,
+    Aside,
+    AtScale,
+    Claim,
+    ClaimResult,
+    Climbs,
+    Compare,
+    Compared,
+    Compares,
+    Constraints,
+    Controls,
+    EachEnv,
+    EarlyGain,
+    EndsAbove,
+    EntropyBound,
+    ExpertBeside,
+    Faster,
+    Follows,
+    Group,
+    LambdaGaps,
+    LambdaWeight,
+    LargestLambda,
+    NotWorse,
+    PublishedTally,
+    Respected,
+    StaysZero,
+    UnderControl,
+    UsedEarly,
+    UsedThroughout,
+)  # fmt: skip
+from mpac.report.runs import RunSet, load_groups, load_run
+from mpac.report.scores import (
+    BETTER,
+    IDENTICAL,
+    MARGIN_SHARE,
+    MIN_SEEDS,
+    WORSE,
+    Comparison,
+    area,
+    column_window,
+    compare,
+    final_score,
+    learned,
+    paired,
+    paired_learned,
+    pairs_enough,
+    scores,
+)  # fmt: skip
+from mpac.report.stats import Estimate, bootstrap_ci, iqm_ci
+from mpac.report.table import load_published
+
+LEVELS = ("low", "medium", "high")
+
+
+@dataclass
+class Context:
+    """Every sweep's runs at its reproduction scale (or at ``at``), and the published Table 1."""
+
+    plan: Plan
+    results: Path
+    runsets: dict[str, dict[tuple[str, str], RunSet]]
+    published: Any = None
+    at: str = REPRODUCTION
+    numerics: str | None = None
+
+    def of(self, g: Group) -> RunSet:
+        return self.runsets[g.artefact][(g.env, g.variant)]
+
+    def scale(self, artefact: str) -> str:
+        return self.plan.scale_of(artefact, self.at)
+
+
+def load_context(
+    results: str | Path = "results",
+    sweeps: str | Path = "sweeps",
+    published: str | Path | None = "paper/published_table1.csv",
+    scale: str = REPRODUCTION,
+) -> Context:
+    """Every sweep's runs at ``scale`` (by default each at its ``reproduce_at``)."""
+    plan = load_sweeps(sweeps)
+    runsets, numerics = load_groups(plan, list(plan.sweeps), results, scale)
+    table = None if published is None else load_published(published)
+    return Context(plan, Path(results), runsets, table, scale, numerics)
+
+
+def score_of(name: str) -> Callable:
+    return final_score if name == "final_score" else area(name.removeprefix("area_"))
+
+
+# --- measures -----------------------------------------------------------------------------------
+
+
+def measure_compare(m: Compare, ctx: Context) -> Compared:
+    x = ctx.of(m.x)
+    if m.y is None:  # final against step-0 evaluations of the same runs: paired by run
+        return Compared(learned(x, m.x_name), (x.n, x.n), paired_learned(x) if x.n else None)
+    y, score = ctx.of(m.y), score_of(m.score)
+    c = compare(x, y, score, m.x_name, m.y_name)
+    return Compared(c, (x.n, y.n), paired(x, y, score, c) if pairs_enough(x, y) else None)
+
+
+def each_env(m: EachEnv, env: str) -> Compare:
+    y = None if m.y is None else Group(m.artefact, m.y, env)
+    x_name, y_name = m.x_name.format(env=env), m.y_name.format(env=env)
+    return Compare(Group(m.artefact, m.x, env), y, m.score, x_name, y_name)
+
+
+def lambda_follows_violation(run, pref: str) -> tuple[int, int]:
+    """(agreeing epochs, epochs with a violation off its threshold): projected gradient ascent
+    raises lambda while the epoch's constraint exceeds the threshold and lowers it (to no less
+    than 0) while it is below."""
+    m = run.metrics
+    lam, value, threshold = (m[f"{k}/{pref}"].to_numpy(dtype=np.float64)
+                             for k in ("lambda", "violation", "threshold"))  # fmt: skip
+    agree = total = 0
+    for t in range(1, len(m)):
+        if np.isnan(value[t]) or value[t] == threshold[t]:
+            continue
+        if value[t] < threshold[t] and lam[t] == 0.0 and lam[t - 1] == 0.0:
+            continue  # an idle multiplier: agreeing here says nothing about the rule
+        total += 1
+        delta = lam[t] - lam[t - 1]
+        agree += delta > 0 if value[t] > threshold[t] else (delta < 0 or lam[t] == 0.0)
+    return agree, total
+
+
+def constraint_over_training(run, pref: str, tolerance: float) -> dict[str, Any]:
+    """One run's constraint: epochs within threshold * (1 + tolerance), the first epoch after
+    which it stays within, whether lambda engaged (rose above 0 in a violated epoch), and the
+    epochs with lambda above 0."""
+    m = run.metrics[run.metrics["env_steps"] > 0]
+    lam_all = run.metrics[f"lambda/{pref}"].to_numpy(dtype=np.float64)
+    lam, value, threshold = (m[f"{k}/{pref}"].to_numpy(dtype=np.float64)
+                             for k in ("lambda", "violation", "threshold"))  # fmt: skip
+    epochs = m["epoch"].to_numpy()
+    within = value <= threshold * (1 + tolerance)
+    outside = np.flatnonzero(~within)
+    if not len(outside):
+        settled = int(epochs[0]) if len(epochs) else None
+    elif outside[-1] + 1 < len(epochs):
+        settled = int(epochs[outside[-1] + 1])
+    else:
+        settled = None  # still outside at the end
+    rose = np.diff(lam_all)[-len(lam) :] > 0 if len(lam) else np.array([], dtype=bool)
+    return {"within": int(within.sum()), "epochs": len(within), "settled": settled,
+            "engaged": bool(np.any(rose & (lam > 0) & (value > threshold))),
+            "active": int((lam > 0).sum())}  # fmt: skip
+
+
+def iqm_or_nan(values: np.ndarray) -> Estimate:
+    values = values[~np.isnan(values)]
+    return iqm_ci(values) if len(values) else Estimate(math.nan, math.nan, math.nan, 0)
+
+
+def measure_constraints(m: Constraints, ctx: Context) -> dict[str, Any]:
+    rows, seen = [], {}
+    for g in map(ctx.of, m.groups):
+        for pref in (p for p in g.variant.preferences if g.n and (not m.prefs or p in m.prefs)):
+            cols = [f"lambda/{pref}", f"violation/{pref}"]
+            # two groups whose runs are one set, seed for seed, are counted once
+            fingerprint = (pref, tuple((s, r.metrics[cols].to_numpy().tobytes())
+                                       for s, r in sorted(g.runs.items())))  # fmt: skip
+            same_as = seen.setdefault(fingerprint, g.variant.label)
+            final_value = scores(g, column_window(f"violation/{pref}"))
+            threshold = float(next(iter(g.runs.values())).metrics[f"threshold/{pref}"].iloc[0])
+            counts = [lambda_follows_violation(r, pref) for r in g.runs.values()]
+            returned = 0
+            for r in g.runs.values():
+                lam = r.metrics[f"lambda/{pref}"].to_numpy()
+                first = np.flatnonzero(lam > 0)
+                returned += bool(len(first) and (lam[first[0] :] == 0).any())
+            over = [constraint_over_training(r, pref, m.tolerance) for r in g.runs.values()]
+            settled = [o["settled"] for o in over if o["settled"] is not None]
+            epochs = sum(o["epochs"] for o in over)
+            rows.append({
+                "group": g.variant.label, "preference": pref, "threshold": threshold,
+                "final_value": iqm_or_nan(final_value),
+                "met": int((final_value <= threshold * (1 + m.tolerance)).sum()), "n": g.n,
+                "final_lambda": iqm_or_nan(scores(g, column_window(f"lambda/{pref}"))),
+                "agree": sum(c[0] for c in counts), "total": sum(c[1] for c in counts),
+                "returned": returned, "within": sum(o["within"] for o in over), "epochs": epochs,
+                "within_share": sum(o["within"] for o in over) / max(epochs, 1),
+                "settled": float(np.median(settled)) if settled else None,
+                "settled_runs": len(settled), "engaged": sum(o["engaged"] for o in over),
+                "active_share": sum(o["active"] for o in over) / max(epochs, 1),
+                "same_as": None if same_as == g.variant.label else same_as,
+            })  # fmt: skip
+    counted = [r for r in rows if r["same_as"] is None]
+    pooled = {k: sum(r[k] for r in counted) for k in ("met", "agree", "total")}
+    return {"tolerance": m.tolerance, "rows": rows, **pooled,
+            "pairs": sum(r["n"] for r in counted)}  # fmt: skip
+
+
+def measure_lambda_gaps(m: LambdaGaps, ctx: Context) -> dict[str, Any]:
+    """lambda_a - lambda_b over the first and last 10%; how each changes from its first 10% to
+    its last (``b_fall``: first minus last of b; ``a_rise``: last minus first of a)."""
+    group = ctx.of(m.group)
+
+    def window(pref: str, last: bool) -> np.ndarray:
+        return scores(group, column_window(f"lambda/{pref}", last=last))
+
+    found: dict[str, Any] = {
+        "a": m.a, "b": m.b,
+        "early": bootstrap_ci(window(m.a, False) - window(m.b, False)),
+        "late": bootstrap_ci(window(m.a, True) - window(m.b, True)),
+        "b_fall": bootstrap_ci(window(m.b, False) - window(m.b, True)),
+        "a_rise": bootstrap_ci(window(m.a, True) - window(m.a, False)),
+    }  # fmt: skip
+    curves = [r.metrics.set_index("env_steps")[f"lambda/{m.a}"] for r in group.runs.values()]
+    if not curves:
+        return found | {"peak": None, "peak_step": None, "last_step": None, "end": None}
+    mean = np.mean(np.vstack([c.to_numpy(dtype=np.float64) for c in curves]), axis=0)
+    steps, peak = curves[0].index.to_numpy(), int(np.argmax(mean))
+    return found | {"peak": float(mean[peak]), "peak_step": int(steps[peak]),
+                    "last_step": int(steps[-1]), "end": float(np.mean(window(m.a, True))),
+                    "b_end": float(np.mean(window(m.b, True)))}  # fmt: skip
+
+
+def measure_lambda_weight(m: LambdaWeight, ctx: Context) -> dict[str, Any]:
+    """Per preference: the epoch where the seed mean of lambda * d is largest against the
+    entropy term entropy_coef * H (``loss/entropy`` is H), both terms there, and that epoch's
+    share of training."""
+    runs = [r.metrics[r.metrics["env_steps"] > 0] for r in ctx.of(m.group).runs.values()]
+    out = {}
+    for pref in m.prefs:
+        out[pref] = {"ratio": math.nan, "term": math.nan, "entropy": math.nan, "epoch": None}
+        if not runs or any("loss/entropy" not in r for r in runs):
+            continue
+        term = np.mean([(r[f"lambda/{pref}"] * r[f"violation/{pref}"]).to_numpy() for r in runs], 0)
+        entropy = m.entropy_coef * np.mean([r["loss/entropy"].to_numpy() for r in runs], 0)
+        ratio = term / entropy
+        if np.isnan(ratio).all():
+            continue
+        top = int(np.nanargmax(ratio))
+        out[pref] = {"ratio": float(ratio[top]), "term": float(term[top]),
+                     "entropy": float(entropy[top]), "epoch": int(runs[0]["epoch"].iloc[top]),
+                     "lambda": float(np.mean([r[f"lambda/{pref}"].max() for r in runs])),
+                     "at": (top + 1) / len(ratio)}  # fmt: skip
+    return {"entropy_coef": m.entropy_coef, "prefs": out}
+
+
+def measure_aside(m: Aside, ctx: Context) -> dict[str, Any]:
+    """Comparisons on another env, each side named with its env; pending on their own."""
+    groups = list(dict.fromkeys(g for row in m.rows for g in (row.x, row.y) if g is not None))
+    short = pending([ctx.of(g) for g in groups])
+    if short:
+        return {"pending": short, "rows": []}
+
+    def named(row: Compare) -> Compare:
+        y = f"{ctx.of(row.y).variant.label}, {row.y.env}" if row.y else ""
+        x = f"{ctx.of(row.x).variant.label}, {row.x.env}"
+        return dataclasses.replace(row, x_name=row.x_name or x, y_name=row.y_name or y)
+
+    return {"pending": [], "rows": [measure_compare(named(row), ctx) for row in m.rows]}
+
+
+@functools.cache
+def _entropy_bound(overrides: tuple[str, ...]) -> tuple[float, int] | None:
+    """Compose the config as mpac.train would (a tenth of a second; once per report)."""
+    from mpac.config import compose_config  # Hydra: only where a bound is asked for
+
+    return entropy_bound(compose_config([*overrides, "run_dir=report-check"]))
+
+
+def measure_entropy_bound(m: EntropyBound, ctx: Context) -> dict[str, Any]:
+    """Per env of the artefact: the entropy threshold against log |A| of the env's actions."""
+    sweep = ctx.plan.sweeps[m.artefact]
+    scale, variant, envs = sweep.reproduce_at, sweep.variant(m.variant), {}
+    for env in sweep.envs:
+        demos = PLACEHOLDER_DEMOS if variant.needs_demos else None
+        cell = Cell(env, variant, sweep.seeds[scale][0])
+        overrides = train_overrides(cell, scale, ctx.plan.budget(env, scale), demos)
+        found = _entropy_bound(tuple(overrides))
+        if found is not None:
+            threshold, actions = found
+            bound = math.log(actions)
+            envs[env] = {"threshold": threshold, "actions": actions, "bound": bound,
+                         "binds": threshold < bound}  # fmt: skip
+    return {"envs": envs, "unbound": [e for e, b in envs.items() if not b["binds"]]}
+
+
+def measure_largest_lambda(m: LargestLambda, ctx: Context) -> dict[str, Any]:
+    groups = [ctx.of(g) for g in m.groups]
+    peaks = [float(r.metrics[f"lambda/{m.pref}"].max()) for g in groups for r in g.runs.values()]
+    return {"value": max(peaks, default=math.nan), "left_zero": sum(p > 0 for p in peaks),
+            "runs": len(peaks), "labels": [g.variant.label for g in groups]}  # fmt: skip
+
+
+def expert_summary(results: Path, env: str, scale: str) -> dict | None:
+    run = load_run(results / scale / "experts" / env, seed=0)
+    return run.summary if run else None
+
+
+def measure_expert(m: ExpertBeside, ctx: Context) -> dict[str, Any] | None:
+    s = expert_summary(ctx.results, m.env, ctx.scale(m.artefact))
+    if s is None:
+        return None
+    against = iqm_ci(ctx.of(m.group).final_scores()).mean
+    return {"score": float(s["final_score"]), "std": float(s["final_score_std"]),
+            "episodes": s["budget"]["eval_episodes"], "against": against,
+            "better": s["final_score"] > against}  # fmt: skip
+
+
+def budget_share(plan: Plan, artefact: str) -> dict[str, Any]:
+    """An artefact's training steps at its reproduction scale, as a share of the paper's."""
+    sweep = plan.sweeps[artefact]
+    mine, theirs = sweep.budgets[sweep.reproduce_at], sweep.budgets["paper"]
+    steps = mine["epochs"] * mine["steps_per_epoch"]
+    share = steps / (theirs["epochs"] * theirs["steps_per_epoch"])
+    return {"share": share, "scale": sweep.reproduce_at}
+
+
+def measure_published(m: PublishedTally, ctx: Context) -> dict[str, Any]:
+    rows = []
+    for _, row in ctx.published.iterrows():
+        a2c, ppo = row["mpac_paper_a2c"], row["mpac_paper_ppo"]
+        best, best_by = (a2c, "A2C") if float(a2c) >= float(ppo) else (ppo, "PPO")
+        rows.append({"game": row["game"], "mpac": str(row["mpac_paper_mpac"]), "best": str(best),
+                     "best_by": best_by,
+                     "rel": float(row["mpac_paper_mpac"]) / float(best) - 1})  # fmt: skip
+    higher = sum(r["rel"] > 0 for r in rows)
+    lower = [r for r in rows if r["rel"] <= 0]
+    closest = max(lower, key=lambda r: r["rel"]) if lower else None
+    tie = (f"{closest['game']} ({closest['mpac']} against {closest['best_by']}'s "
+           f"{closest['best']})" if closest else "none")  # fmt: skip
+    return {"rows": rows, "higher": higher, "lower": len(rows) - higher, "tie": tie}
+
+
+MEASURES: dict[type, Callable[[Any, Context], Any]] = {
+    Compare: measure_compare,
+    Compares: lambda m, ctx: [measure_compare(row, ctx) for row in m.rows],
+    EachEnv: lambda m, ctx: [measure_compare(each_env(m, e), ctx)
+                             for e in ctx.plan.sweeps[m.artefact].envs],  # fmt: skip
+    Constraints: measure_constraints,
+    LambdaGaps: measure_lambda_gaps,
+    LambdaWeight: measure_lambda_weight,
+    Aside: measure_aside,
+    EntropyBound: measure_entropy_bound,
+    LargestLambda: measure_largest_lambda,
+    ExpertBeside: measure_expert,
+    PublishedTally: measure_published,
+}
+
+
+def groups_read(m: Any, ctx: Context) -> list[Group]:
+    """The groups a measure reads that make its claim pending (an Aside waits on its own)."""
+    if isinstance(m, Compare):
+        return [m.x] + ([m.y] if m.y else [])
+    if isinstance(m, Compares):
+        return [g for row in m.rows for g in groups_read(row, ctx)]
+    if isinstance(m, EachEnv):
+        envs = ctx.plan.sweeps[m.artefact].envs
+        return [g for env in envs for g in groups_read(each_env(m, env), ctx)]
+    if isinstance(m, Constraints | LargestLambda):
+        return list(m.groups)
+    if isinstance(m, LambdaGaps | ExpertBeside | LambdaWeight):
+        return [m.group]
+    return []
+
+
+# --- checks: rows in a state of the scale -------------------------------------------------------
+
+
+def est(e: Estimate) -> dict[str, Any]:
+    return {"mean": e.mean, "low": e.low, "high": e.high, "n": e.n}
+
+
+def row(label: str, state: str, reason: str, effect: Estimate | None = None, **more: Any) -> dict:
+    """One checked statement: what it is about, its state, why in a word, its effect and
+    ``norm`` (the effect on a scale shared by every row of the summary figure)."""
+    out = {"label": label, "state": state, "reason": reason, **more}
+    if effect is not None:
+        out["effect"] = est(effect)
+    return out
+
+
+def normalised(e: Estimate, unit: float, margin: float | None = None) -> dict[str, Any] | None:
+    if not unit or math.isnan(unit) or not e.has_interval:
+        return None
+    return {"mean": e.mean / unit, "low": e.low / unit, "high": e.high / unit,
+            "margin": None if margin is None else margin / unit}  # fmt: skip
+
+
+def acted(weight: dict[str, Any] | None) -> bool:
+    """Some preference's lambda * d reached MIN_WEIGHT of the entropy term in some epoch."""
+    return weight is None or any(w["ratio"] >= MIN_WEIGHT for w in weight["prefs"].values())
+
+
+def compared_row(c: Compared, weight: dict[str, Any] | None = None) -> dict[str, Any]:
+    """A superiority test as a row: paired where the groups share seeds."""
+    label, pr = f"{c.comparison.x} vs {c.comparison.y}", c.paired
+    if pr is None:  # unpaired: rliable's P(X > Y) decides
+        state = {BETTER: REPRODUCED, WORSE: CONTRADICTED}.get(c.relation, INCONCLUSIVE)
+        return row(label, state, c.relation, c.comparison.poi, score=c.comparison.score,
+                   test="P(X > Y)", relation=c.relation)  # fmt: skip
+    unit = pr.margin / MARGIN_SHARE if pr.margin else math.nan
+    common = {"score": c.comparison.score, "test": "median paired difference", "p": pr.p,
+              "relation": c.relation, "same": pr.same, "margin": pr.margin,
+              "norm": normalised(pr.diff, unit, pr.margin),
+              "weak": c.relation in (BETTER, WORSE) and pr.p > 0.05}  # fmt: skip
+    if c.relation == IDENTICAL:
+        return row(label, INCONCLUSIVE, "identical curves: the preference never acted",
+                   pr.diff, **common)  # fmt: skip
+    if not acted(weight):
+        return row(label, INCONCLUSIVE, "the preference never acted", pr.diff, **common)
+    if c.relation == BETTER:
+        return row(label, REPRODUCED, "better", pr.diff, **common)
+    if c.relation == WORSE:
+        return row(label, CONTRADICTED, "worse", pr.diff, **common)
+    if pr.diff.has_interval and pr.diff.high < pr.margin:
+        return row(label, CONTRADICTED, "no gain as large as the margin", pr.diff, **common)
+    return row(label, INCONCLUSIVE, "interval too wide to rule a gain out", pr.diff, **common)
+
+
+def check_faster(c: Faster, facts: dict, ctx: Context) -> list[dict]:
+    weights = c.acted or ("",) * len(c.facts)
+    out = []
+    for key, weight in zip(c.facts, weights, strict=True):
+        found = facts[key]
+        rows = found["rows"] if isinstance(found, dict) else [found]  # an Aside holds a list
+        out += [compared_row(r, facts[weight] if weight else None) for r in rows]
+    return out
+
+
+def check_not_worse(c: NotWorse, facts: dict, ctx: Context) -> list[dict]:
+    out = []
+    for found in facts[c.fact]:
+        pr, label = found.paired, f"{found.comparison.x} vs {found.comparison.y}"
+        if pr is None or found.relation == IDENTICAL:
+            reason = "identical curves" if pr is not None else "unpaired"
+            out.append(row(label, INCONCLUSIVE, reason, pr.diff if pr else None))
+            continue
+        state, reason = (REPRODUCED, "within the margin") if pr.non_inferior else (
+            (CONTRADICTED, "worse by more than the margin") if pr.diff.high < -pr.margin
+            else (INCONCLUSIVE, "interval too wide"))  # fmt: skip
+        unit = pr.margin / MARGIN_SHARE
+        out.append(row(label, state, reason, pr.diff, p=pr.p, margin=pr.margin,
+                       score=found.comparison.score, test="median paired difference",
+                       norm=normalised(pr.diff, unit, -pr.margin)))  # fmt: skip
+    return out
+
+
+def under_control(r: dict[str, Any]) -> bool:
+    """The constraint settled within threshold and is met at the end, in a majority of runs."""
+    return 2 * r["settled_runs"] > r["n"] and 2 * r["met"] > r["n"]
+
+
+def constraint_row(r: dict[str, Any], tolerance: float) -> dict[str, Any]:
+    label, v = f"{r['group']}: {r['preference']}", r["final_value"]
+    limit = r["threshold"] * (1 + tolerance)
+    transient = {"within_share": r["within_share"], "settled": r["settled"],
+                 "settled_runs": r["settled_runs"], "met": r["met"], "n": r["n"],
+                 "threshold": r["threshold"], "same_as": r["same_as"]}  # fmt: skip
+    norm = normalised(Estimate(limit - v.mean, limit - v.high, limit - v.low, v.n), r["threshold"])
+    if under_control(r):
+        return row(label, REPRODUCED, "settles and is met at the end", v, norm=norm, **transient)
+    if v.has_interval and v.low > limit:
+        return row(label, CONTRADICTED, "violated at the end", v, norm=norm, **transient)
+    return row(label, INCONCLUSIVE, "not settled in most runs", v, norm=norm, **transient)
+
+
+def check_respected(c: Respected, facts: dict, ctx: Context) -> list[dict]:
+    found = facts[c.fact]
+    return [constraint_row(r, found["tolerance"]) for r in found["rows"] if not r["same_as"]]
+
+
+def check_under_control(c: UnderControl, facts: dict, ctx: Context) -> list[dict]:
+    found = facts[c.fact]
+    return [constraint_row(r, found["tolerance"]) for r in found["rows"]
+            if r["preference"] in c.prefs]  # fmt: skip
+
+
+def check_follows(c: Follows, facts: dict, ctx: Context) -> list[dict]:
+    distinct = [r for r in facts[c.fact]["rows"] if not r["same_as"]]
+    rows = [r for r in distinct if r["engaged"]]
+    hits, total = sum(r["agree"] for r in rows), sum(r["total"] for r in rows)
+    idle = [f"{r['group']}: {r['preference']}" for r in distinct if not r["engaged"]]
+    counted = [r for r in rows if r["total"]]
+    low = min(counted, key=lambda r: r["agree"] / r["total"], default=None)
+    lowest = None if low is None else {"cell": f"{low['group']}: {low['preference']}",
+                                       "agree": low["agree"], "total": low["total"]}  # fmt: skip
+    if not rows:
+        return [row("every multiplier", INCONCLUSIVE, "no multiplier engaged", idle=idle)]
+    share = hits / max(total, 1)
+    state = REPRODUCED if share >= MIN_SHARE else CONTRADICTED
+    return [row("the multipliers that engaged", state, f"{share:.1%} of epochs in play",
+                hits=hits, total=total, share=share, idle=idle, lowest=lowest)]  # fmt: skip
+
+
+def check_early_gain(c: EarlyGain, facts: dict, ctx: Context) -> list[dict]:
+    early, late = facts[c.early], facts[c.late]
+    first = compared_row(early)
+    if early.paired is not None and late.paired is not None:
+        g_early, g_late = early.paired.diff.mean, late.paired.diff.mean
+    else:  # unpaired: the IQM gaps
+        g_early = early.comparison.x_iqm.mean - early.comparison.y_iqm.mean
+        g_late = late.comparison.x_iqm.mean - late.comparison.y_iqm.mean
+    if first["state"] == REPRODUCED and not g_early > g_late:
+        first.update(state=CONTRADICTED, reason="the gain early is not larger than late")
+    return [first | {"gap_early": g_early, "gap_late": g_late}]
+
+
+def lambda_name(pref: str) -> str:
+    return {"gail": "lambda_GAIL", "reference": "lambda_reference"}.get(pref, f"lambda_{pref}")
+
+
+def interval_row(label: str, e: Estimate, unit: float | None, why: tuple[str, str, str]) -> dict:
+    """Above 0 reproduces, below 0 contradicts, an interval that holds 0 is inconclusive."""
+    norm = normalised(e, unit) if unit else None
+    if e.has_interval and e.low > 0:
+        return row(label, REPRODUCED, why[0], e, norm=norm)
+    if e.has_interval and e.high < 0:
+        return row(label, CONTRADICTED, why[1], e, norm=norm)
+    return row(label, INCONCLUSIVE, why[2], e, norm=norm)
+
+
+def check_ends_above(c: EndsAbove, facts: dict, ctx: Context) -> list[dict]:
+    g = facts[c.fact]
+    label = f"{lambda_name(g['a'])} - {lambda_name(g['b'])}, last 10%"
+    unit = abs(g.get("b_end") or 0) or None
+    return [interval_row(label, g["late"], unit, ("ends above", "ends below", "interval holds 0"))]
+
+
+def check_climbs(c: Climbs, facts: dict, ctx: Context) -> list[dict]:
+    g = facts[c.fact]
+    label = f"{lambda_name(g['a'])}, last 10% - first 10%"
+    unit = abs(g.get("peak") or 0) or None
+    return [interval_row(label, g["a_rise"], unit, ("climbs", "falls", "interval holds 0"))]
+
+
+def check_used_early(c: UsedEarly, facts: dict, ctx: Context) -> list[dict]:
+    g, w = facts[c.fact], facts[c.weight]["prefs"][facts[c.fact]["b"]]
+    label = f"{lambda_name(g['b'])} - {lambda_name(g['a'])}, first 10%"
+    gap = g["early"]
+    above = Estimate(-gap.mean, -gap.high, -gap.low, gap.n)  # b above a: -(a - b)
+    found = interval_row(label, above, None, ("above", "below", "interval holds 0"))
+    found |= {"peak_epoch": w["epoch"], "peak_at": w.get("at"), "peak_ratio": w["ratio"]}
+    if found["state"] == REPRODUCED and not (w.get("at") or 1) <= EARLY:
+        found.update(state=CONTRADICTED, reason="its weight peaks later")
+    return [found]
+
+
+def check_used_throughout(c: UsedThroughout, facts: dict, ctx: Context) -> list[dict]:
+    rows = [r for r in facts[c.fact]["rows"] if r["preference"] == c.pref]
+    share = rows[0]["active_share"] if rows else math.nan
+    label = f"{lambda_name(c.pref)} above 0"
+    if share >= MIN_SHARE:
+        return [row(label, REPRODUCED, "throughout", share=share)]
+    if facts[c.weight]["prefs"][c.pref]["ratio"] < MIN_WEIGHT:
+        return [row(label, INCONCLUSIVE, "the preference never acted", share=share)]
+    return [row(label, CONTRADICTED, "not throughout", share=share)]
+
+
+def check_controls(c: Controls, facts: dict, ctx: Context) -> list[dict]:
+    w = facts[c.weight]["prefs"][c.pref]
+    found = facts[c.constraints]
+    rows = [r for r in found["rows"] if r["preference"] == c.pref]
+    label = f"{lambda_name(c.pref)}: lambda * d / entropy term, and its constraint"
+    more = {"ratio": w["ratio"], "epoch": w["epoch"], "term": w["term"], "entropy": w["entropy"],
+            "settles": bool(rows) and all(map(under_control, rows))}  # fmt: skip
+    if not w["ratio"] >= MIN_WEIGHT:
+        return [row(label, INCONCLUSIVE, "the preference never acted", **more)]
+    state = REPRODUCED if more["settles"] else CONTRADICTED
+    return [row(label, state, "controls" if more["settles"] else "does not settle", **more)]
+
+
+def check_stays_zero(c: StaysZero, facts: dict, ctx: Context) -> list[dict]:
+    found = facts[c.fact]
+    state = REPRODUCED if found["value"] == 0.0 else CONTRADICTED
+    return [row(f"largest lambda in {found['runs']} runs", state,
+                "never left 0" if state == REPRODUCED else f"left 0 in {found['left_zero']} runs",
+                largest=found["value"], left_zero=found["left_zero"])]  # fmt: skip
+
+
+def check_at_scale(c: AtScale, facts: dict, ctx: Context) -> list[dict]:
+    scale = ctx.scale(c.artefact)
+    state = REPRODUCED if scale == c.scale else NOT_TESTED
+    return [row(f"{c.artefact} at the paper's budget", state, f"{scale} scale", scale=scale)]
+
+
+def ale_outcome(against_a2c: Compared | Comparison, mpac_mean: Estimate, ppo: float) -> str:
+    """M-PAC on one game against our A2C (rerun, compared paired) and PPO (quoted, against the
+    interval of M-PAC's mean): it beats them when better than both, loses when worse than
+    either, and ties otherwise."""
+    if against_a2c.relation == WORSE or mpac_mean.high < ppo:
+        return "loses"
+    if against_a2c.relation == BETTER and mpac_mean.low > ppo:
+        return "beats"
+    return "ties"
+
+
+def check_ale_tally(c: AleTally, facts: dict, ctx: Context) -> list[dict]:
+    outcomes = []
+    for env, found in zip(ctx.plan.sweeps[c.artefact].envs, facts[c.fact], strict=True):
+        mpac_mean = bootstrap_ci(ctx.of(Group(c.artefact, c.variant, env)).final_scores())
+        ppo = float(ctx.published.loc[env, "mpac_paper_ppo"])
+        outcomes.append(ale_outcome(found, mpac_mean, ppo))
+    expected = dict(c.expected)
+    tally = {o: outcomes.count(o) for o in expected}
+    state = REPRODUCED if tally == expected else CONTRADICTED
+    reason = "as the paper" if state == REPRODUCED else "not as the paper"
+    return [row("games beaten, tied, lost", state, reason, found=tally, expected=expected,
+                games=outcomes)]  # fmt: skip
+
+
+CHECKS: dict[type, Callable[[Any, dict, Context], list[dict]]] = {
+    Faster: check_faster, NotWorse: check_not_worse, Respected: check_respected,
+    Follows: check_follows, EarlyGain: check_early_gain, EndsAbove: check_ends_above,
+    Climbs: check_climbs, UsedEarly: check_used_early, UsedThroughout: check_used_throughout,
+    Controls: check_controls, UnderControl: check_under_control, StaysZero: check_stays_zero,
+    AtScale: check_at_scale, AleTally: check_ale_tally,
+}  # fmt: skip
+
+
+# --- a claim ------------------------------------------------------------------------------------
+
+
+def combine(states: list[str]) -> str:
+    """Every state reproduced: reproduced; some: partly; else contradicted if any is, else
+    inconclusive (not tested when nothing was)."""
+    tested = [s for s in states if s != NOT_TESTED]
+    if not tested:
+        return NOT_TESTED
+    if all(s == REPRODUCED for s in tested):
+        return REPRODUCED
+    if any(s in (REPRODUCED, PARTLY) for s in tested):
+        return PARTLY
+    return CONTRADICTED if CONTRADICTED in tested else INCONCLUSIVE
+
+
+def pending(groups: list[RunSet]) -> list[dict[str, Any]]:
+    """The groups with fewer than MIN_SEEDS finished runs."""
+    return [{"env": g.env, "variant": g.variant.id, "n": g.n, "seeds": len(g.seeds)}
+            for g in groups if g.n < MIN_SEEDS]  # fmt: skip
+
+
+def judge(check: Any, facts: dict, ctx: Context) -> dict[str, Any]:
+    rows = CHECKS[type(check)](check, facts, ctx)
+    state = combine([r["state"] for r in rows])
+    return {"kind": type(check).__name__, "state": state, "rows": rows}
+
+
+def confidence(share: float, seeds: int, lowered: int) -> str:
+    """High at the paper's budget on 10 seeds, medium on 5, low below the paper's budget; a
+    level lower for each reason given (``lowered``)."""
+    base = 2 if share >= 1 and seeds >= 10 else 1 if share >= 1 else 0
+    return LEVELS[max(0, base - lowered)]
+
+
+def compute(claim: Claim, ctx: Context) -> ClaimResult:
+    """Measure what the claim reads, then decide: pending, a failed gate, or its parts."""
+    facts = {k: MEASURES[type(m)](m, ctx) for k, m in claim.facts.items()}
+    result = ClaimResult(claim.number, claim.title, PENDING, facts)
+    read = list(dict.fromkeys(g for m in claim.facts.values() for g in groups_read(m, ctx)))
+    result.pending = pending([ctx.of(g) for g in read])
+    if result.pending:
+        return result
+    for i, gate in enumerate(claim.gates):
+        if judge(gate, facts, ctx)["state"] != REPRODUCED:
+            result.verdict, result.gate = NOT_TESTED, i
+            return result
+    for part in claim.parts:
+        checks = [judge(c, facts, ctx) for c in part.checks]
+        result.parts.append({"quote": part.quote, "where": part.where, "test": part.test,
+                             "ours": part.ours, "checks": checks,
+                             "state": combine([c["state"] for c in checks])})  # fmt: skip
+    result.verdict = combine([p["state"] for p in result.parts if not p["ours"]])
+    mark_repeats(result)
+    result.caveats = [judge(c, facts, ctx) for c in claim.caveats]
+    return result
+
+
+def mark_repeats(result: ClaimResult) -> None:
+    """A comparison whose numbers are an earlier row's (arms identical seed for seed) names that
+    row instead of repeating them."""
+    seen: dict[tuple, str] = {}
+    for r in (r for p in result.parts for c in p["checks"] for r in c["rows"] if "test" in r):
+        key = (r.get("score"), *r["effect"].values())
+        first = seen.setdefault(key, r["label"])
+        if first != r["label"]:
+            r["repeats"] = first
+
+
+def deciding_rows(result: ClaimResult) -> list[dict[str, Any]]:
+    return [r for p in result.parts if not p["ours"] for c in p["checks"] for r in c["rows"]]
+
+
+def finish(result: ClaimResult, claim: Claim, ctx: Context) -> ClaimResult:
+    """The confidence of a decided verdict, from the budget, the seeds and the caveats."""
+    if result.verdict in (PENDING, NOT_TESTED):
+        return result
+    share = budget_share(ctx.plan, claim.artefact)["share"]
+    seeds = min((g.n for m in claim.facts.values() for g in map(ctx.of, groups_read(m, ctx))),
+                default=0)  # fmt: skip
+    failing = sum(c["state"] != REPRODUCED for c in result.caveats)
+    weak = any(r.get("weak") for r in deciding_rows(result))
+    result.confidence = confidence(share, seeds, failing + weak)
+    return result
+
+
+def compute_all(ctx: Context) -> list[ClaimResult]:
+    return [finish(compute(claim, ctx), claim, ctx) for claim in CLAIMS]
+
+
+def headline(result: ClaimResult) -> list[dict[str, Any]]:
+    """The rows the first screen shows: the first that holds and the first that does not."""
+    rows = [r for r in deciding_rows(result) if "effect" in r]
+    held = [r for r in rows if r["state"] == REPRODUCED and "test" in r][:1]  # a comparison
+    failed = [r for r in rows if r["state"] != REPRODUCED][:1]
+    return held + failed
+
+
+def to_json(value: Any) -> Any:
+    """A result as JSON: dataclasses as objects (a comparison with its relation), NaN as null."""
+    if isinstance(value, Compared):
+        pr = value.paired
+        paired_json = None if pr is None else to_json(pr) | {
+            "relation": pr.relation, "identical": pr.identical, "non_inferior": pr.non_inferior}
+        return {**to_json(value.comparison), "n": list(value.n), "paired": paired_json,
+                "primary_relation": value.relation}  # fmt: skip
+    if isinstance(value, Comparison):
+        fields = {f.name: to_json(getattr(value, f.name)) for f in dataclasses.fields(value)}
+        return fields | {"relation": value.relation}
+    if dataclasses.is_dataclass(value) and not isinstance(value, type):
+        return {f.name: to_json(getattr(value, f.name)) for f in dataclasses.fields(value)}
+    if isinstance(value, dict):
+        return {str(k): to_json(v) for k, v in value.items()}
+    if isinstance(value, list | tuple):
+        return [to_json(v) for v in value]
+    if isinstance(value, float) and math.isnan(value):
+        return None
+    if isinstance(value, np.generic):
+        return to_json(value.item())
+    return value
+
+
+def claims_json(results: list[ClaimResult], ctx: Context) -> list[dict[str, Any]]:
+    """What ``claims.json`` holds: each result, with what the first screen states beside it."""
+    out = []
+    for result, claim in zip(results, CLAIMS, strict=True):
+        groups = [ctx.of(g) for m in claim.facts.values() for g in groups_read(m, ctx)]
+        sweep = ctx.plan.sweeps[claim.artefact]
+        out.append(to_json(result) | {
+            "tested": claim.tested, "figures": list(claim.figures), "env": ", ".join(sweep.envs)
+            if len(sweep.envs) < 3 else f"{len(sweep.envs)} Atari games",
+            "budget": budget_share(ctx.plan, claim.artefact),
+            "seeds": min((g.n for g in groups), default=0), "headline": to_json(headline(result)),
+            "rule_change": claim.rule_change})  # fmt: skip
+    return out
+
+
+def peer_checks(ctx: Context) -> list[dict[str, Any]]:
+    """Our A2C against SB3's per peer sweep: each score per env (two implementations: other
+    initial weights, so unpaired), and whether each learned (final against step 0, paired)."""
+    from mpac.plan.cost import env_info
+    from mpac.plan.sweeps import describe_budget
+    from mpac.report.stats import false_positive_rate
+
+    out = []
+    for artefact in (a for a in ("peer_pendulum", "peer_atari") if a in ctx.plan.sweeps):
+        sweep, envs = ctx.plan.sweeps[artefact], []
+        for env in sweep.envs:
+            ours, peer = (ctx.of(Group(artefact, v, env)) for v in ("a2c", "sb3-a2c"))
+            short = pending([ours, peer])
+            if short:  # as a claim does: no comparison on fewer than MIN_SEEDS seeds a side
+                envs.append({"env": env, "pending": short})
+                continue
+            against = [compared_row(Compared(compare(ours, peer, score, f"ours, {env}",
+                                                     f"SB3, {env}"), (ours.n, peer.n)))
+                       | {"x_iqm": est(compare(ours, peer, score).x_iqm),
+                          "y_iqm": est(compare(ours, peer, score).y_iqm)}
+                       for score in (final_score, area("last10"), area("all"))]  # fmt: skip
+            learned_rows = [compared_row(Compared(learned(g, who), (g.n, g.n), paired_learned(g)))
+                            | {"who": who, "floor": 2 / 2**g.n}
+                            for g, who in ((ours, "ours"), (peer, "SB3"))]  # fmt: skip
+            envs.append({"env": env, "pending": [], "against": against, "learned": learned_rows,
+                         "precision": [g.config_value("precision") for g in (ours, peer)],
+                         "error_rate": false_positive_rate("poi", min(ours.n, peer.n)),
+                         "n": min(ours.n, peer.n)})  # fmt: skip
+        # the runs' own count, else the env config's (the budget is said before runs land)
+        counts = (ctx.of(Group(artefact, "a2c", e)).num_envs() for e in sweep.envs)
+        num_envs = next((n for n in counts if n), env_info(sweep.envs[0])[1])
+        out.append({"artefact": artefact, "title": sweep.title, "scale": sweep.reproduce_at,
+                    "budget": describe_budget(sweep.budgets[sweep.reproduce_at], num_envs),
+                    "envs": envs})  # fmt: skip
+    return out
