@@ -84,7 +84,7 @@ def make_artefact(
     seeds = sweep.seeds[at] if seeds is None else seeds
     if sweep.kind == "robustness":  # the claims under each reading, beside the baselines' runs
         return make_study(out, results, sweeps, scale, seeds), []
-    runsets = load_groups(plan, [name], results, at, seeds)[0][name]
+    runsets = load_groups(plan, [name], results, at, seeds)[name]
     notes = left_out_notes(list(runsets.values()))
     if require_all and notes:
         raise SweepError(f"{artefact}: runs left out: " + "; ".join(notes))

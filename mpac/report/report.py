@@ -80,7 +80,7 @@ def provenance(ctx: Context) -> dict[str, Any]:
                if (s := expert_summary(ctx.results, p.parent.name, p.parents[2].name))]  # fmt: skip
     return {"inventory": inventory, "versions": versions, "resumed": resumed,
             "largest": {k: {"value": v, "where": w} for k, (v, w) in sorted(largest.items())},
-            "experts": experts, "numerics": ctx.numerics, "runs": len(runs)}  # fmt: skip
+            "experts": experts, "runs": len(runs)}  # fmt: skip
 
 
 def history(after: list[dict[str, Any]]) -> dict[str, Any] | None:

@@ -1,19 +1,13 @@
 """Finished runs of a cell group, read from ``results/<scale>/runs/<env>/<variant>/seed<s>/``.
 
-A run counts only when its ``summary.json`` and ``metrics.csv`` are both there (``mpac.train``
-writes the summary last), and only when it was made at the scale and budget the sweep asks for.
-Anything else is listed as missing or stale, so that a table shows fewer seeds rather than
-quietly averaging over fewer, or over runs of another budget.
-
-The seeds of a group must also be runs of one config and of one numerics version
-(``summary.json``'s ``numerics_version``, :mod:`mpac.numerics`): the most common one is kept,
-the others are listed as left out. A run without a numerics version (made before it was
-recorded) counts as another version only beside runs that have one; a group made entirely of
-such runs is still read, so that a report builds from a cache that predates the version.
-
-A report or table compares groups with each other, so it reads one numerics version across
-all of them (:func:`choose_numerics`, passed to :func:`collect` as ``numerics``): otherwise a
-group of rerun runs would be compared, seed by seed, with a group of old ones.
+Every run folder is read by :func:`load_run` alone. A run counts only when its ``summary.json``
+and ``metrics.csv`` are both there (``mpac.train`` writes the summary last), while its files are
+whole and belong together (:func:`mpac.runcheck.run_problem`: a damaged run is named on stderr
+and left out), and only when it was made at the scale and budget the sweep asks for; where the
+caller says what each run is expected to be (:class:`mpac.plan.current.Expected`), only while
+its identity marker is that identity. Anything else is listed as missing or stale, so that a
+table shows fewer seeds rather than quietly averaging over fewer. The seeds of a group must also
+be runs of one config: the most common one is kept, the others are listed as left out.
 """
 
 from __future__ import annotations
@@ -21,7 +15,7 @@ from __future__ import annotations
 import json
 import sys
 from collections import Counter
-from collections.abc import Iterable
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -30,9 +24,10 @@ import pandas as pd
 from omegaconf import OmegaConf
 
 from mpac.config import config_hash
-from mpac.numerics import numerics_version
+from mpac.identity import causes
 from mpac.plan.layout import run_dir
-from mpac.plan.sweeps import Plan, Variant
+from mpac.plan.sweeps import Cell, Plan, Variant
+from mpac.runcheck import markers, read_marker, run_problem
 
 
 @dataclass
@@ -98,11 +93,6 @@ class RunSet:
         return None if value is None else int(value)
 
 
-def damaged(run_dir: Path) -> str | None:
-    """Why a run's files are damaged or do not belong together (None when whole)."""
-    return None
-
-
 def load_run(run_dir: str | Path, seed: int) -> Run | None:
     """The one place the report reads a run folder: None unless ``summary.json`` and
     ``metrics.csv`` are both there (``mpac.train`` writes the summary last) and the run is
@@ -111,9 +101,9 @@ def load_run(run_dir: str | Path, seed: int) -> Run | None:
     summary_path, metrics_path = run_dir / "summary.json", run_dir / "metrics.csv"
     if not (summary_path.exists() and metrics_path.exists()):
         return None
-    problem = damaged(run_dir)
+    problem = run_problem(run_dir)
     if problem:
-        print(f"mpac.report: warning: left out {run_dir}: {problem}", file=sys.stderr)
+        print(f"mpac.report: warning: left out {problem}", file=sys.stderr)
         return None
     config_path = run_dir / "config.yaml"
     config = OmegaConf.to_container(OmegaConf.load(config_path)) if config_path.exists() else None
@@ -149,17 +139,17 @@ def variant_hash(run: Run) -> str | None:
     return config_hash(OmegaConf.create(run.config), ignore_seed=True)
 
 
-def choose_numerics(runs: Iterable[Run], current: str | None = None) -> str | None:
-    """The one numerics version a report reads: ``current`` (the code's own) where a run has
-    it, else the most common one recorded (ties to the larger string, so the choice does not
-    depend on the order of the runs). None where no run records one: a cache from before the
-    version, read as it is."""
-    counts = Counter(v for r in runs if (v := r.summary.get("numerics_version")) is not None)
-    if not counts:
+OTHER_CODE = "other code"  # the stale reason of a run whose identity is not the expected one
+
+
+def identity_problem(run: Run, expected: dict) -> str | None:
+    """Why a run is not of its expected identity (its marker is another), or None."""
+    found = markers(run.path)
+    if not found:
+        return None  # a hand-made cache without markers is read as it is
+    if found[-1].name.startswith(f"identity-{expected['identity']}"):
         return None
-    if current in counts:
-        return current
-    return max(counts, key=lambda v: (counts[v], v))
+    return f"{OTHER_CODE}: {'; '.join(causes(read_marker(found[-1]), expected))}"
 
 
 def collect(
@@ -168,29 +158,23 @@ def collect(
     scale: str,
     variant: Variant,
     budget: dict[str, int],
-    numerics: str | None = None,
+    expected: Callable[[int], dict] | None = None,
 ) -> RunSet:
     """The finished runs of ``(env, variant)`` among ``loaded`` (seed -> run or None); the
-    others are missing or stale. With ``numerics``, runs of any other numerics version (or
-    none) are stale."""
+    others are missing or stale (another env, scale or budget, and with ``expected``, seed ->
+    its expected identity's manifest, another identity)."""
     runset = RunSet(env, variant, tuple(loaded))
     for seed, run in loaded.items():
         if run is None:
             continue
         reason = stale_reason(run, env, scale, budget, variant)
-        version = run.summary.get("numerics_version")
-        if reason is None and numerics is not None and version != numerics:
-            made = "no numerics version" if version is None else f"numerics version {version}"
-            reason = f"{made}, not the report's {numerics}"
+        if reason is None and expected is not None:
+            reason = identity_problem(run, expected(seed))
         if reason is None:
             runset.runs[seed] = run
         else:
             runset.stale[seed] = reason
-    # The seeds of a cell must be runs of one numerics version and one config: keep the most
-    # common of each, list the rest.
-    versions = {seed: run.summary.get("numerics_version") for seed, run in runset.runs.items()}
-    if any(v is not None for v in versions.values()):
-        _keep_one(runset, versions, "numerics version", unknown="no numerics version")
+    # The seeds of a cell must be runs of one config: keep the most common, list the rest.
     _keep_one(runset, {seed: variant_hash(run) for seed, run in runset.runs.items()}, "config")
     return runset
 
@@ -201,31 +185,23 @@ def load_groups(
     results: str | Path,
     scale: str,
     seeds: tuple[int, ...] | None = None,
-) -> tuple[dict[str, dict[tuple[str, str], RunSet]], str | None]:
-    """Each artefact's groups at ``scale`` (by default its ``reproduce_at``) and the one
-    numerics version read across all of them, so that no group of rerun runs is compared,
-    seed by seed, with a group of old ones."""
-    loaded, where = {}, {}
+) -> dict[str, dict[tuple[str, str], RunSet]]:
+    """Each artefact's groups at ``scale`` (by default its ``reproduce_at``), each run checked
+    against the identity this checkout expects of it."""
+    from mpac.plan.current import Expected
+
+    expected = Expected(plan, str(results))
+    groups: dict[str, dict[tuple[str, str], RunSet]] = {}
     for name in artefacts:
         sweep, at = plan.sweeps[name], plan.scale_of(name, scale)
-        where[name] = at
+        groups[name] = {}
         for env in sweep.envs:
             for v in sweep.variants:
-                for seed in seeds if seeds is not None else sweep.seeds[at]:
-                    key = (name, env, v.id, seed)
-                    loaded[key] = load_run(run_dir(results, at, env, v.id, seed), seed)
-    numerics = choose_numerics((r for r in loaded.values() if r), numerics_version())
-    groups = {}
-    for name in artefacts:
-        sweep, at = plan.sweeps[name], where[name]
-        groups[name] = {
-            (env, v.id): collect({s: r for (a, e, vid, s), r in loaded.items()
-                                  if (a, e, vid) == (name, env, v.id)},
-                                 env, at, v, sweep.budgets[at], numerics)  # fmt: skip
-            for env in sweep.envs
-            for v in sweep.variants
-        }
-    return groups, numerics
+                chosen = seeds if seeds is not None else sweep.seeds[at]
+                loaded = {s: load_run(run_dir(results, at, env, v.id, s), s) for s in chosen}
+                identity = lambda seed, e=env, v=v, at=at: expected.run(at, Cell(e, v, seed))  # noqa: E731
+                groups[name][(env, v.id)] = collect(loaded, env, at, v, sweep.budgets[at], identity)
+    return groups
 
 
 def _keep_one(runset: RunSet, values: dict[int, str | None], what: str, unknown: str = "") -> None:

@@ -101,7 +101,6 @@ class Context:
     runsets: dict[str, dict[tuple[str, str], RunSet]]
     published: Any = None
     at: str = REPRODUCTION
-    numerics: str | None = None
 
     def of(self, g: Group) -> RunSet:
         return self.runsets[g.artefact][(g.env, g.variant)]
@@ -118,9 +117,9 @@ def load_context(
 ) -> Context:
     """Every sweep's runs at ``scale`` (by default each at its ``reproduce_at``)."""
     plan = load_sweeps(sweeps)
-    runsets, numerics = load_groups(plan, list(plan.sweeps), results, scale)
+    runsets = load_groups(plan, list(plan.sweeps), results, scale)
     table = None if published is None else load_published(published)
-    return Context(plan, Path(results), runsets, table, scale, numerics)
+    return Context(plan, Path(results), runsets, table, scale)
 
 
 def score_of(name: str) -> Callable:
