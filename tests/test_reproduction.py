@@ -1,17 +1,18 @@
-"""The reproduction report: rliable's metrics, and verdicts that follow from synthetic runs.
+"""The reproduction report: rliable's metrics, verdicts that follow from synthetic runs, and the
+report as a reader gets it (first screen, quotes, intervals, figures and captions).
 
 The runs are written for every cell of the real sweeps at their ``reproduce_at`` scale, with
-curves chosen so that each claim's answer is known: on Pendulum every M-PAC variant learns faster
-than A2C (seed for seed: one seed's noise is shared by its variants, as its env seeds are),
-removing reference slows early learning and removing GAIL late learning, the GAIL multiplier
-overtakes BC's, multipliers follow projected gradient ascent, constraints are violated only in the
-first 5% of training, and conserve's multiplier stays above 0 throughout; on ALE nothing learns.
+curves chosen so that each answer is known: on Pendulum every M-PAC variant learns faster than
+A2C (seed for seed: one seed's noise is shared by its variants, as its env seeds are), removing
+reference slows early learning, multipliers follow projected gradient ascent, constraints are
+violated only in the first 5% of training; on ALE nothing learns.
 """
 
 from __future__ import annotations
 
-import dataclasses
 import json
+import re
+import shutil
 from pathlib import Path
 
 import numpy as np
@@ -22,44 +23,29 @@ from rliable import metrics
 from scipy import stats as scipy_stats
 
 from mpac.plan.sweeps import load_sweeps
-from mpac.report import claims as claims_data
-from mpac.report import moved, precision, render
-from mpac.report import reproduction as rep
+from mpac.report import verdicts as v
 from mpac.report.claims import (
-    NOT_SUPPORTED,
-    NOT_TESTABLE,
+    CLAIMS,
+    CONTRADICTED,
+    INCONCLUSIVE,
+    NOT_TESTED,
     PENDING,
-    SUPPORTED,
-    ClaimResult,
-    Compared,
-    PartResult,
-)
-from mpac.report.scores import (
-    BETTER,
-    IDENTICAL,
-    NO_DIFFERENCE,
-    WORSE,
-    Comparison,
-    area,
-    compare,
-    learned,
-)
+    REPRODUCED,
+    SCALE,
+)  # fmt: skip
+from mpac.report.report import make_report
 from mpac.report.stats import (
-    Estimate,
     _poi,
-    false_positive_rate,
     iqm,
     iqm_ci,
     poi_ci,
     probability_of_improvement,
-    wilcoxon_p,
-)
+)  # fmt: skip
 
 ROOT = Path(__file__).resolve().parent.parent
 SWEEPS = ROOT / "sweeps"
 PUBLISHED = ROOT / "paper" / "published_table1.csv"
-BEFORE = ROOT / "paper" / "claims_before_rerun.json"  # the verdicts before the rerun (issue 15)
-BENCH = ROOT / "results" / "bench"  # the precision evidence (issue 14)
+REPORT = ROOT / "paper" / "REPRODUCTION.md"
 THRESHOLD = {"entropy": 2.0, "conserve": 0.03, "reference": 1.0, "gail": 0.5}
 
 # -- rliable's metrics and the stratified bootstrap ----------------------------------------------
@@ -118,8 +104,8 @@ def pendulum_curve(variant: str, seed: int, epochs: int, rng: np.random.Generato
 def lambdas(values: np.ndarray, threshold: float, lr: float = 0.5) -> np.ndarray:
     """Projected gradient ascent on the epoch means: the rule M-PAC's multipliers follow."""
     lam, out = 0.0, [0.0]
-    for v in values[1:]:
-        lam = max(0.0, lam + lr * (v - threshold))
+    for value in values[1:]:
+        lam = max(0.0, lam + lr * (value - threshold))
         out.append(lam)
     return np.array(out)
 
@@ -186,627 +172,171 @@ def cache(tmp_path_factory) -> Path:
     return results
 
 
-def claims(results: Path) -> dict[int, ClaimResult]:
-    return {c.number: c for c in rep.compute_all(rep.load_context(results, SWEEPS, PUBLISHED))}
+def computed(results: Path) -> dict[int, object]:
+    return {c.number: c for c in v.compute_all(v.load_context(results, SWEEPS, PUBLISHED))}
 
 
-def part(claim: ClaimResult, text: str) -> PartResult:
-    (found,) = [p for p in claim.parts if p.text == text]
-    return found
+def rows(claim, kind: str | None = None) -> list[dict]:
+    return [r for p in claim.parts for c in p["checks"] if kind in (None, c["kind"])
+            for r in c["rows"]]  # fmt: skip
 
 
 def test_verdicts_follow_the_runs(cache):
-    found = claims(cache)
-    for number in (1, 2, 3, 6):
-        assert found[number].verdict == SUPPORTED, (number, found[number].parts)
-        assert all(p.holds for p in found[number].parts)
-    assert found[4].verdict == NOT_TESTABLE and found[4].gate == 0  # nothing learned
-    assert found[5].verdict == NOT_TESTABLE and found[5].gate == 0  # not at the paper's budget
-    assert sum(c.relation == BETTER for c in found[5].facts["a2c_learned"]) == 0
+    found = computed(cache)
+    assert found[2].verdict == REPRODUCED and found[2].confidence == "high"
+    assert all(r["state"] == REPRODUCED for r in rows(found[2]))
+    assert found[4].verdict == NOT_TESTED and found[4].gate == 0  # nothing learned on ALE
+    assert found[5].verdict == NOT_TESTED and found[5].gate == 0  # not at the paper's budget
     assert found[5].facts["published"]["higher"] == 3  # the paper's own Table 1
-    assert found[5].facts["published"]["lower"] == 4
+    for claim in found.values():
+        assert claim.verdict in SCALE
+        assert all(p["state"] in SCALE for p in claim.parts)
 
 
-def test_parts_carry_the_numbers_behind_them(cache):
-    found = claims(cache)
-    held, moved, reward = found[1].parts
-    # per group and preference, the share of all epochs within threshold: 96 of 100 per run
-    shares = {(r["group"], r["preference"]): r["within_share"] for r in held.values["rows"]}
-    assert shares[("M-PAC (conserve)", "conserve")] == pytest.approx(0.96)
-    assert shares[("M-PAC (all four)", "gail")] == 1.0  # above threshold, within the tolerance
-    assert moved.values["share"] >= claims_data.MIN_SHARE
-    assert "M-PAC (all four) / entropy" in moved.values["idle"]  # never engaged: not counted
-    assert {c.comparison.x for c in reward.values["comparisons"]} >= {"M-PAC (conserve)"}
-    assert all(c.paired.non_inferior for c in reward.values["comparisons"])
-    gaps = found[2].facts["gaps"]
-    assert gaps["late"].low > 0 and gaps["early"].mean <= gaps["late"].mean
-    assert found[3].facts["largest"]["value"] == 0.0
+def test_a_transient_violation_is_reported_beside_not_in_the_verdict(cache):
+    """Constraints violated in the first 5% of training settle and are met at the end: the
+    claim-1 rows hold, with the share of all epochs within shown beside."""
+    respected = rows(computed(cache)[1], "Respected")
+    assert respected and all(r["state"] == REPRODUCED for r in respected)
+    assert min(r["within_share"] for r in respected) < 1  # the transient is there, and shown
 
 
-def test_a_claim_that_the_runs_contradict_is_not_supported(cache, tmp_path):
-    """Make M-PAC (entropy) on Pendulum learn exactly like A2C: claim 3 no longer holds."""
-    import shutil
+def _rewrite(results: Path, variant: str, column: str, values) -> None:
+    for seed_dir in (results / "paper" / "runs" / "pendulum" / variant).iterdir():
+        m = pd.read_csv(seed_dir / "metrics.csv")
+        m[column] = values(m)
+        m.to_csv(seed_dir / "metrics.csv", index=False)
 
+
+def test_a_constraint_violated_at_the_end_contradicts_claim_1(cache, tmp_path):
+    results = tmp_path / "results"
+    shutil.copytree(cache, results)
+    threshold = THRESHOLD["gail"]
+    _rewrite(results, "mpac-all", "violation/gail", lambda m: np.full(len(m), 2 * threshold))
+    claim = computed(results)[1]
+    (gail,) = [r for r in rows(claim, "Respected") if r["label"].endswith("gail")]
+    assert gail["state"] == CONTRADICTED and gail["met"] == 0
+    assert claim.verdict != REPRODUCED
+
+
+def test_arms_equal_seed_for_seed_are_inconclusive_not_failed(cache, tmp_path):
+    """Make M-PAC (entropy) learn exactly like A2C: its row says the preference never acted."""
     results = tmp_path / "results"
     shutil.copytree(cache, results)
     a2c = results / "paper" / "runs" / "pendulum" / "a2c"
-    entropy = results / "paper" / "runs" / "pendulum" / "mpac-entropy"
-    for seed_dir in entropy.iterdir():
+    for seed_dir in (results / "paper" / "runs" / "pendulum" / "mpac-entropy").iterdir():
         m = pd.read_csv(seed_dir / "metrics.csv")
         m["eval_return_mean"] = pd.read_csv(a2c / seed_dir.name / "metrics.csv")["eval_return_mean"]
         m.to_csv(seed_dir / "metrics.csv", index=False)
-    claim = claims(results)[3]
-    # identical arms are named identical, not compared: the part is untestable, the claim too
-    assert claim.verdict == claims_data.UNTESTABLE
-    failed = part(claim, "M-PAC (entropy) learns faster than A2C (superiority, paired)")
-    assert not failed.holds and failed.untestable
-    assert failed.values["comparison"].relation == IDENTICAL
-    assert failed.values["comparison"].paired.same == 10
-    assert part(claim, "M-PAC (conserve) learns faster than A2C (superiority, paired)").holds
-
-
-def test_claim_3_says_whether_its_two_conserve_arms_are_one_result(cache, tmp_path):
-    """M-PAC (entropy + conserve) and M-PAC (conserve) differ only by the entropy preference:
-    the report names them identical while their curves match seed for seed (the synthetic
-    cache draws both from one curve per seed), and compares them once they differ."""
-    import shutil
-
-    twins = claims(cache)[3].facts["twins"]
-    assert twins.relation == IDENTICAL and twins.paired.same == twins.paired.n == 10
-    results = tmp_path / "results"
-    shutil.copytree(cache, results)
-    noise = np.random.default_rng(0)
-    _rewrite(
-        results,
-        "mpac-conserve",
-        lambda m: m.__setitem__(
-            "eval_return_mean", m["eval_return_mean"] + noise.normal(0, 1, len(m))
-        ),
-    )
-    twins = claims(results)[3].facts["twins"]
-    assert twins.paired.same == 0 and twins.relation != IDENTICAL
-
-
-def test_constraints_that_cost_reward_do_not_support_claim_1(cache, tmp_path):
-    """M-PAC (conserve) meets its constraint but ends far below A2C: claim 1 no longer holds."""
-    import shutil
-
-    results = tmp_path / "results"
-    shutil.copytree(cache, results)
-    for seed_dir in (results / "paper" / "runs" / "pendulum" / "mpac-conserve").iterdir():
-        m = pd.read_csv(seed_dir / "metrics.csv")
-        m["eval_return_mean"] = -1500.0 + m["epoch"]  # no learning
-        m.to_csv(seed_dir / "metrics.csv", index=False)
-    claim = claims(results)[1]
-    assert claim.verdict == NOT_SUPPORTED
-    held, moved, reward = claim.parts
-    assert held.holds and moved.holds and not reward.holds
-    assert reward.values["failing"] == ["M-PAC (conserve)"]
-    worse = [c.comparison.x for c in reward.values["comparisons"] if c.relation == WORSE]
-    assert worse == ["M-PAC (conserve)"]
-
-
-def _rewrite(results: Path, variant: str, change) -> None:
-    for seed_dir in (results / "paper" / "runs" / "pendulum" / variant).iterdir():
-        m = pd.read_csv(seed_dir / "metrics.csv")
-        change(m)
-        m.to_csv(seed_dir / "metrics.csv", index=False)
-
-
-def test_a_constraint_violated_for_a_fifth_of_training_fails_claim_1(cache, tmp_path):
-    """Held at the end is not enough: conserve above its threshold + 10% in epochs 1-20."""
-    import shutil
-
-    results = tmp_path / "results"
-    shutil.copytree(cache, results)
-
-    def violate(m: pd.DataFrame) -> None:
-        m.loc[m["epoch"].between(1, 20), "violation/conserve"] = 2 * THRESHOLD["conserve"]
-
-    _rewrite(results, "mpac-conserve", violate)
-    claim = claims(results)[1]
-    held = claim.parts[0]
-    assert not held.holds and claim.verdict == NOT_SUPPORTED
-    (short,) = held.values["short"]
-    assert (short["group"], short["preference"]) == ("M-PAC (conserve)", "conserve")
-    assert short["within_share"] == pytest.approx(0.80)
-    assert short["settled"] == 21 and short["final_value"].mean < THRESHOLD["conserve"]
-
-
-def test_a_group_whose_runs_repeat_another_is_counted_once(cache, tmp_path):
-    """The synthetic variants share their multipliers seed for seed, so each (group, preference)
-    row after the first is named as the first's runs and left out of the pooled lambda share;
-    once M-PAC (conserve)'s own multiplier differs in one epoch, it is counted."""
-    import shutil
-
-    shared = claims(cache)[1]
-    rows = shared.facts["constraints"]["rows"]
-    first = {}
-    for r in rows:
-        first.setdefault(r["preference"], r["group"])
-        assert r["same_as"] == (
-            None if first[r["preference"]] == r["group"] else first[r["preference"]]
-        )
-    counted = [r for r in rows if r["engaged"] and r["same_as"] is None]
-    assert shared.parts[1].values["total"] == sum(r["total"] for r in counted)
-    assert shared.facts["constraints"]["pairs"] == sum(r["n"] for r in rows if r["same_as"] is None)
-
-    results = tmp_path / "results"
-    shutil.copytree(cache, results)
-
-    def nudge(m: pd.DataFrame) -> None:
-        m.loc[m["epoch"] == 50, "lambda/conserve"] += 1e-6
-
-    _rewrite(results, "mpac-conserve", nudge)
-    own = claims(results)[1]
-    row = next(
-        r
-        for r in own.facts["constraints"]["rows"]
-        if (r["group"], r["preference"]) == ("M-PAC (conserve)", "conserve")
-    )
-    assert row["same_as"] is None and row["engaged"] and row["total"] > 0
-    assert own.parts[1].values["total"] == shared.parts[1].values["total"] + row["total"]
-
-
-def test_an_entropy_lambda_that_moves_fails_claim_3(cache, tmp_path):
-    import shutil
-
-    results = tmp_path / "results"
-    shutil.copytree(cache, results)
-
-    def nudge(m: pd.DataFrame) -> None:
-        m.loc[m["epoch"] == 3, "lambda/entropy"] = 1e-4
-
-    _rewrite(results, "mpac-entropy", nudge)
-    claim = claims(results)[3]
-    stays = part(claim, "the entropy lambda stays 0 in every run")
-    assert not stays.holds and stays.values["largest"] == pytest.approx(1e-4)
-    # every run of M-PAC (entropy) was nudged, none of the other two groups read
-    assert (stays.values["left_zero"], stays.values["runs"]) == (10, 30)
-    assert "it left 0 in 10 of 30 runs" in render.part_text(stays)
-    assert claim.verdict == NOT_SUPPORTED
-
-
-def test_lambda_gail_below_reference_fails_claim_2(cache, tmp_path):
-    import shutil
-
-    results = tmp_path / "results"
-    shutil.copytree(cache, results)
-
-    def swap(m: pd.DataFrame) -> None:
-        m["lambda/gail"], m["lambda/reference"] = m["lambda/reference"], m["lambda/gail"]
-
-    _rewrite(results, "mpac-all", swap)
-    claim = claims(results)[2]
-    ends = claim.parts[-1]
-    assert ends.kind == "EndsAbove" and not ends.holds
-    assert ends.values["gaps"]["late"].high < 0
-    assert claim.verdict == NOT_SUPPORTED
-
-
-def _comparison(relation: str) -> Comparison:
-    poi = {BETTER: (0.8, 0.6, 0.95), WORSE: (0.2, 0.05, 0.4), NO_DIFFERENCE: (0.5, 0.2, 0.8)}
-    iqm = Estimate(1.0, 0.5, 1.5, 10)
-    return Comparison("M-PAC", "A2C", "final_score", iqm, iqm, Estimate(*poi[relation], 10))
-
-
-@pytest.mark.parametrize(
-    ("relation", "mpac", "outcome"),
-    [
-        (BETTER, (110, 105, 115), "beats"),  # better than our A2C, interval above PPO's 100
-        (BETTER, (102, 95, 110), "ties"),  # its interval holds PPO's number
-        (NO_DIFFERENCE, (110, 105, 115), "ties"),
-        (BETTER, (90, 85, 95), "loses"),  # below PPO
-        (WORSE, (110, 105, 115), "loses"),  # worse than our A2C
-    ],
-)
-def test_an_ale_game_is_won_only_against_both_baselines(relation, mpac, outcome):
-    assert rep.ale_outcome(_comparison(relation), Estimate(*mpac, 10), ppo=100.0) == outcome
-
-
-def _compared(relation: str, gap: float) -> Compared:
-    c = _comparison(relation)
-    return Compared(dataclasses.replace(c, x_iqm=Estimate(1.0 + gap, 0.5, 1.5, 10)), (10, 10))
-
-
-@pytest.mark.parametrize(
-    ("early", "late", "holds"),
-    [
-        ((BETTER, 10.0), (BETTER, 2.0), True),
-        ((BETTER, 1.0), (BETTER, 2.0), False),  # the gain grows late
-        ((NO_DIFFERENCE, 10.0), (WORSE, -2.0), False),  # no detectable early gain
-    ],
-)
-def test_an_early_gain_needs_a_better_start_and_a_larger_gap_early(early, late, holds):
-    facts = {"early": _compared(*early), "late": _compared(*late)}
-    found = rep.rule_early_gain(claims_data.EarlyGain("t", "early", "late"), facts, None)
-    assert found.holds is holds and found.values["gap_early"] == early[1]
-
-
-def test_every_declared_part_and_measure_has_its_function_and_renderer():
-    for claim in claims_data.CLAIMS:
-        for m in claim.facts.values():
-            assert type(m) in rep.MEASURES, type(m)
-        for p in (*claim.parts, *(g.rule for g in claim.gates)):
-            assert type(p) in rep.RULES and type(p).__name__ in render.FOUND, type(p)
-
-
-def test_scale_gate_and_ale_tally_read_the_runs(cache):
-    ctx = rep.load_context(cache, SWEEPS, PUBLISHED)
-    assert rep.rule_at_scale(claims_data.AtScale("t", "fig1a"), {}, ctx).holds
-    assert not rep.rule_at_scale(claims_data.AtScale("t", "table1"), {}, ctx).holds
-    facts = {"games": rep.MEASURES[claims_data.EachEnv](claims_data.CLAIM_ALE.facts["games"], ctx)}
-    paper = claims_data.CLAIM_ALE.parts[0]
-    found = rep.rule_ale_tally(paper, facts, ctx)
-    # synthetic ALE scores are ~100 and alike for both algos: below PPO but on Pong (20.7),
-    # where no difference against our A2C makes it a tie
-    assert not found.holds and found.values["found"] == {"beats": 0, "ties": 1, "loses": 6}
-    assert found.values["games"][list(ctx.plan.sweeps["table1"].envs).index("pong")] == "ties"
-    lost = dataclasses.replace(paper, expected=(("beats", 0), ("ties", 1), ("loses", 6)))
-    assert rep.rule_ale_tally(lost, facts, ctx).holds
-    # the paper's own tie is read from its Table 1, not typed: the lower game closest to the best
-    published = rep.measure_published(claims_data.PublishedTally(), ctx)
-    assert (published["higher"], published["lower"]) == (3, 4)
-    assert published["tie"] == "Pong (20.41 against PPO's 20.7)"
+    found = rows(computed(results)[3])
+    (entropy,) = [r for r in found if r["label"].startswith("M-PAC (entropy) ")]
+    assert entropy["state"] == INCONCLUSIVE and "identical" in entropy["reason"]
 
 
 def test_too_few_seeds_leave_a_claim_pending_and_say_which(cache, tmp_path):
-    import shutil
-
     results = tmp_path / "results"
     shutil.copytree(cache, results)
-    for seed in range(6):
-        shutil.rmtree(results / "paper" / "runs" / "pendulum" / "mpac-conserve" / f"seed{seed}")
-    found = claims(results)
-    assert found[3].verdict == PENDING and not found[3].parts
-    assert {"env": "pendulum", "variant": "mpac-conserve", "n": 4, "seeds": 10} in found[3].pending
-    assert found[2].verdict == SUPPORTED  # Fig. 1a does not read that group
+    for seed in range(4, 10):
+        shutil.rmtree(results / "paper" / "runs" / "pendulum" / "mpac-all-no-gail" / f"seed{seed}")
+    claim = computed(results)[2]
+    assert claim.verdict == PENDING
+    assert {"env": "pendulum", "variant": "mpac-all-no-gail", "n": 4, "seeds": 10} in claim.pending
 
 
-def test_lambda_rule_counts_epochs_against_the_violation():
-    m = pd.DataFrame(
-        {
-            "lambda/k": [0.0, 0.1, 0.2, 0.1, 0.1, 0.0],
-            "violation/k": [np.nan, 2.0, 2.0, 0.5, 0.5, 0.5],  # epoch 4: lambda should fall
-            "threshold/k": 1.0,
-        }
-    )
-
-    class Run:
-        metrics = m
-
-    assert rep.lambda_follows_violation(Run, "k") == (4, 5)
+def test_a_damaged_run_is_left_out_and_named(cache, tmp_path, capsys):
+    results = tmp_path / "results"
+    shutil.copytree(cache, results)
+    run = results / "paper" / "runs" / "pendulum" / "a2c" / "seed3"
+    summary = json.loads((run / "summary.json").read_text())
+    summary["files"] = {"metrics.csv": "0" * 64}  # a digest the file no longer has
+    (run / "summary.json").write_text(json.dumps(summary))
+    ctx = v.load_context(results, SWEEPS, PUBLISHED)
+    a2c = ctx.runsets["fig1b"][("pendulum", "a2c")]
+    assert 3 not in a2c.runs and "damaged files" in a2c.stale[3]
+    assert "seed3" in capsys.readouterr().err
 
 
-def test_comparisons_name_better_worse_and_no_difference(cache):
-    ctx = rep.load_context(cache, SWEEPS, PUBLISHED)
-    fast = ctx.group("fig1b", "pendulum", "mpac")
-    slow = ctx.group("fig1b", "pendulum", "a2c")
-    assert compare(fast, slow, area("all")).relation == BETTER
-    assert compare(slow, fast, area("all")).relation == WORSE
-    assert compare(fast, fast, area("all")).relation == NO_DIFFERENCE
-    assert learned(slow).relation == BETTER
-    assert learned(ctx.group("table1", "pong", "a2c")).relation != BETTER
-
-
-def test_report_is_written_whole_with_its_figures_and_rebuilds_byte_for_byte(cache, tmp_path):
+def test_report_is_written_whole_and_rebuilds_byte_for_byte(cache, tmp_path):
     out = tmp_path / "paper" / "REPRODUCTION.md"
-    paths = rep.make_report(out, cache, SWEEPS, PUBLISHED, BEFORE)
+    shutil.copytree(ROOT / "paper", tmp_path / "paper", dirs_exist_ok=True,
+                    ignore=shutil.ignore_patterns("reproduction", "REPRODUCTION.md"))  # fmt: skip
+    first = make_report(out, cache, SWEEPS, PUBLISHED)
     text = out.read_text()
-    figures = {p.name for p in paths if p.suffix == ".png"}
-    drawn = {"fig1a", "fig1b", "fig1b_acrobot", "fig2", "peer_pendulum", "peer_atari"}
-    drawn |= {"robustness"}  # the study's grid of verdicts
-    assert {f"{name}.png" for name in drawn} <= figures
-    for name in figures:  # every figure the report draws is linked from it
-        assert f"](reproduction/{name})" in text
-    assert "## Did the verdicts move with the rerun? (issue 15)" in text
-    assert "No precision evidence under results/bench/" in text  # none in the synthetic cache
-    # the paired rule's own error rate, by simulation, beside its definition
-    rate = false_positive_rate("paired", 10)
-    assert f"{rate:.1%} of trials at n = 10, against a nominal 5%" in text
-    floor = wilcoxon_p(np.arange(1.0, claims_data.MIN_SEEDS + 1))  # every pair one way: its least p
-    assert f"cannot go below 2 / 2^{claims_data.MIN_SEEDS} = {floor:.3g})" in text
-    verdicts_moved = json.loads((out.parent / "reproduction" / "moved.json").read_text())
-    assert [c["moved"] for c in verdicts_moved] == [True, True, True, False, False, True]
-    assert "| 3 | Entropy and conserve" in text and "**supported**" in text
-    assert "## Table 1, ours beside the paper's" in text and "2495.22" in text
-    computed = json.loads((out.parent / "reproduction" / "claims.json").read_text())
-    assert [c["verdict"] for c in computed] == [SUPPORTED] * 3 + [NOT_TESTABLE] * 2 + [SUPPORTED]
-    reward = computed[0]["parts"][2]["values"]["comparisons"][0]
-    assert reward["relation"] == BETTER and reward["poi"]["low"] > 0.5
-    assert reward["paired"]["relation"] == BETTER and reward["paired"]["non_inferior"]
-    assert reward["primary_relation"] == BETTER
-    assert "`synthetic` (" in text  # the runs' code versions
-    assert "Every run read was made at numerics version" not in text  # the runs record none
-    rep.make_report(out, cache, SWEEPS, PUBLISHED)
+    figures = {p.name: p.read_bytes() for p in first if p.suffix == ".png"}
+    make_report(out, cache, SWEEPS, PUBLISHED)
     assert out.read_text() == text
-    assert not list(out.parent.glob(".*tmp*"))
+    assert all((out.parent / "reproduction" / n).read_bytes() == b for n, b in figures.items())
+    claims = json.loads((out.parent / "reproduction" / "claims.json").read_text())
+    assert [c["number"] for c in claims] == [c.number for c in CLAIMS]
+    for name in figures:  # every figure is in the report, with its caption under it
+        assert re.search(rf"!\[[^]]*\]\(reproduction/{re.escape(name)}\)\n\n\*[^*]", text), name
 
 
-def test_the_report_names_the_one_numerics_version_its_runs_were_made_at(cache, tmp_path):
-    import shutil
-
-    results = tmp_path / "results"
-    shutil.copytree(cache, results)
-    for summary in results.glob("*/runs/*/*/seed*/summary.json"):
-        s = json.loads(summary.read_text())
-        summary.write_text(
-            json.dumps({**s, "numerics_version": "abc123", "code_version": "c0-dirty"})
-        )
-    out = tmp_path / "paper" / "REPRODUCTION.md"
-    rep.make_report(out, results, SWEEPS, PUBLISHED)
-    text = out.read_text()
-    assert "`c0-dirty` (" in text and "Every run read was made at numerics version `abc123`" in text
+# -- the committed report, as a reader gets it ---------------------------------------------------
 
 
-# -- Acrobot beside claim 3, the entropy bound, the ALE peer check -----------------------------
+def test_the_first_screen_holds_the_summary_and_every_claims_row():
+    first = REPORT.read_text().splitlines()[:60]
+    claims = json.loads((ROOT / "paper" / "reproduction" / "claims.json").read_text())
+    header = [i for i, line in enumerate(first) if line.startswith("| # | claim | what we tested")]
+    assert header, "no summary table in the first 60 lines"
+    table = first[header[0] + 2 : header[0] + 2 + len(claims)]
+    for claim, line in zip(claims, table, strict=True):
+        cells = [c.strip() for c in line.strip("|").split("|")]
+        assert cells[0] == str(claim["number"]) and claim["verdict"] in cells[-1]
+        assert cells[4].endswith("%") and cells[5] == str(claim["seeds"])  # budget, seeds
+    assert any("reproduction/summary.png" in line for line in first)
+    assert len(first[header[0] - 2]) > 200  # the summary paragraph stands above the table
 
 
-def test_acrobot_is_a_reading_beside_claim_3_not_part_of_its_verdict(cache, tmp_path):
-    import shutil
-
-    acrobot = claims(cache)[3].facts["acrobot"]
-    assert not acrobot["pending"] and len(acrobot["rows"]) == 3
-    assert {c.comparison.y for c in acrobot["rows"]} == {"A2C, acrobot"}
-    # the synthetic Acrobot runs do not depend on the variant: the arms are equal seed for seed
-    assert all(c.relation == IDENTICAL and c.paired.same == 10 for c in acrobot["rows"])
-    results = tmp_path / "results"
-    shutil.copytree(cache, results)
-    for seed in range(6):
-        shutil.rmtree(results / "paper" / "runs" / "acrobot" / "mpac-conserve" / f"seed{seed}")
-    claim = claims(results)[3]
-    assert claim.verdict == SUPPORTED and not claim.pending  # the Pendulum verdict stands
-    waiting = claim.facts["acrobot"]
-    assert waiting["rows"] == []
-    assert {"env": "acrobot", "variant": "mpac-conserve", "n": 4, "seeds": 10} in waiting["pending"]
-    section = "\n".join(
-        render.claim_section(claim, claims_data.CLAIM_ENTROPY_CONSERVE_PENDULUM, [])
-    )
-    assert "pending: runs missing (acrobot / mpac-conserve: 4 of 10 seeds finished)" in section
+def normal(text: str) -> str:
+    return re.sub(r"\s+", " ", text).strip()
 
 
-def test_entropy_bound_is_read_from_the_configs(cache, tmp_path):
-    """Threshold and action count come from each variant's composed config: Breakout's 4 actions
-    (log 4 = 1.39) leave the ALE threshold 1.5 no room, Acrobot's 3 the classic 2.0; a threshold
-    below log |A| binds."""
-    import shutil
-
-    found = claims(cache)
-    ale = found[5].facts["entropy"]
-    assert ale["unbound"] == ["breakout"]
-    assert ale["envs"]["breakout"] == pytest.approx(
-        {"threshold": 1.5, "actions": 4, "bound": np.log(4), "binds": False}
-    )
-    assert ale["envs"]["ms_pacman"]["actions"] == 9 and ale["envs"]["ms_pacman"]["binds"]
-    pendulum = found[3].facts["bound"]["envs"]["pendulum"]
-    assert (pendulum["actions"], pendulum["threshold"], pendulum["binds"]) == (11, 2.0, True)
-    assert found[3].facts["acrobot_bound"]["unbound"] == ["acrobot"]
-    sweeps = tmp_path / "sweeps"
-    shutil.copytree(SWEEPS, sweeps)
-    path = sweeps / "fig1b_acrobot.yaml"
-    data = yaml.safe_load(path.read_text())
-    low = {"id": "mpac-entropy-low", "label": "M-PAC (entropy 1.0)", "algo": "mpac"}
-    low |= {"preferences": ["entropy"], "overrides": ["preferences.entropy.threshold=1.0"]}
-    data["variants"].append(low)
-    path.write_text(yaml.safe_dump(data, sort_keys=False))
-    ctx = rep.load_context(cache, sweeps, PUBLISHED)
-    bound = rep.measure_entropy_bound(claims_data.EntropyBound("fig1b_acrobot", low["id"]), ctx)
-    assert bound["unbound"] == [] and bound["envs"]["acrobot"]["threshold"] == 1.0
-    assert "can never bind" not in render.unbound_text(bound)
-    assert "on acrobot the entropy threshold 2 is above log 3 = 1.10" in render.unbound_text(
-        found[3].facts["acrobot_bound"]
-    )
+def test_every_quote_is_the_papers_at_the_place_it_names():
+    """paper/sentences.json is made from the paper's LaTeX (paper/paper_sentences.py)."""
+    sentences = json.loads((ROOT / "paper" / "sentences.json").read_text())
+    by_place: dict[str, str] = {}
+    for s in sentences:
+        by_place[s["where"]] = by_place.get(s["where"], "") + " " + s["sentence"]
+    quoted = [p for c in CLAIMS for p in c.parts if not p.ours]
+    assert len(quoted) >= 10
+    for part in quoted:
+        assert part.where in by_place, part.where
+        assert normal(part.quote) in normal(by_place[part.where]), part.quote
+    for part in (p for c in CLAIMS for p in c.parts if p.ours):
+        assert not part.quote and part.test  # ours: what we read, never a quote
 
 
-def _peer(checks: list[dict], artefact: str) -> dict:
-    (check,) = [c for c in checks if c["artefact"] == artefact]
-    return check
+def test_a_paraphrase_is_not_taken_for_a_quote():
+    paper = json.loads((ROOT / "paper" / "sentences.json").read_text())
+    sentences = " ".join(s["sentence"] for s in paper)
+    assert normal("the entropy lambda stays 0") not in normal(sentences)
 
 
-def test_the_ale_peer_check_waits_for_its_runs_and_checks_learning_paired(cache, tmp_path):
-    import shutil
-
-    atari = _peer(rep.peer_checks(rep.load_context(cache, SWEEPS, PUBLISHED)), "peer_atari")
-    assert atari["scale"] == "medium" and [e["env"] for e in atari["envs"]] == [
-        "seaquest",
-        "ms_pacman",
-    ]
-    for e in atari["envs"]:
-        assert [c.comparison.score for c in e["against"]] == [
-            "final_score",
-            "area_last10",
-            "area_all",
-        ]
-        assert all(c.n == (5, 5) for c in e["against"])
-        # learned: final against step 0 of the same runs, paired (nothing learns on synthetic ALE)
-        assert all(c.paired is not None and c.relation != BETTER for c in e["learned"])
-    # the budget in agent steps: 100 epochs x 625 steps x 16 envs
-    assert atari["budget"].startswith("100 epochs x 625 steps x 16 envs = 1M env steps")
-    pendulum = _peer(rep.peer_checks(rep.load_context(cache, SWEEPS, PUBLISHED)), "peer_pendulum")
-    assert all(c.relation == BETTER and c.paired for c in pendulum["envs"][0]["learned"])
-    # "learned" on a paired p above 0.05 says it is weak evidence (as the tables' "(weak)")
-    for c in pendulum["envs"][0]["learned"]:
-        c.paired = dataclasses.replace(c.paired, p=0.0625)
-    assert "ours on pendulum: learned (weak evidence: Wilcoxon p = 0.062)" in render.peer_block(
-        pendulum
-    )
-    # at its floor, 2 / 2^n (above 0.05 up to n = 5), the p says that every seed improved
-    for c in pendulum["envs"][0]["learned"]:
-        five = dataclasses.replace(c.paired.diff, n=5)
-        c.paired = dataclasses.replace(c.paired, p=2 / 2**5, diff=five)
-    text = render.peer_block(pendulum)
-    floor = "learned (all 5 seeds ended above their step 0; Wilcoxon p = 0.062, its floor)"
-    assert f"ours on pendulum: {floor}" in text
-    assert text.count("cannot go below 2 / 2^5 = 0.062, which is above 0.05") == 1
-    results = tmp_path / "results"
-    shutil.copytree(cache, results)
-    shutil.rmtree(results / "medium" / "runs" / "seaquest" / "sb3-a2c" / "seed0")
-    atari = _peer(rep.peer_checks(rep.load_context(results, SWEEPS, PUBLISHED)), "peer_atari")
-    seaquest, ms_pacman = atari["envs"]
-    assert seaquest["pending"] == [{"env": "seaquest", "variant": "sb3-a2c", "n": 4, "seeds": 5}]
-    assert not seaquest["against"] and not ms_pacman["pending"] and ms_pacman["against"]
-    text = render.peer_block(atari)
-    assert "seaquest: pending: runs missing (seaquest / sb3-a2c: 4 of 5 seeds finished)" in text
-    assert "ours on ms_pacman: did not learn measurably" in text
-    # ours trains ALE in bf16, SB3 in fp32: said where both sides have runs, and only there
-    assert "different precisions on ms_pacman (ours bf16, SB3 fp32)" in text
-    assert "different precisions" not in render.peer_block(pendulum)
-    # the error rate of the unpaired rule at the seeds compared (5 a side here, 10 on Pendulum)
-    rate = false_positive_rate("poi", 5)
-    assert ms_pacman["error_rate"] == rate and "At n = 5 seeds a side" in text
-    assert f"different {rate:.1%} of the time" in text
-    assert "At n = 10 seeds a side" in render.peer_block(pendulum)
+INTERVAL = re.compile(r"-?\d[\d.e+-]* \[-?\d[\d.e+-]*, -?\d[\d.e+-]*\]")
 
 
-# -- did the verdicts move (issue 15) -------------------------------------------------------------
+def test_no_interval_is_printed_more_than_twice():
+    found = INTERVAL.findall(REPORT.read_text())
+    assert len(found) > 100
+    counts = pd.Series(found).value_counts()
+    assert counts.max() <= 2, counts[counts > 2].to_dict()
 
 
-def _states(row: dict) -> tuple[str, str]:
-    return row["before"]["state"], row["after"]["state"]
+MAKING = re.compile(
+    r"issue \d+|\(issue|\bbrief\b|PAPER_NOTES|/tmp/|/work/|digest [0-9a-f]{6}|-dirty"
+)
 
 
-def test_the_verdicts_before_the_rerun_are_the_saved_commits(cache):
-    saved = moved.load_before(BEFORE)
-    assert saved["made_from"]["commit"].startswith("e84dc7a")
-    assert [c["number"] for c in saved["claims"]] == [c.number for c in claims_data.CLAIMS]
-    same = moved.compare_verdicts(saved["claims"], saved["claims"], list(claims_data.CLAIMS))
-    assert [c["moved"] for c in same] == [False] * 6
-    assert all(r["moved"] is False for c in same for r in c["parts"])
+@pytest.mark.parametrize("folder", ["paper", "mpac/report"])
+def test_the_report_and_its_code_speak_of_the_project_only(folder):
+    files = [p for p in (ROOT / folder).rglob("*") if p.suffix in (".md", ".py", ".j2", ".rst")]
+    bad = [f"{p.relative_to(ROOT)}: {m.group(0)}" for p in files
+           for m in MAKING.finditer(p.read_text())]  # fmt: skip
+    assert not bad, bad[:10]
 
 
-def test_before_is_judged_by_todays_rules_so_that_only_runs_can_move_a_verdict(cache, tmp_path):
-    """`python -m mpac.report before` judges a results tree by the current rules: on the very runs
-    the report reads, nothing moves; the section names the rules' digest, and says so when the
-    rules changed since."""
-    from mpac.report.__main__ import main
-
-    out = tmp_path / "before.json"
-    assert main(["before", "--results", str(cache), "--out", str(out)]) == 2  # no --commit
-    assert not out.exists()
-    args = ["before", "--results", str(cache), "--commit", "abc1234", "--out", str(out)]
-    args += ["--sweeps", str(SWEEPS), "--published", str(PUBLISHED)]
-    assert main(args) == 0
-    saved = moved.load_before(out)
-    assert saved["made_from"]["rules"] == rep.rules_digest()
-    report = tmp_path / "paper" / "REPRODUCTION.md"
-    rep.make_report(report, cache, SWEEPS, PUBLISHED, out)
-    verdicts = json.loads((report.parent / "reproduction" / "moved.json").read_text())
-    assert not any(c["moved"] for c in verdicts)
-    assert not any(r["moved"] for c in verdicts for r in c["parts"])
-    text = report.read_text()
-    assert f"by the rules of digest {rep.rules_digest()}, today's" in text
-    assert "git archive abc1234 results" in text
-    stale = moved.before_text(saved["made_from"], "0" * 12)
-    assert f"not today's ({'0' * 12}): remake the file with that command" in stale
-    # the committed file is judged by today's rules too
-    committed = moved.load_before(BEFORE)["made_from"]
-    assert committed["rules"] == rep.rules_digest(), (
-        f"the verdict rules changed: remake {BEFORE.name} with `{committed['command']}`"
-    )
-
-
-def test_each_verdict_and_part_says_whether_it_moved_with_its_numbers(cache, tmp_path):
-    import shutil
-
-    before = moved.load_before(BEFORE)["claims"]
-    after = rep.to_json(list(claims(cache).values()))
-    found = {
-        c["number"]: c for c in moved.compare_verdicts(before, after, list(claims_data.CLAIMS))
-    }
-    one = found[1]
-    assert (one["before"], one["after"], one["moved"]) == (NOT_SUPPORTED, SUPPORTED, True)
-    held = one["parts"][0]
-    assert _states(held) == ("does not hold", "holds") and held["moved"]
-    assert "M-PAC (conserve) / conserve 44%" in held["before"]["numbers"]
-    assert "M-PAC (conserve) / conserve 96%" in held["after"]["numbers"]
-    # claim 4: before, the second gate failed (constraints); now the first (nothing learned)
-    gates = found[4]["parts"][:2]
-    assert _states(gates[0]) == ("holds", "does not hold") and gates[0]["moved"]
-    assert _states(gates[1])[1] == "not reached (an earlier gate failed)"
-    assert "no detectable difference" in gates[0]["after"]["numbers"]
-    assert found[4]["moved"] is False  # not testable both times, for other reasons
-    assert found[5]["moved"] is False
-    assert (
-        "table1 at small scale, 0.38% of the paper's steps"
-        in found[5]["parts"][0]["after"]["numbers"]
-    )
-    results = tmp_path / "results"
-    shutil.copytree(cache, results)
-    for seed in range(6):
-        shutil.rmtree(results / "paper" / "runs" / "pendulum" / "mpac-conserve" / f"seed{seed}")
-    waiting = rep.to_json(list(claims(results).values()))
-    found = {
-        c["number"]: c for c in moved.compare_verdicts(before, waiting, list(claims_data.CLAIMS))
-    }
-    assert found[3]["after"] == PENDING and found[3]["moved"] is None
-    assert all(r["after"]["state"] == "pending" and r["moved"] is None for r in found[3]["parts"])
-    made_from = {"file": "f", "commit": "e84dc7a8"}
-    before_rerun = {"version": None, "current": "abc", "read": 300, "left_out": 0}
-    text = moved.section(list(found.values()), made_from, before_rerun)
-    assert "| 3 | not supported | pending: runs missing | not yet known |" in text
-    assert "none of the 300 runs read carries one yet: the rerun has not landed" in text
-    midway = {"version": "abc", "current": "abc", "read": 40, "left_out": 260}
-    text = moved.section(list(found.values()), made_from, midway)
-    assert (
-        "reads the 40 runs of numerics version abc (the current code's) and leaves out 260" in text
-    )
-    assert "The committed runs are being remade" in text
-    # every run read is the current code's and none is left out: the rerun is over
-    done = {"version": "abc", "current": "abc", "read": 300, "left_out": 0}
-    assert "The committed runs were remade" in moved.section(list(found.values()), made_from, done)
-    older = {**done, "version": "old"}  # all of one version, but not the current code's
-    assert "are being remade" in moved.section(list(found.values()), made_from, older)
-
-
-# -- the precision evidence (issue 14) ------------------------------------------------------------
-
-
-def test_the_precision_section_reads_the_bench_files(tmp_path):
-    import shutil
-
-    found = precision.load(BENCH)
-    assert found["runs"] == 40 and found["envs"] == ["ms_pacman", "seaquest"]
-    assert all(r["no_difference"] for r in found["rows"])
-    committed = pd.read_csv(BENCH / "precision_ale.csv")
-    text = precision.section(found, figure_name="precision_ale")
-    assert "**no detectable difference** on either score of any game (40 of 40 runs)" in text
-    assert "at commit 3b3f0a4, with the old seeding" in text
-    row = committed.iloc[0]
-    assert render.fmt(row["diff"]) in text and render.fmt(row["diff_low"]) in text
-    assert "](reproduction/precision_ale.png)" in text
-    figure = precision.figure(found, tmp_path / "precision_ale.png")
-    assert figure.stat().st_size > 5000
-    # an interval of P(bf16 > fp32) above 0.5 is a detectable difference, whatever the csv says
-    bench = tmp_path / "bench"
-    shutil.copytree(BENCH, bench)
-    changed = committed.copy()
-    changed.loc[3, ["p_low", "p_high"]] = [0.6, 0.9]
-    changed.to_csv(bench / "precision_ale.csv", index=False)
-    text = precision.section(precision.load(bench))
-    assert "**a detectable difference** on seaquest / final" in text
-    assert precision.load(tmp_path / "nowhere") is None
-
-
-def test_a_part_text_reads_its_own_numbers_before_any_run_is_read():
-    """A claim with no result yet (every group pending) still prints 90%, not {min_share:.0%}."""
-    held = claims_data.HeldThroughout("within {min_share:.0%} of epochs for {x}", "constraints")
-    assert rep.template_text(held) == "within 90% of epochs for {x}"
-    odd = claims_data.HeldThroughout("{unknown:.0%} of epochs", "constraints")
-    assert rep.template_text(odd) == "{unknown:.0%} of epochs"
-    texts = [t for c in claims_data.CLAIMS for t in rep.part_texts(c, [])]
-    assert not any("min_share" in t for t in texts)
-
-
-def test_the_report_names_the_runs_resumed_from_a_checkpoint(cache, tmp_path):
-    import shutil
-
-    results = tmp_path / "results"
-    shutil.copytree(cache, results)
-    assert rep.resumed_runs(rep.load_context(results, SWEEPS, PUBLISHED)) == "none"
-    for seed in (3, 1):
-        path = results / "paper" / "runs" / "pendulum" / "a2c" / f"seed{seed}" / "summary.json"
-        path.write_text(json.dumps({**json.loads(path.read_text()), "resumed": True}))
-    # a2c on pendulum at paper scale is read by several artefacts: each run counts once
-    assert rep.resumed_runs(rep.load_context(results, SWEEPS, PUBLISHED)) == (
-        "2: `paper/pendulum/a2c` seeds 1,3"
-    )
+def test_the_report_package_is_a_third_of_its_former_size():
+    lines = sum(len(p.read_text().splitlines()) for p in (ROOT / "mpac" / "report").glob("*.py"))
+    assert lines <= 2500, lines

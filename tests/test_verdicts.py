@@ -1,9 +1,10 @@
-"""The verdict rules a referee asked for (issue 19), each flipped on small synthetic runs: paired
-better or worse, non-inferior or not, multipliers engaged or not, identical arms, the Fig. 2
-readings, and Table 1's bold. Runs are built in memory, so these tests are quick."""
+"""The verdict rules, each flipped on small synthetic runs built in memory: paired better or
+worse, a null that rules a gain out or not, identical arms, a preference that never acted,
+constraints judged after they settle and at the end, the scale's combination and confidence."""
 
 from __future__ import annotations
 
+import math
 from pathlib import Path
 
 import numpy as np
@@ -12,21 +13,20 @@ import pytest
 from scipy import stats as scipy_stats
 
 from mpac.plan.sweeps import Variant
-from mpac.report import claims as cd
-from mpac.report import render, table
-from mpac.report import reproduction as rep
-from mpac.report.claims import Compared
+from mpac.report import verdicts as v
+from mpac.report.claims import (
+    CONTRADICTED,
+    INCONCLUSIVE,
+    NOT_TESTED,
+    PARTLY,
+    REPRODUCED,
+    Compared,
+    Constraints,
+    Group,
+)  # fmt: skip
 from mpac.report.runs import Run, RunSet
-from mpac.report.scores import (
-    BETTER,
-    IDENTICAL,
-    NO_DIFFERENCE,
-    WORSE,
-    area,
-    compare,
-    paired,
-)
-from mpac.report.stats import false_positive_rate, iqm, paired_ci, wilcoxon_p
+from mpac.report.scores import BETTER, IDENTICAL, NO_DIFFERENCE, WORSE, area, compare, paired
+from mpac.report.stats import Estimate, false_positive_rate, iqm, paired_ci, wilcoxon_p
 
 SEEDS = range(10)
 EPOCHS = 20
@@ -65,6 +65,7 @@ def compared(x: RunSet, y: RunSet) -> Compared:
 # -- paired comparisons --------------------------------------------------------------------------
 
 
+
 @pytest.mark.parametrize(
     ("offset", "relation"), [(15.0, BETTER), (-15.0, WORSE), (0.001, NO_DIFFERENCE)]
 )
@@ -77,79 +78,6 @@ def test_paired_test_sees_a_shift_that_seed_spread_hides(offset, relation):
     c = compared(runset("M-PAC", shifted), a2c)
     assert c.relation == relation
     assert c.comparison.relation == NO_DIFFERENCE  # rliable's unpaired P(X > Y)
-    if relation != NO_DIFFERENCE:
-        assert c.paired.diff.mean == pytest.approx(offset) and c.paired.p < 0.01
-
-
-def test_the_paired_test_decides_only_on_enough_shared_seeds():
-    """Groups of 5 and 7 seeds that share 2: the paired test would call a shift of 15 better on
-    2 pairs; with fewer than MIN_SEEDS pairs the unpaired comparison decides. On 5 pairs, paired."""
-    shifted = {s: c + 15.0 for s, c in base_curves().items()}
-    a2c = base_curves()
-    x, y = runset("M-PAC", {s: shifted[s] for s in range(5)}), runset("A2C", a2c)
-    y.runs = {s: r for s, r in y.runs.items() if s >= 3}
-    assert paired(x, y, area("all")).relation == BETTER  # what 2 pairs alone would say
-    few = rep.compared(x, y, area("all"))
-    assert few.paired is None and few.relation == few.comparison.relation != BETTER
-    enough = rep.compared(
-        runset("M-PAC", {s: shifted[s] for s in range(5)}), runset("A2C", a2c), area("all")
-    )
-    assert enough.paired is not None and enough.paired.n == 5 and enough.relation == BETTER
-
-
-def test_identical_arms_are_named_not_compared():
-    same = runset("M-PAC (entropy)", base_curves())
-    c = compared(same, runset("A2C", base_curves()))
-    assert c.relation == IDENTICAL and c.paired.same == 10 and c.paired.identical
-    part = cd.Expect("{x} learns faster", "f")
-    found = rep.rule_expect(part, {"f": c}, None)
-    assert not found.holds and found.untestable
-    # nine of ten seeds alike is still identical (IDENTICAL_SHARE); five of ten is not
-    for changed, identical in ((1, True), (5, False)):
-        curves = base_curves()
-        for s in range(changed):
-            curves[s] = curves[s] + 1.0
-        c = compared(runset("M-PAC", curves), runset("A2C", base_curves()))
-        assert c.paired.identical is identical
-
-
-def test_verdict_is_untestable_only_when_every_failure_is():
-    ok = cd.PartResult("Expect", "a", True, {})
-    idle = cd.PartResult("Expect", "b", False, {}, untestable=True)
-    bad = cd.PartResult("Expect", "c", False, {})
-    assert rep.verdict([ok, ok]) == cd.SUPPORTED
-    assert rep.verdict([ok, idle]) == cd.UNTESTABLE
-    assert rep.verdict([idle, bad]) == cd.NOT_SUPPORTED
-
-
-def test_a_superiority_part_failed_on_no_difference_is_not_shown_not_contradicted():
-    """No detectable difference is absence of evidence ("not shown"); worse is "does not hold".
-    The verdict table counts the parts that hold; a paired difference whose Wilcoxon p is above
-    0.05 is marked weak."""
-    a2c = runset("A2C", base_curves())
-    wobble = {
-        s: c + np.where(np.arange(len(c)) > 0, (-1.0) ** s * 5, 0) for s, c in base_curves().items()
-    }
-    rule = cd.Expect("{x} learns faster than A2C", "f")
-    parts = []
-    for curves, state in ((wobble, "not shown"), (base_curves(-15.0), "does not hold")):
-        found = rep.rule_expect(rule, {"f": compared(runset("M-PAC", curves), a2c)}, None)
-        assert not found.holds and render.holds_text(found) == state
-        parts.append(found)
-    ok = cd.PartResult("Expect", "a", True, {})
-    result = cd.ClaimResult(1, "s", (), cd.NOT_SUPPORTED, {}, [ok, *parts])
-    assert render.parts_held(result) == "1 of 3"
-    why = render.why(result, cd.Claim(1, "s", (), {}, (), ()))
-    assert why.index("does not hold: ") < why.index("not shown: ")
-    # four of five pairs one way: the bootstrap interval of the median excludes 0, while the
-    # exact Wilcoxon p of 5 pairs cannot go below 0.0625
-    x = runset("X", {s: base_curves(10.0)[s] for s in range(5)})
-    y = runset("Y", {s: base_curves()[s] for s in range(5)})
-    c = compared(x, y)
-    assert c.relation == BETTER and c.paired.p > 0.05 and render.weak(c)
-    assert "better (weak evidence: Wilcoxon p above 0.05)" in render.relation_text(c)
-    assert render.comparison_row(c).endswith("| **better** (weak) |")
-    assert not render.weak(compared(runset("M-PAC", base_curves(15.0)), a2c))
 
 
 def test_paired_statistics_are_the_median_and_scipys_wilcoxon():
@@ -158,26 +86,61 @@ def test_paired_statistics_are_the_median_and_scipys_wilcoxon():
     assert est.mean == np.median(d) and est.low <= est.mean <= est.high
     assert wilcoxon_p(d) == pytest.approx(scipy_stats.wilcoxon(d).pvalue)
     assert wilcoxon_p(np.zeros(5)) == 1.0  # nothing to rank
-    assert not paired_ci(d[:1]).has_interval
 
 
-@pytest.mark.parametrize(("offset", "non_inferior"), [(-10.0, True), (-80.0, False)])
-def test_not_worse_is_non_inferiority_against_the_stated_margin(offset, non_inferior):
-    """The margin is 5% of the observed range (step-0 IQM to the better IQM on the area): ~26."""
-    a2c = runset("A2C", base_curves())
-    curves = {s: c.copy() for s, c in base_curves().items()}
-    for s in curves:
-        curves[s][1:] += offset
-    c = compared(runset("M-PAC", curves), a2c)
-    assert c.relation == WORSE  # worse in the superiority sense in both cases
-    step0 = [curve[0] for curve in (*base_curves().values(), *curves.values())]
-    best = max(c.comparison.x_iqm.mean, c.comparison.y_iqm.mean)
-    assert c.paired.margin == pytest.approx(0.05 * (best - iqm(step0)))
-    found = rep.rule_not_worse(cd.NotWorse("t", "r"), {"r": [c]}, None)
-    assert found.holds is non_inferior and c.paired.non_inferior is non_inferior
+def weight(ratio: float) -> dict:
+    return {"prefs": {"conserve": {"ratio": ratio, "epoch": 3, "term": 0.0, "entropy": 0.1}}}
 
 
-# -- constraints over all of training -----------------------------------------------------------
+@pytest.mark.parametrize(
+    ("offset", "wobble", "acted", "state"),
+    [
+        (15.0, 0, 1.0, REPRODUCED),  # better
+        (-15.0, 0, 1.0, CONTRADICTED),  # worse
+        (0.0, 5, 1.0, CONTRADICTED),  # a null whose interval rules out a gain of the margin
+        (0.0, 60, 1.0, INCONCLUSIVE),  # a null too wide to rule one out
+        (15.0, 0, 1e-5, INCONCLUSIVE),  # the preference never acted
+    ],
+)
+def test_a_speed_up_is_reproduced_contradicted_or_inconclusive(offset, wobble, acted, state):
+    curves = {s: c + np.where(np.arange(len(c)) > 0, offset + (-1.0) ** s * wobble, 0)
+              for s, c in base_curves().items()}  # fmt: skip
+    row = v.compared_row(compared(runset("M-PAC", curves), runset("A2C", base_curves())),
+                         weight(acted))  # fmt: skip
+    assert row["state"] == state, row
+
+
+def test_identical_arms_are_inconclusive_and_named():
+    c = compared(runset("M-PAC (entropy)", base_curves()), runset("A2C", base_curves()))
+    assert c.relation == IDENTICAL
+    row = v.compared_row(c)
+    assert row["state"] == INCONCLUSIVE and "identical" in row["reason"]
+
+
+def test_weak_evidence_is_flagged_and_lowers_the_confidence():
+    """Four of five pairs one way: the interval of the median excludes 0, the exact Wilcoxon p
+    of 5 pairs cannot go below 0.0625."""
+    x = runset("X", {s: base_curves(10.0)[s] for s in range(5)})
+    y = runset("Y", {s: base_curves()[s] for s in range(5)})
+    row = v.compared_row(compared(x, y))
+    assert row["state"] == REPRODUCED and row["weak"]
+    assert v.confidence(1.0, 10, 0) == "high" and v.confidence(1.0, 10, 1) == "medium"
+    assert v.confidence(1.0, 5, 0) == "medium" and v.confidence(0.004, 10, 0) == "low"
+
+
+@pytest.mark.parametrize(
+    ("states", "combined"),
+    [
+        ([REPRODUCED, REPRODUCED], REPRODUCED),
+        ([REPRODUCED, CONTRADICTED], PARTLY),
+        ([INCONCLUSIVE, CONTRADICTED], CONTRADICTED),
+        ([INCONCLUSIVE, INCONCLUSIVE], INCONCLUSIVE),
+        ([PARTLY, INCONCLUSIVE], PARTLY),
+        ([NOT_TESTED], NOT_TESTED),
+    ],
+)
+def test_states_combine_into_the_verdict_scale(states, combined):
+    assert v.combine(states) == combined
 
 
 def constrained_run(values: np.ndarray, lam: np.ndarray, threshold: float = 0.1) -> Run:
@@ -198,164 +161,40 @@ def constrained_run(values: np.ndarray, lam: np.ndarray, threshold: float = 0.1)
 def test_share_within_first_settled_epoch_and_engagement():
     values = np.array([0, 0.3, 0.3, 0.05, 0.3, 0.05, 0.05, 0.05, 0.105, 0.05])
     lam = np.array([0, 0.1, 0.2, 0.19, 0.25, 0.24, 0.23, 0.22, 0.221, 0.21])
-    over = rep.constraint_over_training(constrained_run(values, lam), "k", 0.10)
+    over = v.constraint_over_training(constrained_run(values, lam), "k", 0.10)
     # 0.105 is within 0.1 * 1.10: six of nine epochs; within from epoch 5 on
     assert (over["within"], over["epochs"], over["settled"]) == (6, 9, 5)
     assert over["engaged"] and over["active"] == 9
-    idle = rep.constraint_over_training(constrained_run(values, np.zeros(10)), "k", 0.10)
+    idle = v.constraint_over_training(constrained_run(values, np.zeros(10)), "k", 0.10)
     assert not idle["engaged"] and idle["active"] == 0
     late = values.copy()
     late[-1] = 0.3
-    assert rep.constraint_over_training(constrained_run(late, lam), "k", 0.10)["settled"] is None
+    assert v.constraint_over_training(constrained_run(late, lam), "k", 0.10)["settled"] is None
 
 
-def _row(pref: str, engaged: int, settled_runs: int, within: float = 0.5, agree=(9, 10)):
-    return {
-        "group": "G",
-        "preference": pref,
-        "n": 10,
-        "engaged": engaged,
-        "settled_runs": settled_runs,
-        "within_share": within,
-        "agree": agree[0],
-        "total": agree[1],
-        "active_share": 0.5,
-    }
+def constraint_rows(values: np.ndarray, lam: np.ndarray) -> dict:
+    group = RunSet("pendulum", Variant("m", "M", "mpac", ("k",)), tuple(range(5)))
+    group.runs = {s: constrained_run(values, lam) for s in range(5)}
+    ctx = v.Context(None, Path("."), {"a": {("pendulum", "m"): group}})
+    return v.measure_constraints(Constraints((Group("a", "m"),)), ctx)["rows"][0]
 
 
 @pytest.mark.parametrize(
-    ("engaged", "settled", "holds"), [(10, 10, True), (0, 10, False), (10, 4, False)]
+    ("tail", "state"),
+    [(0.05, REPRODUCED), (0.3, CONTRADICTED)],
 )
-def test_claim_4_gate_needs_engaged_and_settled_constraints(engaged, settled, holds):
-    facts = {"c": {"rows": [_row("reference", engaged, settled), _row("gail", 10, 10)]}}
-    found = rep.rule_engaged(cd.Engaged("t", "c", ("reference", "gail")), facts, None)
-    assert found.holds is holds
-
-
-def test_lambda_rule_is_untestable_when_no_multiplier_engaged():
-    rule = cd.LambdaFollows("t", "c")
-    engaged = {"c": {"rows": [_row("conserve", 10, 10), _row("entropy", 0, 10, agree=(0, 0))]}}
-    found = rep.rule_lambda_follows(rule, engaged, None)
-    assert found.holds and not found.untestable and found.values["idle"] == ["G / entropy"]
-    pooled = {
-        "c": {
-            "rows": [_row("conserve", 10, 10, agree=(99, 100)), _row("gail", 5, 5, agree=(6, 10))]
-        }
-    }
-    found = rep.rule_lambda_follows(rule, pooled, None)
-    assert found.holds  # 105 of 110 pooled, while one cell agrees in 6 of 10 only
-    assert found.values["lowest"] == {"cell": "G / gail", "agree": 6, "total": 10}
-    assert "the least: G / gail, 6 of 10 (60.0%)" in render.part_text(found)
-    idle = {"c": {"rows": [_row("entropy", 0, 10, agree=(500, 500))]}}
-    found = rep.rule_lambda_follows(rule, idle, None)
-    assert not found.holds and found.untestable
-
-
-@pytest.mark.parametrize(("within", "holds"), [(0.95, True), (0.44, False)])
-def test_held_throughout_reads_every_epoch_share(within, holds):
-    facts = {"c": {"rows": [_row("conserve", 10, 10, within), _row("entropy", 0, 10, 1.0)]}}
-    assert rep.rule_held_throughout(cd.HeldThroughout("t", "c"), facts, None).holds is holds
-
-
-def test_a_constraint_still_violated_at_the_end_is_named_so():
-    rows = [_row("gail", 10, 2, within=0.66) | {"met": 2}, _row("reference", 10, 10, within=0.5)]
-    found = rep.rule_held_throughout(cd.HeldThroughout("t", "c"), {"c": {"rows": rows}}, None)
-    text = render.part_text(found)
-    assert "G / gail 66% (met at the end in 2 of 10 runs)" in text
-    assert "G / reference 50%," not in text and text.endswith("G / reference 50%)")
-
-
-# -- Fig. 2's statements -------------------------------------------------------------------------
-
-
-@pytest.mark.parametrize(("active", "holds"), [(0.95, True), (0.23, False)])
-def test_used_throughout(active, holds):
-    row = _row("conserve", 10, 10) | {"active_share": active}
-    found = rep.rule_used_throughout(
-        cd.UsedThroughout("t", "c", "conserve"), {"c": {"rows": [row]}}, None
-    )
-    assert found.holds is holds
-
-
-@pytest.mark.parametrize(("late_reference", "holds"), [(0.05, True), (0.5, False)])
-def test_bc_heavily_used_near_the_beginning_reads_its_own_later_weight(late_reference, holds):
-    """lambda_reference above lambda_GAIL early is not enough: it must also be above its own
-    value over the last 10% (a lambda that rises and stays up is not used "near the beginning")."""
-    n = 20
-    ref = np.concatenate([[0.0], np.full(2, 0.3), np.full(n - 2, late_reference)])
-    gail = np.concatenate([[0.0], np.full(n, 0.1)])
-    columns = {"lambda/reference": ref, "lambda/gail": gail}
-    rs = runset("G", {s: np.zeros(n + 1) for s in SEEDS}, {"columns": columns})
-    ctx = type("Ctx", (), {"of": lambda self, g: rs})()
-    gaps = rep.measure_lambda_gaps(cd.LambdaGaps(cd.FIG2, "gail", "reference"), ctx)
-    assert gaps["early"].high < 0  # reference above GAIL early, in both cases
-    assert gaps["b_fall"].mean == pytest.approx(0.3 - late_reference)
-    assert rep.rule_starts_above(cd.StartsAbove("t", "g"), {"g": gaps}, None).holds is holds
-
-
-def test_lambda_controls_when_its_term_weighs_against_the_entropy_term():
-    n = 10
-    entropy = np.full(n + 1, 2.0)  # H = 2: an entropy term of 0.2
-    lam = np.linspace(0, 0.05, n + 1)
-    d = np.full(n + 1, 0.01)  # lambda * d at most 5e-4: 0.25% of the entropy term
-    columns = {"loss/entropy": entropy, "lambda/conserve": lam, "violation/conserve": d}
-    weak = runset("W", {s: np.zeros(n + 1) for s in SEEDS}, {"columns": columns})
-    strong = runset(
-        "S",
-        {s: np.zeros(n + 1) for s in SEEDS},
-        {"columns": columns | {"lambda/conserve": lam * 1000}},
-    )
-    part = cd.Controls("t", "w", "conserve", "c")
-    settled = {"rows": [_row("conserve", 10, 10)]}
-    for rs, holds in ((weak, False), (strong, True)):
-        ctx = type("Ctx", (), {"of": lambda self, g, rs=rs: rs})()
-        w = rep.measure_lambda_weight(cd.LambdaWeight(cd.FIG2, ("conserve",)), ctx)
-        assert rep.rule_controls(part, {"w": w, "c": settled}, None).holds is holds
-    assert w["prefs"]["conserve"]["ratio"] == pytest.approx(0.05 * 1000 * 0.01 / 0.2)
-    # a weight that is large only because the constraint stays violated does not control it:
-    # the constraint must then settle in most runs
-    for engaged, settled_runs, holds in ((10, 10, True), (10, 5, False), (4, 10, False)):
-        rows = {"rows": [_row("conserve", engaged, settled_runs)]}
-        assert rep.rule_controls(part, {"w": w, "c": rows}, None).holds is holds
-
-
-# -- Table 1 -------------------------------------------------------------------------------------
-
-
-def test_table1_bolds_only_a_detectable_difference():
-    a2c = runset("A2C", base_curves())
-    near = {
-        s: c + np.where(np.arange(len(c)) > 0, (-1.0) ** s * 3, 0) for s, c in base_curves().items()
-    }
-    far = {s: c + np.where(np.arange(len(c)) > 0, 40.0, 0) for s, c in base_curves().items()}
-    assert table.ours_relation(runset("M-PAC", near), a2c) == NO_DIFFERENCE
-    assert table.ours_relation(runset("M-PAC", far), a2c) == BETTER
-    row = pd.Series(
-        {
-            "ours_a2c_mean": 1.0,
-            "ours_a2c_ci_low": 0.5,
-            "ours_a2c_ci_high": 1.5,
-            "ours_a2c_n": 10,
-            "ours_mpac_mean": 2.0,
-            "ours_mpac_ci_low": 1.5,
-            "ours_mpac_ci_high": 2.5,
-            "ours_mpac_n": 10,
-            "mpac_paper_a2c": 1.0,
-            "mpac_paper_ppo": 2.0,
-            "mpac_paper_mpac": 3.0,
-            "ppo_paper_a2c": 1.0,
-            "mpac_paper_a2c_text": "1",
-            "mpac_paper_ppo_text": "2",
-            "mpac_paper_mpac_text": "3",
-            "ppo_paper_a2c_text": "1",
-        }
-    )
-    for relation, bold in ((NO_DIFFERENCE, []), (BETTER, [1]), (WORSE, [0])):
-        cells = table._cells(pd.concat([row, pd.Series({"ours_relation": relation})]), latex=False)
-        assert [i for i in (0, 1) if cells[i].startswith("**")] == bold
+def test_a_constraint_is_judged_after_it_settles_and_at_the_end(tail, state):
+    """Violated for the first 40% of training: a transient when it then settles (reproduced,
+    with the share of all epochs within beside it); violated at the end, contradicted."""
+    values = np.array([0, 0.3, 0.3, 0.3, 0.3] + [tail] * 6)
+    lam = np.cumsum(np.where(values > 0.1, 0.01, -0.001)).clip(0)
+    r = v.constraint_row(constraint_rows(values, lam), 0.1)
+    assert r["state"] == state
+    assert r["within_share"] == pytest.approx(0.6 if state == REPRODUCED else 0.0)
 
 
 def test_false_positive_rates_are_printed_from_a_fixed_simulation():
-    rate = false_positive_rate("poi", 5, trials=200, n_boot=500)
-    assert rate == false_positive_rate("poi", 5, trials=200, n_boot=500)
-    assert 0.0 < rate < 0.25
+    assert false_positive_rate("paired", 5) == false_positive_rate("paired", 5)
+    assert 0 < false_positive_rate("paired", 10) < 0.2
+    assert not math.isnan(iqm([1.0, 2.0, 3.0])) and Estimate(1, 0, 2, 3).has_interval
+    assert compare and area and paired and Compared and pd  # the helpers above use them

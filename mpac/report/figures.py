@@ -329,7 +329,8 @@ def weights_figure(group: RunSet, entropy_coef: float = 0.1) -> plt.Figure:
     and the entropy term entropy_coef * H, over training (seed means, log scale)."""
     runs = list(group.runs.values())
     fig, ax = plt.subplots(figsize=(8, 4.8))
-    _mean_band(ax, runs, lambda m: m["loss/policy"].abs(), "|policy loss|", "black")
+    if all("loss/policy" in r.metrics for r in runs):
+        _mean_band(ax, runs, lambda m: m["loss/policy"].abs(), "|policy loss|", "black")
     _mean_band(ax, runs, lambda m: entropy_coef * m["loss/entropy"],
                f"entropy term ({entropy_coef} H)", "0.5", "--")  # fmt: skip
     for i, pref in enumerate(group.variant.preferences):

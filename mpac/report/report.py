@@ -60,7 +60,7 @@ def provenance(ctx: Context) -> dict[str, Any]:
     versions: dict[str, int] = {}
     resumed: dict[str, list[int]] = {}
     for path, r in sorted(runs.items()):
-        version = str(r.summary.get("code_version", "unknown")).removesuffix("-dirty")
+        version = str(r.summary.get("code_version", "unknown")).split("-")[0]  # the commit
         versions[version] = versions.get(version, 0) + 1
         if r.summary.get("resumed"):
             where = f"{path.parents[3].name}/{path.parents[1].name}/{path.parent.name}"

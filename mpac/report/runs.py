@@ -93,22 +93,26 @@ class RunSet:
         return None if value is None else int(value)
 
 
-def load_run(run_dir: str | Path, seed: int) -> Run | None:
-    """The one place the report reads a run folder: None unless ``summary.json`` and
-    ``metrics.csv`` are both there (``mpac.train`` writes the summary last) and the run is
-    whole; a damaged run is named on stderr and left out."""
+def read_run(run_dir: str | Path, seed: int) -> tuple[Run | None, str | None]:
+    """The one place the report reads a run folder: ``(run, None)``, or ``(None, why)`` for a
+    damaged run (named on stderr), or ``(None, None)`` unless ``summary.json`` and
+    ``metrics.csv`` are both there (``mpac.train`` writes the summary last)."""
     run_dir = Path(run_dir)
     summary_path, metrics_path = run_dir / "summary.json", run_dir / "metrics.csv"
     if not (summary_path.exists() and metrics_path.exists()):
-        return None
+        return None, None
     problem = run_problem(run_dir)
     if problem:
         print(f"mpac.report: warning: left out {problem}", file=sys.stderr)
-        return None
+        return None, f"damaged files ({problem.removeprefix(f'{run_dir}: ')})"
     config_path = run_dir / "config.yaml"
     config = OmegaConf.to_container(OmegaConf.load(config_path)) if config_path.exists() else None
     summary = json.loads(summary_path.read_text())
-    return Run(seed, run_dir, pd.read_csv(metrics_path), summary, config)
+    return Run(seed, run_dir, pd.read_csv(metrics_path), summary, config), None
+
+
+def load_run(run_dir: str | Path, seed: int) -> Run | None:
+    return read_run(run_dir, seed)[0]
 
 
 def stale_reason(
@@ -153,18 +157,22 @@ def identity_problem(run: Run, expected: dict) -> str | None:
 
 
 def collect(
-    loaded: dict[int, Run | None],
-    env: str,
+    results: str | Path,
     scale: str,
+    env: str,
     variant: Variant,
+    seeds: tuple[int, ...],
     budget: dict[str, int],
     expected: Callable[[int], dict] | None = None,
 ) -> RunSet:
-    """The finished runs of ``(env, variant)`` among ``loaded`` (seed -> run or None); the
-    others are missing or stale (another env, scale or budget, and with ``expected``, seed ->
-    its expected identity's manifest, another identity)."""
-    runset = RunSet(env, variant, tuple(loaded))
-    for seed, run in loaded.items():
+    """Load the finished runs of ``(env, variant)``; the others are missing or stale (another
+    env, scale or budget, and with ``expected``, seed -> its expected identity's manifest,
+    another identity)."""
+    runset = RunSet(env, variant, tuple(seeds))
+    for seed in seeds:
+        run, damaged = read_run(run_dir(results, scale, env, variant.id, seed), seed)
+        if damaged:
+            runset.stale[seed] = damaged
         if run is None:
             continue
         reason = stale_reason(run, env, scale, budget, variant)
@@ -194,13 +202,13 @@ def load_groups(
     groups: dict[str, dict[tuple[str, str], RunSet]] = {}
     for name in artefacts:
         sweep, at = plan.sweeps[name], plan.scale_of(name, scale)
-        groups[name] = {}
-        for env in sweep.envs:
-            for v in sweep.variants:
-                chosen = seeds if seeds is not None else sweep.seeds[at]
-                loaded = {s: load_run(run_dir(results, at, env, v.id, s), s) for s in chosen}
-                identity = lambda seed, e=env, v=v, at=at: expected.run(at, Cell(e, v, seed))  # noqa: E731
-                groups[name][(env, v.id)] = collect(loaded, env, at, v, sweep.budgets[at], identity)
+        chosen = seeds if seeds is not None else sweep.seeds[at]
+        groups[name] = {
+            (env, v.id): collect(results, at, env, v, chosen, sweep.budgets[at],
+                                 lambda s, e=env, v=v, at=at: expected.run(at, Cell(e, v, s)))
+            for env in sweep.envs
+            for v in sweep.variants
+        }  # fmt: skip
     return groups
 
 
