@@ -270,8 +270,9 @@ def summary_figure(claims: list[dict]) -> plt.Figure:
     lo = min([-0.2] + [r["norm"]["low"] for *_, r in rows])
     hi = max([0.2] + [r["norm"]["high"] for *_, r in rows])
     ax.set_xlim(max(lo, -1.5) * 1.05, min(hi, 1.5) * 1.05)  # a far interval runs off the edge
-    ax.set_xlabel("effect in the paper's favour / its unit (returns: the observed range; a "
-                  "constraint: its threshold; lambdas: the reference's)", fontsize=8)  # fmt: skip
+    ax.set_xlabel("effect in the paper's favour, over its unit (returns: the observed range;\n"
+                  "a constraint: its threshold; lambdas: lambda_reference's)",
+                  fontsize=8)  # fmt: skip
     handles = [plt.Line2D([], [], color=c, lw=3, label=s) for s, c in VERDICT_COLORS.items()
                if any(r["state"] == s for *_, r in rows)]  # fmt: skip
     handles.append(plt.Line2D([], [], color="0.3", marker="|", ls="none", ms=10, label="margin"))
