@@ -326,12 +326,14 @@ def test_no_interval_is_printed_more_than_twice():
 
 MAKING = re.compile(
     r"issue \d+|\(issue|\bbrief\b|PAPER_NOTES|/tmp/|/work/|digest [0-9a-f]{6}|-dirty"
+    r'|"rules": "[0-9a-f]{8}'  # a rules digest
 )
 
 
 @pytest.mark.parametrize("folder", ["paper", "mpac/report"])
 def test_the_report_and_its_code_speak_of_the_project_only(folder):
-    files = [p for p in (ROOT / folder).rglob("*") if p.suffix in (".md", ".py", ".j2", ".rst")]
+    suffixes = (".md", ".py", ".j2", ".rst", ".json")
+    files = [p for p in (ROOT / folder).rglob("*") if p.suffix in suffixes]
     bad = [f"{p.relative_to(ROOT)}: {m.group(0)}" for p in files
            for m in MAKING.finditer(p.read_text())]  # fmt: skip
     assert not bad, bad[:10]

@@ -385,12 +385,12 @@ def test_the_sweeps_the_study_reads_are_the_reports_cached_per_report_version(
     """The robustness study's baselines, as the report's readings say (a param of its rule):
     a later plan of the same code reads the cached list, a change to mpac/report/ reads again."""
     from mpac.plan.usercache import CACHE_DIR_VARIABLE
-    from mpac.report import readings, studied
+    from mpac.report import studied, study
 
     monkeypatch.setenv(CACHE_DIR_VARIABLE, str(tmp_path / "cache"))
     asked: list[int] = []
-    reference = readings.studied_artefacts
-    monkeypatch.setattr(readings, "studied_artefacts", lambda: asked.append(1) or reference())
+    reference = study.studied_artefacts
+    monkeypatch.setattr(study, "studied_artefacts", lambda: asked.append(1) or reference())
     report_version = studied._report_version
     version = ["r0"]
     monkeypatch.setattr(studied, "_report_version", lambda: version[0])
@@ -409,7 +409,7 @@ def test_the_sweeps_the_study_reads_are_the_reports_cached_per_report_version(
     monkeypatch.setattr(studied, "REPORT", report)
     first = report_version()
     assert report_version() == first
-    (report / "readings.py").write_text((report / "readings.py").read_text() + "# edited\n")
+    (report / "study.py").write_text((report / "study.py").read_text() + "# edited\n")
     assert report_version() != first
 
 
@@ -1008,7 +1008,7 @@ def test_report_is_rebuilt_from_a_complete_cache_without_training(tmp_path):
     out = snakemake("--cores", "1", "report", cwd=work)
     assert "rule train" not in out.stdout + out.stderr
     text = report.read_text()
-    assert "## Verdicts" in text and "**pending" not in text
+    assert "| # | claim | what we tested" in text and "**pending" not in text
     assert (work / "paper" / "reproduction" / "fig1a.png").stat().st_size > 5000
     first = report.stat().st_mtime_ns
     snakemake("--cores", "1", "report", cwd=work)  # the same runs and code: it is up to date
