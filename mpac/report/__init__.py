@@ -1,16 +1,14 @@
 """The paper's artefacts from many runs: tables, figures and the reproduction report.
 
-What was run, and where it lives, is :mod:`mpac.plan` (the sweeps); this package reads it.
+What was run, and where it lives, is :mod:`mpac.plan` (the sweeps); this package reads it, every
+run folder through :func:`mpac.report.runs.read_run`.
 
-- :mod:`mpac.report.stats` is the bootstrap confidence interval used everywhere.
-- :mod:`mpac.report.runs` loads finished runs and says which are missing.
-- :mod:`mpac.report.table` builds Table 1 (Markdown, LaTeX, CSV) beside the published numbers.
-- :mod:`mpac.report.figures` draws the learning-curve and multiplier figures (PDF and PNG).
-- :mod:`mpac.report.claims` declares the paper's claims as data (what each part reads, its rule,
-  its wording); :mod:`mpac.report.reproduction` computes them into results (``claims.json``) and
-  :mod:`mpac.report.render` writes the report's Markdown from those results.
-- :mod:`mpac.report.studied` tells planning which sweeps the robustness study reads, without
-  importing the claims (cached per user).
+- :mod:`.claims` declares the paper's claims: quoted sentences and the checks that judge them;
+- :mod:`.verdicts` computes every measure, state and verdict (``claims.json``); :mod:`.study`
+  the same under each alternative reading (``robustness.json``);
+- :mod:`.render` and ``templates/`` word them; :mod:`.report` writes the report;
+- :mod:`.stats`, :mod:`.scores`: the bootstrap, rliable's metrics and the paired test;
+- :mod:`.table`, :mod:`.figures`, :mod:`.aggregate`: Table 1, the figures, the ALE aggregate.
 
 ``python -m mpac.report --help`` lists the commands the workflow calls.
 """
