@@ -1,30 +1,26 @@
 """Finished runs of a cell group, read from ``results/<scale>/runs/<env>/<variant>/seed<s>/``.
 
-A run counts only when its ``summary.json`` and ``metrics.csv`` are both there (``mpac.train``
-writes the summary last), and only when it was made at the scale and budget the sweep asks for.
-Anything else is listed as missing or stale, so that a table shows fewer seeds rather than
-quietly averaging over fewer, or over runs of another budget.
-
-A run counts only while its files are whole and belong together (:func:`mpac.runcheck.run_problem`:
-a cut or edited ``metrics.csv`` is left out, named), and, where the caller says what each run is
-expected to be (``expected``, from :class:`mpac.plan.current.Expected`), only while its identity
-marker is that identity: a run made by other code is listed as left out, with what changed. The
-seeds of a group must also be runs of one config: the most common one is kept, the others are
-listed as left out.
+Every run folder is read by :func:`load_run` alone. A run counts only when its ``summary.json``
+and ``metrics.csv`` are both there (``mpac.train`` writes the summary last), while its files are
+whole and belong together (:func:`mpac.runcheck.run_problem`: a damaged run is named on stderr
+and left out), and only when it was made at the scale and budget the sweep asks for; where the
+caller says what each run is expected to be (:class:`mpac.plan.current.Expected`), only while
+its identity marker is that identity. Anything else is listed as missing or stale, so that a
+table shows fewer seeds rather than quietly averaging over fewer. The seeds of a group must also
+be runs of one config: the most common one is kept, the others are listed as left out.
 """
 
 from __future__ import annotations
 
 import json
+import sys
 from collections import Counter
 from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any
 
 import numpy as np
 import pandas as pd
-import yaml
 from omegaconf import OmegaConf
 
 from mpac.config import config_hash
@@ -40,6 +36,7 @@ class Run:
     path: Path
     metrics: pd.DataFrame
     summary: dict
+    config: dict | None = None  # the resolved config.yaml, where the run has one
 
     @property
     def final_score(self) -> float:
@@ -72,46 +69,50 @@ class RunSet:
         return np.array([self.runs[s].final_score for s in sorted(self.runs)], dtype=np.float64)
 
     def curve_matrix(self, column: str) -> tuple[np.ndarray, np.ndarray]:
-        """``(env_steps, matrix)``: one row per seed, one column per evaluation point.
-
-        Points are the union of the runs' ``env_steps``; a run without a point has NaN there.
-        """
-        frames = [
-            r.metrics.set_index("env_steps")[column]
-            for _, r in sorted(self.runs.items())
-            if column in r.metrics.columns
-        ]
+        """``(env_steps, matrix)``: one row per seed, one column per evaluation point (the
+        union of the runs' ``env_steps``; a run without a point has NaN there)."""
+        frames = [r.metrics.set_index("env_steps")[column]
+                  for _, r in sorted(self.runs.items()) if column in r.metrics.columns]  # fmt: skip
         if not frames:
             return np.array([]), np.zeros((0, 0))
         joined = pd.concat(frames, axis=1).sort_index()
         return joined.index.to_numpy(), joined.to_numpy(dtype=np.float64).T
 
-    def num_envs(self) -> int | None:
-        value = self._config_value("env", "num_envs")
-        return None if value is None else int(value)
-
-    def precision(self) -> str | None:
-        """The precision the runs trained in (``fp32`` or ``bf16``), from their config.yaml."""
-        value = self._config_value("precision")
-        return None if value is None else str(value)
-
-    def _config_value(self, *keys: str) -> object | None:
+    def config_value(self, *keys: str) -> object | None:
+        """A value of the runs' config (``num_envs`` is ``config_value("env", "num_envs")``)."""
         for run in self.runs.values():
-            config = run.path / "config.yaml"
-            if config.exists():
-                value = yaml.safe_load(config.read_text())
+            value: object = run.config
+            if value is not None:
                 for key in keys:
                     value = value.get(key) if isinstance(value, dict) else None
                 return value
         return None
 
+    def num_envs(self) -> int | None:
+        value = self.config_value("env", "num_envs")
+        return None if value is None else int(value)
 
-def load_run(run_dir: str | Path, seed: int) -> Run | None:
+
+def read_run(run_dir: str | Path, seed: int) -> tuple[Run | None, str | None]:
+    """The one place the report reads a run folder: ``(run, None)``, or ``(None, why)`` for a
+    damaged run (named on stderr), or ``(None, None)`` unless ``summary.json`` and
+    ``metrics.csv`` are both there (``mpac.train`` writes the summary last)."""
     run_dir = Path(run_dir)
     summary_path, metrics_path = run_dir / "summary.json", run_dir / "metrics.csv"
     if not (summary_path.exists() and metrics_path.exists()):
-        return None
-    return Run(seed, run_dir, pd.read_csv(metrics_path), json.loads(summary_path.read_text()))
+        return None, None
+    problem = run_problem(run_dir)
+    if problem:
+        print(f"mpac.report: warning: left out {problem}", file=sys.stderr)
+        return None, f"damaged files ({problem.removeprefix(f'{run_dir}: ')})"
+    config_path = run_dir / "config.yaml"
+    config = OmegaConf.to_container(OmegaConf.load(config_path)) if config_path.exists() else None
+    summary = json.loads(summary_path.read_text())
+    return Run(seed, run_dir, pd.read_csv(metrics_path), summary, config), None
+
+
+def load_run(run_dir: str | Path, seed: int) -> Run | None:
+    return read_run(run_dir, seed)[0]
 
 
 def stale_reason(
@@ -137,29 +138,12 @@ def stale_reason(
 
 def variant_hash(run: Run) -> str | None:
     """The hash of the run's resolved config less its seed (None without a config.yaml)."""
-    path = run.path / "config.yaml"
-    return config_hash(OmegaConf.load(path), ignore_seed=True) if path.exists() else None
+    if run.config is None:
+        return None
+    return config_hash(OmegaConf.create(run.config), ignore_seed=True)
 
 
 OTHER_CODE = "other code"  # the stale reason of a run whose identity is not the expected one
-
-
-def expected_of(
-    plan: Plan, results: str | Path, scale: str, env: str, variant: Variant
-) -> Callable[[int], dict]:
-    """seed -> the identity this checkout expects of the run (:mod:`mpac.plan.current`)."""
-
-    expected = _expected(plan, str(results))
-    return lambda seed: expected.run(scale, Cell(env, variant, seed))
-
-
-_EXPECTED: dict[tuple[int, str], Any] = {}
-
-
-def _expected(plan: Plan, results: str) -> Any:
-    from mpac.plan.current import Expected
-
-    return _EXPECTED.setdefault((id(plan), results), Expected(plan, results))
 
 
 def identity_problem(run: Run, expected: dict) -> str | None:
@@ -181,18 +165,17 @@ def collect(
     budget: dict[str, int],
     expected: Callable[[int], dict] | None = None,
 ) -> RunSet:
-    """Load the finished runs of ``(env, variant)``; the others are missing or stale (damaged
-    files, another env, scale or budget, and with ``expected`` (seed -> its expected identity's
-    manifest) another identity)."""
+    """Load the finished runs of ``(env, variant)``; the others are missing or stale (another
+    env, scale or budget, and with ``expected``, seed -> its expected identity's manifest,
+    another identity)."""
     runset = RunSet(env, variant, tuple(seeds))
     for seed in seeds:
-        folder = run_dir(results, scale, env, variant.id, seed)
-        run = load_run(folder, seed)
+        run, damaged = read_run(run_dir(results, scale, env, variant.id, seed), seed)
+        if damaged:
+            runset.stale[seed] = damaged
         if run is None:
             continue
-        problem = run_problem(folder)
-        reason = f"damaged files ({problem.removeprefix(f'{folder}: ')})" if problem else None
-        reason = reason or stale_reason(run, env, scale, budget, variant)
+        reason = stale_reason(run, env, scale, budget, variant)
         if reason is None and expected is not None:
             reason = identity_problem(run, expected(seed))
         if reason is None:
@@ -202,6 +185,31 @@ def collect(
     # The seeds of a cell must be runs of one config: keep the most common, list the rest.
     _keep_one(runset, {seed: variant_hash(run) for seed, run in runset.runs.items()}, "config")
     return runset
+
+
+def load_groups(
+    plan: Plan,
+    artefacts: list[str],
+    results: str | Path,
+    scale: str,
+    seeds: tuple[int, ...] | None = None,
+) -> dict[str, dict[tuple[str, str], RunSet]]:
+    """Each artefact's groups at ``scale`` (by default its ``reproduce_at``), each run checked
+    against the identity this checkout expects of it."""
+    from mpac.plan.current import Expected
+
+    expected = Expected(plan, str(results))
+    groups: dict[str, dict[tuple[str, str], RunSet]] = {}
+    for name in artefacts:
+        sweep, at = plan.sweeps[name], plan.scale_of(name, scale)
+        chosen = seeds if seeds is not None else sweep.seeds[at]
+        groups[name] = {
+            (env, v.id): collect(results, at, env, v, chosen, sweep.budgets[at],
+                                 lambda s, e=env, v=v, at=at: expected.run(at, Cell(e, v, s)))
+            for env in sweep.envs
+            for v in sweep.variants
+        }  # fmt: skip
+    return groups
 
 
 def _keep_one(runset: RunSet, values: dict[int, str | None], what: str, unknown: str = "") -> None:
