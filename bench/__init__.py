@@ -1,1 +1,1 @@
-"""Benchmarks: training throughput against Stable-Baselines3 and the machine's floors (issue 5)."""
+"""Benchmarks: training throughput against Stable-Baselines3 and the machine's floors."""

@@ -1,7 +1,7 @@
 """The paper's two networks: the Nature CNN for ALE and a 2x512 ReLU MLP for classic control.
 
 Orthogonal initialisation as in OpenAI baselines / Stable-Baselines3: gain sqrt(2) in the trunk,
-0.01 for the policy head, 1 for the value head (PAPER_NOTES: it matters for A2C's learning speed).
+0.01 for the policy head, 1 for the value head (it matters for A2C's learning speed).
 """
 
 from __future__ import annotations

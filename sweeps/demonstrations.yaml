@@ -28,7 +28,7 @@ envs:
       overrides: []
       # The paper's demonstrations were a non-expert person's; ours are an A2C agent's, trained
       # long enough to play clearly better than M-PAC does without demonstrations at that scale
-      # (issue 16: the 160k-step expert scored 458, below M-PAC's 558 at small).
+      # (the 160k-step expert scored 458, below M-PAC's 558 at small).
       # budgets: what the expert changes in the env's budget (mpac/conf/env/_atari.yaml) at a
       # scale: 2M agent steps at small and medium (public A2C logs: about 900 by 2M steps)
       budgets:

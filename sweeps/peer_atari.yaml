@@ -1,5 +1,5 @@
-# The base learner against a peer on two ALE games where A2C learns by 1M agent steps (issue 18:
-# public A2C logs, 16 envs and n_steps 5, show Seaquest at about 700 and Ms. Pac-Man at about 900
+# The base learner against a peer on two ALE games where A2C learns by 1M agent steps
+# (public A2C logs, 16 envs and n_steps 5, show Seaquest at about 700 and Ms. Pac-Man at about 900
 # by 2M steps, against about 60 and 230 untrained; Pong and Breakout need 4-6M). At the medium
 # budget, 5 seeds. Our A2C is the runs of Table 1 at medium (seeds 0-4 of the same cells), so
 # `table1 --config scale=medium` reuses them; the peer adds 10 SB3 runs.

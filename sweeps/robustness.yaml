@@ -1,4 +1,4 @@
-# The robustness study on Pendulum (issue 16): the runs of our alternative readings of the paper,
+# The robustness study on Pendulum: the runs of our alternative readings of the paper,
 # each a baseline variant of Figs. 1a, 1b and 2 with the reading's overrides. Which claims each
 # reading re-evaluates, and which baseline groups its runs stand in for, is data in
 # mpac/report/readings.py; the report's "Robustness" section and this target's table are made

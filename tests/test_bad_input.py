@@ -91,7 +91,7 @@ def test_run_dir_that_is_a_file(tmp_path, capsys):
 
 
 def test_device_cuda_without_a_gpu(tmp_path, capsys, monkeypatch):
-    """Issue 20 part 4: one line, not a traceback, wherever torch sees no CUDA device."""
+    """One line, not a traceback, wherever torch sees no CUDA device."""
     monkeypatch.setattr(torch.cuda, "is_available", lambda: False)
     run_dir = tmp_path / "run"
     assert main([*BASE, "device=cuda", f"run_dir={run_dir}"]) == 2

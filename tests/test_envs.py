@@ -1,4 +1,4 @@
-"""The environment protocol of PAPER_NOTES."""
+"""The environment protocol of paper/CHOICES.md."""
 
 import ale_py
 import gymnasium as gym

@@ -8,8 +8,9 @@ from tests.conftest import TIMING_COLUMNS, run_training
 # Mean return of the uniform random policy (measured with the same evaluation protocol).
 RANDOM_RETURN = {"cartpole": 22.0, "acrobot": -500.0}
 # Acrobot: a random policy times out (-500) in every episode; -450 means the learned policy swings
-# up within the cap in a fair share of the 10. (It was -400 until the seeds of issue 15: seed 0's
-# new streams learn later, -415 best over epochs 6-8 while seeds 1 and 2 reach -156 and -305.)
+# up within the cap in a fair share of the 10. (It was -400 before mpac/seeding.py's streams:
+# seed 0's new streams learn later, -415 best over epochs 6-8 while seeds 1 and 2 reach -156
+# and -305.)
 CLEARLY_ABOVE = {"cartpole": 60.0, "acrobot": -450.0}
 
 

@@ -339,6 +339,18 @@ def test_the_report_and_its_code_speak_of_the_project_only(folder):
     assert not bad, bad[:10]
 
 
+def test_the_project_speaks_of_itself_only():
+    """No file the repository ships names the issues it was built from or the brief."""
+    history = re.compile(r"\bissues? \d+|\(issue|PAPER_NOTES", re.IGNORECASE)
+    shipped = [ROOT / "README.md", ROOT / "Snakefile"]
+    for folder in ("mpac", "docs", "paper", "sweeps", "bench", "workflow", "profiles", "cluster"):
+        shipped += [p for p in (ROOT / folder).rglob("*") if p.is_file() and p.suffix in
+                    (".md", ".py", ".j2", ".rst", ".yaml", ".smk", ".json")]  # fmt: skip
+    bad = [f"{p.relative_to(ROOT)}: {m.group(0)}" for p in shipped
+           for m in history.finditer(p.read_text())]  # fmt: skip
+    assert not bad, bad[:10]
+
+
 @pytest.mark.xfail(strict=True, reason="mpac/report/ is at about 3,900 lines: not yet shrunk")
 def test_the_report_package_is_a_third_of_its_former_size():
     lines = sum(len(p.read_text().splitlines()) for p in (ROOT / "mpac" / "report").glob("*.py"))

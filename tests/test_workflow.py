@@ -137,7 +137,7 @@ def test_robustness_plans_only_the_runs_of_its_readings(tmp_path):
 
 def test_default_scale_makes_each_artefact_at_its_reproduce_at(tmp_path):
     """`reproduction`, the default: classic control at the paper's budget, ALE at the small one
-    but for the ALE peer check, at medium (issue 18)."""
+    but for the ALE peer check, at medium."""
     counts, cells = plan(["all"], tmp_path)
     by_env = {(env, scale) for scale, env, *_ in cells}
     assert {scale for env, scale in by_env if env in ("pendulum", "acrobot")} == {"paper"}
@@ -156,7 +156,7 @@ def test_default_scale_makes_each_artefact_at_its_reproduce_at(tmp_path):
 
 
 def test_the_ale_peer_check_is_planned_at_medium_on_table_1s_a2c_runs(tmp_path):
-    """Issue 18: Seaquest and Ms. Pac-Man, 5 seeds; its A2C is Table 1's cells at medium, so
+    """Seaquest and Ms. Pac-Man, 5 seeds; its A2C is Table 1's cells at medium, so
     only the SB3 runs are its own; the cost model prices exactly those 20 runs."""
     from mpac.plan.cost import plan_seconds, run_seconds
 

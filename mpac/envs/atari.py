@@ -1,6 +1,6 @@
 """ALE games through ale-py's native multithreaded vector env.
 
-The protocol (PAPER_NOTES): v5 games with frameskip 1 and no sticky actions, the minimal action
+The protocol (paper/CHOICES.md): v5 games with frameskip 1 and no sticky actions, the minimal action
 set, then DeepMind preprocessing done natively by ``ale_py.AtariVectorEnv``: up to 30 no-op starts,
 frame skip 4 with a max over the last two frames, 84x84 grayscale, a stack of 4, FIRE on reset.
 Training envs also signal a life loss as a termination (the game goes on) and the agent learns from

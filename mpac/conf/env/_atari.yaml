@@ -18,7 +18,7 @@ hparams:
 budgets:
   paper: {epochs: 100, steps_per_epoch: 6250, eval_episodes: 20, eval_max_steps: 27000}
   # medium: 1M agent steps, where public A2C logs show the first clear gains on Seaquest and
-  # Ms. Pac-Man (issue 18); an evaluation every epoch, 100 points of a curve; cost in docs/WORKFLOW.md
+  # Ms. Pac-Man; an evaluation every epoch, 100 points of a curve; cost in docs/WORKFLOW.md
   medium: {epochs: 100, steps_per_epoch: 625, eval_episodes: 5, eval_max_steps: 4500}
   small: {epochs: 6, steps_per_epoch: 400, eval_episodes: 3, eval_max_steps: 4500}  # sized in docs/WORKFLOW.md
   smoke: {epochs: 2, steps_per_epoch: 10, eval_episodes: 2, eval_max_steps: 100}
