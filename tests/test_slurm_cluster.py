@@ -174,10 +174,10 @@ def squeue(env: dict) -> list[tuple[str, str, str]]:
 
 
 def run_dir_of(comment: str, workdir: Path) -> Path:
-    """The run folder of a training job, from ``rule_train_wildcards_smoke_ms_pacman_a2c_3``
+    """The run folder of a training job, from ``rule_train_wildcards_smoke_ms_pacman_a2c_3_<id>``
     (scale, env, variant, seed: only env may contain '_')."""
     values = comment.removeprefix(f"rule_{TRAIN_RULE}_wildcards_")
-    scale_env, variant, seed = values.rsplit("_", 2)
+    scale_env, variant, seed, _identity = values.rsplit("_", 3)  # the marker's identity last
     scale, env = scale_env.split("_", 1)
     return Path(run_dir(workdir / "results", scale, env, variant, seed))
 
