@@ -1249,9 +1249,9 @@ def test_smoke_scale_makes_every_artefact_and_a_fresh_clone_reuses_the_runs(tmp_
     config = [f"{key}={value}" for key, value in {"scale": "smoke", **seeds}.items()]
     n_seeds = 3 if SMOKE_SEEDS is None else len(parse_seeds(SMOKE_SEEDS))  # Table 1's
     started = time.perf_counter()
-    made = snakemake("--cores", "2", "all", "--config", *config, cwd=work)
+    built = snakemake("--cores", "2", "all", "--config", *config, cwd=work)
     elapsed = time.perf_counter() - started
-    runs_made = re.findall(r"^(?:local)?rule (?:train|expert):", made.stdout + made.stderr, re.M)
+    runs_made = re.findall(r"^(?:local)?rule (?:train|expert):", built.stdout + built.stderr, re.M)
     print(f"smoke all: {elapsed:.0f} s")
     for name in ("table1.md", "table1.tex", "table1.csv"):
         text = (work / "results" / "smoke" / "tables" / name).read_text()

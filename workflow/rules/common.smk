@@ -350,7 +350,7 @@ def made_stamp(artefact, name=None):
     stale run under an existing table would never be trained. A run gone stale is asked for under
     a new marker; that changes this name, and the rule's missing output makes it run, and its
     missing input the run's training. Under logs/, not committed."""
-    names = "\n".join(cell_files(artefact))
+    names = "\n".join(f.removeprefix(str(RESULTS)) for f in cell_files(artefact))  # any results=
     digest = hashlib.sha256(names.encode()).hexdigest()[:12]
     return f"{RESULTS}/{artefact_scale(artefact)}/logs/made/{name or artefact}.{digest}"
 
