@@ -17,8 +17,10 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 from importlib.resources import files
+from pathlib import Path
 from typing import Any
 
+import yaml
 from omegaconf import OmegaConf
 
 REPRODUCED, PARTLY, CONTRADICTED = "reproduced", "partly reproduced", "contradicted"
@@ -320,256 +322,47 @@ class ClaimResult:
     caveats: list[dict[str, Any]] = field(default_factory=list)
 
 
-# --- the claims ---------------------------------------------------------------------------------
+# --- the claims, declared in claims.yaml ------------------------------------------------------
 
 
-def _g(artefact: str, variant: str, env: str = "pendulum") -> Group:
-    return Group(artefact, variant, env)
+def group(text: str) -> Group:
+    """``artefact/variant`` (on Pendulum) or ``artefact/variant/env``."""
+    return Group(*text.split("/"))
 
 
-FIG1A_ALL, FIG1A_A2C, FIG1B_A2C = _g("fig1a", "mpac-all"), _g("fig1a", "a2c"), _g("fig1b", "a2c")
-FIG1B_VARIANTS = ("mpac", "mpac-entropy", "mpac-conserve")
-FIG1B_OURS = tuple(_g("fig1b", v) for v in FIG1B_VARIANTS)
-PACMAN_BASE, PACMAN_DEMOS = _g("fig3", "mpac", "ms_pacman"), _g("fig3", "mpac-all", "ms_pacman")
-FIG2 = _g("fig2", "mpac-all")
-NO_REF, NO_GAIL = _g("fig1a", "mpac-all-no-reference"), _g("fig1a", "mpac-all-no-gail")
-SEC51 = "Section 5.1 (Pendulum)"
+def declared(key: str, value: Any) -> Any:
+    """A YAML value as a declaration holds it: lists as tuples, ``artefact/variant`` as a Group,
+    mappings of pairs (``expected``, a reading's ``runs`` and ``kept``) as tuples of pairs."""
+    if key == "parts":
+        return tuple(Part(**{k: declared(k, v) for k, v in part.items()}) for part in value)
+    if key == "runs":
+        return tuple((variant, group(g)) for variant, g in value.items())
+    if key in ("expected", "kept"):
+        return tuple(value.items())
+    if isinstance(value, list):
+        return tuple(declared(key, v) for v in value)
+    if key in ("x", "y", "group", "groups") and isinstance(value, str) and "/" in value:
+        return group(value)
+    return value
 
 
-def ACROBOT(variant: str) -> Group:  # noqa: N802 (a group factory, named as the groups above)
-    return _g("fig1b_acrobot", variant, "acrobot")
+def load_declared(path: Path, kind: type) -> tuple[Any, ...]:
+    """Each mapping of the YAML list at ``path`` as a ``kind``; ``!Name`` tags the measures and
+    checks of this module."""
+    return tuple(kind(**{k: declared(k, v) for k, v in found.items()})
+                 for found in yaml.load(path.read_text(), Loader))  # fmt: skip
 
-CLAIMS: tuple[Claim, ...] = (
-    Claim(
-        1,
-        "Constraints are respected",
-        "fig1a",
-        "each constraint after it settles and at the end of training; lambda's direction",
-        facts={
-            "constraints": Constraints((FIG1A_ALL, *FIG1B_OURS)),
-            "reward": Compares(
-                (
-                    Compare(FIG1A_ALL, FIG1A_A2C, "area_last10"),
-                    *(Compare(g, FIG1B_A2C, "area_last10") for g in FIG1B_OURS),
-                )
-            ),
-        },
-        parts=(
-            Part(
-                "Experiments in Atari and Pendulum verify that constraints are being respected",
-                "Abstract",
-                "every constraint of Figs. 1a and 1b settles within its threshold + 10% and is "
-                "met at the end in most runs (Atari: claim 4)",
-                (Respected("constraints"),),
-            ),
-            Part(
-                "the lambda_k weight is increased if the preference is violated beyond our "
-                "threshold. It decreases to 0 if the preference metric stays within that "
-                "threshold.",
-                "Section 3 (Multi-Preference Actor Critic)",
-                "lambda rises in epochs whose constraint is violated and falls otherwise, in "
-                "90% of the epochs where it is in play",
-                (Follows("constraints"),),
-            ),
-            Part(
-                "",
-                "",
-                "reward is not given up for the constraints: no M-PAC arm worse than A2C by "
-                "more than the margin (mean of the last 10% of evaluations)",
-                (NotWorse("reward"),),
-                ours=True,
-            ),
-        ),
-        figures=("constraints",),
-        rule_change="constraints are judged after they settle and at the end of training, not "
-        "by the share of all epochs within threshold, which counted the transient while lambda "
-        "climbs from 0; one constraint failing makes the claim partly reproduced",
-    ),
-    Claim(
-        2,
-        "Demonstrations speed learning on Pendulum",
-        "fig1a",
-        "area under the curve against A2C, paired by seed; the gain early and late",
-        facts={
-            "faster": Compare(FIG1A_ALL, FIG1A_A2C),
-            "bc_only": Compare(NO_GAIL, FIG1A_A2C),
-            "gail_only": Compare(NO_REF, FIG1A_A2C),
-            "no_ref_early": Compare(FIG1A_ALL, NO_REF, "area_early"),
-            "no_ref_late": Compare(FIG1A_ALL, NO_REF, "area_late"),
-        },
-        parts=(
-            Part(
-                "with enough data, both GAIL and Behavior Cloning can provide enough guidance "
-                "for the agent to explore and reach the optimal behavior faster than A2C.",
-                SEC51,
-                "M-PAC with both, with BC only and with GAIL only learn faster than A2C",
-                (Faster(("faster", "bc_only", "gail_only")),),
-            ),
-            Part(
-                "Learning from a reference policy directly is very beneficial initially, while "
-                "GAIL provides a more indirect exploration signal due to its adversarial "
-                "learning procedure.",
-                SEC51,
-                "removing the reference slows the first third of learning, by more than the "
-                "last third",
-                (EarlyGain("no_ref_early", "no_ref_late"),),
-            ),
-        ),
-        figures=("fig1a",),
-        rule_change="the sentence on lambda_GAIL overtaking lambda_reference belongs to Fig. "
-        "2's paragraph and is judged once, in claim 6",
-    ),
-    Claim(
-        3,
-        "Entropy and conserve speed learning on Pendulum",
-        "fig1b",
-        "area under the curve against A2C, paired by seed; whether each preference acted",
-        facts={
-            "ec": Compare(FIG1B_OURS[0], FIG1B_A2C),
-            "e": Compare(FIG1B_OURS[1], FIG1B_A2C),
-            "c": Compare(FIG1B_OURS[2], FIG1B_A2C),
-            # the two arms that differ only by the entropy preference: identical when it never binds
-            "twins": Compare(FIG1B_OURS[0], FIG1B_OURS[2]),
-            "weight_ec": LambdaWeight(FIG1B_OURS[0], ("entropy", "conserve")),
-            "weight_e": LambdaWeight(FIG1B_OURS[1], ("entropy",)),
-            "weight_c": LambdaWeight(FIG1B_OURS[2], ("conserve",)),
-            "largest_fig1b": LargestLambda(FIG1B_OURS[:2], "entropy"),
-            "bound": EntropyBound("fig1b", "mpac-entropy"),
-            "acrobot": Aside(tuple(Compare(ACROBOT(v), ACROBOT("a2c")) for v in FIG1B_VARIANTS)),
-            "acrobot_bound": EntropyBound("fig1b_acrobot", "mpac-entropy"),
-        },
-        parts=(
-            Part(
-                "Both these preferences individually and in tandem help the policy learn "
-                "faster than A2C.",
-                SEC51,
-                "M-PAC with entropy + conserve, entropy only and conserve only learn faster "
-                "than A2C, where the preference acted (lambda * d >= 10% of the entropy term)",
-                (Faster(("ec", "e", "c"), ("weight_ec", "weight_e", "weight_c")),),
-            ),
-            Part(
-                "",
-                "",
-                "the same ablation on Acrobot, where the appendix's classic-control settings "
-                "stand under an Acrobot heading",
-                (Faster(("acrobot",)),),
-                ours=True,
-            ),
-        ),
-        figures=("fig1b", "weights_fig1b", "fig1b_acrobot"),
-        rule_change="a null with a wide interval, or a preference whose lambda * d never "
-        "reached 10% of the entropy term, is inconclusive, not a failure; the entropy lambda "
-        "staying 0 is Fig. 2's sentence, judged in claim 6",
-    ),
-    Claim(
-        4,
-        "Demonstrations speed learning on Ms. Pac-Man",
-        "fig3",
-        "area under the curve, with against without demonstrations, paired by seed",
-        facts={
-            "speed": Compare(PACMAN_DEMOS, PACMAN_BASE),
-            "check": Compare(PACMAN_BASE, score="final_score"),
-            "expert": ExpertBeside("ms_pacman", "fig3", PACMAN_BASE),
-            "constraints": Constraints((PACMAN_DEMOS,), prefs=("reference", "gail")),
-        },
-        parts=(
-            Part(
-                "As expected, M-PAC derives clear benefits from preferences that use "
-                "demonstrations in the form of accelerated policy learning.",
-                "Section 5.2 (Using Human Demonstrations)",
-                "M-PAC with demonstrations learns faster than M-PAC without",
-                (Faster(("speed",)),),
-            ),
-        ),
-        figures=("fig3",),
-        gates=(Faster(("check",)),),  # M-PAC without demonstrations learned at this budget
-        caveats=(UnderControl("constraints", ("reference", "gail")),),
-        rule_change="demonstration constraints that are not yet under control lower the "
-        "verdict's confidence instead of leaving the claim untested",
-    ),
-    Claim(
-        5,
-        "Table 1: M-PAC against A2C and PPO on seven games",
-        "table1",
-        "final scores on 7 games against our A2C and the paper's PPO",
-        facts={
-            "published": PublishedTally(),
-            "games": EachEnv("table1", "mpac", "a2c", "final_score", "M-PAC, {env}", "A2C, {env}"),
-            "a2c_learned": EachEnv("table1", "a2c", x_name="A2C, {env}"),
-            "entropy": EntropyBound("table1", "mpac"),
-        },
-        parts=(
-            Part(
-                "Using only conservative updates and entropy regularization, M-PAC outperforms "
-                "A2C and PPO on three games, ties on one, and performs worse on three.",
-                "Table 1 caption",
-                "per game, M-PAC beats, ties or loses against both our A2C and the paper's PPO",
-                (AleTally("games", "table1", "mpac", (("beats", 3), ("ties", 1), ("loses", 3))),),
-            ),
-            Part(
-                "M-PAC is competitive with PPO and A2C across a variety of games.",
-                "Section 5.3 (Without Demonstrations)",
-                "no game where M-PAC is worse than our A2C by more than the margin",
-                (NotWorse("games"),),
-            ),
-        ),
-        figures=("fig4",),
-        gates=(AtScale("table1"),),
-    ),
-    Claim(
-        6,
-        "Fig. 2: how the multipliers move",
-        "fig2",
-        "lambda and lambda * d of each preference of M-PAC (all four) over training",
-        facts={
-            "lambdas": Constraints((FIG2,)),
-            "weight": LambdaWeight(FIG2, ("reference", "conserve")),
-            "gaps": LambdaGaps(FIG2, "gail", "reference"),
-            "largest": LargestLambda((FIG2,), "entropy"),
-        },
-        parts=(
-            Part(
-                "the lambda associated with behavior cloned reference policy preference (BC) "
-                "and conservative update preference (conserve) shoots up to a value where it "
-                "can control these values according to the threshold we set.",
-                SEC51,
-                "lambda * d reaches 10% of the entropy term and the constraint then settles and "
-                "is met at the end, for BC and for conserve",
-                tuple(Controls("weight", pref, "lambdas") for pref in ("reference", "conserve")),
-            ),
-            Part(
-                "lambda associated with the GAIL advantages keeps climbing steadily as the "
-                "advantages keep providing signal to the policy, and is eventually weighted "
-                "more than the behavior cloned reference policy.",
-                SEC51,
-                "lambda_GAIL higher over the last 10% than over the first, and above "
-                "lambda_reference there",
-                (Climbs("gaps"), EndsAbove("gaps")),
-            ),
-            Part(
-                "In all this while, the policy entropy does not stray far enough away from a "
-                "high entropy reference to cause its lambda to increase from 0.",
-                SEC51,
-                "lambda_entropy never leaves 0 in any run",
-                (StaysZero("largest"),),
-            ),
-            Part(
-                "Behavior cloning is heavily used near the beginning of learning",
-                "Fig. 2 caption",
-                "lambda_reference above lambda_GAIL over the first 10%, and BC's term lambda * d "
-                "peaks in the first tenth of training",
-                (UsedEarly("gaps", "weight"),),
-            ),
-            Part(
-                "Conservative updates are used throughout",
-                "Fig. 2 caption",
-                "lambda_conserve above 0 in 90% of epochs",
-                (UsedThroughout("lambdas", "conserve", "weight"),),
-            ),
-        ),
-        figures=("fig2", "weights_fig2"),
-        rule_change="each sentence of Fig. 2 is one part, judged once; BC's early use is read "
-        "from its weight lambda * d, not from lambda (which starts at 0); a multiplier that "
-        "never acted is inconclusive; one part holding makes the claim partly reproduced",
-    ),
-)
+
+class Loader(yaml.SafeLoader):
+    def construct_declared(self, node: yaml.MappingNode) -> Any:
+        found = self.construct_mapping(node, deep=True)
+        return DECLARATIONS[node.tag[1:]](**{k: declared(k, v) for k, v in found.items()})
+
+
+MEASURES = (Compare, Compares, EachEnv, Constraints, LambdaWeight, LambdaGaps, LargestLambda,
+            ExpertBeside, Aside, EntropyBound, PublishedTally)  # fmt: skip
+DECLARATIONS = {kind.__name__: kind for kind in (*MEASURES, *Check.__args__)}
+for _name in DECLARATIONS:
+    Loader.add_constructor(f"!{_name}", Loader.construct_declared)
+
+CLAIMS: tuple[Claim, ...] = load_declared(Path(__file__).with_name("claims.yaml"), Claim)

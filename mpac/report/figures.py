@@ -298,9 +298,9 @@ def _mean_band(ax, runs: list, column: Any, label: str, color, style: str = "-")
 def constraints_figure(ctx) -> plt.Figure:
     """Each constraint of claim 1 (M-PAC (all four) and Fig. 1b's M-PAC) against its threshold
     over training: seed mean and 95% band, the threshold and its tolerance."""
-    from mpac.report.claims import CONSTRAINT_TOLERANCE, FIG1A_ALL, FIG1B_OURS
+    from mpac.report.claims import CONSTRAINT_TOLERANCE, Group
 
-    groups = [ctx.of(g) for g in (FIG1A_ALL, FIG1B_OURS[0])]
+    groups = [ctx.of(Group("fig1a", "mpac-all")), ctx.of(Group("fig1b", "mpac"))]
     cells = [(g, p) for g in groups for p in g.variant.preferences]
     rows = math.ceil(len(cells) / 3)
     fig, axes = plt.subplots(rows, 3, figsize=(12, 3.2 * rows), squeeze=False)

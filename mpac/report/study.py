@@ -18,6 +18,7 @@ from __future__ import annotations
 import dataclasses
 from collections.abc import Callable
 from dataclasses import dataclass, field
+from pathlib import Path
 from typing import Any
 
 from mpac.plan.sweeps import Plan, SweepError, Variant
@@ -29,6 +30,7 @@ from mpac.report.claims import (
     Claim,
     ClaimResult,
     Group,
+    load_declared,
 )  # fmt: skip
 from mpac.report.runs import RunSet, seeds_text
 from mpac.report.scores import BETTER, paired_learned
@@ -36,7 +38,6 @@ from mpac.report.verdicts import MIN_SEEDS, Context, combine, compute, finish, g
 
 STUDY = "robustness"  # the sweep (sweeps/robustness.yaml) with the readings' runs
 BASE_ENV = "pendulum"  # the env of the claims a reading re-evaluates (Figs. 1a, 1b, 2)
-EVERY_VARIANT = ("a2c", "mpac")  # `alters` for a reading that changes A2C as well as M-PAC
 NOT_RUN = "not run"  # a cell of a claim the reading does not re-evaluate
 ROBUST = "robust"  # some reading tested the claim, and none changes its verdict
 NOT_ROBUST = "not robust"  # some reading changes it
@@ -70,135 +71,7 @@ class Reading:
         return dict(self.runs).get(group.variant, group)
 
 
-def _runs(suffix: str, *variants: str) -> tuple[tuple[str, Group], ...]:
-    """Baseline variant ``v`` -> ``<v>-<suffix>`` of the robustness sweep."""
-    return tuple((v, Group(STUDY, f"{v}-{suffix}")) for v in variants)
-
-
-FIG1B = ("a2c", "mpac", "mpac-entropy", "mpac-conserve")  # Fig. 1b's variants (claims 1, 3)
-# claims 1, 3 and 6 read M-PAC (all four) (Figs. 1a, 2) and Fig. 1b's M-PAC variants
-MPAC_136 = ("mpac", "mpac-entropy", "mpac-conserve", "mpac-all")
-# claim 2 reads these of Fig. 1a (its parts: against A2C, and without reference or GAIL)
-FIG1A_CLAIM2 = ("a2c", "mpac-all", "mpac-all-no-gail", "mpac-all-no-reference")
-# why a reading of M-PAC's multipliers leaves claim 2 out
-CLAIM2_ARMS = (
-    "claim 2 reads Fig. 1a's arms without GAIL and without the reference, which this reading "
-    "does not rerun"
-)
-NO_DEMOS_AT_BINS = (
-    "its demonstrations are recorded at 11 torque bins (one expert per env) and a run refuses "
-    "demonstrations of another action count, so M-PAC (all four) keeps 11 bins: Fig. 2's half "
-    'of "the entropy lambda stays 0" is read at the baseline'
-)
-
-READINGS: tuple[Reading, ...] = (
-    Reading(
-        "split-unscaled",
-        "(a) split networks, reward x1",
-        "separate actor and critic networks of the same architecture (as Stable-Baselines3 "
-        "builds them), and Pendulum's reward unscaled (ours: one shared trunk, reward x 0.1)",
-        "reward x 0.1 was chosen because our shared-trunk A2C did not learn unscaled; with its "
-        "own critic, A2C (and so every comparison against it) may learn differently",
-        ("env.shared_trunk=false", "env.hparams.reward_scale=1"),
-        EVERY_VARIANT,
-        (1, 2, 3, 6),
-        _runs("split-unscaled", *dict.fromkeys((*FIG1A_CLAIM2, *FIG1B[1:]))),
-    ),
-    *(
-        Reading(
-            f"eta{tag}",
-            f"(b) conserve eta {eta}",
-            f"conserve's Polyak rate eta = {eta} (ours: 0.01)",
-            "the slow copy follows the policy at rate eta (a smaller eta: a copy further behind, "
-            "a larger KL, a constraint that binds more); at 0.01 lambda_conserve stays near 0, "
-            'while the paper says it "shoots up" and is "used throughout"',
-            (f"preferences.conserve.eta={eta}",),
-            ("conserve",),
-            (1, 3, 6),
-            _runs(f"eta{tag}", "mpac", "mpac-conserve", "mpac-all"),
-            scope=CLAIM2_ARMS,
-        )
-        for eta, tag in (("0.001", "1e-3"), ("0.1", "1e-1"))
-    ),
-    Reading(
-        "nobonus",
-        "(c) M-PAC without the entropy bonus",
-        "M-PAC without A2C's entropy bonus (algo.entropy_coef=0), the entropy preference as its "
-        '"replacement"; A2C keeps its bonus (ours: M-PAC keeps it too). Claim 6\'s yardstick, '
-        '"10% of the entropy term A2C adds", stays A2C\'s term (0.1 * H of these runs)',
-        "with the bonus, the entropy constraint binds only near a deterministic policy, so its "
-        "lambda stays 0 and M-PAC (entropy) is A2C; without it, the preference has work to do",
-        ("algo.entropy_coef=0",),
-        ("mpac",),
-        (1, 3, 6),
-        _runs("nobonus", *MPAC_136),
-        scope=CLAIM2_ARMS,
-    ),
-    Reading(
-        "gail-positive",
-        "(d) GAIL violation positive",
-        "GAIL's violation -log pi(a|s) * max(A_GAIL, 0), which cannot go negative (ours: the "
-        "formula as written, -log pi(a|s) * A_GAIL)",
-        "as written, the batch mean is often below the threshold and lambda_GAIL falls back to "
-        '0, while the paper\'s "keeps climbing"',
-        ("preferences.gail.violation=positive",),
-        ("gail",),
-        (1, 2, 3, 6),
-        _runs("gail-positive", "mpac-all", "mpac-all-no-reference"),
-    ),
-    Reading(
-        "lambda-lr1e-3",
-        "(e) lambda lr x10",
-        "the multipliers' learning rate 1e-3, ten times the paper's (and our default) 1e-4: a "
-        "sensitivity check",
-        "at 1e-4 the multipliers move slowly: a constraint can stay violated for many epochs "
-        "before its lambda is large enough to hold it",
-        ("algo.lambda_lr=1e-3",),
-        ("mpac",),
-        (1, 3, 6),
-        _runs("lambda-lr1e-3", *MPAC_136),
-        scope=CLAIM2_ARMS,
-    ),
-    *(
-        Reading(
-            f"bins{bins}",
-            f"(f) {bins} torque bins",
-            f"Pendulum's torque in {bins} discrete values (ours: 11)",
-            f"the entropy constraint KL(pi || uniform) <= 2 can bind only where log |A| > 2: "
-            f"log {bins} = {'1.61, never' if bins == 5 else '3.04, more often than at 11'}",
-            (f"env.torque_bins={bins}",),
-            EVERY_VARIANT,
-            (3,),
-            _runs(f"bins{bins}", *FIG1B),
-            kept=(("mpac-all", NO_DEMOS_AT_BINS),),
-            scope="claims 1, 2 and 6 read M-PAC with demonstrations, which would need an expert "
-            "and demonstrations of this bin count (the workflow makes one per env)",
-        )
-        for bins in (5, 21)
-    ),
-    Reading(
-        "acrobot",
-        "(g) Acrobot",
-        "Fig. 1b's ablation on Acrobot-v1 (3 actions): the appendix lists the classic-control "
-        "hyper-parameters under an Acrobot heading (the runs of sweeps/fig1b_acrobot.yaml)",
-        "the appendix may mean the no-demonstration ablation was run on Acrobot; there the "
-        "entropy constraint cannot bind (log 3 = 1.10 < 2)",
-        ("env=acrobot",),
-        EVERY_VARIANT,
-        (3,),
-        tuple((v, Group("fig1b_acrobot", v, "acrobot")) for v in FIG1B),
-        kept=(
-            (
-                "mpac-all",
-                "Fig. 2 is Pendulum's (no demonstrations on Acrobot): its half of \"the entropy "
-                'lambda stays 0" is read at the baseline',
-            ),
-        ),
-        scope="claims 1, 2 and 6 read M-PAC with demonstrations, which the paper ran on Pendulum",
-    ),
-)
-
-
+READINGS: tuple[Reading, ...] = load_declared(Path(__file__).with_name("readings.yaml"), Reading)
 
 
 # --- what a claim reads --------------------------------------------------------------------------
