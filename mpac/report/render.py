@@ -3,7 +3,9 @@ that print numbers. Every word of the report around the numbers is in the templa
 
 from __future__ import annotations
 
+import html
 import math
+import re
 from pathlib import Path
 from typing import Any
 
@@ -53,6 +55,19 @@ def seeds(values: list[int]) -> str:
     return seeds_text(values)
 
 
+def tex(text: str) -> str:
+    """``text`` with LaTeX's special characters escaped."""
+    for char, escaped in (("\\", "\\textbackslash{}"), ("_", "\\_"), ("%", "\\%"), ("&", "\\&"),
+                          ("#", "\\#")):  # fmt: skip
+        text = text.replace(char, escaped)
+    return text
+
+
+def html_text(line: str) -> str:
+    """A line of the Markdown as HTML: escaped, its ``**bold**`` bold."""
+    return re.sub(r"\*\*(.+?)\*\*", r"<b>\1</b>", html.escape(line))
+
+
 def environment() -> Environment:
     env = Environment(
         loader=FileSystemLoader(TEMPLATES),
@@ -61,7 +76,8 @@ def environment() -> Environment:
         lstrip_blocks=True,
         keep_trailing_newline=True,
     )
-    env.filters.update(num=num, est=est, pct=pct, pval=pval, seeds=seeds, share=share,
+    env.filters.update(num=num, est=est, pct=pct, pval=pval, seeds=seeds, share=share, tex=tex,
+                       html=html_text,
                        steps=lambda n: f"{int(n):,}")  # fmt: skip
     env.tests["search"] = lambda value, text: text in str(value)
     return env

@@ -15,9 +15,11 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import Any
 
 import pandas as pd
 
+from mpac.report.render import render
 from mpac.report.runs import RunSet, left_out_notes, seeds_text
 from mpac.report.scores import BETTER, WORSE, compare, final_score, paired, pairs_enough
 from mpac.report.stats import Estimate, bootstrap_ci, false_positive_rate
@@ -75,19 +77,11 @@ def build_table1(
     for env in envs:
         row: dict[str, object] = {"game": published.loc[env, "game"], "env": env}
         for variant_id, _ in OURS:
-            runset = runsets[(env, variant_id)]
+            runset, p = runsets[(env, variant_id)], f"ours_{variant_id}_"
             est = bootstrap_ci(runset.final_scores())
-            row.update(
-                {
-                    f"ours_{variant_id}_mean": est.mean,
-                    f"ours_{variant_id}_ci_low": est.low,
-                    f"ours_{variant_id}_ci_high": est.high,
-                    f"ours_{variant_id}_n": est.n,
-                    f"ours_{variant_id}_left_out": seeds_text(runset.left_out)
-                    if runset.left_out
-                    else "",
-                }
-            )
+            left_out = seeds_text(runset.left_out) if runset.left_out else ""
+            row |= {p + "mean": est.mean, p + "ci_low": est.low, p + "ci_high": est.high,
+                    p + "n": est.n, p + "left_out": left_out}  # fmt: skip
         row["ours_relation"] = ours_relation(runsets[(env, "mpac")], runsets[(env, "a2c")])
         for column, _, _ in PUBLISHED:
             row[column] = float(published.loc[env, column])
@@ -160,138 +154,37 @@ def _cells(row: pd.Series, latex: bool) -> list[str]:
     return cells
 
 
+def _layout(table: Table1, latex: bool) -> dict[str, Any]:
+    """What the templates ``table1.*.j2`` lay out: the head, the rows' cells, the sources."""
+    labels = [label for _, label in OURS] + [label for _, label, _ in PUBLISHED]
+    head = ["Game", *[f"{label} (ours)" for _, label in OURS],
+            *[f"{label} [{src}]" for _, label, src in PUBLISHED]]  # fmt: skip
+    rows = [[row["game"], *_cells(row, latex)] for _, row in table.rows.iterrows()]
+    return {"table": table, "head": head, "labels": labels, "rows": rows, "rules": RULES,
+            "sources": SOURCE_NOTES, "differ": a2c_sources_differ(table)}  # fmt: skip
+
+
 def to_markdown(table: Table1, title: bool = True) -> str:
     """Table 1 as markdown; ``title=False`` leaves out the heading, for embedding in a report."""
-    head = [
-        "Game",
-        *[f"{label} (ours)" for _, label in OURS],
-        *[f"{label} [{src}]" for _, label, src in PUBLISHED],
-    ]
-    lines = [
-        *(["# Table 1: Comparison on ALE", ""] if title else []),
-        table.caption(),
-        "",
-        "| " + " | ".join(head) + " |",
-        "|" + "|".join(["---"] + [":---:"] * (len(head) - 1)) + "|",
-    ]
-    for _, row in table.rows.iterrows():
-        lines.append("| " + " | ".join([row["game"], *_cells(row, latex=False)]) + " |")
-    lines += [
-        "",
-        "Bold: among the M-PAC paper's three columns, the best of a row (as in the paper); "
-        "among ours, the better of M-PAC and A2C only where the difference is detectable "
-        "(paired by seed: the 95% interval of the median per-seed difference of final scores "
-        "excludes 0), so a row without bold shows no detectable difference. Ours are means "
-        "[95% bootstrap CI of the mean], as the paper prints means; the claim tables show "
-        "IQMs (rliable's interquartile mean) of the same runs.",
-        *error_rate_notes(table),
-    ]
-    lines += [f"[{k}] {v}." for k, v in SOURCE_NOTES.items()]
-    differ = a2c_sources_differ(table)
-    if differ:
-        lines.append(f"A2C [1] and A2C [2] differ on {', '.join(differ)}; they agree elsewhere.")
-    if table.notes:
-        lines += ["", "Runs left out (a cell shows fewer seeds, never a silent average):"]
-        lines += [f"- {note}" for note in table.notes]
-    return "\n".join(lines) + "\n"
-
-
-def error_rate_notes(table: Table1) -> list[str]:
-    """Each detection rule's false-positive rate at the seeds shown, by simulation."""
-    if not table.error_rates:
-        return []
-    rates = "; ".join(
-        f"{RULES[rule]}: " + ", ".join(f"{rate:.1%} at n = {n}" for n, rate in sorted(by_n.items()))
-        for rule, by_n in table.error_rates.items()
-    )
-    return [
-        "",
-        "Error rate of the 95% rules, by simulation (pairs of groups drawn from one normal "
-        f"distribution): {rates}. Nominal is 5%; at n = 5 "
-        "(the ALE peer check) a bootstrap interval is too narrow, so a single difference "
-        "there is weak evidence.",
-    ]
+    return render("table1.md.j2", title=title, **_layout(table, latex=False))
 
 
 def to_html(table: Table1) -> str:
     """Table 1 as one HTML page, the Markdown's content: what Snakemake's HTML report shows."""
-    import html
-    import re
-
-    def text(line: str) -> str:  # the Markdown's **bold**, escaped
-        return re.sub(r"\*\*(.+?)\*\*", r"<b>\1</b>", html.escape(line))
-
     lines = to_markdown(table, title=False).splitlines()
-    rows = [line.strip("|").split(" | ") for line in lines if line.startswith("| ")]
-    notes = [line for line in lines[1:] if line and not line.startswith("|")]
-    head = "".join(f"<th>{text(c.strip())}</th>" for c in rows[0])
-    body = "".join(
-        "<tr>" + "".join(f"<td>{text(c.strip())}</td>" for c in row) + "</tr>" for row in rows[1:]
-    )
-    style = (
-        "body{font-family:sans-serif;font-size:14px}table{border-collapse:collapse}"
-        "td,th{border-bottom:1px solid #ccc;padding:4px 8px;text-align:center}"
-        "td:first-child{text-align:left}"
-    )
-    return (
-        f"<!DOCTYPE html><html><head><meta charset='utf-8'><style>{style}</style></head><body>"
-        f"<h3>Table 1: Comparison on ALE</h3><p>{text(lines[0])}</p>"
-        f"<table><tr>{head}</tr>{body}</table>"
-        + "".join(f"<p>{text(line.lstrip('- '))}</p>" for line in notes)
-        + "</body></html>\n"
-    )
+    notes = [line.lstrip("- ") for line in lines[1:] if line and not line.startswith("|")]
+    return render("table1.html.j2", caption=lines[0], notes=notes, **_layout(table, latex=False))
+
+
+def to_latex(table: Table1) -> str:
+    """A booktabs table like the paper's, with the scale and budget in the caption."""
+    return render("table1.tex.j2", **_layout(table, latex=True))
 
 
 def a2c_sources_differ(table: Table1) -> list[str]:
     """Games where the M-PAC paper's A2C is not the PPO paper's: shown, not hidden."""
     rows = table.rows
     return list(rows.loc[rows.mpac_paper_a2c != rows.ppo_paper_a2c, "game"])
-
-
-def _latex_escape(text: str) -> str:
-    return (
-        text.replace("\\", "\\textbackslash{}")
-        .replace("_", "\\_")
-        .replace("%", "\\%")
-        .replace("&", "\\&")
-        .replace("#", "\\#")
-    )
-
-
-def to_latex(table: Table1) -> str:
-    """A booktabs table like the paper's, with the scale and budget in the caption."""
-    lines = [
-        "% Table 1, made by python -m mpac.report table1; needs \\usepackage{booktabs}",
-        "\\begin{table}",
-        "\\centering",
-        "\\begin{tabular}{l" + "c" * (len(OURS) + len(PUBLISHED)) + "}",
-        "\\toprule",
-        " & \\multicolumn{2}{c}{Ours (" + _latex_escape(table.scale) + ")} & "
-        "\\multicolumn{3}{c}{Durugkar et al.\\ 2018} & Schulman et al.\\ 2017 \\\\",
-        "\\cmidrule(lr){2-3} \\cmidrule(lr){4-6} \\cmidrule(lr){7-7}",
-        "Game & "
-        + " & ".join([label for _, label in OURS] + [label for _, label, _ in PUBLISHED])
-        + " \\\\",
-        "\\midrule",
-    ]
-    for _, row in table.rows.iterrows():
-        lines.append(" & ".join([row["game"], *_cells(row, latex=True)]) + " \\\\")
-    caption = _latex_escape(table.caption()) + (
-        " Ours: mean {\\scriptsize [95\\% CI] (seeds)}. Bold: the best of a row among ours and "
-        "among Durugkar et al.'s columns. Sources: "
-        + "; ".join(f"{k}: {_latex_escape(v)}" for k, v in SOURCE_NOTES.items())
-        + "."
-    )
-    if table.notes:
-        caption += " Left out: " + _latex_escape("; ".join(table.notes)) + "."
-    lines += [
-        "\\bottomrule",
-        "\\end{tabular}",
-        f"\\caption{{{caption}}}",
-        "\\label{table:results}",
-        "\\end{table}",
-    ]
-    return "\n".join(lines) + "\n"
 
 
 def to_csv(table: Table1) -> str:
@@ -306,15 +199,7 @@ def write_table1(table: Table1, prefix: str | Path) -> list[Path]:
     """``prefix.md``, ``.tex``, ``.csv`` and ``.html``; returns the paths written."""
     from mpac.runio import write_text
 
-    prefix = Path(prefix)
-    written = []
-    for suffix, text in (
-        (".md", to_markdown(table)),
-        (".tex", to_latex(table)),
-        (".csv", to_csv(table)),
-        (".html", to_html(table)),
-    ):
-        path = prefix.with_suffix(suffix)
-        write_text(path, text)
-        written.append(path)
-    return written
+    paths = [Path(prefix).with_suffix(suffix) for suffix in (".md", ".tex", ".csv", ".html")]
+    for path, make in zip(paths, (to_markdown, to_latex, to_csv, to_html), strict=True):
+        write_text(path, make(table))
+    return paths
