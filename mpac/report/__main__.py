@@ -1,13 +1,10 @@
 """Make one artefact from finished runs: ``python -m mpac.report <artefact> --scale small --out P``.
 
-``<artefact>`` is a sweep name (``table1``, ``fig1a``, ... ``robustness``): a table writes
-``P.md``, ``P.tex``, ``P.csv`` and ``P.html``; a figure ``P.pdf`` and ``P.png``; ``robustness``
-(the claims under each reading of :mod:`mpac.report.study`) ``P.md``, ``P.json`` and ``P.png``.
-Without ``--scale`` an artefact is made at its sweep's ``reproduce_at``. ``ale_aggregate`` draws
-Table 1's runs aggregated over its games as rliable does. ``reproduction`` writes the whole
-report (``--out paper/REPRODUCTION.md``, its figures and data beside it in ``reproduction/``).
-Runs that are missing or made at another scale or budget are left out and listed (on stderr and
-in the artefact), never averaged in; ``--require-all`` makes that an error instead.
+``<artefact>`` is a sweep name: a table writes ``P.md``, ``.tex``, ``.csv`` and ``.html``; a figure
+``P.pdf`` and ``P.png``; ``robustness`` ``P.md``, ``.json`` and ``.png``; ``ale_aggregate`` Table
+1's runs aggregated as rliable does; ``reproduction`` the whole report. Without ``--scale`` an
+artefact is made at its sweep's ``reproduce_at``. Runs missing or made at another scale or budget
+are left out and listed, never averaged in; ``--require-all`` makes that an error.
 """
 
 from __future__ import annotations

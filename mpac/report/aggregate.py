@@ -1,15 +1,8 @@
-"""Table 1's runs aggregated over its seven ALE games, as rliable draws them (Agarwal et al. 2021).
-
-``python -m mpac.report ale_aggregate --scale small --out P`` writes ``P.png``/``P.pdf`` (interval
-estimates of the median, IQM, mean and optimality gap) and ``P-profile.png``/``.pdf`` (the
-performance profile), from the final scores (``summary.json``) of Table 1's A2C and M-PAC runs.
-
-Scores are human-normalised, ``(score - random) / (human - random)``, with the standard Atari-57
-random and human scores in ``paper/atari_random_human.csv`` (its ``source`` column says where each
-comes from); the paper reports raw scores only, so there is no paper score to normalise by.
-The intervals are stratified bootstrap 95% CIs over runs, as rliable's; a variant's runs are the
-seeds it has on every game (rliable needs a runs x games matrix), the others are left out and
-listed.
+"""Table 1's runs aggregated over its seven ALE games, as rliable draws them (Agarwal et al. 2021):
+interval estimates of the median, IQM, mean and optimality gap (``P.png``/``.pdf``) and the
+performance profile (``P-profile.png``/``.pdf``) of human-normalised final scores (random and human
+scores: ``paper/atari_random_human.csv``), with stratified bootstrap 95% CIs over the seeds each
+variant has on every game (the others are left out and listed).
 """
 
 from __future__ import annotations

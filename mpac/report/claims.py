@@ -1,16 +1,8 @@
-"""The paper's claims as data: each part quotes one statement of the paper with where it stands,
-and names the checks that judge it; no prose beyond the quotes and what each check tests.
-
-- a **measure** (``Compare``, ``Constraints``, ``LambdaGaps``, ...) reads runs and gives numbers;
-  a claim names it by a key (its *fact*);
-- a **check** (``Faster``, ``Respected``, ...) reads facts and gives rows, each in one state of the
-  verdict scale (:data:`SCALE`);
-- a **part** is one quoted statement and its checks; a part that is ``ours`` reads beyond the
-  paper and never decides the paper's verdict;
-- a **gate** is a check whose failure leaves the claim *not tested at this budget*; a **caveat**
-  is a check whose failure lowers the verdict's confidence.
-
-:mod:`mpac.report.verdicts` computes them (one function per measure and per check).
+"""The declarations the claims (``claims.yaml``) are made of: **measures** read runs and give
+numbers (a claim names each by a key, its *fact*); **checks** read facts and give rows in a state
+of :data:`SCALE`; a **part** quotes one statement and names its checks (one that is ``ours`` never
+decides the verdict); a failing **gate** leaves a claim not tested, a failing **caveat** lowers its
+confidence. :mod:`.verdicts` computes them.
 """
 
 from __future__ import annotations

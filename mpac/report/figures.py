@@ -1,10 +1,7 @@
-"""The figures: learning curves (Figs. 1a, 1b, 3, 4) and multipliers (Fig. 2) of each sweep, and
-the report's own: the summary of every tested statement, each constraint against its threshold,
-each preference's term lambda * d against the policy's other terms, and the robustness grid.
-
-Every curve is the mean over seeds with a shaded 95% bootstrap CI; the legend gives each curve's
-number of seeds and the footer the scale, the budget and any runs left out. An arm whose curves
-equal an earlier arm's seed for seed is drawn as markers on it and named so, not hidden under it.
+"""The figures: each sweep's learning curves or multipliers, and the report's own (the summary of
+every tested statement, the constraints, each preference's lambda * d, the robustness grid). A
+curve is the seed mean with a shaded 95% bootstrap CI; an arm equal to an earlier one seed for seed
+is drawn as markers on it and named so.
 """
 
 from __future__ import annotations

@@ -1,10 +1,6 @@
-"""The reproduction report, ``paper/REPRODUCTION.md``: computed by :mod:`.verdicts` and
-:mod:`.study`, drawn by :mod:`.figures`, worded by the templates (:mod:`.render`).
-
-Beside the report in ``reproduction/``: the figures, ``claims.json`` (every claim's measures,
-states and verdict), ``robustness.json`` (the study) and ``captions.rst`` (the figures' captions
-for Snakemake's HTML report). The report holds no timestamp: rebuilt from the same runs it is
-the same file.
+"""The reproduction report, ``paper/REPRODUCTION.md``, and beside it in ``reproduction/`` the
+figures, ``claims.json``, ``robustness.json`` and ``captions.rst`` (for Snakemake's HTML report).
+It holds no timestamp: rebuilt from the same runs it is the same file.
 """
 
 from __future__ import annotations

@@ -1,13 +1,8 @@
-"""Finished runs of a cell group, read from ``results/<scale>/runs/<env>/<variant>/seed<s>/``.
-
-Every run folder is read by :func:`load_run` alone. A run counts only when its ``summary.json``
-and ``metrics.csv`` are both there (``mpac.train`` writes the summary last), while its files are
-whole and belong together (:func:`mpac.runcheck.run_problem`: a damaged run is named on stderr
-and left out), and only when it was made at the scale and budget the sweep asks for; where the
-caller says what each run is expected to be (:class:`mpac.plan.current.Expected`), only while
-its identity marker is that identity. Anything else is listed as missing or stale, so that a
-table shows fewer seeds rather than quietly averaging over fewer. The seeds of a group must also
-be runs of one config: the most common one is kept, the others are listed as left out.
+"""Finished runs of a cell group, read from ``results/<scale>/runs/<env>/<variant>/seed<s>/`` by
+:func:`read_run` alone. A run counts when its files are whole (:func:`mpac.runcheck.run_problem`),
+made at the sweep's scale and budget and, where the caller gives it, of the expected identity; the
+seeds of a group must be runs of one config. Anything else is listed as missing or stale, so that a
+table shows fewer seeds rather than quietly averaging over fewer.
 """
 
 from __future__ import annotations

@@ -1,13 +1,7 @@
-"""Per-run scores that the claims compare, and the comparison of two groups of runs.
-
-A *score* maps one finished run to one number. Learning speed is the area under the evaluation
-curve (the mean evaluation return over the evaluations after step 0, or over the first or last
-third of them); the final score is the last evaluation, as in Table 1. Two groups are compared by
-rliable's probability of improvement with a stratified bootstrap interval (:mod:`.stats`); a
-difference counts only when the interval excludes 1/2. Groups that share seeds (variants of one seed
-share initial weights and env seeds) are also compared *paired* (:func:`paired`): the median of the
-per-seed differences with a bootstrap interval and a Wilcoxon signed-rank p, which is the primary
-test wherever it applies.
+"""Per-run scores the claims compare (the area under the evaluation curve, or a third or the last
+tenth of it; the final evaluation), and two groups compared: by rliable's P(X > Y) with a stratified
+bootstrap interval, and, where they share seeds, paired (:func:`paired`: the median per-seed
+difference with a bootstrap interval and a Wilcoxon p), the primary test wherever it applies.
 """
 
 from __future__ import annotations

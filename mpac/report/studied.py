@@ -1,11 +1,6 @@
-"""Which sweeps' runs the robustness study reads, known to planning without the claims.
-
-The workflow makes the study's table from its own runs and from those of other sweeps (the
-baselines of the claims it re-evaluates, and Acrobot's runs of a reading); which sweeps those are
-is :func:`mpac.report.study.studied_artefacts`, decided by the claims, which import torch and
-scipy: seconds of every plan that holds the study (``all``, ``robustness``, ``report``). So the
-answer is kept in the per-user cache (:mod:`mpac.plan.usercache`) under the code key and
-a digest of every file of ``mpac/report/``: only the first plan of new code imports the claims.
+"""Which sweeps' runs the robustness study reads (:func:`mpac.report.study.studied_artefacts`),
+known to planning without importing the claims (torch, scipy: seconds of every plan): kept in the
+per-user cache (:mod:`mpac.plan.usercache`) under the code key and a digest of ``mpac/report/``.
 """
 
 from __future__ import annotations

@@ -1,16 +1,9 @@
-"""The robustness study: each claim re-evaluated under each alternative reading of the paper.
-
-Several of our defaults are readings the paper does not state (``paper/CHOICES.md``). A
-:class:`Reading` names one: the ``mpac.train`` overrides that make it, which baseline variants it
-changes (``alters``), the claims it re-evaluates, and for each baseline variant those claims read
-and it changes, the group of runs that carries it (``runs``: a variant of
-``sweeps/robustness.yaml``, or an existing sweep's, as for Acrobot). A claim is re-evaluated by
-the same rules with those groups in place of the baseline's, on the study's seeds for every group,
-and set against the baseline on the same seeds: a reading *changes* a claim when the two verdicts
-differ (both tested); a claim is *robust* when some reading tested it and none changes it. Where
-the baseline on the study's seeds differs from the baseline on every seed, part by part, the study
-cannot say (*undecided*). A part compared against an A2C that a reading reruns and that did not
-learn is inconclusive ("faster than an A2C that learned nothing" tests nothing).
+"""The robustness study: each claim re-evaluated under each alternative reading of the paper
+(``readings.yaml``; ``paper/CHOICES.md``), its groups in place of the baseline's, on the study's
+seeds, against the baseline on the same seeds. A reading *changes* a claim when the two verdicts
+differ (both tested); a claim is *robust* when some reading tested it and none changes it, and
+*undecided* where the baseline on the study's seeds is not the baseline on every seed, part by
+part. A part against a rerun A2C that did not learn is inconclusive.
 """
 
 from __future__ import annotations

@@ -1,13 +1,6 @@
-"""Table 1: final ALE scores, ours (mean over seeds, 95% bootstrap CI, n) beside the published ones.
-
-One row per game, in the paper's order. Columns: our A2C and M-PAC; the M-PAC paper's A2C, PPO and
-M-PAC (its Table 1); the PPO paper's A2C (its Table 6), which differs from the M-PAC paper's on
-MsPacman and Qbert. Bold among the M-PAC paper's three columns marks the best of a row, as in the
-paper; among ours it marks the better of M-PAC and A2C only where the difference is detectable, by
-the claim tables' primary test (paired by seed: the interval of the median per-seed difference
-excludes 0; rliable's P(X > Y) where the seeds are not shared). The notes give the rate at which
-that rule, and rliable's unpaired one, call a difference between groups that do not differ, at
-n = 5 (the ALE peer check) and n = 10, by simulation.
+"""Table 1: final ALE scores, ours (mean over seeds, 95% bootstrap CI, n) beside the published ones
+(the M-PAC paper's Table 1 and the PPO paper's A2C), laid out by ``templates/table1.*.j2``. Bold
+among ours marks the better of M-PAC and A2C only where the claims' primary test detects it.
 """
 
 from __future__ import annotations

@@ -1,16 +1,7 @@
-"""Every result of the report, computed once: the measures each claim names, the state of each of
-its checks on the verdict scale, the claim's verdict and confidence, written as ``claims.json``.
-Templates only word what is here.
-
-- Groups that share seeds (variants of one seed share initial weights and env seeds) are compared
-  paired: the median per-seed difference with a bootstrap interval and a Wilcoxon p; otherwise by
-  rliable's P(X > Y) (:mod:`.scores`).
-- A check gives rows, each *reproduced*, *contradicted* (the evidence is against the statement)
-  or *inconclusive* (no detectable effect with an interval too wide to rule one out, or the
-  mechanism never acted); a part's state and a claim's verdict combine their rows' by
-  :func:`combine`. A failed gate leaves a claim *not tested at this budget*.
-- Confidence starts from the budget and seeds and falls a level for each caveat that fails and for
-  weak evidence (an interval that excludes 0 with a Wilcoxon p above 0.05).
+"""Every result of the report, computed once into ``claims.json``: the measures each claim names,
+the state of each check on the verdict scale, each claim's verdict and confidence. Templates only
+word what is here. Groups that share seeds are compared paired (:mod:`.scores`); confidence falls
+a level for each failing caveat and for weak evidence (an interval off 0 with a Wilcoxon p > 0.05).
 """
 
 from __future__ import annotations
@@ -27,6 +18,7 @@ import numpy as np
 
 from mpac.plan.check import PLACEHOLDER_DEMOS, entropy_bound
 from mpac.plan.sweeps import REPRODUCTION, Cell, Plan, load_sweeps, train_overrides
+from mpac.report import claims as cl
 from mpac.report.claims import (
     CLAIMS,
     CONTRADICTED,
@@ -38,35 +30,11 @@ from mpac.report.claims import (
     PARTLY,
     PENDING,
     REPRODUCED,
-    AleTally,
-    Aside,
-    AtScale,
     Claim,
     ClaimResult,
-    Climbs,
     Compare,
     Compared,
-    Compares,
-    Constraints,
-    Controls,
-    EachEnv,
-    EarlyGain,
-    EndsAbove,
-    EntropyBound,
-    ExpertBeside,
-    Faster,
-    Follows,
     Group,
-    LambdaGaps,
-    LambdaWeight,
-    LargestLambda,
-    NotWorse,
-    PublishedTally,
-    Respected,
-    StaysZero,
-    UnderControl,
-    UsedEarly,
-    UsedThroughout,
 )  # fmt: skip
 from mpac.report.runs import RunSet, load_groups, load_run
 from mpac.report.scores import (
@@ -138,7 +106,7 @@ def measure_compare(m: Compare, ctx: Context) -> Compared:
     return Compared(c, (x.n, y.n), paired(x, y, score, c) if pairs_enough(x, y) else None)
 
 
-def each_env(m: EachEnv, env: str) -> Compare:
+def each_env(m: cl.EachEnv, env: str) -> Compare:
     y = None if m.y is None else Group(m.artefact, m.y, env)
     x_name, y_name = m.x_name.format(env=env), m.y_name.format(env=env)
     return Compare(Group(m.artefact, m.x, env), y, m.score, x_name, y_name)
@@ -191,7 +159,7 @@ def iqm_or_nan(values: np.ndarray) -> Estimate:
     return iqm_ci(values) if len(values) else Estimate(math.nan, math.nan, math.nan, 0)
 
 
-def measure_constraints(m: Constraints, ctx: Context) -> dict[str, Any]:
+def measure_constraints(m: cl.Constraints, ctx: Context) -> dict[str, Any]:
     rows, seen = [], {}
     for g in map(ctx.of, m.groups):
         for pref in (p for p in g.variant.preferences if g.n and (not m.prefs or p in m.prefs)):
@@ -230,7 +198,7 @@ def measure_constraints(m: Constraints, ctx: Context) -> dict[str, Any]:
             "pairs": sum(r["n"] for r in counted)}  # fmt: skip
 
 
-def measure_lambda_gaps(m: LambdaGaps, ctx: Context) -> dict[str, Any]:
+def measure_lambda_gaps(m: cl.LambdaGaps, ctx: Context) -> dict[str, Any]:
     """lambda_a - lambda_b over the first and last 10%; how each changes from its first 10% to
     its last (``b_fall``: first minus last of b; ``a_rise``: last minus first of a)."""
     group = ctx.of(m.group)
@@ -255,7 +223,7 @@ def measure_lambda_gaps(m: LambdaGaps, ctx: Context) -> dict[str, Any]:
                     "b_end": float(np.mean(window(m.b, True)))}  # fmt: skip
 
 
-def measure_lambda_weight(m: LambdaWeight, ctx: Context) -> dict[str, Any]:
+def measure_lambda_weight(m: cl.LambdaWeight, ctx: Context) -> dict[str, Any]:
     """Per preference: the epoch where the seed mean of lambda * d is largest against the
     entropy term entropy_coef * H (``loss/entropy`` is H), both terms there, and that epoch's
     share of training."""
@@ -278,7 +246,7 @@ def measure_lambda_weight(m: LambdaWeight, ctx: Context) -> dict[str, Any]:
     return {"entropy_coef": m.entropy_coef, "prefs": out}
 
 
-def measure_aside(m: Aside, ctx: Context) -> dict[str, Any]:
+def measure_aside(m: cl.Aside, ctx: Context) -> dict[str, Any]:
     """Comparisons on another env, each side named with its env; pending on their own."""
     groups = list(dict.fromkeys(g for row in m.rows for g in (row.x, row.y) if g is not None))
     short = pending([ctx.of(g) for g in groups])
@@ -301,7 +269,7 @@ def _entropy_bound(overrides: tuple[str, ...]) -> tuple[float, int] | None:
     return entropy_bound(compose_config([*overrides, "run_dir=report-check"]))
 
 
-def measure_entropy_bound(m: EntropyBound, ctx: Context) -> dict[str, Any]:
+def measure_entropy_bound(m: cl.EntropyBound, ctx: Context) -> dict[str, Any]:
     """Per env of the artefact: the entropy threshold against log |A| of the env's actions."""
     sweep = ctx.plan.sweeps[m.artefact]
     scale, variant, envs = sweep.reproduce_at, sweep.variant(m.variant), {}
@@ -318,7 +286,7 @@ def measure_entropy_bound(m: EntropyBound, ctx: Context) -> dict[str, Any]:
     return {"envs": envs, "unbound": [e for e, b in envs.items() if not b["binds"]]}
 
 
-def measure_largest_lambda(m: LargestLambda, ctx: Context) -> dict[str, Any]:
+def measure_largest_lambda(m: cl.LargestLambda, ctx: Context) -> dict[str, Any]:
     groups = [ctx.of(g) for g in m.groups]
     peaks = [float(r.metrics[f"lambda/{m.pref}"].max()) for g in groups for r in g.runs.values()]
     return {"value": max(peaks, default=math.nan), "left_zero": sum(p > 0 for p in peaks),
@@ -330,7 +298,7 @@ def expert_summary(results: Path, env: str, scale: str) -> dict | None:
     return run.summary if run else None
 
 
-def measure_expert(m: ExpertBeside, ctx: Context) -> dict[str, Any] | None:
+def measure_expert(m: cl.ExpertBeside, ctx: Context) -> dict[str, Any] | None:
     s = expert_summary(ctx.results, m.env, ctx.scale(m.artefact))
     if s is None:
         return None
@@ -349,7 +317,7 @@ def budget_share(plan: Plan, artefact: str) -> dict[str, Any]:
     return {"share": share, "scale": sweep.reproduce_at}
 
 
-def measure_published(m: PublishedTally, ctx: Context) -> dict[str, Any]:
+def measure_published(m: cl.PublishedTally, ctx: Context) -> dict[str, Any]:
     rows = []
     for _, row in ctx.published.iterrows():
         a2c, ppo = row["mpac_paper_a2c"], row["mpac_paper_ppo"]
@@ -367,32 +335,32 @@ def measure_published(m: PublishedTally, ctx: Context) -> dict[str, Any]:
 
 MEASURES: dict[type, Callable[[Any, Context], Any]] = {
     Compare: measure_compare,
-    Compares: lambda m, ctx: [measure_compare(row, ctx) for row in m.rows],
-    EachEnv: lambda m, ctx: [measure_compare(each_env(m, e), ctx)
+    cl.Compares: lambda m, ctx: [measure_compare(row, ctx) for row in m.rows],
+    cl.EachEnv: lambda m, ctx: [measure_compare(each_env(m, e), ctx)
                              for e in ctx.plan.sweeps[m.artefact].envs],  # fmt: skip
-    Constraints: measure_constraints,
-    LambdaGaps: measure_lambda_gaps,
-    LambdaWeight: measure_lambda_weight,
-    Aside: measure_aside,
-    EntropyBound: measure_entropy_bound,
-    LargestLambda: measure_largest_lambda,
-    ExpertBeside: measure_expert,
-    PublishedTally: measure_published,
+    cl.Constraints: measure_constraints,
+    cl.LambdaGaps: measure_lambda_gaps,
+    cl.LambdaWeight: measure_lambda_weight,
+    cl.Aside: measure_aside,
+    cl.EntropyBound: measure_entropy_bound,
+    cl.LargestLambda: measure_largest_lambda,
+    cl.ExpertBeside: measure_expert,
+    cl.PublishedTally: measure_published,
 }
 
 
 def groups_read(m: Any, ctx: Context) -> list[Group]:
-    """The groups a measure reads that make its claim pending (an Aside waits on its own)."""
+    """The groups a measure reads that make its claim pending (an cl.Aside waits on its own)."""
     if isinstance(m, Compare):
         return [m.x] + ([m.y] if m.y else [])
-    if isinstance(m, Compares):
+    if isinstance(m, cl.Compares):
         return [g for row in m.rows for g in groups_read(row, ctx)]
-    if isinstance(m, EachEnv):
+    if isinstance(m, cl.EachEnv):
         envs = ctx.plan.sweeps[m.artefact].envs
         return [g for env in envs for g in groups_read(each_env(m, env), ctx)]
-    if isinstance(m, Constraints | LargestLambda):
+    if isinstance(m, cl.Constraints | cl.LargestLambda):
         return list(m.groups)
-    if isinstance(m, LambdaGaps | ExpertBeside | LambdaWeight):
+    if isinstance(m, cl.LambdaGaps | cl.ExpertBeside | cl.LambdaWeight):
         return [m.group]
     return []
 
@@ -451,17 +419,17 @@ def compared_row(c: Compared, weight: dict[str, Any] | None = None) -> dict[str,
     return row(label, INCONCLUSIVE, "interval too wide to rule a gain out", pr.diff, **common)
 
 
-def check_faster(c: Faster, facts: dict, ctx: Context) -> list[dict]:
+def check_faster(c: cl.Faster, facts: dict, ctx: Context) -> list[dict]:
     weights = c.acted or ("",) * len(c.facts)
     out = []
     for key, weight in zip(c.facts, weights, strict=True):
         found = facts[key]
-        rows = found["rows"] if isinstance(found, dict) else [found]  # an Aside holds a list
+        rows = found["rows"] if isinstance(found, dict) else [found]  # an cl.Aside holds a list
         out += [compared_row(r, facts[weight] if weight else None) for r in rows]
     return out
 
 
-def check_not_worse(c: NotWorse, facts: dict, ctx: Context) -> list[dict]:
+def check_not_worse(c: cl.NotWorse, facts: dict, ctx: Context) -> list[dict]:
     out = []
     for found in facts[c.fact]:
         pr, label = found.paired, f"{found.comparison.x} vs {found.comparison.y}"
@@ -498,18 +466,18 @@ def constraint_row(r: dict[str, Any], tolerance: float) -> dict[str, Any]:
     return row(label, INCONCLUSIVE, "not settled in most runs", v, norm=norm, **transient)
 
 
-def check_respected(c: Respected, facts: dict, ctx: Context) -> list[dict]:
+def check_respected(c: cl.Respected, facts: dict, ctx: Context) -> list[dict]:
     found = facts[c.fact]
     return [constraint_row(r, found["tolerance"]) for r in found["rows"] if not r["same_as"]]
 
 
-def check_under_control(c: UnderControl, facts: dict, ctx: Context) -> list[dict]:
+def check_under_control(c: cl.UnderControl, facts: dict, ctx: Context) -> list[dict]:
     found = facts[c.fact]
     return [constraint_row(r, found["tolerance"]) for r in found["rows"]
             if r["preference"] in c.prefs]  # fmt: skip
 
 
-def check_follows(c: Follows, facts: dict, ctx: Context) -> list[dict]:
+def check_follows(c: cl.Follows, facts: dict, ctx: Context) -> list[dict]:
     distinct = [r for r in facts[c.fact]["rows"] if not r["same_as"]]
     rows = [r for r in distinct if r["engaged"]]
     hits, total = sum(r["agree"] for r in rows), sum(r["total"] for r in rows)
@@ -526,7 +494,7 @@ def check_follows(c: Follows, facts: dict, ctx: Context) -> list[dict]:
                 hits=hits, total=total, share=share, idle=idle, lowest=lowest)]  # fmt: skip
 
 
-def check_early_gain(c: EarlyGain, facts: dict, ctx: Context) -> list[dict]:
+def check_early_gain(c: cl.EarlyGain, facts: dict, ctx: Context) -> list[dict]:
     early, late = facts[c.early], facts[c.late]
     first = compared_row(early)
     if early.paired is not None and late.paired is not None:
@@ -553,21 +521,21 @@ def interval_row(label: str, e: Estimate, unit: float | None, why: tuple[str, st
     return row(label, INCONCLUSIVE, why[2], e, norm=norm)
 
 
-def check_ends_above(c: EndsAbove, facts: dict, ctx: Context) -> list[dict]:
+def check_ends_above(c: cl.EndsAbove, facts: dict, ctx: Context) -> list[dict]:
     g = facts[c.fact]
     label = f"{lambda_name(g['a'])} - {lambda_name(g['b'])}, last 10%"
     unit = abs(g.get("b_end") or 0) or None
     return [interval_row(label, g["late"], unit, ("ends above", "ends below", "interval holds 0"))]
 
 
-def check_climbs(c: Climbs, facts: dict, ctx: Context) -> list[dict]:
+def check_climbs(c: cl.Climbs, facts: dict, ctx: Context) -> list[dict]:
     g = facts[c.fact]
     label = f"{lambda_name(g['a'])}, last 10% - first 10%"
     unit = abs(g.get("peak") or 0) or None
     return [interval_row(label, g["a_rise"], unit, ("climbs", "falls", "interval holds 0"))]
 
 
-def check_used_early(c: UsedEarly, facts: dict, ctx: Context) -> list[dict]:
+def check_used_early(c: cl.UsedEarly, facts: dict, ctx: Context) -> list[dict]:
     g, w = facts[c.fact], facts[c.weight]["prefs"][facts[c.fact]["b"]]
     label = f"{lambda_name(g['b'])} - {lambda_name(g['a'])}, first 10%"
     gap = g["early"]
@@ -579,7 +547,7 @@ def check_used_early(c: UsedEarly, facts: dict, ctx: Context) -> list[dict]:
     return [found]
 
 
-def check_used_throughout(c: UsedThroughout, facts: dict, ctx: Context) -> list[dict]:
+def check_used_throughout(c: cl.UsedThroughout, facts: dict, ctx: Context) -> list[dict]:
     rows = [r for r in facts[c.fact]["rows"] if r["preference"] == c.pref]
     share = rows[0]["active_share"] if rows else math.nan
     label = f"{lambda_name(c.pref)} above 0"
@@ -590,7 +558,7 @@ def check_used_throughout(c: UsedThroughout, facts: dict, ctx: Context) -> list[
     return [row(label, CONTRADICTED, "not throughout", share=share)]
 
 
-def check_controls(c: Controls, facts: dict, ctx: Context) -> list[dict]:
+def check_controls(c: cl.Controls, facts: dict, ctx: Context) -> list[dict]:
     w = facts[c.weight]["prefs"][c.pref]
     found = facts[c.constraints]
     rows = [r for r in found["rows"] if r["preference"] == c.pref]
@@ -603,7 +571,7 @@ def check_controls(c: Controls, facts: dict, ctx: Context) -> list[dict]:
     return [row(label, state, "controls" if more["settles"] else "does not settle", **more)]
 
 
-def check_stays_zero(c: StaysZero, facts: dict, ctx: Context) -> list[dict]:
+def check_stays_zero(c: cl.StaysZero, facts: dict, ctx: Context) -> list[dict]:
     found = facts[c.fact]
     state = REPRODUCED if found["value"] == 0.0 else CONTRADICTED
     return [row(f"largest lambda in {found['runs']} runs", state,
@@ -611,7 +579,7 @@ def check_stays_zero(c: StaysZero, facts: dict, ctx: Context) -> list[dict]:
                 largest=found["value"], left_zero=found["left_zero"])]  # fmt: skip
 
 
-def check_at_scale(c: AtScale, facts: dict, ctx: Context) -> list[dict]:
+def check_at_scale(c: cl.AtScale, facts: dict, ctx: Context) -> list[dict]:
     scale = ctx.scale(c.artefact)
     state = REPRODUCED if scale == c.scale else NOT_TESTED
     return [row(f"{c.artefact} at the paper's budget", state, f"{scale} scale", scale=scale)]
@@ -628,7 +596,7 @@ def ale_outcome(against_a2c: Compared | Comparison, mpac_mean: Estimate, ppo: fl
     return "ties"
 
 
-def check_ale_tally(c: AleTally, facts: dict, ctx: Context) -> list[dict]:
+def check_ale_tally(c: cl.AleTally, facts: dict, ctx: Context) -> list[dict]:
     outcomes = []
     for env, found in zip(ctx.plan.sweeps[c.artefact].envs, facts[c.fact], strict=True):
         mpac_mean = bootstrap_ci(ctx.of(Group(c.artefact, c.variant, env)).final_scores())
@@ -643,11 +611,11 @@ def check_ale_tally(c: AleTally, facts: dict, ctx: Context) -> list[dict]:
 
 
 CHECKS: dict[type, Callable[[Any, dict, Context], list[dict]]] = {
-    Faster: check_faster, NotWorse: check_not_worse, Respected: check_respected,
-    Follows: check_follows, EarlyGain: check_early_gain, EndsAbove: check_ends_above,
-    Climbs: check_climbs, UsedEarly: check_used_early, UsedThroughout: check_used_throughout,
-    Controls: check_controls, UnderControl: check_under_control, StaysZero: check_stays_zero,
-    AtScale: check_at_scale, AleTally: check_ale_tally,
+    cl.Faster: check_faster, cl.NotWorse: check_not_worse, cl.Respected: check_respected,
+    cl.Follows: check_follows, cl.EarlyGain: check_early_gain, cl.EndsAbove: check_ends_above,
+    cl.Climbs: check_climbs, cl.UsedEarly: check_used_early, cl.Controls: check_controls,
+    cl.UsedThroughout: check_used_throughout, cl.UnderControl: check_under_control,
+    cl.StaysZero: check_stays_zero, cl.AtScale: check_at_scale, cl.AleTally: check_ale_tally,
 }  # fmt: skip
 
 

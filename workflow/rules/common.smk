@@ -57,7 +57,7 @@ _loggers = [config["logger"]] if isinstance(config["logger"], str) else config["
 LOGGER = shlex.quote("logger=[" + ",".join(dict.fromkeys(["csv", *_loggers])) + "]")
 FIGURES = [name for name, sweep in PLAN.sweeps.items() if sweep.kind in FIGURE_KINDS]  # user's too
 TABLES = [name for name, sweep in PLAN.sweeps.items() if sweep.kind == "table"]
-# the robustness study (mpac/report/readings.py): a claim x reading table from its runs and the
+# the robustness study (mpac/report/readings.yaml): a claim x reading table from its runs and the
 # baselines' (they are not its inputs: `robustness` plans only its own runs)
 STUDIES = [name for name, sweep in PLAN.sweeps.items() if sweep.kind == "robustness"]
 # Per job, by env kind, from measured needs (/usr/bin/time -v, smoke runs, one thread, 2026-12):
