@@ -60,17 +60,11 @@ def make_study(out: Path, results: str | Path, sweeps: str | Path, scale: str,
             save_png(study_figure(found), out.with_suffix(".png"))]  # fmt: skip
 
 
-def make_artefact(
-    artefact: str,
-    scale: str,
-    out: str | Path,
-    results: str | Path = "results",
-    sweeps: str | Path = "sweeps",
-    seeds: tuple[int, ...] | None = None,
-    published: str | Path = "paper/published_table1.csv",
-    require_all: bool = False,
-    random_human: str | Path = RANDOM_HUMAN,
-) -> tuple[list[Path], list[str]]:
+def make_artefact(artefact: str, scale: str, out: str | Path, results: str | Path = "results",
+                  sweeps: str | Path = "sweeps", seeds: tuple[int, ...] | None = None,
+                  published: str | Path = "paper/published_table1.csv", require_all: bool = False,
+                  random_human: str | Path = RANDOM_HUMAN,
+                  ) -> tuple[list[Path], list[str]]:  # fmt: skip
     """Write one artefact; returns the paths written and the notes on runs left out."""
     plan = load_sweeps(sweeps, user=True)  # a user sweep (sweeps/user/) is made here too
     name = SWEEP if artefact == ARTEFACT else artefact

@@ -7,7 +7,6 @@ variant has on every game (the others are left out and listed).
 
 from __future__ import annotations
 
-import textwrap
 from dataclasses import dataclass
 from pathlib import Path
 from typing import TYPE_CHECKING
@@ -124,12 +123,6 @@ def performance_profiles(
     return profiles, cis
 
 
-def _footer(fig, text: str) -> None:
-    width = int(fig.get_figwidth() * 17)  # characters of 7 pt text across the figure
-    text = "\n".join(textwrap.fill(line, width) for line in text.splitlines())
-    fig.text(0.01, 0.01, text, fontsize=7, color="0.25", ha="left", va="bottom")
-
-
 def ale_aggregate_figures(agg: Aggregate, scale: str, budget: str, out: str | Path) -> list[Path]:
     """``out.png/.pdf`` (interval estimates) and ``out-profile.png/.pdf`` (performance profile)."""
     # here, not at the top: the workflow imports this module for ARTEFACT and SWEEP on every
@@ -137,19 +130,19 @@ def ale_aggregate_figures(agg: Aggregate, scale: str, budget: str, out: str | Pa
     import matplotlib.pyplot as plt
     from rliable import plot_utils
 
-    from mpac.report.figures import write_figure
+    from mpac.report.figures import footer, write_figure
 
     scores = {agg.labels[v]: s for v, s in agg.scores.items() if len(s)}
     if not scores:
         raise SweepError(f"{ARTEFACT}: no variant has a finished run on all {len(agg.envs)} games")
     colors = dict(zip(scores, ["black", plt.get_cmap("tab10").colors[0]], strict=False))
     n_runs = ", ".join(f"{agg.labels[v]} {len(s)}" for v, s in agg.seeds.items())
-    footer = (f"scale '{scale}': {budget}; {len(agg.envs)} games; runs (seeds on every game): "
+    caption = (f"scale '{scale}': {budget}; {len(agg.envs)} games; runs (seeds on every game): "
               f"{n_runs}; human-normalised final scores ({RANDOM_HUMAN}); stratified "
               "bootstrap 95% CIs (rliable)")  # fmt: skip
     if agg.notes:
         more = "; ..." if len(agg.notes) > 4 else ""
-        footer += "\nleft out: " + "; ".join(agg.notes[:4]) + more
+        caption += "\nleft out: " + "; ".join(agg.notes[:4]) + more
 
     points, intervals = interval_estimates(scores)
     fig, _ = plot_utils.plot_interval_estimates(
@@ -159,7 +152,7 @@ def ale_aggregate_figures(agg: Aggregate, scale: str, budget: str, out: str | Pa
     )  # fmt: skip
     fig.subplots_adjust(left=0.08, right=0.98, bottom=0.42, top=0.8, wspace=0.2)
     fig.suptitle("Table 1's seven games, aggregated: A2C vs M-PAC", fontsize="xx-large")
-    _footer(fig, footer)
+    footer(fig, caption.splitlines(), 0.01)
     paths = write_figure(fig, out)
 
     pooled = np.concatenate([s.ravel() for s in scores.values()])
@@ -173,6 +166,6 @@ def ale_aggregate_figures(agg: Aggregate, scale: str, budget: str, out: str | Pa
     ax.legend([plt.Line2D([], [], color=c) for c in colors.values()], list(colors), loc="best")
     ax.set_title("Performance profile over runs and games", fontsize="large")
     fig.subplots_adjust(left=0.14, right=0.97, bottom=0.3, top=0.92)
-    _footer(fig, footer)
+    footer(fig, caption.splitlines(), 0.01)
     prefix = Path(out)
     return paths + write_figure(fig, prefix.with_name(prefix.name + "-profile"))

@@ -31,38 +31,20 @@ from mpac.report.runs import RunSet, left_out_notes, seeds_text  # noqa: E402
 from mpac.report.stats import bootstrap_curve  # noqa: E402
 
 ENV_TITLES = {
-    "pendulum": "Pendulum",
-    "acrobot": "Acrobot",
-    "cartpole": "CartPole",
-    "ms_pacman": "Ms. Pac-Man",
-    "beam_rider": "BeamRider",
-    "breakout": "Breakout",
-    "pong": "Pong",
-    "seaquest": "Seaquest",
-    "space_invaders": "Space Invaders",
-    "qbert": "Qbert",
-}
-PREFERENCE_LABELS = {
-    "entropy": "entropy",
-    "conserve": "conserve",
-    "reference": "BC (reference)",
-    "gail": "GAIL",
-}
+    "pendulum": "Pendulum", "acrobot": "Acrobot", "cartpole": "CartPole",
+    "ms_pacman": "Ms. Pac-Man", "beam_rider": "BeamRider", "breakout": "Breakout", "pong": "Pong",
+    "seaquest": "Seaquest", "space_invaders": "Space Invaders", "qbert": "Qbert",
+}  # fmt: skip
+PREFERENCE_LABELS = {"entropy": "entropy", "conserve": "conserve", "reference": "BC (reference)",
+                     "gail": "GAIL"}  # fmt: skip
 COLORS = plt.get_cmap("tab10").colors
 # one colour per variant in every figure; A2C, the baseline, is always black
 VARIANT_COLORS = {
-    "a2c": "black",
-    "mpac": COLORS[0],
-    "mpac-all": COLORS[3],
-    "mpac-entropy": COLORS[2],
-    "mpac-conserve": COLORS[1],
-    "mpac-all-no-entropy": COLORS[2],
-    "mpac-all-no-conserve": COLORS[1],
-    "mpac-all-no-reference": COLORS[4],
+    "a2c": "black", "mpac": COLORS[0], "mpac-all": COLORS[3], "mpac-entropy": COLORS[2],
+    "mpac-conserve": COLORS[1], "mpac-all-no-entropy": COLORS[2],
+    "mpac-all-no-conserve": COLORS[1], "mpac-all-no-reference": COLORS[4],
     "mpac-all-no-gail": COLORS[5],
-}
-
-
+}  # fmt: skip
 # and one line style per curve of a panel, so that curves that coincide stay visible
 LINESTYLES = ("-", "--", "-.", ":", (0, (5, 1)), (0, (3, 1, 1, 1, 1, 1)), (0, (1, 2)))
 
@@ -71,9 +53,8 @@ def variant_color(variant_id: str, index: int):
     return VARIANT_COLORS.get(variant_id, COLORS[(index + 6) % len(COLORS)])
 
 
-def band(
-    ax, x: np.ndarray, matrix: np.ndarray, label: str, color, index: int, alpha: float = 0.15
-) -> int:
+def band(ax, x: np.ndarray, matrix: np.ndarray, label: str, color, index: int,
+         alpha: float = 0.15) -> int:  # fmt: skip
     """Plot the mean and CI band of a (seeds x points) matrix; returns the number of seeds."""
     if matrix.size == 0:
         return 0
@@ -87,30 +68,26 @@ def band(
     return int(n.max())
 
 
-def _footer(
-    fig,
-    sweep: Sweep,
-    scale: str,
-    budget: str,
-    seeds: tuple[int, ...],
-    runsets: list[RunSet],
-    extra: str = "",
-) -> float:
-    """Write the caption under the axes; returns the share of the figure's height it takes, so
-    that the layout keeps the axes (and their labels) above it."""
-    lines = [
-        f"scale '{scale}': {budget}; seeds {seeds_text(seeds)}; "
-        f"mean over seeds, shaded 95% bootstrap CI{extra}"
-    ]
+def footer(fig, lines: list[str], y: float = 0.005) -> float:
+    """Write ``lines`` in 7 pt under the axes, wrapped to the figure's width; returns the share
+    of the figure's height they take, so that the layout keeps the axes above them."""
+    width = int(fig.get_figwidth() * 17)  # characters of 7 pt text across the figure
+    text = "\n".join(textwrap.fill(line, width) for line in lines)
+    fig.text(0.01, y, text, ha="left", va="bottom", fontsize=7, color="0.25")
+    line_inches = 7 * 1.25 / 72  # a 7 pt line with matplotlib's default line spacing
+    return 0.01 + (text.count("\n") + 1) * line_inches / fig.get_figheight()
+
+
+def _footer(fig, scale: str, budget: str, seeds: tuple[int, ...], runsets: list[RunSet],
+            extra: str = "") -> float:  # fmt: skip
+    """The scale, budget and seeds under the axes, and the runs left out."""
+    lines = [f"scale '{scale}': {budget}; seeds {seeds_text(seeds)}; "
+             f"mean over seeds, shaded 95% bootstrap CI{extra}"]  # fmt: skip
     notes = left_out_notes(runsets)
     if notes:
         shown = "; ".join(notes[:6]) + (f"; and {len(notes) - 6} more" if len(notes) > 6 else "")
         lines.append("left out: " + shown)
-    width = int(fig.get_figwidth() * 17)  # characters of 7 pt text across the figure
-    text = "\n".join(textwrap.fill(line, width) for line in lines)
-    fig.text(0.01, 0.005, text, ha="left", va="bottom", fontsize=7, color="0.25")
-    line_inches = 7 * 1.25 / 72  # a 7 pt line with matplotlib's default line spacing
-    return 0.01 + (text.count("\n") + 1) * line_inches / fig.get_figheight()
+    return footer(fig, lines)
 
 
 def _steps_label(runsets: list[RunSet]) -> str:
@@ -118,13 +95,8 @@ def _steps_label(runsets: list[RunSet]) -> str:
     return f"env steps (all {num_envs} parallel envs)" if num_envs else "env steps"
 
 
-def curves_figure(
-    sweep: Sweep,
-    runsets: dict[tuple[str, str], RunSet],
-    scale: str,
-    budget: str,
-    seeds: tuple[int, ...],
-):
+def curves_figure(sweep: Sweep, runsets: dict[tuple[str, str], RunSet], scale: str, budget: str,
+                  seeds: tuple[int, ...]):  # fmt: skip
     """One panel per env of the sweep, one curve per variant: evaluation return against steps."""
     envs = list(sweep.envs)
     if len(envs) == 1:
@@ -168,18 +140,13 @@ def curves_figure(
     for ax in flat[len(envs) :]:
         ax.axis("off")
     fig.suptitle(sweep.title, fontsize=12)
-    caption = _footer(fig, sweep, scale, budget, seeds, used)
+    caption = _footer(fig, scale, budget, seeds, used)
     fig.tight_layout(rect=(0, caption, 1, 0.97))
     return fig
 
 
-def lambdas_figure(
-    sweep: Sweep,
-    runsets: dict[tuple[str, str], RunSet],
-    scale: str,
-    budget: str,
-    seeds: tuple[int, ...],
-):
+def lambdas_figure(sweep: Sweep, runsets: dict[tuple[str, str], RunSet], scale: str, budget: str,
+                   seeds: tuple[int, ...]):  # fmt: skip
     """The multiplier of each preference against steps (one panel per env and variant)."""
     pairs = [(e, v) for e in sweep.envs for v in sweep.variants]
     fig, axes = plt.subplots(1, len(pairs), figsize=(7.5 * len(pairs), 5.0), squeeze=False)
@@ -201,7 +168,7 @@ def lambdas_figure(
                     color="0.4")  # fmt: skip
     fig.suptitle(sweep.title, fontsize=12)
     used = [runsets[(e, v.id)] for e, v in pairs]
-    caption = _footer(fig, sweep, scale, budget, seeds, used, extra="; lambda after each epoch")
+    caption = _footer(fig, scale, budget, seeds, used, extra="; lambda after each epoch")
     fig.tight_layout(rect=(0, caption, 1, 0.96))
     return fig
 

@@ -118,12 +118,9 @@ def draw(ctx: Context, claims: list[dict], found: Any, evidence: Any, out: Path)
     return paths
 
 
-def make_report(
-    out: str | Path = "paper/REPRODUCTION.md",
-    results: str | Path = "results",
-    sweeps: str | Path = "sweeps",
-    published: str | Path = "paper/published_table1.csv",
-) -> list[Path]:
+def make_report(out: str | Path = "paper/REPRODUCTION.md", results: str | Path = "results",
+                sweeps: str | Path = "sweeps",
+                published: str | Path = "paper/published_table1.csv") -> list[Path]:  # fmt: skip
     """Write the report and everything beside it; returns the paths written."""
     out = Path(out)
     ctx = load_context(results, sweeps, published)

@@ -88,6 +88,9 @@ class RunSet:
         return None if value is None else int(value)
 
 
+Groups = dict[tuple[str, str], RunSet]  # (env, variant id) -> its runs
+
+
 def read_run(run_dir: str | Path, seed: int) -> tuple[Run | None, str | None]:
     """The one place the report reads a run folder: ``(run, None)``, or ``(None, why)`` for a
     damaged run (named on stderr), or ``(None, None)`` unless ``summary.json`` and
@@ -151,15 +154,9 @@ def identity_problem(run: Run, expected: dict) -> str | None:
     return f"{OTHER_CODE}: {'; '.join(causes(read_marker(found[-1]), expected))}"
 
 
-def collect(
-    results: str | Path,
-    scale: str,
-    env: str,
-    variant: Variant,
-    seeds: tuple[int, ...],
-    budget: dict[str, int],
-    expected: Callable[[int], dict] | None = None,
-) -> RunSet:
+def collect(results: str | Path, scale: str, env: str, variant: Variant, seeds: tuple[int, ...],
+            budget: dict[str, int],
+            expected: Callable[[int], dict] | None = None) -> RunSet:  # fmt: skip
     """Load the finished runs of ``(env, variant)``; the others are missing or stale (another
     env, scale or budget, and with ``expected``, seed -> its expected identity's manifest,
     another identity)."""
@@ -182,19 +179,14 @@ def collect(
     return runset
 
 
-def load_groups(
-    plan: Plan,
-    artefacts: list[str],
-    results: str | Path,
-    scale: str,
-    seeds: tuple[int, ...] | None = None,
-) -> dict[str, dict[tuple[str, str], RunSet]]:
+def load_groups(plan: Plan, artefacts: list[str], results: str | Path, scale: str,
+                seeds: tuple[int, ...] | None = None) -> dict[str, Groups]:  # fmt: skip
     """Each artefact's groups at ``scale`` (by default its ``reproduce_at``), each run checked
     against the identity this checkout expects of it."""
     from mpac.plan.current import Expected
 
     expected = Expected(plan, str(results))
-    groups: dict[str, dict[tuple[str, str], RunSet]] = {}
+    groups: dict[str, Groups] = {}
     for name in artefacts:
         sweep, at = plan.sweeps[name], plan.scale_of(name, scale)
         chosen = seeds if seeds is not None else sweep.seeds[at]

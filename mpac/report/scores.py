@@ -27,6 +27,13 @@ IDENTICAL_SHARE = 0.8
 MARGIN_SHARE = 0.05  # non-inferiority margin: 5% of the observed step-0-to-best range
 
 
+def relation(e: Estimate, null: float) -> str:
+    """Better (worse) where the interval lies above (below) ``null``."""
+    if not e.has_interval:
+        return TOO_FEW
+    return BETTER if e.low > null else WORSE if e.high < null else NO_DIFFERENCE
+
+
 def _evaluations(run: Run) -> np.ndarray:
     """Evaluation returns after step 0, in order."""
     m = run.metrics
@@ -96,39 +103,21 @@ class Comparison:
     @property
     def relation(self) -> str:
         """X better, worse, or no detectable difference (the PoI interval holds 1/2)."""
-        if not self.poi.has_interval:
-            return TOO_FEW
-        if self.poi.low > 0.5:
-            return BETTER
-        if self.poi.high < 0.5:
-            return WORSE
-        return NO_DIFFERENCE
+        return relation(self.poi, 0.5)
 
 
 def compare(x: RunSet, y: RunSet, score: Score, x_name: str = "", y_name: str = "") -> Comparison:
     sx, sy = scores(x, score), scores(y, score)
-    return Comparison(
-        x=x_name or x.variant.label,
-        y=y_name or y.variant.label,
-        score=score.__name__,
-        x_iqm=iqm_ci(sx),
-        y_iqm=iqm_ci(sy),
-        poi=poi_ci(sx, sy),
-    )
+    return Comparison(x_name or x.variant.label, y_name or y.variant.label, score.__name__,
+                      iqm_ci(sx), iqm_ci(sy), poi_ci(sx, sy))  # fmt: skip
 
 
 def learned(runset: RunSet, name: str = "") -> Comparison:
     """Did the group learn at all: final evaluations against the same runs' step-0 evaluations."""
     sx, sy = scores(runset, final_score), scores(runset, initial_score)
     name = name or runset.variant.label
-    return Comparison(
-        x=f"{name}, final",
-        y=f"{name}, before training",
-        score="final_score",
-        x_iqm=iqm_ci(sx),
-        y_iqm=iqm_ci(sy),
-        poi=poi_ci(sx, sy),
-    )
+    return Comparison(f"{name}, final", f"{name}, before training", "final_score", iqm_ci(sx),
+                      iqm_ci(sy), poi_ci(sx, sy))  # fmt: skip
 
 
 @dataclass(frozen=True)
@@ -151,17 +140,9 @@ class Paired:
 
     @property
     def relation(self) -> str:
-        """Superiority: better (worse) when the interval of the median difference is above
-        (below) 0; identical arms are not compared."""
-        if self.identical:
-            return IDENTICAL
-        if not self.diff.has_interval:
-            return TOO_FEW
-        if self.diff.low > 0:
-            return BETTER
-        if self.diff.high < 0:
-            return WORSE
-        return NO_DIFFERENCE
+        """Superiority: the interval of the median difference above (below) 0; identical arms
+        are not compared."""
+        return IDENTICAL if self.identical else relation(self.diff, 0.0)
 
     @property
     def non_inferior(self) -> bool:
@@ -174,9 +155,8 @@ def _curve(run: Run) -> np.ndarray:
 
 
 def pairs_enough(x: RunSet, y: RunSet) -> bool:
-    """Whether X and Y share MIN_SEEDS seeds: then the paired test is the primary one. On fewer
-    pairs its interval is too wide to trust (2 pairs call "better" a quarter of the time under
-    the null), and the unpaired comparison decides."""
+    """Whether X and Y share MIN_SEEDS seeds, so that the paired test decides (2 pairs call
+    "better" a quarter of the time under the null)."""
     return len(set(x.runs) & set(y.runs)) >= MIN_SEEDS
 
 

@@ -16,6 +16,7 @@ import numpy as np
 from scipy import stats as scipy_stats
 
 N_BOOT = 10_000
+Values = Sequence[float] | np.ndarray  # one value per run (or runs x tasks)
 CONFIDENCE = 0.95
 
 
@@ -33,17 +34,10 @@ class Estimate:
         return self.n >= 2 and not math.isnan(self.low)
 
 
-def bootstrap_ci(
-    values: Sequence[float] | np.ndarray,
-    confidence: float = CONFIDENCE,
-    n_boot: int = N_BOOT,
-    seed: int = 0,
-) -> Estimate:
-    """Mean of ``values`` and the percentile bootstrap interval of the mean (NaNs are dropped).
-
-    With fewer than two values there is nothing to resample: the bounds are NaN, so a table shows
-    the lone value with n=1 rather than an interval of zero width.
-    """
+def bootstrap_ci(values: Values, confidence: float = CONFIDENCE,
+                 n_boot: int = N_BOOT, seed: int = 0) -> Estimate:  # fmt: skip
+    """Mean of ``values`` (NaNs dropped) and the percentile bootstrap interval of the mean; NaN
+    bounds below two values (a lone value shows n=1, not an interval of zero width)."""
     x = np.asarray(values, dtype=np.float64)
     x = x[~np.isnan(x)]
     n = len(x)
@@ -53,30 +47,15 @@ def bootstrap_ci(
     if n < 2:
         return Estimate(mean, math.nan, math.nan, n)
     rng = np.random.default_rng(seed)
-    means = x[rng.integers(0, n, size=(n_boot, n))].mean(axis=1)
-    alpha = (1.0 - confidence) / 2.0
-    low, high = np.quantile(means, [alpha, 1.0 - alpha])
-    return Estimate(mean, float(low), float(high), n)
+    return _interval(mean, x[rng.integers(0, n, size=(n_boot, n))].mean(axis=1), n, confidence)
 
 
-def bootstrap_curve(
-    matrix: np.ndarray,
-    confidence: float = CONFIDENCE,
-    n_boot: int = N_BOOT,
-    seed: int = 0,
-) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
-    """Per-column mean and bootstrap interval of a (seeds x points) matrix (NaN = no value).
-
-    Returns ``mean, low, high, n`` arrays over the points; columns with fewer than two values
-    get NaN bounds, as :func:`bootstrap_ci`.
-    """
+def bootstrap_curve(matrix: np.ndarray, confidence: float = CONFIDENCE, n_boot: int = N_BOOT,
+                    seed: int = 0) -> tuple[np.ndarray, ...]:  # fmt: skip
+    """``mean, low, high, n`` over the columns of a (seeds x points) matrix, as :func:`bootstrap_ci`
+    (NaN = no value)."""
     columns = [bootstrap_ci(matrix[:, j], confidence, n_boot, seed) for j in range(matrix.shape[1])]
-    return (
-        np.array([c.mean for c in columns]),
-        np.array([c.low for c in columns]),
-        np.array([c.high for c in columns]),
-        np.array([c.n for c in columns]),
-    )
+    return tuple(np.array([getattr(c, k) for c in columns]) for k in ("mean", "low", "high", "n"))
 
 
 # --- rliable's aggregate metrics (Agarwal et al. 2021) with a stratified bootstrap over runs ----
@@ -87,7 +66,7 @@ def bootstrap_curve(
 # task, as rliable's ``StratifiedBootstrap`` does, vectorised so that a report stays cheap.
 
 
-def _as_matrix(scores: Sequence[float] | np.ndarray) -> np.ndarray:
+def _as_matrix(scores: Values) -> np.ndarray:
     """(runs x tasks); a 1-d array is one task. Runs with a NaN are dropped."""
     x = np.asarray(scores, dtype=np.float64)
     x = x[:, None] if x.ndim == 1 else x
@@ -108,19 +87,15 @@ def _interval(point: float, samples: np.ndarray, n: int, confidence: float) -> E
     return Estimate(point, float(low), float(high), n)
 
 
-def iqm(scores: Sequence[float] | np.ndarray) -> float:
+def iqm(scores: Values) -> float:
     """Interquartile mean over all runs and tasks (rliable.metrics.aggregate_iqm)."""
     from rliable import metrics
 
     return float(metrics.aggregate_iqm(_as_matrix(scores)))
 
 
-def iqm_ci(
-    scores: Sequence[float] | np.ndarray,
-    confidence: float = CONFIDENCE,
-    n_boot: int = N_BOOT,
-    seed: int = 0,
-) -> Estimate:
+def iqm_ci(scores: Values, confidence: float = CONFIDENCE,
+           n_boot: int = N_BOOT, seed: int = 0) -> Estimate:  # fmt: skip
     """IQM of ``scores`` (runs x tasks) with a stratified percentile bootstrap interval."""
     x = _as_matrix(scores)
     n = x.shape[0]
@@ -138,26 +113,16 @@ def _poi(x: np.ndarray, y: np.ndarray) -> np.ndarray:
     return (greater + 0.5 * equal).mean(axis=-1)
 
 
-def probability_of_improvement(
-    x: Sequence[float] | np.ndarray, y: Sequence[float] | np.ndarray
-) -> float:
+def probability_of_improvement(x: Values, y: Values) -> float:
     """P(a run of X scores higher than a run of Y), averaged over tasks (rliable.metrics)."""
     from rliable import metrics
 
     return float(metrics.probability_of_improvement(_as_matrix(x), _as_matrix(y)))
 
 
-def poi_ci(
-    x: Sequence[float] | np.ndarray,
-    y: Sequence[float] | np.ndarray,
-    confidence: float = CONFIDENCE,
-    n_boot: int = N_BOOT,
-    seed: int = 0,
-) -> Estimate:
-    """Probability of improvement of X over Y with a stratified bootstrap interval.
-
-    ``n`` is the smaller of the two run counts; the bounds are NaN when either has fewer than two.
-    """
+def poi_ci(x: Values, y: Values, confidence: float = CONFIDENCE,
+           n_boot: int = N_BOOT, seed: int = 0) -> Estimate:  # fmt: skip
+    """P(X > Y) with a stratified bootstrap interval; ``n`` is the smaller run count."""
     a, b = _as_matrix(x), _as_matrix(y)
     n = min(a.shape[0], b.shape[0])
     if n < 2:
@@ -171,12 +136,8 @@ def poi_ci(
 # --- paired comparisons: variants of one seed share initial weights and env seeds --------------
 
 
-def paired_ci(
-    diffs: Sequence[float] | np.ndarray,
-    confidence: float = CONFIDENCE,
-    n_boot: int = N_BOOT,
-    seed: int = 0,
-) -> Estimate:
+def paired_ci(diffs: Values, confidence: float = CONFIDENCE,
+              n_boot: int = N_BOOT, seed: int = 0) -> Estimate:  # fmt: skip
     """Median of per-seed differences X - Y with a percentile bootstrap interval of the median
     (seeds resampled as pairs, so what the seeds share cancels out of the difference)."""
     d = np.asarray(diffs, dtype=np.float64)
@@ -189,7 +150,7 @@ def paired_ci(
     return _interval(float(np.median(d)), medians, n, confidence)
 
 
-def wilcoxon_p(diffs: Sequence[float] | np.ndarray) -> float:
+def wilcoxon_p(diffs: Values) -> float:
     """Two-sided Wilcoxon signed-rank p of per-seed differences (exact for small n); 1 when every
     difference is 0 (nothing to rank), NaN with fewer than two pairs."""
     d = np.asarray(diffs, dtype=np.float64)

@@ -238,12 +238,9 @@ def robustness_of(on: ClaimResult, cells: list[StudyCell], suffice: bool | None)
     return ROBUST if any(c.changes is not None for c in cells) else UNTESTED
 
 
-def study(
-    ctx: Context,
-    baselines: dict[int, ClaimResult] | None = None,
-    seeds: tuple[int, ...] | None = None,
-    readings: tuple[Reading, ...] = READINGS,
-) -> Study | None:
+def study(ctx: Context, baselines: dict[int, ClaimResult] | None = None,
+          seeds: tuple[int, ...] | None = None,
+          readings: tuple[Reading, ...] = READINGS) -> Study | None:  # fmt: skip
     """Every claim some reading re-evaluates, under every reading; None without the study's
     sweep. ``baselines``: the report's results (on every seed), if already computed."""
     if STUDY not in ctx.plan.sweeps:

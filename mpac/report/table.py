@@ -57,14 +57,8 @@ def load_published(path: str | Path) -> pd.DataFrame:
     return pd.read_csv(path, dtype=str).set_index("env")
 
 
-def build_table1(
-    runsets: dict[tuple[str, str], RunSet],
-    published: pd.DataFrame,
-    envs: list[str],
-    scale: str,
-    budget: str,
-    seeds: tuple[int, ...],
-) -> Table1:
+def build_table1(runsets: dict[tuple[str, str], RunSet], published: pd.DataFrame, envs: list[str],
+                 scale: str, budget: str, seeds: tuple[int, ...]) -> Table1:  # fmt: skip
     """Rows for ``envs`` from ``runsets[(env, variant_id)]`` and the published table."""
     rows = []
     for env in envs:

@@ -77,12 +77,9 @@ class Context:
         return self.plan.scale_of(artefact, self.at)
 
 
-def load_context(
-    results: str | Path = "results",
-    sweeps: str | Path = "sweeps",
-    published: str | Path | None = "paper/published_table1.csv",
-    scale: str = REPRODUCTION,
-) -> Context:
+def load_context(results: str | Path = "results", sweeps: str | Path = "sweeps",
+                 published: str | Path | None = "paper/published_table1.csv",
+                 scale: str = REPRODUCTION) -> Context:  # fmt: skip
     """Every sweep's runs at ``scale`` (by default each at its ``reproduce_at``)."""
     plan = load_sweeps(sweeps)
     runsets = load_groups(plan, list(plan.sweeps), results, scale)
