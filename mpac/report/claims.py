@@ -28,7 +28,7 @@ MIN_WEIGHT = 0.1
 EARLY = 0.1  # "near the beginning": the first tenth of training
 LAMBDA_LR = float(OmegaConf.load(files("mpac") / "conf" / "algo" / "mpac.yaml").lambda_lr)
 
-# --- measures -----------------------------------------------------------------------------------
+# --- measures: each reads runs and gives numbers ------------------------------------------------
 
 
 @dataclass(frozen=True)
@@ -58,8 +58,15 @@ class Compares:
 
 
 @dataclass(frozen=True)
+class Aside:
+    """Comparisons on another env, pending on their own (never making the claim pending)."""
+
+    rows: tuple[Compare, ...]
+
+
+@dataclass(frozen=True)
 class EachEnv:
-    """One comparison per env of an artefact; ``{env}`` in a name is the env."""
+    """One comparison of variants ``x`` and ``y`` per env of an artefact (``{env}`` in a name)."""
 
     artefact: str
     x: str
@@ -71,11 +78,11 @@ class EachEnv:
 
 @dataclass(frozen=True)
 class Constraints:
-    """Per group and preference: the constraint over training and at its end, and lambda."""
+    """Per group and preference (``prefs``, or all): the constraint over training and at its end."""
 
     groups: tuple[Group, ...]
     tolerance: float = CONSTRAINT_TOLERANCE
-    prefs: tuple[str, ...] = ()  # only these (all of each group's when empty)
+    prefs: tuple[str, ...] = ()
 
 
 @dataclass(frozen=True)
@@ -112,13 +119,6 @@ class ExpertBeside:
 
 
 @dataclass(frozen=True)
-class Aside:
-    """Comparisons on another env, pending on their own (never making the claim pending)."""
-
-    rows: tuple[Compare, ...]
-
-
-@dataclass(frozen=True)
 class EntropyBound:
     """Per env: the entropy threshold of ``variant``'s config against log |A|."""
 
@@ -131,41 +131,35 @@ class PublishedTally:
     """The paper's own Table 1: M-PAC against the better of its A2C and PPO columns."""
 
 
-# --- checks: each gives rows in a state of SCALE ------------------------------------------------
+# --- checks: each reads facts and gives rows in a state of SCALE --------------------------------
+
+
+@dataclass(frozen=True)
+class OnFact:
+    fact: str
 
 
 @dataclass(frozen=True)
 class Faster:
-    """X better than Y, paired: better reproduces, worse contradicts; no detectable difference
-    contradicts only when the interval rules out a gain as large as the margin. Identical arms,
-    or a preference whose lambda * d never reached MIN_WEIGHT (``acted``: a LambdaWeight fact),
-    are inconclusive: the mechanism never acted."""
+    """X better than Y, paired; no detectable difference contradicts only when the interval rules
+    out a gain as large as the margin. Identical arms, or a preference whose lambda * d never
+    reached MIN_WEIGHT (``acted``: per fact, its LambdaWeight fact or ""), are inconclusive."""
 
     facts: tuple[str, ...]
-    acted: tuple[str, ...] = ()  # per fact, its LambdaWeight fact ("" for none)
+    acted: tuple[str, ...] = ()
 
 
-@dataclass(frozen=True)
-class NotWorse:
+class NotWorse(OnFact):
     """Non-inferiority: the interval of the median paired difference above minus the margin."""
 
-    fact: str
+
+class Respected(OnFact):
+    """Each constraint settles within threshold (+ tolerance) and is met at the end in a majority
+    of runs; contradicted where the final value's interval lies above it."""
 
 
-@dataclass(frozen=True)
-class Respected:
-    """Each constraint settles within threshold (+ tolerance) and is met at the end of training
-    in a majority of runs; contradicted where the final value's interval lies above it. The
-    transient (share of epochs within, epoch it settles from) is reported beside."""
-
-    fact: str
-
-
-@dataclass(frozen=True)
-class Follows:
+class Follows(OnFact):
     """Lambda moved as projected gradient ascent says in MIN_SHARE of the epochs in play."""
-
-    fact: str
 
 
 @dataclass(frozen=True)
@@ -176,34 +170,26 @@ class EarlyGain:
     late: str
 
 
-@dataclass(frozen=True)
-class EndsAbove:
+class EndsAbove(OnFact):
     """lambda_a above lambda_b over the last 10% (the interval of their gap above 0)."""
 
-    fact: str
 
-
-@dataclass(frozen=True)
-class Climbs:
+class Climbs(OnFact):
     """lambda_a over the last 10% above its own first 10% (interval above 0)."""
 
-    fact: str
-
 
 @dataclass(frozen=True)
-class UsedEarly:
-    """lambda_b above lambda_a over the first 10%, and b's term lambda * d peaks in the first
-    tenth of training (LambdaWeight ``weight``)."""
+class UsedEarly(OnFact):
+    """lambda_b above lambda_a over the first 10%, and b's lambda * d (the LambdaWeight
+    ``weight``) peaks in the first tenth of training."""
 
-    fact: str
     weight: str
 
 
 @dataclass(frozen=True)
-class UsedThroughout:
+class UsedThroughout(OnFact):
     """``pref``'s lambda above 0 in MIN_SHARE of epochs; inconclusive where it never acted."""
 
-    fact: str
     pref: str
     weight: str
 
@@ -219,18 +205,14 @@ class Controls:
 
 
 @dataclass(frozen=True)
-class UnderControl:
+class UnderControl(OnFact):
     """The constraints ``prefs`` settle and are met at the end (as :class:`Respected`)."""
 
-    fact: str
     prefs: tuple[str, ...]
 
 
-@dataclass(frozen=True)
-class StaysZero:
+class StaysZero(OnFact):
     """The LargestLambda ``fact`` is 0: the multiplier never left 0."""
-
-    fact: str
 
 
 @dataclass(frozen=True)
@@ -242,11 +224,10 @@ class AtScale:
 
 
 @dataclass(frozen=True)
-class AleTally:
+class AleTally(OnFact):
     """Per game M-PAC beats, ties or loses against both our A2C and the paper's PPO; the counts
     must be the paper's."""
 
-    fact: str
     artefact: str
     variant: str
     expected: tuple[tuple[str, int], ...]
@@ -280,8 +261,7 @@ class Claim:
     figures: tuple[str, ...]
     gates: tuple[Check, ...] = ()
     caveats: tuple[Check, ...] = ()
-    # what moved its verdict since the previous rules (the appendix), "" when none did
-    rule_change: str = ""
+    rule_change: str = ""  # what moved its verdict since the previous rules (the appendix)
 
 
 # --- results ------------------------------------------------------------------------------------
