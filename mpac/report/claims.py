@@ -7,6 +7,8 @@ confidence. :mod:`.verdicts` computes them.
 
 from __future__ import annotations
 
+import dataclasses
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from importlib.resources import files
 from pathlib import Path
@@ -292,6 +294,28 @@ class ClaimResult:
     gate: int | None = None
     confidence: str = ""
     caveats: list[dict[str, Any]] = field(default_factory=list)
+
+
+def swap_groups(value: Any, swap: Callable[[Group], Group]) -> Any:
+    """``value`` (a measure, a claim, or a collection of them) with each Group in it swapped."""
+    if isinstance(value, Group):
+        return swap(value)
+    if isinstance(value, tuple):
+        return tuple(swap_groups(v, swap) for v in value)
+    if isinstance(value, dict):
+        return {k: swap_groups(v, swap) for k, v in value.items()}
+    if dataclasses.is_dataclass(value) and not isinstance(value, type):
+        fields = {f.name: swap_groups(getattr(value, f.name), swap)
+                  for f in dataclasses.fields(value)}  # fmt: skip
+        return dataclasses.replace(value, **fields)
+    return value
+
+
+def groups_in(value: Any) -> list[Group]:
+    """Every Group in ``value``, in order, each once."""
+    found: list[Group] = []
+    swap_groups(value, lambda g: found.append(g) or g)
+    return list(dict.fromkeys(found))
 
 
 # --- the claims, declared in claims.yaml ------------------------------------------------------

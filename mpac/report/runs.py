@@ -113,20 +113,18 @@ def load_run(run_dir: str | Path, seed: int) -> Run | None:
     return read_run(run_dir, seed)[0]
 
 
-def stale_reason(
-    run: Run, env: str, scale: str, budget: dict[str, int], variant: Variant | None = None
-) -> str | None:
+def stale_reason(run: Run, env: str, scale: str, budget: dict[str, int],
+                 variant: Variant) -> str | None:  # fmt: skip
     """Why a run does not belong to this cell (another env, scale, budget, or the learner or
     preferences of another variant), or None."""
     summary = run.summary
     if summary.get("env") != env:
         return f"env {summary.get('env')!r}"
-    if variant is not None:
-        if summary.get("algo", variant.algo) != variant.algo:
-            return f"algo {summary.get('algo')!r}, not the variant's {variant.algo!r}"
-        made_with = summary.get("preferences", list(variant.preferences))
-        if sorted(made_with) != sorted(variant.preferences):
-            return f"preferences {made_with}, not the variant's {list(variant.preferences)}"
+    if summary.get("algo", variant.algo) != variant.algo:
+        return f"algo {summary.get('algo')!r}, not the variant's {variant.algo!r}"
+    made_with = summary.get("preferences", list(variant.preferences))
+    if sorted(made_with) != sorted(variant.preferences):
+        return f"preferences {made_with}, not the variant's {list(variant.preferences)}"
     if summary.get("scale") != scale:
         return f"scale {summary.get('scale')!r}"
     if summary.get("budget") != budget:
@@ -199,22 +197,16 @@ def load_groups(plan: Plan, artefacts: list[str], results: str | Path, scale: st
     return groups
 
 
-def _keep_one(runset: RunSet, values: dict[int, str | None], what: str, unknown: str = "") -> None:
-    """Keep the runs of the most common value (known ones first, ties to the lowest seed)."""
+def _keep_one(runset: RunSet, values: dict[int, str | None], what: str) -> None:
+    """Keep the runs of the most common value (ties to the one of the lowest seed)."""
     if len(set(values.values())) <= 1:
         return
     counts = Counter(values.values())
-
-    def rank(value: str | None) -> tuple:
-        first_seed = min(s for s in values if values[s] == value)
-        return (value is not None or not unknown, counts[value], -first_seed)
-
-    keep = max(counts, key=rank)
+    keep = max(counts, key=lambda v: (counts[v], -min(s for s in values if values[s] == v)))
     for seed, value in values.items():
         if value != keep:
             del runset.runs[seed]
-            made = f"{what} {value}" if value is not None or not unknown else unknown
-            runset.stale[seed] = f"{made}, not the other seeds' {keep}"
+            runset.stale[seed] = f"{what} {value}, not the other seeds' {keep}"
 
 
 def seeds_text(seeds: tuple[int, ...] | list[int]) -> str:

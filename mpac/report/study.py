@@ -9,7 +9,6 @@ part. A part against a rerun A2C that did not learn is inconclusive.
 from __future__ import annotations
 
 import dataclasses
-from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -23,7 +22,9 @@ from mpac.report.claims import (
     Claim,
     ClaimResult,
     Group,
+    groups_in,
     load_declared,
+    swap_groups,
 )  # fmt: skip
 from mpac.report.runs import RunSet, seeds_text
 from mpac.report.scores import BETTER, paired_learned
@@ -88,28 +89,6 @@ def decisive(claim: Claim) -> Claim:
     named = {k for c in checks for k in check_facts(c)}
     facts = {k: m for k, m in claim.facts.items() if k in named}
     return dataclasses.replace(claim, facts=facts, parts=parts)
-
-
-def swap_groups(value: Any, swap: Callable[[Group], Group]) -> Any:
-    """``value`` (a measure, a claim, or a collection of them) with each Group in it swapped."""
-    if isinstance(value, Group):
-        return swap(value)
-    if isinstance(value, tuple):
-        return tuple(swap_groups(v, swap) for v in value)
-    if isinstance(value, dict):
-        return {k: swap_groups(v, swap) for k, v in value.items()}
-    if dataclasses.is_dataclass(value) and not isinstance(value, type):
-        fields = {f.name: swap_groups(getattr(value, f.name), swap)
-                  for f in dataclasses.fields(value)}  # fmt: skip
-        return dataclasses.replace(value, **fields)
-    return value
-
-
-def groups_in(value: Any) -> list[Group]:
-    """Every Group in ``value``, in order, each once."""
-    found: list[Group] = []
-    swap_groups(value, lambda g: found.append(g) or g)
-    return list(dict.fromkeys(found))
 
 
 def studied_artefacts(readings: tuple[Reading, ...] = READINGS) -> list[str]:

@@ -35,6 +35,7 @@ from mpac.report.claims import (
     Compare,
     Compared,
     Group,
+    groups_in,
 )  # fmt: skip
 from mpac.report.runs import RunSet, load_groups, load_run
 from mpac.report.scores import (
@@ -347,19 +348,10 @@ MEASURES: dict[type, Callable[[Any, Context], Any]] = {
 
 
 def groups_read(m: Any, ctx: Context) -> list[Group]:
-    """The groups a measure reads that make its claim pending (an cl.Aside waits on its own)."""
-    if isinstance(m, Compare):
-        return [m.x] + ([m.y] if m.y else [])
-    if isinstance(m, cl.Compares):
-        return [g for row in m.rows for g in groups_read(row, ctx)]
+    """The groups a measure reads that make its claim pending (an Aside waits on its own)."""
     if isinstance(m, cl.EachEnv):
-        envs = ctx.plan.sweeps[m.artefact].envs
-        return [g for env in envs for g in groups_read(each_env(m, env), ctx)]
-    if isinstance(m, cl.Constraints | cl.LargestLambda):
-        return list(m.groups)
-    if isinstance(m, cl.LambdaGaps | cl.ExpertBeside | cl.LambdaWeight):
-        return [m.group]
-    return []
+        return [g for env in ctx.plan.sweeps[m.artefact].envs for g in groups_in(each_env(m, env))]
+    return [] if isinstance(m, cl.Aside) else groups_in(m)
 
 
 # --- checks: rows in a state of the scale -------------------------------------------------------
