@@ -94,14 +94,11 @@ def bounds() -> list[float]:
     return [50 * (1 - CONFIDENCE), 50 * (1 + CONFIDENCE)]
 
 
-def interval_estimates(
-    scores: dict[str, np.ndarray], reps: int = REPS, seed: int = 0
-) -> tuple[dict[str, np.ndarray], dict[str, np.ndarray]]:
-    """Point estimates of :data:`METRICS` and their stratified bootstrap 95% percentile CIs, in
-    the shapes ``rliable.library.get_interval_estimates`` returns (``(2, metrics)`` per key).
-
-    rliable's own ``library`` needs ``arch`` < 8, which does not import under pandas 3, so the
-    bootstrap is done here; the aggregates and the plots are rliable's."""
+def interval_estimates(scores: dict[str, np.ndarray], reps: int = REPS,
+                       seed: int = 0) -> tuple[dict[str, np.ndarray], ...]:  # fmt: skip
+    """Point estimates of :data:`METRICS` and their stratified bootstrap 95% CIs, shaped as
+    ``rliable.library.get_interval_estimates`` returns them (its ``arch`` does not import under
+    pandas 3, so the bootstrap is :mod:`.stats`')."""
     points, intervals = {}, {}
     for name, x in scores.items():
         stats = np.array([aggregate_func(s) for s in bootstrap_samples(x, reps, seed)])
@@ -110,9 +107,8 @@ def interval_estimates(
     return points, intervals
 
 
-def performance_profiles(
-    scores: dict[str, np.ndarray], taus: np.ndarray, reps: int = 2000, seed: int = 0
-) -> tuple[dict[str, np.ndarray], dict[str, np.ndarray]]:
+def performance_profiles(scores: dict[str, np.ndarray], taus: np.ndarray, reps: int = 2000,
+                         seed: int = 0) -> tuple[dict[str, np.ndarray], ...]:  # fmt: skip
     """The fraction of runs (over all games) scoring above each tau, with stratified bootstrap
     95% CIs: ``rliable.library.create_performance_profile``'s score distributions."""
     profiles, cis = {}, {}
