@@ -1,20 +1,12 @@
-"""Table 1's runs aggregated over its seven ALE games, as rliable draws them (Agarwal et al. 2021).
-
-``python -m mpac.report ale_aggregate --scale small --out P`` writes ``P.png``/``P.pdf`` (interval
-estimates of the median, IQM, mean and optimality gap) and ``P-profile.png``/``.pdf`` (the
-performance profile), from the final scores (``summary.json``) of Table 1's A2C and M-PAC runs.
-
-Scores are human-normalised, ``(score - random) / (human - random)``, with the standard Atari-57
-random and human scores in ``paper/atari_random_human.csv`` (its ``source`` column says where each
-comes from); the paper reports raw scores only, so there is no paper score to normalise by.
-The intervals are stratified bootstrap 95% CIs over runs, as rliable's; a variant's runs are the
-seeds it has on every game (rliable needs a runs x games matrix), the others are left out and
-listed.
+"""Table 1's runs aggregated over its seven ALE games, as rliable draws them (Agarwal et al. 2021):
+interval estimates of the median, IQM, mean and optimality gap (``P.png``/``.pdf``) and the
+performance profile (``P-profile.png``/``.pdf``) of human-normalised final scores (random and human
+scores: ``paper/atari_random_human.csv``), with stratified bootstrap 95% CIs over the seeds each
+variant has on every game (the others are left out and listed).
 """
 
 from __future__ import annotations
 
-import textwrap
 from dataclasses import dataclass
 from pathlib import Path
 from typing import TYPE_CHECKING
@@ -102,14 +94,11 @@ def bounds() -> list[float]:
     return [50 * (1 - CONFIDENCE), 50 * (1 + CONFIDENCE)]
 
 
-def interval_estimates(
-    scores: dict[str, np.ndarray], reps: int = REPS, seed: int = 0
-) -> tuple[dict[str, np.ndarray], dict[str, np.ndarray]]:
-    """Point estimates of :data:`METRICS` and their stratified bootstrap 95% percentile CIs, in
-    the shapes ``rliable.library.get_interval_estimates`` returns (``(2, metrics)`` per key).
-
-    rliable's own ``library`` needs ``arch`` < 8, which does not import under pandas 3, so the
-    bootstrap is done here; the aggregates and the plots are rliable's."""
+def interval_estimates(scores: dict[str, np.ndarray], reps: int = REPS,
+                       seed: int = 0) -> tuple[dict[str, np.ndarray], ...]:  # fmt: skip
+    """Point estimates of :data:`METRICS` and their stratified bootstrap 95% CIs, shaped as
+    ``rliable.library.get_interval_estimates`` returns them (its ``arch`` does not import under
+    pandas 3, so the bootstrap is :mod:`.stats`')."""
     points, intervals = {}, {}
     for name, x in scores.items():
         stats = np.array([aggregate_func(s) for s in bootstrap_samples(x, reps, seed)])
@@ -118,9 +107,8 @@ def interval_estimates(
     return points, intervals
 
 
-def performance_profiles(
-    scores: dict[str, np.ndarray], taus: np.ndarray, reps: int = 2000, seed: int = 0
-) -> tuple[dict[str, np.ndarray], dict[str, np.ndarray]]:
+def performance_profiles(scores: dict[str, np.ndarray], taus: np.ndarray, reps: int = 2000,
+                         seed: int = 0) -> tuple[dict[str, np.ndarray], ...]:  # fmt: skip
     """The fraction of runs (over all games) scoring above each tau, with stratified bootstrap
     95% CIs: ``rliable.library.create_performance_profile``'s score distributions."""
     profiles, cis = {}, {}
@@ -131,12 +119,6 @@ def performance_profiles(
     return profiles, cis
 
 
-def _footer(fig, text: str) -> None:
-    width = int(fig.get_figwidth() * 17)  # characters of 7 pt text across the figure
-    text = "\n".join(textwrap.fill(line, width) for line in text.splitlines())
-    fig.text(0.01, 0.01, text, fontsize=7, color="0.25", ha="left", va="bottom")
-
-
 def ale_aggregate_figures(agg: Aggregate, scale: str, budget: str, out: str | Path) -> list[Path]:
     """``out.png/.pdf`` (interval estimates) and ``out-profile.png/.pdf`` (performance profile)."""
     # here, not at the top: the workflow imports this module for ARTEFACT and SWEEP on every
@@ -144,19 +126,19 @@ def ale_aggregate_figures(agg: Aggregate, scale: str, budget: str, out: str | Pa
     import matplotlib.pyplot as plt
     from rliable import plot_utils
 
-    from mpac.report.figures import write_figure
+    from mpac.report.figures import footer, write_figure
 
     scores = {agg.labels[v]: s for v, s in agg.scores.items() if len(s)}
     if not scores:
         raise SweepError(f"{ARTEFACT}: no variant has a finished run on all {len(agg.envs)} games")
     colors = dict(zip(scores, ["black", plt.get_cmap("tab10").colors[0]], strict=False))
     n_runs = ", ".join(f"{agg.labels[v]} {len(s)}" for v, s in agg.seeds.items())
-    footer = (f"scale '{scale}': {budget}; {len(agg.envs)} games; runs (seeds on every game): "
+    caption = (f"scale '{scale}': {budget}; {len(agg.envs)} games; runs (seeds on every game): "
               f"{n_runs}; human-normalised final scores ({RANDOM_HUMAN}); stratified "
               "bootstrap 95% CIs (rliable)")  # fmt: skip
     if agg.notes:
         more = "; ..." if len(agg.notes) > 4 else ""
-        footer += "\nleft out: " + "; ".join(agg.notes[:4]) + more
+        caption += "\nleft out: " + "; ".join(agg.notes[:4]) + more
 
     points, intervals = interval_estimates(scores)
     fig, _ = plot_utils.plot_interval_estimates(
@@ -166,7 +148,7 @@ def ale_aggregate_figures(agg: Aggregate, scale: str, budget: str, out: str | Pa
     )  # fmt: skip
     fig.subplots_adjust(left=0.08, right=0.98, bottom=0.42, top=0.8, wspace=0.2)
     fig.suptitle("Table 1's seven games, aggregated: A2C vs M-PAC", fontsize="xx-large")
-    _footer(fig, footer)
+    footer(fig, caption.splitlines(), 0.01)
     paths = write_figure(fig, out)
 
     pooled = np.concatenate([s.ravel() for s in scores.values()])
@@ -180,6 +162,6 @@ def ale_aggregate_figures(agg: Aggregate, scale: str, budget: str, out: str | Pa
     ax.legend([plt.Line2D([], [], color=c) for c in colors.values()], list(colors), loc="best")
     ax.set_title("Performance profile over runs and games", fontsize="large")
     fig.subplots_adjust(left=0.14, right=0.97, bottom=0.3, top=0.92)
-    _footer(fig, footer)
+    footer(fig, caption.splitlines(), 0.01)
     prefix = Path(out)
     return paths + write_figure(fig, prefix.with_name(prefix.name + "-profile"))

@@ -1,13 +1,8 @@
-"""Finished runs of a cell group, read from ``results/<scale>/runs/<env>/<variant>/seed<s>/``.
-
-Every run folder is read by :func:`load_run` alone. A run counts only when its ``summary.json``
-and ``metrics.csv`` are both there (``mpac.train`` writes the summary last), while its files are
-whole and belong together (:func:`mpac.runcheck.run_problem`: a damaged run is named on stderr
-and left out), and only when it was made at the scale and budget the sweep asks for; where the
-caller says what each run is expected to be (:class:`mpac.plan.current.Expected`), only while
-its identity marker is that identity. Anything else is listed as missing or stale, so that a
-table shows fewer seeds rather than quietly averaging over fewer. The seeds of a group must also
-be runs of one config: the most common one is kept, the others are listed as left out.
+"""Finished runs of a cell group, read from ``results/<scale>/runs/<env>/<variant>/seed<s>/`` by
+:func:`read_run` alone. A run counts when its files are whole (:func:`mpac.runcheck.run_problem`),
+made at the sweep's scale and budget and, where the caller gives it, of the expected identity; the
+seeds of a group must be runs of one config. Anything else is listed as missing or stale, so that a
+table shows fewer seeds rather than quietly averaging over fewer.
 """
 
 from __future__ import annotations
@@ -93,6 +88,9 @@ class RunSet:
         return None if value is None else int(value)
 
 
+Groups = dict[tuple[str, str], RunSet]  # (env, variant id) -> its runs
+
+
 def read_run(run_dir: str | Path, seed: int) -> tuple[Run | None, str | None]:
     """The one place the report reads a run folder: ``(run, None)``, or ``(None, why)`` for a
     damaged run (named on stderr), or ``(None, None)`` unless ``summary.json`` and
@@ -115,20 +113,18 @@ def load_run(run_dir: str | Path, seed: int) -> Run | None:
     return read_run(run_dir, seed)[0]
 
 
-def stale_reason(
-    run: Run, env: str, scale: str, budget: dict[str, int], variant: Variant | None = None
-) -> str | None:
+def stale_reason(run: Run, env: str, scale: str, budget: dict[str, int],
+                 variant: Variant) -> str | None:  # fmt: skip
     """Why a run does not belong to this cell (another env, scale, budget, or the learner or
     preferences of another variant), or None."""
     summary = run.summary
     if summary.get("env") != env:
         return f"env {summary.get('env')!r}"
-    if variant is not None:
-        if summary.get("algo", variant.algo) != variant.algo:
-            return f"algo {summary.get('algo')!r}, not the variant's {variant.algo!r}"
-        made_with = summary.get("preferences", list(variant.preferences))
-        if sorted(made_with) != sorted(variant.preferences):
-            return f"preferences {made_with}, not the variant's {list(variant.preferences)}"
+    if summary.get("algo", variant.algo) != variant.algo:
+        return f"algo {summary.get('algo')!r}, not the variant's {variant.algo!r}"
+    made_with = summary.get("preferences", list(variant.preferences))
+    if sorted(made_with) != sorted(variant.preferences):
+        return f"preferences {made_with}, not the variant's {list(variant.preferences)}"
     if summary.get("scale") != scale:
         return f"scale {summary.get('scale')!r}"
     if summary.get("budget") != budget:
@@ -156,15 +152,9 @@ def identity_problem(run: Run, expected: dict) -> str | None:
     return f"{OTHER_CODE}: {'; '.join(causes(read_marker(found[-1]), expected))}"
 
 
-def collect(
-    results: str | Path,
-    scale: str,
-    env: str,
-    variant: Variant,
-    seeds: tuple[int, ...],
-    budget: dict[str, int],
-    expected: Callable[[int], dict] | None = None,
-) -> RunSet:
+def collect(results: str | Path, scale: str, env: str, variant: Variant, seeds: tuple[int, ...],
+            budget: dict[str, int],
+            expected: Callable[[int], dict] | None = None) -> RunSet:  # fmt: skip
     """Load the finished runs of ``(env, variant)``; the others are missing or stale (another
     env, scale or budget, and with ``expected``, seed -> its expected identity's manifest,
     another identity)."""
@@ -187,19 +177,14 @@ def collect(
     return runset
 
 
-def load_groups(
-    plan: Plan,
-    artefacts: list[str],
-    results: str | Path,
-    scale: str,
-    seeds: tuple[int, ...] | None = None,
-) -> dict[str, dict[tuple[str, str], RunSet]]:
+def load_groups(plan: Plan, artefacts: list[str], results: str | Path, scale: str,
+                seeds: tuple[int, ...] | None = None) -> dict[str, Groups]:  # fmt: skip
     """Each artefact's groups at ``scale`` (by default its ``reproduce_at``), each run checked
     against the identity this checkout expects of it."""
     from mpac.plan.current import Expected
 
     expected = Expected(plan, str(results))
-    groups: dict[str, dict[tuple[str, str], RunSet]] = {}
+    groups: dict[str, Groups] = {}
     for name in artefacts:
         sweep, at = plan.sweeps[name], plan.scale_of(name, scale)
         chosen = seeds if seeds is not None else sweep.seeds[at]
@@ -212,22 +197,16 @@ def load_groups(
     return groups
 
 
-def _keep_one(runset: RunSet, values: dict[int, str | None], what: str, unknown: str = "") -> None:
-    """Keep the runs of the most common value (known ones first, ties to the lowest seed)."""
+def _keep_one(runset: RunSet, values: dict[int, str | None], what: str) -> None:
+    """Keep the runs of the most common value (ties to the one of the lowest seed)."""
     if len(set(values.values())) <= 1:
         return
     counts = Counter(values.values())
-
-    def rank(value: str | None) -> tuple:
-        first_seed = min(s for s in values if values[s] == value)
-        return (value is not None or not unknown, counts[value], -first_seed)
-
-    keep = max(counts, key=rank)
+    keep = max(counts, key=lambda v: (counts[v], -min(s for s in values if values[s] == v)))
     for seed, value in values.items():
         if value != keep:
             del runset.runs[seed]
-            made = f"{what} {value}" if value is not None or not unknown else unknown
-            runset.stale[seed] = f"{made}, not the other seeds' {keep}"
+            runset.stale[seed] = f"{what} {value}, not the other seeds' {keep}"
 
 
 def seeds_text(seeds: tuple[int, ...] | list[int]) -> str:

@@ -1,23 +1,16 @@
-"""The robustness study: each claim re-evaluated under each alternative reading of the paper.
-
-Several of our defaults are readings the paper does not state (``paper/CHOICES.md``). A
-:class:`Reading` names one: the ``mpac.train`` overrides that make it, which baseline variants it
-changes (``alters``), the claims it re-evaluates, and for each baseline variant those claims read
-and it changes, the group of runs that carries it (``runs``: a variant of
-``sweeps/robustness.yaml``, or an existing sweep's, as for Acrobot). A claim is re-evaluated by
-the same rules with those groups in place of the baseline's, on the study's seeds for every group,
-and set against the baseline on the same seeds: a reading *changes* a claim when the two verdicts
-differ (both tested); a claim is *robust* when some reading tested it and none changes it. Where
-the baseline on the study's seeds differs from the baseline on every seed, part by part, the study
-cannot say (*undecided*). A part compared against an A2C that a reading reruns and that did not
-learn is inconclusive ("faster than an A2C that learned nothing" tests nothing).
+"""The robustness study: each claim re-evaluated under each alternative reading of the paper
+(``readings.yaml``; ``paper/CHOICES.md``), its groups in place of the baseline's, on the study's
+seeds, against the baseline on the same seeds. A reading *changes* a claim when the two verdicts
+differ (both tested); a claim is *robust* when some reading tested it and none changes it, and
+*undecided* where the baseline on the study's seeds is not the baseline on every seed, part by
+part. A part against a rerun A2C that did not learn is inconclusive.
 """
 
 from __future__ import annotations
 
 import dataclasses
-from collections.abc import Callable
 from dataclasses import dataclass, field
+from pathlib import Path
 from typing import Any
 
 from mpac.plan.sweeps import Plan, SweepError, Variant
@@ -29,6 +22,9 @@ from mpac.report.claims import (
     Claim,
     ClaimResult,
     Group,
+    groups_in,
+    load_declared,
+    swap_groups,
 )  # fmt: skip
 from mpac.report.runs import RunSet, seeds_text
 from mpac.report.scores import BETTER, paired_learned
@@ -36,7 +32,6 @@ from mpac.report.verdicts import MIN_SEEDS, Context, combine, compute, finish, g
 
 STUDY = "robustness"  # the sweep (sweeps/robustness.yaml) with the readings' runs
 BASE_ENV = "pendulum"  # the env of the claims a reading re-evaluates (Figs. 1a, 1b, 2)
-EVERY_VARIANT = ("a2c", "mpac")  # `alters` for a reading that changes A2C as well as M-PAC
 NOT_RUN = "not run"  # a cell of a claim the reading does not re-evaluate
 ROBUST = "robust"  # some reading tested the claim, and none changes its verdict
 NOT_ROBUST = "not robust"  # some reading changes it
@@ -70,135 +65,7 @@ class Reading:
         return dict(self.runs).get(group.variant, group)
 
 
-def _runs(suffix: str, *variants: str) -> tuple[tuple[str, Group], ...]:
-    """Baseline variant ``v`` -> ``<v>-<suffix>`` of the robustness sweep."""
-    return tuple((v, Group(STUDY, f"{v}-{suffix}")) for v in variants)
-
-
-FIG1B = ("a2c", "mpac", "mpac-entropy", "mpac-conserve")  # Fig. 1b's variants (claims 1, 3)
-# claims 1, 3 and 6 read M-PAC (all four) (Figs. 1a, 2) and Fig. 1b's M-PAC variants
-MPAC_136 = ("mpac", "mpac-entropy", "mpac-conserve", "mpac-all")
-# claim 2 reads these of Fig. 1a (its parts: against A2C, and without reference or GAIL)
-FIG1A_CLAIM2 = ("a2c", "mpac-all", "mpac-all-no-gail", "mpac-all-no-reference")
-# why a reading of M-PAC's multipliers leaves claim 2 out
-CLAIM2_ARMS = (
-    "claim 2 reads Fig. 1a's arms without GAIL and without the reference, which this reading "
-    "does not rerun"
-)
-NO_DEMOS_AT_BINS = (
-    "its demonstrations are recorded at 11 torque bins (one expert per env) and a run refuses "
-    "demonstrations of another action count, so M-PAC (all four) keeps 11 bins: Fig. 2's half "
-    'of "the entropy lambda stays 0" is read at the baseline'
-)
-
-READINGS: tuple[Reading, ...] = (
-    Reading(
-        "split-unscaled",
-        "(a) split networks, reward x1",
-        "separate actor and critic networks of the same architecture (as Stable-Baselines3 "
-        "builds them), and Pendulum's reward unscaled (ours: one shared trunk, reward x 0.1)",
-        "reward x 0.1 was chosen because our shared-trunk A2C did not learn unscaled; with its "
-        "own critic, A2C (and so every comparison against it) may learn differently",
-        ("env.shared_trunk=false", "env.hparams.reward_scale=1"),
-        EVERY_VARIANT,
-        (1, 2, 3, 6),
-        _runs("split-unscaled", *dict.fromkeys((*FIG1A_CLAIM2, *FIG1B[1:]))),
-    ),
-    *(
-        Reading(
-            f"eta{tag}",
-            f"(b) conserve eta {eta}",
-            f"conserve's Polyak rate eta = {eta} (ours: 0.01)",
-            "the slow copy follows the policy at rate eta (a smaller eta: a copy further behind, "
-            "a larger KL, a constraint that binds more); at 0.01 lambda_conserve stays near 0, "
-            'while the paper says it "shoots up" and is "used throughout"',
-            (f"preferences.conserve.eta={eta}",),
-            ("conserve",),
-            (1, 3, 6),
-            _runs(f"eta{tag}", "mpac", "mpac-conserve", "mpac-all"),
-            scope=CLAIM2_ARMS,
-        )
-        for eta, tag in (("0.001", "1e-3"), ("0.1", "1e-1"))
-    ),
-    Reading(
-        "nobonus",
-        "(c) M-PAC without the entropy bonus",
-        "M-PAC without A2C's entropy bonus (algo.entropy_coef=0), the entropy preference as its "
-        '"replacement"; A2C keeps its bonus (ours: M-PAC keeps it too). Claim 6\'s yardstick, '
-        '"10% of the entropy term A2C adds", stays A2C\'s term (0.1 * H of these runs)',
-        "with the bonus, the entropy constraint binds only near a deterministic policy, so its "
-        "lambda stays 0 and M-PAC (entropy) is A2C; without it, the preference has work to do",
-        ("algo.entropy_coef=0",),
-        ("mpac",),
-        (1, 3, 6),
-        _runs("nobonus", *MPAC_136),
-        scope=CLAIM2_ARMS,
-    ),
-    Reading(
-        "gail-positive",
-        "(d) GAIL violation positive",
-        "GAIL's violation -log pi(a|s) * max(A_GAIL, 0), which cannot go negative (ours: the "
-        "formula as written, -log pi(a|s) * A_GAIL)",
-        "as written, the batch mean is often below the threshold and lambda_GAIL falls back to "
-        '0, while the paper\'s "keeps climbing"',
-        ("preferences.gail.violation=positive",),
-        ("gail",),
-        (1, 2, 3, 6),
-        _runs("gail-positive", "mpac-all", "mpac-all-no-reference"),
-    ),
-    Reading(
-        "lambda-lr1e-3",
-        "(e) lambda lr x10",
-        "the multipliers' learning rate 1e-3, ten times the paper's (and our default) 1e-4: a "
-        "sensitivity check",
-        "at 1e-4 the multipliers move slowly: a constraint can stay violated for many epochs "
-        "before its lambda is large enough to hold it",
-        ("algo.lambda_lr=1e-3",),
-        ("mpac",),
-        (1, 3, 6),
-        _runs("lambda-lr1e-3", *MPAC_136),
-        scope=CLAIM2_ARMS,
-    ),
-    *(
-        Reading(
-            f"bins{bins}",
-            f"(f) {bins} torque bins",
-            f"Pendulum's torque in {bins} discrete values (ours: 11)",
-            f"the entropy constraint KL(pi || uniform) <= 2 can bind only where log |A| > 2: "
-            f"log {bins} = {'1.61, never' if bins == 5 else '3.04, more often than at 11'}",
-            (f"env.torque_bins={bins}",),
-            EVERY_VARIANT,
-            (3,),
-            _runs(f"bins{bins}", *FIG1B),
-            kept=(("mpac-all", NO_DEMOS_AT_BINS),),
-            scope="claims 1, 2 and 6 read M-PAC with demonstrations, which would need an expert "
-            "and demonstrations of this bin count (the workflow makes one per env)",
-        )
-        for bins in (5, 21)
-    ),
-    Reading(
-        "acrobot",
-        "(g) Acrobot",
-        "Fig. 1b's ablation on Acrobot-v1 (3 actions): the appendix lists the classic-control "
-        "hyper-parameters under an Acrobot heading (the runs of sweeps/fig1b_acrobot.yaml)",
-        "the appendix may mean the no-demonstration ablation was run on Acrobot; there the "
-        "entropy constraint cannot bind (log 3 = 1.10 < 2)",
-        ("env=acrobot",),
-        EVERY_VARIANT,
-        (3,),
-        tuple((v, Group("fig1b_acrobot", v, "acrobot")) for v in FIG1B),
-        kept=(
-            (
-                "mpac-all",
-                "Fig. 2 is Pendulum's (no demonstrations on Acrobot): its half of \"the entropy "
-                'lambda stays 0" is read at the baseline',
-            ),
-        ),
-        scope="claims 1, 2 and 6 read M-PAC with demonstrations, which the paper ran on Pendulum",
-    ),
-)
-
-
+READINGS: tuple[Reading, ...] = load_declared(Path(__file__).with_name("readings.yaml"), Reading)
 
 
 # --- what a claim reads --------------------------------------------------------------------------
@@ -222,28 +89,6 @@ def decisive(claim: Claim) -> Claim:
     named = {k for c in checks for k in check_facts(c)}
     facts = {k: m for k, m in claim.facts.items() if k in named}
     return dataclasses.replace(claim, facts=facts, parts=parts)
-
-
-def swap_groups(value: Any, swap: Callable[[Group], Group]) -> Any:
-    """``value`` (a measure, a claim, or a collection of them) with each Group in it swapped."""
-    if isinstance(value, Group):
-        return swap(value)
-    if isinstance(value, tuple):
-        return tuple(swap_groups(v, swap) for v in value)
-    if isinstance(value, dict):
-        return {k: swap_groups(v, swap) for k, v in value.items()}
-    if dataclasses.is_dataclass(value) and not isinstance(value, type):
-        fields = {f.name: swap_groups(getattr(value, f.name), swap)
-                  for f in dataclasses.fields(value)}  # fmt: skip
-        return dataclasses.replace(value, **fields)
-    return value
-
-
-def groups_in(value: Any) -> list[Group]:
-    """Every Group in ``value``, in order, each once."""
-    found: list[Group] = []
-    swap_groups(value, lambda g: found.append(g) or g)
-    return list(dict.fromkeys(found))
 
 
 def studied_artefacts(readings: tuple[Reading, ...] = READINGS) -> list[str]:
@@ -372,12 +217,9 @@ def robustness_of(on: ClaimResult, cells: list[StudyCell], suffice: bool | None)
     return ROBUST if any(c.changes is not None for c in cells) else UNTESTED
 
 
-def study(
-    ctx: Context,
-    baselines: dict[int, ClaimResult] | None = None,
-    seeds: tuple[int, ...] | None = None,
-    readings: tuple[Reading, ...] = READINGS,
-) -> Study | None:
+def study(ctx: Context, baselines: dict[int, ClaimResult] | None = None,
+          seeds: tuple[int, ...] | None = None,
+          readings: tuple[Reading, ...] = READINGS) -> Study | None:  # fmt: skip
     """Every claim some reading re-evaluates, under every reading; None without the study's
     sweep. ``baselines``: the report's results (on every seed), if already computed."""
     if STUDY not in ctx.plan.sweeps:
