@@ -36,6 +36,7 @@ from __future__ import annotations
 import csv
 import json
 import os
+import re
 import shutil
 import signal
 import subprocess
@@ -293,7 +294,9 @@ def test_table1_on_slurm_survives_a_cancelled_job(slurm_env, tmp_path):
     pass1_s = time.monotonic() - started
     text1 = log1.read_text()
     log(f"pass 1 (cancel {job_id}): rc={rc1} in {pass1_s:.0f} s")
-    submitted = sum(line.startswith(f"rule {TRAIN_RULE}:") for line in text1.splitlines())
+    # the submissions themselves: a failed job's SLURM log, printed whole, holds its own rule line
+    submitted = len(re.findall(rf"submitted with SLURM jobid \d+ \(log: \S+/rule_{TRAIN_RULE}/",
+                               text1))  # fmt: skip
     assert submitted == len(on_slurm), f"SLURM was given {submitted} runs, not {len(on_slurm)}"
     assert cancelled in on_slurm
     assert rc1 != 0, f"snakemake did not report the cancelled job:\n{text1[-3000:]}"
