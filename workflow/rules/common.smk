@@ -417,4 +417,6 @@ def made_message(artefact, made=None):
     scale = artefact_scale(artefact)
     runs = len(PLAN.cells(scale, artefact_seeds(artefact, scale), [artefact]))
     sweep = str(PLAN.sweeps[artefact].path).replace("{", "{{").replace("}", "}}")
-    return f"{made or artefact}: {{output}} from the {runs} run{'s' * (runs != 1)} of {sweep}"
+    files = ale_aggregate_files() if made else artefact_files(artefact)  # not its stamp
+    written = " ".join(files).replace("{", "{{").replace("}", "}}")
+    return f"{made or artefact}: {written} from the {runs} run{'s' * (runs != 1)} of {sweep}"
