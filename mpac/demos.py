@@ -44,7 +44,7 @@ import torch
 
 from mpac.envs import EnvSpec, VectorEnv
 from mpac.errors import ConfigError
-from mpac.runio import atomic_write, folder_problem
+from mpac.runio import atomic_write, file_sha256, folder_problem
 from mpac.seeding import RunSeeds
 
 FORMAT = "mpac-demos"
@@ -85,14 +85,6 @@ def digest(arrays: dict[str, np.ndarray]) -> str:
         a = np.ascontiguousarray(arrays[name])
         h.update(f"{name}|{a.dtype.str}|{a.shape}|".encode())
         h.update(a.tobytes())
-    return h.hexdigest()
-
-
-def file_sha256(path: str | Path) -> str:
-    h = hashlib.sha256()
-    with open(path, "rb") as f:
-        for chunk in iter(lambda: f.read(1 << 20), b""):
-            h.update(chunk)
     return h.hexdigest()
 
 
