@@ -77,12 +77,6 @@ class Kind:
     def roots(self) -> tuple[str, ...]:
         return tuple(m for m in (self.entry, self.learner, self.env, *self.preferences) if m)
 
-    def describe(self) -> str:
-        learner = {"mpac.trainer": "our learner"}.get(self.learner or "", self.learner or "")
-        prefs = ", ".join(p.rpartition(".")[2] for p in self.preferences) or "no preferences"
-        what = {"mpac.demos": "demonstrations", "mpac.expert": "experts"}.get(self.entry, "runs")
-        env = self.env.rpartition(".")[2]
-        return f"{what} on {env}" + (f" ({learner}, {prefs})" if self.entry == "mpac.train" else "")
 
 
 # ----------------------------------------------------------------------------- overrides

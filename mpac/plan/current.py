@@ -13,6 +13,7 @@ expected identity is asked for under the other of its two names (``identity-<id>
 
 from __future__ import annotations
 
+import json
 from collections import Counter, defaultdict
 from dataclasses import dataclass
 from functools import cache
@@ -138,8 +139,6 @@ def run_state(expected: dict[str, Any], folder: str | Path, demos_file: str | No
 
 
 def _demos_read(summary: Path) -> str | None:
-    import json
-
     return json.loads(summary.read_text()).get("demos_sha256")
 
 

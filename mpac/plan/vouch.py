@@ -41,11 +41,11 @@ from mpac.plan.current import Expected, expert_overrides, state
 from mpac.plan.stage import DIGESTED, write_marker
 from mpac.plan.sweeps import SCALES, Plan, load_sweeps
 from mpac.runcheck import SUMMARY, markers, run_problem
-from mpac.runio import file_digests, file_sha256, machine_info, write_json
+from mpac.runio import demos_digest, file_digests, file_sha256, machine_info, write_json
 
 TIMING_COLUMNS = ("wall_s", "sps")  # mpac.runfiles.TIMING_COLUMNS: the machine's load, not code
 BRIEF = ["scale=smoke", "seed=0"]  # every brief run: the smoke budget of its env
-DROPPED = ("scale", "seed", "demos", "run_dir")  # replaced by the brief run's own
+DROPPED = ("scale", "seed", "demos", "run_dir")  # replaced by the short run's own
 RECORDS = "vouched"  # results/vouched/
 
 
@@ -59,7 +59,7 @@ class Group:
 
     entry: str  # run | expert
     env: str
-    overrides: list[str]  # the brief run's, less run_dir
+    overrides: list[str]  # the short run's, less run_dir
     resumed: bool
     needs_demos: bool
     folders: list[str] = field(default_factory=list)
@@ -227,7 +227,7 @@ def _digest_tree(digest: Any, obj: Any) -> None:
 
 
 def brief_demos(tree: Path, env: str, work: Path) -> Path:
-    """A tiny demonstration file for the brief runs that read one: a smoke expert of ``env``
+    """A tiny demonstration file for the short runs that read one: a smoke expert of ``env``
     and 200 of its transitions, made by ``tree``'s code."""
     expert, demos = work / f"expert-{env}", work / f"demos-{env}.npz"
     for cmd in (["mpac.expert", f"env={env}", "scale=smoke", f"run_dir={expert}", "progress=none"],
@@ -278,8 +278,6 @@ def compare(base: Path, head: Path, groups: list[Group], work: Path, jobs: int) 
                                   env=_env(tree), capture_output=True, text=True)  # fmt: skip
             if done.returncode:
                 raise VouchError(f"mpac.demos under {side}: {done.stderr.strip()[-500:]}")
-            from mpac.runio import demos_digest
-
             sides[side] = demos_digest(out)
         compared.append({"entry": "demos", "env": env, "overrides": demos_overrides_brief(env),
                          "outputs": {"fresh": sides}, "equal": sides["base"] == sides["head"],

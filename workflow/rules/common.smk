@@ -10,7 +10,6 @@ from mpac.plan import layout
 from mpac.plan.check import check_variants
 from mpac.plan.current import (
     Expected,
-    State,
     demos_overrides,
     demos_recorded,
     expert_overrides,
