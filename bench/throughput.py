@@ -1,7 +1,7 @@
 """Training throughput, side by side: our A2C / M-PAC, Stable-Baselines3 A2C, and the floors.
 
     python -m bench.throughput [--repeats 3] [--seconds 6] [--threads 1] [--envs pong,pendulum]
-                               [--num-envs N]
+                               [--num-envs N] [--isa AVX2]
 
 For each env (pong: 16 envs and the Nature CNN; pendulum: 8 envs and the 2x512 MLP) one process
 builds every row, warms each up, then measures them round-robin (``--repeats`` rounds, the order
@@ -9,13 +9,17 @@ rotated each round) so that the other load on the machine falls on all rows alik
 times a fixed number of updates (n_steps x num_envs env steps each; calibrated in the warm-up to
 last about ``--seconds``), never evaluation. Rows:
 
-- ``ours/a2c``, ``ours/mpac-ec`` (entropy + conserve), ``ours/mpac-all`` (entropy, conserve,
-  reference, gail; on a synthetic demonstration file of random play: content does not change the
-  cost), ``ours/a2c-bf16`` (``precision=bf16``): :class:`mpac.trainer.Trainer`'s
-  ``collect`` + ``update``;
-- named switches: ``ours/a2c-overlap`` (``env.env_groups=2``: half of the envs step while the
-  other half's actions are computed; off by default), ``ours/a2c-foreach-adam`` (torch's foreach
-  Adam for the default fused one);
+- ``ours/a2c`` (the default, ``precision=auto``: bf16 on the CNN where the CPU computes it
+  natively, fp32 elsewhere), ``ours/mpac-ec`` (entropy + conserve), ``ours/mpac-all`` (entropy,
+  conserve, reference, gail; on a synthetic demonstration file of random play: content does not
+  change the cost), ``ours/a2c-fp32`` and ``ours/a2c-bf16`` (each precision forced):
+  :class:`mpac.trainer.Trainer`'s ``collect`` + ``update``;
+- named switches: ``ours/a2c-bf16-fp32-acting`` (Pong: a bf16 run acting in fp32, the update in
+  bf16; the default acts in the run's precision), ``ours/a2c-overlap`` (``env.env_groups=2``:
+  half of the envs step while the other half's actions are computed; off by default),
+  ``ours/a2c-foreach-adam`` (torch's foreach Adam for the default fused one);
+- ``pong@AVX2`` (``--isa``): Pong's ours and SB3-as-a-user rows again in a process whose oneDNN
+  is held to AVX2 (``ONEDNN_MAX_CPU_ISA``), as on a CPU without native bf16, on any machine;
 - ``ours/a2c@<tag>`` (``--baseline``, default ``pre-round``): the trainer of that git tag, checked
   out with ``git worktree`` (a tag that cannot be checked out or imported stops the benchmark), on
   one group of envs as it was;
@@ -69,7 +73,7 @@ from mpac.config import ConfigError, compose_config
 from mpac.envs import make_eval_env, make_train_env
 from mpac.networks import ActorCritic
 from mpac.objective import a2c_loss
-from mpac.runio import folder_problem
+from mpac.runio import folder_problem, native_bf16
 
 ROOT = Path(__file__).resolve().parent.parent
 BASELINE_TAG = "pre-round"  # the commit before the issue-14 speed-ups
@@ -250,6 +254,24 @@ def foreach_adam(trainer) -> None:
                                          foreach=True)  # fmt: skip
 
 
+def fp32_acting(trainer) -> None:
+    """The switch off bf16 acting: in a bf16 run, act (and bootstrap truncations) in fp32, on
+    a contiguous copy of the policy synchronised before each collect, the update staying bf16."""
+    acting = copy.deepcopy(trainer.policy).to(memory_format=torch.contiguous_format)
+    collect = trainer.collect
+
+    def collect_in_fp32(stats):
+        acting.load_state_dict(trainer.policy.state_dict())
+        policy, autocast = trainer.policy, trainer.autocast
+        trainer.policy, trainer.autocast = acting, contextlib.nullcontext()
+        try:
+            return collect(stats)
+        finally:
+            trainer.policy, trainer.autocast = policy, autocast
+
+    trainer.collect = collect_in_fp32
+
+
 # -- floors -----------------------------------------------------------------------------------
 
 
@@ -368,7 +390,10 @@ def build_rows(
     demos: Path | None,
     baseline: tuple[str, ModuleType] | None,
     num_envs: int | None = None,
+    isa_case: bool = False,
 ) -> list[Row]:
+    """Every row of one env; ``isa_case``: the few that :func:`isa_case` compares, where oneDNN
+    is held to a smaller instruction set."""
     import mpac.trainer
 
     base = base_overrides(env, threads, num_envs)
@@ -380,11 +405,21 @@ def build_rows(
         trainer_row(ours, mpac.trainer, a2c, floor="floor/sum", sb3=True, baseline=ours),
         trainer_row("ours/mpac-ec", mpac.trainer, ec, floor="floor/sum-mpac-ec", baseline=ours),
     ]
-    if demos is not None:
+    if demos is not None and not isa_case:
         rows.append(trainer_row("ours/mpac-all", mpac.trainer, every, floor="floor/sum-mpac-all",
                                 baseline=ours))  # fmt: skip
+    # the default (precision=auto) against each precision forced
+    rows.append(trainer_row("ours/a2c-fp32", mpac.trainer, [*a2c, "precision=fp32"], sb3=True,
+                            baseline=ours))  # fmt: skip
     rows.append(trainer_row("ours/a2c-bf16", mpac.trainer, [*a2c, "precision=bf16"],
                             floor="floor/sum-bf16", sb3=True, baseline=ours))  # fmt: skip
+    if env == "pong":
+        rows.append(trainer_row("ours/a2c-bf16-fp32-acting", mpac.trainer,
+                                [*a2c, "precision=bf16"], tweak=fp32_acting, sb3=True,
+                                baseline=ours))  # fmt: skip
+    if isa_case:  # the switches below are measured where the CPU is the machine's own
+        rows.append(sb3_user_row(env, threads, num_envs))
+        return rows
     if env == "pong":
         rows.append(trainer_row("ours/a2c-overlap", mpac.trainer, [*a2c, "env.env_groups=2"],
                                 sb3=True, baseline=ours))  # fmt: skip
@@ -512,6 +547,8 @@ def machine_info(threads: int, argv: list[str]) -> dict:
         "ale_py": ale_py.__version__, "gymnasium": gymnasium.__version__,
         "stable_baselines3": sb3_version, "numpy": np.__version__,
         "mkldnn_bf16": bool(torch.backends.mkldnn.is_available()),
+        "native_bf16": native_bf16(), "simd": torch.backends.cpu.get_cpu_capability(),
+        "onednn_max_cpu_isa": os.environ.get("ONEDNN_MAX_CPU_ISA", "all"),
     }  # fmt: skip
 
 
@@ -563,6 +600,25 @@ def write(entries: list[dict], info: dict, out: Path) -> None:
         (out / f"throughput{suffix}.json").write_text(payload)
 
 
+ISA_CASES = ("AVX2",)  # oneDNN without bf16 arithmetic (AVX2: most laptops, many servers)
+
+
+def isa_case(isa: str, args: argparse.Namespace, out: Path) -> list[dict]:
+    """Pong's main rows (``build_rows(isa_case=True)``) again in a process whose oneDNN is held to
+    ``isa`` (``ONEDNN_MAX_CPU_ISA``, read when oneDNN loads), so that the fp32 path of a CPU
+    without native bf16 is measured on any machine; its rows' env is ``pong@<isa>``."""
+    keep = [f"--repeats={args.repeats}", f"--seconds={args.seconds}", f"--threads={args.threads}"]
+    keep += [f"--updates={args.updates}"] if args.updates else []
+    keep += [f"--num-envs={args.num_envs}"] if args.num_envs else []
+    command = [sys.executable, "-m", "bench.throughput", *keep, "--envs", "pong", "--isa-case",
+               "--isa", "", "--no-demos", "--baseline", "", "--out", str(out)]  # fmt: skip
+    print(f"bench: pong with ONEDNN_MAX_CPU_ISA={isa}", file=sys.stderr, flush=True)
+    subprocess.run(command, cwd=ROOT, check=True, stdout=subprocess.DEVNULL,
+                   env={**os.environ, "ONEDNN_MAX_CPU_ISA": isa})  # fmt: skip
+    rows = json.loads((out / "throughput.json").read_text())["rows"]
+    return [{**row, "env": f"pong@{isa}"} for row in rows]
+
+
 class OneLineParser(argparse.ArgumentParser):
     """A mistake is one line and exit status 2, as every command line of the project's."""
 
@@ -602,6 +658,10 @@ def main(argv: list[str] | None = None) -> list[dict]:
                         help="git tag of the trainer to compare with ('' for none)")  # fmt: skip
     parser.add_argument("--no-demos", action="store_true", help="skip the mpac-all rows")
     parser.add_argument("--out", type=Path, default=ROOT / "results" / "bench")
+    parser.add_argument("--isa", default=",".join(ISA_CASES),
+                        help="oneDNN instruction sets to hold the CNN env to, each in a process "
+                        "of its own, beside the machine's own ('' for none)")  # fmt: skip
+    parser.add_argument("--isa-case", action="store_true", help=argparse.SUPPRESS)
     args = parser.parse_args(argv)
     check_args(args, parser)
     torch.set_num_threads(args.threads)
@@ -618,10 +678,13 @@ def main(argv: list[str] | None = None) -> list[dict]:
             remove_worktree(checkout)  # the module is loaded; the checkout is no longer needed
         for env in args.envs.split(","):
             demos = None if args.no_demos else make_demo_file(env, Path(tmp) / f"{env}.npz")
-            rows = build_rows(env, args.threads, demos, baseline, args.num_envs)
+            rows = build_rows(env, args.threads, demos, baseline, args.num_envs, args.isa_case)
             measure(rows, args.repeats, args.seconds, args.threads, args.updates)
             entries += table(env, add_floor_sums(rows))
             del rows
+            if env == "pong" and not args.isa_case:  # the CNN: what oneDNN's ISA decides
+                for isa in filter(None, args.isa.split(",")):
+                    entries += isa_case(isa, args, Path(tmp) / f"isa-{isa}")
             info["load_average_end"] = list(os.getloadavg())
             write(entries, info, args.out)  # after each env, so a late failure loses nothing
     print(markdown(entries, info))

@@ -65,7 +65,7 @@ class EnvConfig:
     # ALE: the training envs step in this many groups, each while the next one's actions are
     # computed (mpac.envs.atari); the same trajectories for any grouping
     env_groups: int = 1
-    precision: str = "fp32"  # the run's default precision (the MLPs stay fp32)
+    precision: str = "fp32"  # the run's default precision: auto | fp32 | bf16 (mpac.learner)
 
 
 @dataclass
@@ -110,7 +110,7 @@ class TrainConfig:
 
 ALGOS = group_names("algo")  # mpac/conf/algo/<name>.yaml; sb3_a2c: SB3's A2C (mpac.peers.sb3)
 NO_PREFERENCES = ("a2c", "sb3_a2c")
-CHOICES = {"device": ("auto", "cpu", "cuda"), "precision": ("fp32", "bf16"),
+CHOICES = {"device": ("auto", "cpu", "cuda"), "precision": ("auto", "fp32", "bf16"),
            "progress": ("auto", "bar", "log", "none")}  # fmt: skip
 
 
@@ -266,7 +266,7 @@ def validate(cfg: DictConfig) -> DictConfig:
     if checked.algo.name in NO_PREFERENCES and len(checked.preferences):
         fail(f"algo={checked.algo.name} takes no preferences (got "
              f"{', '.join(checked.preferences)}); use algo=mpac")  # fmt: skip
-    if checked.algo.name == "sb3_a2c" and checked.precision != "fp32":
+    if checked.algo.name == "sb3_a2c" and checked.precision == "bf16":
         fail(f"algo=sb3_a2c trains in fp32 only (SB3 has no autocast), got precision="
              f"{checked.precision}")  # fmt: skip
     if checked.algo.name == "mpac" and not len(checked.preferences):
@@ -290,8 +290,12 @@ def config_hash(cfg: DictConfig, ignore_seed: bool = False) -> str:
     import hashlib
 
     data = OmegaConf.to_container(cfg, resolve=True, enum_to_str=True)
-    shown = ("run_dir", "progress", "threads", "device", "logger")  # where and how, not what
+    # where and how, not what: precision is how a machine executes a run (mpac.learner)
+    shown = ("run_dir", "progress", "threads", "device", "logger", "precision")
     for key in (*shown, *(("seed",) if ignore_seed else ())):
         data.pop(key, None)
+    for group in ("env", "algo"):
+        if isinstance(data.get(group), dict):
+            data[group].pop("precision", None)
     text = OmegaConf.to_yaml(OmegaConf.create(data))
     return hashlib.sha256(text.encode()).hexdigest()[:12]

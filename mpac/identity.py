@@ -54,8 +54,9 @@ NOT_DECIDING = {
 NOT_DECIDING_MODULES = {
     "mpac.identity": "computes this identity; a run asks it only which checkpoint it may resume",
 }
-# Overrides that say where or how a run is executed, not what it computes
-NOT_IDENTITY_KEYS = ("run_dir", "threads", "device", "logger", "progress", "out")
+# Overrides (and, for precision, config keys) that say where or how a run is executed, not
+# what it computes; precision is picked by machine (mpac.learner.pick_precision)
+NOT_IDENTITY_KEYS = ("run_dir", "threads", "device", "logger", "progress", "out", "precision")
 IDENTITY_KEYS = ("kind", "code", "libraries", "configs", "overrides")
 SHORT = 16  # hex digits of a digest
 
@@ -161,8 +162,12 @@ def composed_configs(overrides: list[str], package: Path = PACKAGE) -> list[Path
 
 
 def config_digest(path: Path) -> str:
-    """A config file as parsed YAML: comments, layout and key order change nothing."""
-    return _digest(json.dumps(_yaml(path), sort_keys=True).encode())
+    """A config file as parsed YAML, less its ``precision``: comments, layout and key order
+    change nothing."""
+    data = _yaml(path)
+    if isinstance(data, dict):
+        data = {k: v for k, v in data.items() if k != "precision"}
+    return _digest(json.dumps(data, sort_keys=True).encode())
 
 
 # ----------------------------------------------------------------------------- code

@@ -20,7 +20,7 @@ from torch import nn
 
 from mpac.envs import VectorEnv
 from mpac.evaluate import evaluate
-from mpac.runio import library_versions
+from mpac.runio import library_versions, native_bf16
 from mpac.seeding import RunSeeds
 
 
@@ -50,14 +50,33 @@ def pick_device(name: str) -> torch.device:
     return torch.device(name)
 
 
+def pick_precision(name: str, device: torch.device, network: str) -> str:
+    """The precision a run computes in: ``fp32`` or ``bf16`` as forced, or for ``auto`` bf16
+    autocast where the device computes bf16 natively and the network is the Nature CNN (the
+    MLPs gain nothing from it), fp32 elsewhere. Decided when the run starts; a resumed run keeps
+    its checkpoint's. How a machine executes a run, as its instruction set is: no part of the
+    run's identity."""
+    if name != "auto":
+        return name
+    if network != "cnn":
+        return "fp32"
+    if device.type == "cuda":
+        return "bf16" if torch.cuda.is_bf16_supported() else "fp32"
+    return "bf16" if native_bf16() else "fp32"
+
+
 def rng_states(eval_generator: torch.Generator) -> dict:
-    """The global RNGs' states and the evaluation generator's, for a checkpoint."""
-    return {
+    """The global RNGs' states (CUDA's too, where torch has it) and the evaluation generator's,
+    for a checkpoint."""
+    states = {
         "torch": torch.get_rng_state(),
         "numpy": np.random.get_state(),
         "python": random.getstate(),
         "eval": eval_generator.get_state(),
     }
+    if torch.cuda.is_available():  # actions are sampled on the GPU, from its generators
+        states["cuda"] = torch.cuda.get_rng_state_all()
+    return states
 
 
 def load_rng_states(states: dict, eval_generator: torch.Generator) -> None:
@@ -65,6 +84,8 @@ def load_rng_states(states: dict, eval_generator: torch.Generator) -> None:
     np.random.set_state(states["numpy"])
     random.setstate(states["python"])
     eval_generator.set_state(states["eval"])
+    if "cuda" in states and torch.cuda.is_available():
+        torch.cuda.set_rng_state_all(states["cuda"])
 
 
 class Learner(ABC):
@@ -87,6 +108,7 @@ class Learner(ABC):
     eval_seeded: bool
     env_steps: int
     updates: int
+    precision: str = "fp32"  # what it computes in (pick_precision), for summary.json
     # tracking (mpac.tracking): called with each update's scalars, where the learner has them
     on_update: Callable[[dict[str, float], int], None] | None = None
 

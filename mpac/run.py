@@ -72,7 +72,7 @@ def run(learner: Learner, cfg: DictConfig, *, started: float | None = None) -> d
     summary = run_summary(
         cfg, rows, env_steps=learner.env_steps, updates=learner.updates,
         wall_s=wall_s_before + time.perf_counter() - started, resumed=checkpoint is not None,
-        device=str(learner.device), versions=learner.versions(),
+        device=str(learner.device), precision=learner.precision, versions=learner.versions(),
     )  # fmt: skip
     publish(run_dir, learner.final_policy(), summary)
     return summary

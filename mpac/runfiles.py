@@ -212,7 +212,7 @@ def load_checkpoint(run_dir: Path, cfg_hash: str) -> dict | None:
 
 
 def run_summary(cfg: DictConfig, rows: list[dict], *, env_steps: int, updates: int,
-                wall_s: float, resumed: bool, device: str,
+                wall_s: float, resumed: bool, device: str, precision: str,
                 versions: dict[str, str]) -> dict:  # fmt: skip
     """``summary.json``: the final score (the last evaluation) and what made it."""
     last = rows[-1]
@@ -239,6 +239,7 @@ def run_summary(cfg: DictConfig, rows: list[dict], *, env_steps: int, updates: i
         "versions": versions,
         "machine": machine_info(),
         "device": device,
+        "precision": precision,  # as computed (config.yaml: as asked; auto picks by machine)
         "threads": cfg.threads,
         "finished_at": datetime.now(UTC).isoformat(timespec="seconds"),
     }

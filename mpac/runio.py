@@ -93,11 +93,50 @@ def _git(root: Path, *args: str) -> str:
     return out.stdout.strip()
 
 
+def cpu_fields() -> dict[str, str]:
+    """The first processor's fields of ``/proc/cpuinfo`` (``model name``, ``flags``...); empty
+    where there is none (not Linux)."""
+    try:
+        text = Path("/proc/cpuinfo").read_text()
+    except OSError:
+        return {}
+    fields: dict[str, str] = {}
+    for line in text.split("\n\n", 1)[0].splitlines():
+        key, _, value = line.partition(":")
+        fields.setdefault(key.strip(), value.strip())
+    return fields
+
+
+# oneDNN's instruction sets with bf16 arithmetic, and the names that mean "no cap"
+BF16_ISAS = ("AVX512_CORE_BF16", "AVX10_1_512", "AVX512_CORE_AMX", "AVX512_CORE_AMX_FP16",
+             "AVX10_1_512_AMX", "AVX10_1_512_AMX_FP16", "ALL", "DEFAULT")  # fmt: skip
+BF16_FLAGS = {"avx512_bf16", "amx_bf16"}  # /proc/cpuinfo's names for them
+
+
+def native_bf16() -> bool:
+    """Whether oneDNN computes bf16 natively here: the CPU has bf16 instructions and
+    ``ONEDNN_MAX_CPU_ISA`` does not hold oneDNN below them. Elsewhere bf16 is emulated in fp32
+    and bf16 autocast is several times slower than fp32 (``results/bench/``)."""
+    cap = os.environ.get("ONEDNN_MAX_CPU_ISA") or os.environ.get("DNNL_MAX_CPU_ISA") or "ALL"
+    if cap.upper() not in BF16_ISAS:
+        return False
+    return bool(BF16_FLAGS & set(cpu_fields().get("flags", "").split()))
+
+
 def machine_info() -> dict[str, Any]:
+    """What executed a run: the host, the CPU's model, the SIMD level torch's kernels dispatch
+    to, and whether oneDNN computes bf16 natively (:func:`native_bf16`)."""
+    import torch  # lazily: the file IO above needs none
+
+    cpu = cpu_fields()
     return {
         "hostname": socket.gethostname(),
         "platform": platform.platform(),
         "processor": platform.processor() or platform.machine(),
+        "cpu_model": cpu.get("model name") or platform.processor() or platform.machine(),
+        "cpu_vendor": cpu.get("vendor_id", ""),
+        "simd": torch.backends.cpu.get_cpu_capability(),
+        "native_bf16": native_bf16(),
         "cpu_count": os.cpu_count(),
         "python": platform.python_version(),
     }

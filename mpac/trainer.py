@@ -17,13 +17,14 @@ import numpy as np
 import torch
 from omegaconf import DictConfig
 
-from mpac.envs import StepResult, make_eval_env, make_train_env
+from mpac.envs import StepResult, make_eval_env, make_train_env, run_steps
 from mpac.learner import (
     EpochStats,
     Learner,
     NonFiniteError,
     load_rng_states,
     pick_device,
+    pick_precision,
     rng_states,
 )
 from mpac.networks import ActorCritic
@@ -69,7 +70,8 @@ class Trainer(Learner):
         self.policy = ActorCritic(cfg.env.network, self.spec.obs_shape, self.spec.n_actions,
                                    shared=cfg.env.shared_trunk)  # fmt: skip
         self.policy.to(self.device)
-        if cfg.precision == "bf16" and cfg.env.network == "cnn":
+        self.precision = pick_precision(cfg.precision, self.device, cfg.env.network)
+        if self.precision == "bf16" and cfg.env.network == "cnn":
             # oneDNN's bf16 convolutions are fastest channels-last (before any copy of the policy)
             self.policy.to(memory_format=torch.channels_last)
         ctx = PreferenceContext(
@@ -84,9 +86,10 @@ class Trainer(Learner):
             {k: p.threshold for k, p in self.preferences.items()},
             lr=cfg.algo.lambda_lr, init=cfg.algo.lambda_init,
         )  # fmt: skip
+        # the policy's optimiser: the policy and the heads the preferences train with it
         params = list(self.policy.parameters())
         for pref in self.preferences.values():
-            params += [p for p in pref.parameters() if p.requires_grad]
+            params += pref.trained_with_policy()
         self.params = params
         # fused: one kernel over all parameters; measured faster than foreach and than a
         # hand-written single-tensor loop (bench/README.md)
@@ -94,11 +97,7 @@ class Trainer(Learner):
                                           fused=True)  # fmt: skip
         self.eval_generator = self.seeds.generator("eval_actions")
         torch.manual_seed(self.seeds.one("actions"))  # networks built: the sampling's own stream
-        self.autocast = (
-            torch.autocast(self.device.type, dtype=torch.bfloat16)
-            if cfg.precision == "bf16"
-            else contextlib.nullcontext()
-        )
+        self.autocast = self._autocast(self.precision)
         self.env_steps = 0
         self.updates = 0
         self.eval_seeded = False  # the test env is seeded at its first reset only
@@ -106,15 +105,17 @@ class Trainer(Learner):
         self.on_update: Callable[[dict[str, float], int], None] | None = None
         self.obs = self.env.reset(seeds=self.seeds.many("train_envs", cfg.env.num_envs))
 
+    def _autocast(self, precision: str) -> contextlib.AbstractContextManager:
+        if precision == "bf16":
+            return torch.autocast(self.device.type, dtype=torch.bfloat16)
+        return contextlib.nullcontext()
+
     # -- experience -------------------------------------------------------------------------
     @torch.no_grad()
     def collect(self, stats: EpochStats) -> Rollout:
         """T steps of every env, gathered in NumPy buffers (a NumPy row copy costs ~1 us, a
         torch indexing op ~5 us) and handed over as tensors once; acting in inference mode.
-
-        Where the env steps in groups (ALE), group g's actions for step t are computed while
-        group g-1 (or the last group, from step t-1) is stepping: every env still steps once per
-        step, the groups in a fixed order, on actions from its own latest observation."""
+        The env decides the order of acting and stepping (:func:`mpac.envs.run_steps`)."""
         T, N = self.hp.n_steps, self.hp.num_envs
         obs = np.empty((T, N, *self.spec.obs_shape), dtype=self.spec.obs_dtype)
         self._buffers = {
@@ -125,28 +126,8 @@ class Trainer(Learner):
             "truncated": np.empty((T, N), dtype=np.bool_),
             "final_values": torch.zeros((T, N)),
         }  # fmt: skip
-        groups = getattr(self.env, "groups", None)
-        if groups is None or len(groups) == 1:
-            for t in range(T):
-                obs[t] = self.obs
-                step = self.env.step(self._act(obs[t], t, slice(None)))
-                self._record(t, slice(None), step, stats)
-                self.obs = step.obs
-        else:
-            for t in range(T):
-                for g, part in enumerate(groups):
-                    if t > 0:
-                        step = self.env.recv(g)
-                        self._record(t - 1, part, step, stats)
-                        obs[t, part] = step.obs
-                    else:
-                        obs[t, part] = self.obs[part]
-                    self.env.send(g, self._act(obs[t, part], t, part))
-            self.obs = np.empty_like(self.obs)
-            for g, part in enumerate(groups):
-                step = self.env.recv(g)
-                self._record(T - 1, part, step, stats)
-                self.obs[part] = step.obs
+        self.obs = run_steps(self.env, self.obs, T, self._act,
+                             lambda t, part, step: self._record(t, part, step, stats))  # fmt: skip
         self.env_steps += T * N
         b, dev = self._buffers, self.device
         return Rollout(
@@ -157,8 +138,11 @@ class Trainer(Learner):
             torch.from_numpy(self.obs).to(dev),
         )  # fmt: skip
 
-    def _act(self, obs: np.ndarray, t: int, part: slice) -> np.ndarray:
-        """Sample actions for the envs ``part`` from their observations ``obs``."""
+    def _act(self, t: int, part: slice, obs: np.ndarray) -> np.ndarray:
+        """Store step ``t``'s observations ``obs`` of the envs ``part`` and sample their
+        actions."""
+        self._buffers["obs"][t, part] = obs
+        obs = self._buffers["obs"][t, part]  # acting on the stored copy, in the buffer's dtype
         with torch.inference_mode(), self.autocast:
             logits = self.policy.logits(torch.from_numpy(obs).to(self.device)).float()
             action = torch.multinomial(logits.softmax(-1), 1)[:, 0].cpu().numpy()
@@ -271,6 +255,7 @@ class Trainer(Learner):
                 "n_actions": self.spec.n_actions,
                 "shared_trunk": self.cfg.env.shared_trunk,
                 "seed": self.cfg.seed,
+                "precision": self.precision,
             },  # fmt: skip
             "policy": self.policy.state_dict(),
             "preferences": {k: p.state_dict() for k, p in self.preferences.items()},
@@ -297,6 +282,14 @@ class Trainer(Learner):
         that depend on the epoch, and the test env restarts from its ``eval_envs`` seeds at the
         next evaluation (``eval_seeded = False``): the resumed run is then a statistically
         equivalent continuation, not an identical one."""
+        # the precision the run started in, whatever this machine would pick
+        precision = state["meta"].get("precision", self.precision)
+        if precision != self.precision:
+            self.precision, self.autocast = precision, self._autocast(precision)
+            if self.cfg.env.network == "cnn":
+                form = torch.channels_last if precision == "bf16" else torch.contiguous_format
+                for module in (self.policy, *self.preferences.values()):
+                    module.to(memory_format=form)
         self.policy.load_state_dict(state["policy"])
         for k, pref in self.preferences.items():
             pref.load_state_dict(state["preferences"][k])

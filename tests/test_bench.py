@@ -11,8 +11,12 @@ pytest.importorskip("stable_baselines3")
 
 from bench import throughput  # noqa: E402
 
-OURS = ["ours/a2c", "ours/mpac-ec", "ours/mpac-all", "ours/a2c-bf16", "ours/a2c-foreach-adam",
-        f"ours/a2c@{throughput.BASELINE_TAG}"]  # fmt: skip
+OURS = ["ours/a2c", "ours/mpac-ec", "ours/mpac-all", "ours/a2c-bf16", "ours/a2c-fp32",
+        "ours/a2c-foreach-adam", f"ours/a2c@{throughput.BASELINE_TAG}"]  # fmt: skip
+WITH_FLOOR = ["ours/a2c", "ours/mpac-ec", "ours/mpac-all", "ours/a2c-bf16"]
+# Pong's rows under oneDNN held to AVX2, in a process of their own
+ISA_ROWS = {"ours/a2c", "ours/mpac-ec", "ours/a2c-fp32", "ours/a2c-bf16",
+            "ours/a2c-bf16-fp32-acting", "sb3/a2c-user"}  # fmt: skip
 FLOORS = ["floor/env", "floor/act", "floor/update", "floor/update-bf16", "floor/sum",
           "floor/sum-bf16", "floor/update-mpac-ec", "floor/sum-mpac-ec", "floor/update-mpac-all",
           "floor/sum-mpac-all", "raw/env", "sb3/a2c", "sb3/a2c-user"]  # fmt: skip
@@ -21,7 +25,7 @@ FLOORS = ["floor/env", "floor/act", "floor/update", "floor/update-bf16", "floor/
 def expected_rows(network: str) -> set[str]:
     rows = set(OURS) | set(FLOORS)
     if network == "cnn":
-        rows |= {"floor/update-bf16-cl", "ours/a2c-overlap"}
+        rows |= {"floor/update-bf16-cl", "ours/a2c-overlap", "ours/a2c-bf16-fp32-acting"}
     return rows
 
 
@@ -35,13 +39,18 @@ def run_tiny(tmp_path, env: str, *extra: str) -> pd.DataFrame:
 
 def check(table: pd.DataFrame, network: str) -> None:
     assert list(table.columns) == list(throughput.COLUMNS)
+    if network == "cnn":
+        isa = table[table.env == "pong@AVX2"]
+        assert set(isa.row) == ISA_ROWS
+        assert not isa.set_index("row")["vs_sb3_user"].drop("sb3/a2c-user").isna().any()
+        table = table[table.env != "pong@AVX2"]
     assert set(table.row) == expected_rows(network)
     by = table.set_index("row")
     assert (by.sps > 0).all()
     assert (by.cpu_sps > 0).all()
     for row in set(expected_rows(network)) - set(FLOORS) - {"floor/update-bf16-cl"}:
         for ratio in throughput.RATIOS:
-            if ratio == "vs_floor" and row not in OURS[:4]:  # the switch rows have no floor
+            if ratio == "vs_floor" and row not in WITH_FLOOR:  # the switch rows have none
                 continue
             for column in (ratio, f"{ratio}_cpu"):
                 assert not math.isnan(by.loc[row, column]), (row, column)

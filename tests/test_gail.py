@@ -238,6 +238,7 @@ TOLERANCES = {"eval_return_mean": {"atol": 1e-3, "rtol": 1e-6}, "lambda": {"atol
 PREFERENCES = ("entropy", "conserve", "reference", "gail")
 
 
+@pytest.mark.pinned
 def test_pendulum_mpac_with_all_four_preferences_is_pinned(tmp_path, pinned_curves):
     demos = write_demos(tmp_path, 1000)
     metrics = run_training(

@@ -67,7 +67,6 @@ def test_preferences_are_discovered_by_name():
 
 def test_torque_violation_is_the_expected_abs_torque_of_the_policy():
     """Pendulum's 11 torques are -2, -1.6, ..., 2: a uniform policy spends 12/11 on average."""
-    import pytest
     from omegaconf import OmegaConf
 
     from mpac.envs import EnvSpec
@@ -101,12 +100,6 @@ def test_only_the_demonstration_preferences_need_demonstrations():
     assert needs == {"reference", "gail"}
 
 
-@pytest.mark.xfail(
-    strict=True,
-    reason="known defect, kept until the next numerics change (paper/CHOICES.md, 'Known "
-    "defects'): under bf16 autocast the previous policy's logits stay bf16, so log_softmax rounds "
-    "log q to bf16 while log p is fp32, and KL(pi || pi) is not 0 on ALE",
-)
 def test_conserve_violation_of_a_policy_against_itself_is_zero_under_bf16_autocast():
     """The trainer's own path on ALE (bf16, channels-last Nature CNN, logits cast to fp32): with
     the previous policy equal to the policy, the conserve violation must be exactly 0."""

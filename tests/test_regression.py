@@ -1,13 +1,13 @@
 """Pinned learning curves of short fixed-seed runs (pytest-regressions).
 
-The runs are deterministic on a given CPU, so the tolerances are tight. The returns alone can
-miss a change (at this budget A2C on Acrobot scores -500, the time limit, at every evaluation, and
-a lambda that never leaves 0 says little), so each run also pins its per-epoch losses, which move
-with any change to the algorithm, the envs or the seeding. Their last bits also depend on the
-CPU's kind (vendor and SIMD level), so the curves are pinned per kind
-(``tests.conftest.cpu_kind``), and a kind with no pinned curves skips. Regenerate with
-``pytest tests/test_regression.py --force-regen`` after an intended change, on every kind pinned,
-and say why in the commit.
+The runs are deterministic, so the tolerances are tight. The returns alone can miss a change
+(at this budget A2C on Acrobot scores -500, the time limit, at every evaluation, and a lambda that
+never leaves 0 says little), so each run also pins its per-epoch losses, which move with any
+change to the algorithm, the envs or the seeding. Their last bits also depend on the instruction
+set the libraries pick by CPU, so the tests run under a fixed one (``tests.conftest.FIXED_ISA``),
+where one set of curves holds on every x86-64 machine. Regenerate with
+``pytest tests/test_regression.py --force-regen`` after an intended change, and say why in the
+commit.
 """
 
 import pytest
@@ -20,6 +20,7 @@ LOSSES = ["loss/policy", "loss/value", "loss/entropy"]  # epoch means, O(1e-3 ..
 LOSS_TOLERANCE = {"atol": 1e-7, "rtol": 1e-6}
 
 
+@pytest.mark.pinned
 @pytest.mark.parametrize("env", ["acrobot", "pendulum"])
 @pytest.mark.parametrize("algo", ["a2c", "mpac"])
 def test_learning_curve_is_pinned(env, algo, tmp_path, pinned_curves):

@@ -1,9 +1,9 @@
 """Vouching (mpac/plan/vouch.py): a change that moves no number keeps the cached runs current.
 
 On a copy of the repository: two cached smoke runs of M-PAC (entropy + conserve), one on
-Pendulum (fp32) and one on Pong (bf16 autocast), made by the workflow; then a change that casts
-the previous policy's logits to fp32 in conserve's violation, a no-op for fp32 runs that moves
-the numbers of bf16 ones. The vouch keeps the Pendulum run current and leaves the Pong run stale
+Pendulum (fp32) and one on Pong (bf16 autocast, forced, so on any machine), made by the workflow;
+then a change that takes conserve's forward pass of the previous policy out of autocast, a no-op
+for fp32 runs that moves the numbers of bf16 ones. The vouch keeps the Pendulum run current and leaves the Pong run stale
 for the workflow to rerun; its record can be checked again.
 """
 
@@ -25,12 +25,15 @@ kind: curves
 reproduce_at: smoke
 envs: [{env}]
 variants:
-  - {{id: mpac, label: "M-PAC (entropy + conserve)", algo: mpac, preferences: [entropy, conserve]}}
+  - {{id: mpac-{precision_name}, label: "M-PAC (entropy + conserve)", algo: mpac, preferences: [entropy, conserve],
+     overrides: [precision={precision_name}]}}
 seeds: {{paper: 0, medium: 0, small: 0, smoke: 0}}
 """
 CONSERVE = "mpac/preferences/conserve.py"
-CAST = ("return categorical_kl(out.logits, previous_logits)",
-        "return categorical_kl(out.logits, previous_logits.float())")  # fmt: skip
+PRECISION = {"pendulum": "fp32", "pong": "bf16"}
+CAST = ("        with torch.no_grad():\n            previous_logits",
+        "        with torch.no_grad(), torch.autocast('cpu', enabled=False):\n"
+        "            previous_logits")  # fmt: skip
 
 
 def vouch(repo: Path, *args: str) -> subprocess.CompletedProcess:
@@ -50,7 +53,7 @@ def repo(tmp_path_factory) -> Path:
     repo = working_tree_copy(tmp_path_factory.mktemp("vouch") / "repo")
     (repo / "sweeps" / "user").mkdir(exist_ok=True)
     for env in ("pendulum", "pong"):
-        (repo / "sweeps" / "user" / f"vouch_{env}.yaml").write_text(SWEEP.format(env=env))
+        (repo / "sweeps" / "user" / f"vouch_{env}.yaml").write_text(SWEEP.format(env=env, precision_name=PRECISION[env]))
     subprocess.run([*GIT, "init", "-q"], cwd=repo, check=True)
     commit_all(repo, "base")
     snakemake("--cores", "2", "vouch_pendulum", "vouch_pong", cwd=repo)
@@ -59,7 +62,7 @@ def repo(tmp_path_factory) -> Path:
 
 def test_a_no_op_for_fp32_keeps_fp32_runs_and_reruns_the_others(repo):
     base = git_head(repo)
-    runs = {env: repo / "results" / "smoke" / "runs" / env / "mpac" / "seed0"
+    runs = {env: repo / "results" / "smoke" / "runs" / env / f"mpac-{PRECISION[env]}" / "seed0"
             for env in ("pendulum", "pong")}  # fmt: skip
     before = {env: (run / "metrics.csv").read_bytes() for env, run in runs.items()}
     assert plan(["vouch_pendulum", "vouch_pong"], repo / "results", cwd=repo)[1] == set()
@@ -69,7 +72,7 @@ def test_a_no_op_for_fp32_keeps_fp32_runs_and_reruns_the_others(repo):
     path.write_text(path.read_text().replace(*CAST))
     refused = vouch(repo, "--base", base)
     assert refused.returncode == 2 and "uncommitted changes" in refused.stderr  # names no code
-    commit_all(repo, "conserve: the previous policy's logits in fp32")
+    commit_all(repo, "conserve: the previous policy's forward pass in fp32")
     out = snakemake("-n", "vouch_pendulum", "vouch_pong", cwd=repo)
     assert f"  {CONSERVE} changed: 2 runs (atari 1, classic 1)" in out.stderr
 
@@ -77,7 +80,7 @@ def test_a_no_op_for_fp32_keeps_fp32_runs_and_reruns_the_others(repo):
     assert done.returncode == 1, done.stderr  # one group differs
     assert "1 cached products stay current" in done.stderr
     counts, cells = plan(["vouch_pendulum", "vouch_pong"], repo / "results", cwd=repo)
-    assert cells == {("smoke", "pong", "mpac", 0)} and training(counts) == {"train": 1}
+    assert cells == {("smoke", "pong", "mpac-bf16", 0)} and training(counts) == {"train": 1}
     records = list((repo / "results" / "vouched").glob("*.json"))
     assert len(records) == 1
     record = json.loads(records[0].read_text())

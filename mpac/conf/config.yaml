@@ -16,7 +16,7 @@ budget:
 run_dir: runs/${env.name}/${algo.name}/seed${seed}
 device: auto  # auto | cpu | cuda
 threads: 1  # torch threads (and ALE env threads); the workflow sets it from a job's threads
-precision: ${env.precision}  # fp32 | bf16 (autocast for acting and the update; the env's default)
+precision: ${env.precision}  # auto | fp32 | bf16 (autocast for acting and the update); the env's default
 eval:
   greedy: false  # the paper does not say; we sample from the policy
 demos: null  # a demonstration file, for the reference and gail preferences

@@ -13,7 +13,7 @@ import ale_py
 import gymnasium as gym
 import numpy as np
 
-from mpac.envs.base import EnvSpec, StepResult
+from mpac.envs.base import Act, EnvSpec, Record, StepResult, steps_in_turn
 
 # Gymnasium id -> ale-py ROM name, for the games of Table 1.
 GAMES = {
@@ -131,6 +131,29 @@ class AtariVectorEnv:
             [ret for r in results for ret in r.episode_returns],
             np.concatenate([r.episode_done for r in results]),
         )  # fmt: skip
+
+    def run_steps(self, obs: np.ndarray, steps: int, act: Act, record: Record) -> np.ndarray:
+        """:func:`mpac.envs.base.run_steps`, pipelined over the groups: group g's actions for
+        step t are computed while group g-1 (or the last group, from step t-1) is stepping.
+        Every env still steps once per step, the groups in a fixed order, on actions from its
+        own latest observation, so any grouping gives the same trajectories."""
+        if len(self.groups) == 1:
+            return steps_in_turn(self, obs, steps, act, record)
+        for t in range(steps):
+            for g, part in enumerate(self.groups):
+                if t > 0:
+                    step = self.recv(g)
+                    record(t - 1, part, step)
+                    group_obs = step.obs
+                else:
+                    group_obs = obs[part]
+                self.send(g, act(t, part, group_obs))
+        last = np.empty_like(obs)
+        for g, part in enumerate(self.groups):
+            step = self.recv(g)
+            record(steps - 1, part, step)
+            last[part] = step.obs
+        return last
 
     def get_state(self) -> None:
         """ale-py's vector env cannot snapshot its emulators: a resumed run re-seeds instead."""

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from typing import Protocol
 
@@ -54,6 +55,32 @@ class VectorEnv(Protocol):
     def set_state(self, state: dict) -> None: ...
 
     def close(self) -> None: ...
+
+
+# act(t, envs, their observations) -> their actions; record(t, envs, their step)
+Act = Callable[[int, slice, np.ndarray], np.ndarray]
+Record = Callable[[int, slice, StepResult], None]
+EVERY_ENV = slice(None)
+
+
+def run_steps(env: VectorEnv, obs: np.ndarray, steps: int, act: Act, record: Record) -> np.ndarray:
+    """``steps`` steps of every env from observations ``obs``, acting and recording through the
+    callbacks; returns the last observations. An env that overlaps acting with stepping (ALE's
+    groups, :meth:`mpac.envs.atari.AtariVectorEnv.run_steps`) does it its own way."""
+    own = getattr(env, "run_steps", None)
+    if own is not None:
+        return own(obs, steps, act, record)
+    return steps_in_turn(env, obs, steps, act, record)
+
+
+def steps_in_turn(env: VectorEnv, obs: np.ndarray, steps: int, act: Act,
+                  record: Record) -> np.ndarray:  # fmt: skip
+    """:func:`run_steps` one whole step at a time: act on all envs, then step them all."""
+    for t in range(steps):
+        step = env.step(act(t, EVERY_ENV, obs))
+        record(t, EVERY_ENV, step)
+        obs = step.obs
+    return obs
 
 
 def generator_from_state(state: dict) -> np.random.Generator:

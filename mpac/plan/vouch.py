@@ -193,7 +193,7 @@ def brief_run(tree: Path, group: Group, out: Path, resumed: bool, demos: Path | 
 
 def outputs_digest(run_dir: Path) -> str:
     """What a run computed, bit for bit: its metrics rows less the timing columns, its config
-    less the paths it names, and every tensor of its policy."""
+    less the paths it names and its precision, and every tensor of its policy."""
     import torch  # lazily: planning imports this module's neighbours without torch
 
     digest = hashlib.sha256()
@@ -202,9 +202,13 @@ def outputs_digest(run_dir: Path) -> str:
     for row in rows:
         digest.update(",".join(row[i] for i in keep).encode() + b"\n")
     for line in (run_dir / "config.yaml").read_text().splitlines():
-        if not line.startswith(("run_dir:", "demos:")):
+        # precision as asked (auto) or as picked is how, not what (mpac.learner.pick_precision)
+        if not line.startswith(("run_dir:", "demos:")) and not line.lstrip().startswith(
+            "precision:"
+        ):
             digest.update(line.encode() + b"\n")
     policy = torch.load(run_dir / "policy.pt", map_location="cpu", weights_only=True)
+    policy.get("meta", {}).pop("precision", None)
     _digest_tree(digest, policy)
     return digest.hexdigest()[:16]
 

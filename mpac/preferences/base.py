@@ -3,8 +3,9 @@
 A preference k is a per-sample violation ``d_k(pi, s, a) >= 0`` with a threshold ``l_k``; M-PAC
 keeps ``E_pi[d_k] <= l_k`` through a Lagrange multiplier (``mpac.objective``). A preference may
 keep state of its own (a Polyak-averaged policy, a discriminator, a value head): as an
-``nn.Module`` its trainable parameters join the policy's optimiser and everything it holds goes
-into the run's checkpoint.
+``nn.Module`` everything it holds goes into the run's checkpoint. The heads that its
+``auxiliary_loss`` trains with the policy it names in ``trained_with_policy`` (they join the
+policy's optimiser); a model it trains itself (GAIL's discriminator) has its own optimiser.
 """
 
 from __future__ import annotations
@@ -74,6 +75,11 @@ class Preference(nn.Module):
     def auxiliary_loss(self, batch: Rollout, out: PolicyOutput) -> torch.Tensor | None:
         """A loss for the preference's own trainable heads, added to the update (or None)."""
         return None
+
+    def trained_with_policy(self) -> list[nn.Parameter]:
+        """The parameters the policy's optimiser steps, through ``auxiliary_loss``: none unless a
+        preference has heads of its own."""
+        return []
 
     def after_update(self, policy: ActorCritic) -> None:
         """After the policy's optimiser step."""

@@ -17,9 +17,11 @@ from mpac.rollout import Rollout
 
 
 def categorical_kl(logits_p: torch.Tensor, logits_q: torch.Tensor) -> torch.Tensor:
-    """KL(p || q) per row, for categorical distributions given by logits."""
-    log_p = torch.log_softmax(logits_p, dim=-1)
-    log_q = torch.log_softmax(logits_q, dim=-1)
+    """KL(p || q) per row, for categorical distributions given by logits, in fp32 whatever
+    their dtype (under bf16 autocast, log_softmax of bf16 logits would stay bf16 and round
+    log q by about 0.008, giving a KL of either sign where it is 0)."""
+    log_p = torch.log_softmax(logits_p.float(), dim=-1)
+    log_q = torch.log_softmax(logits_q.float(), dim=-1)
     return (log_p.exp() * (log_p - log_q)).sum(-1)
 
 

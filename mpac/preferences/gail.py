@@ -147,9 +147,7 @@ class Gail(Preference):
                 ctx.env_cfg.network, ctx.spec.obs_shape, ctx.spec.n_actions
             ).to(ctx.device)
             self.value_head = orthogonal_init(nn.Linear(FEATURES, 1), 1.0).to(ctx.device)
-        # D has its own optimiser, stepped in prepare(). Its parameters also reach the policy's
-        # optimiser (every trainable parameter of a preference does), where they never have a
-        # gradient (r_gail is computed without one), so that optimiser leaves them alone.
+        # D has its own optimiser, stepped in prepare(); V_gail trains with the policy
         self.disc_optimizer = torch.optim.Adam(self.discriminator.parameters(), lr=cfg.disc_lr)
         self.returns: torch.Tensor | None = None  # R_gail of the current batch, (T * N,)
 
@@ -201,3 +199,6 @@ class Gail(Preference):
     def auxiliary_loss(self, batch: Rollout, out: PolicyOutput) -> torch.Tensor:
         """V_gail's squared error to R_gail (it also shapes the shared features, as V's does)."""
         return self.cfg.value_coef * (self.returns - self.value(out.value_features)).pow(2).mean()
+
+    def trained_with_policy(self) -> list[nn.Parameter]:
+        return list(self.value_head.parameters())

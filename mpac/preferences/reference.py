@@ -171,6 +171,10 @@ class Reference(Preference):
         self.last_bc_loss = float(loss.detach())
         return self.cfg.bc_coef * loss
 
+    def trained_with_policy(self) -> list[nn.Parameter]:
+        """ALE: the BC head (the classic pi_ref is trained before the run, then fixed)."""
+        return list(self.head.parameters()) if self.shared else []
+
     def prepare(self, batch: Rollout) -> dict[str, float]:
         """Logs how well pi_ref fits the demonstrations: classic, agreement of its argmax with the
         demonstrated actions after pre-training; ALE, the BC cross-entropy of the update before

@@ -41,6 +41,16 @@ PREVIOUS = Path("paper/claims_previous_rules.json")  # the verdicts of the rules
 BEFORE_RERUN = Path("paper/claims_before_rerun.json")  # the runs before the rerun, same rules
 
 
+def execution(summary: dict, config: dict | None) -> str:
+    """How a run was executed: its precision (recorded since precision follows the machine;
+    before, its config named it) and, where recorded, the CPU model and SIMD level."""
+    precision = summary.get("precision") or (config or {}).get("precision", "fp32")
+    machine = summary.get("machine", {})
+    if "cpu_model" in machine:
+        return f"{precision} on {machine['cpu_model']} ({machine['simd']})"
+    return f"{precision} (CPU not recorded)"
+
+
 def provenance(ctx: Context) -> dict[str, Any]:
     """What the report was made from: runs per artefact, code versions, resumed runs, experts,
     and the largest multiplier each preference reached on Pendulum at the paper's lambda lr."""
@@ -55,9 +65,13 @@ def provenance(ctx: Context) -> dict[str, Any]:
                           "left_out": left_out_notes(groups)})  # fmt: skip
     versions: dict[str, int] = {}
     resumed: dict[str, list[int]] = {}
+    executed: dict[tuple[str, str], dict[str, int]] = {}  # (scale, env) -> {how: runs}
     for path, r in sorted(runs.items()):
         version = str(r.summary.get("code_version", "unknown")).split("-")[0]  # the commit
         versions[version] = versions.get(version, 0) + 1
+        how = executed.setdefault((path.parents[3].name, path.parents[1].name), {})
+        key = execution(r.summary, r.config)
+        how[key] = how.get(key, 0) + 1
         if r.summary.get("resumed"):
             where = f"{path.parents[3].name}/{path.parents[1].name}/{path.parent.name}"
             resumed.setdefault(where, []).append(r.seed)
@@ -75,6 +89,8 @@ def provenance(ctx: Context) -> dict[str, Any]:
                for p in sorted(ctx.results.glob("*/experts/*/summary.json"))
                if (s := expert_summary(ctx.results, p.parent.name, p.parents[2].name))]  # fmt: skip
     return {"inventory": inventory, "versions": versions, "resumed": resumed,
+            "executed": [{"scale": scale, "env": env, "how": how}
+                         for (scale, env), how in sorted(executed.items())],
             "largest": {k: {"value": v, "where": w} for k, (v, w) in sorted(largest.items())},
             "experts": experts, "runs": len(runs)}  # fmt: skip
 

@@ -3,10 +3,11 @@ kind: atari
 network: cnn
 shared_trunk: true  # actor and critic on one trunk; false: two trunks, as SB3 builds them
 num_envs: 16
-# bf16 autocast (channels-last) for the Nature CNN, acting and update: results/bench/precision_ale.md
-# shows no detectable difference from fp32 (10 seeds, Ms. Pac-Man and Seaquest, small budget), at
-# about 1.4-1.7x the training speed
-precision: bf16
+# auto: bf16 autocast (channels-last) for the Nature CNN, acting and update, where the CPU computes
+# bf16 natively, fp32 elsewhere (there bf16 is emulated and several times slower);
+# results/bench/precision_ale.md shows no detectable difference between the two (10 seeds,
+# Ms. Pac-Man and Seaquest, small budget). Force one with precision=fp32 or precision=bf16.
+precision: auto
 # 2 steps one half of the envs while acting for the other (mpac.envs.atari); 1 until it measures
 # faster: on the shared 2 cores (results/bench/throughput_pong.md) two groups were slower
 env_groups: 1
