@@ -105,18 +105,50 @@ def _brief(overrides: list[str]) -> list[str]:
     return [*kept, *BRIEF]
 
 
-def _made_by_base(folder: str, base_expected: dict, base_legacy: str | None) -> bool:
+# Run in the base's tree: the identity its own code (its mpac.identity included) expects of
+# each cached product, so that a change to how identities are computed still finds what it made.
+BASE_IDENTITIES = """
+import json, sys
+from mpac.plan import layout
+from mpac.plan.current import Expected
+from mpac.plan.sweeps import SCALES, load_sweeps
+results, sweeps = sys.argv[1:3]
+plan = load_sweeps(sweeps, user=True)
+expected = Expected(plan, results)
+found = {}
+for scale in SCALES:
+    for cell in plan.cells(scale):
+        found[str(cell.run_dir(results, scale))] = expected.run(scale, cell)["identity"]
+    for env in plan.demo_sources:
+        found[str(layout.expert_dir(results, scale, env))] = expected.expert(scale, env)["identity"]
+print(json.dumps(found))
+"""
+
+
+def base_identities(tree: Path, results: str, sweeps: str) -> dict[str, str] | None:
+    """``{folder: identity}`` as the base's own code computes them, or None for a base from
+    before run identities (its products are matched by :func:`legacy_version`)."""
+    out = subprocess.run([sys.executable, "-c", BASE_IDENTITIES, results, sweeps], env=_env(tree),
+                         capture_output=True, text=True)  # fmt: skip
+    return json.loads(out.stdout) if out.returncode == 0 else None
+
+
+def _made_by_base(folder: str, base_expected: dict, base_legacy: str | None,
+                  base_own: dict[str, str] | None = None) -> bool:  # fmt: skip
     found = markers(folder)
     if found:
         match = MARKER_RE.match(found[-1].name)
-        return bool(match) and match.group(1) == base_expected["identity"]
+        identity = (base_own or {}).get(folder, base_expected["identity"])
+        return bool(match) and match.group(1) == identity
     legacy = [p.name for p in Path(folder).glob(f"{layout.LEGACY_PREFIX}*")]
     return base_legacy is not None and legacy == [f"{layout.LEGACY_PREFIX}{base_legacy}"]
 
 
 def stale_groups(plan: Plan, results: str, base_pkg: Path, base_legacy: str | None,
+                 base_own: dict[str, str] | None = None,
                  ) -> tuple[list[Group], list[str]]:  # fmt: skip
-    """The groups of stale cached products that the base made, and those it did not make."""
+    """The groups of stale cached products that the base made (by ``base_own``'s identities,
+    where given), and those it did not make."""
     now, then = Expected(plan, results), Expected(plan, results, base_pkg)
     groups: dict[tuple, Group] = {}
     other: list[str] = []
@@ -125,7 +157,7 @@ def stale_groups(plan: Plan, results: str, base_pkg: Path, base_legacy: str | No
             expected: dict, base: dict) -> None:  # fmt: skip
         if not Path(folder, SUMMARY).exists() or state(folder, expected).cause is None:
             return
-        if run_problem(folder) or not _made_by_base(folder, base, base_legacy):
+        if run_problem(folder) or not _made_by_base(folder, base, base_legacy, base_own):
             other.append(folder)
             return
         summary = json.loads(Path(folder, SUMMARY).read_text())
@@ -317,7 +349,8 @@ def vouch(root: Path, base: str, results: str, sweeps: str, jobs: int, dry_run: 
         work = Path(tmp)
         base_tree = extract(root, base, work / "trees" / "base")
         head_tree = extract(root, head, work / "trees" / "head")
-        groups, other = stale_groups(plan, results, base_tree / "mpac", legacy_version(base_tree))
+        groups, other = stale_groups(plan, results, base_tree / "mpac", legacy_version(base_tree),
+                                     base_identities(base_tree, results, sweeps))  # fmt: skip
         runs = sum(len(g.folders) for g in groups)
         print(f"mpac.plan.vouch: {runs} stale cached products made by {base[:12]}, in "
               f"{len(groups)} code paths; {len(other)} other stale ones are not for vouching",
