@@ -109,10 +109,11 @@ def _brief(overrides: list[str]) -> list[str]:
 # each cached product, so that a change to how identities are computed still finds what it made.
 BASE_IDENTITIES = """
 import json, sys
+results, sweeps, tree = sys.argv[1:4]
+sys.path[:] = [tree, *(p for p in sys.path if p not in ("", "."))]  # the tree's mpac, not ours
 from mpac.plan import layout
 from mpac.plan.current import Expected
 from mpac.plan.sweeps import SCALES, load_sweeps
-results, sweeps = sys.argv[1:3]
 plan = load_sweeps(sweeps, user=True)
 expected = Expected(plan, results)
 found = {}
@@ -128,8 +129,8 @@ print(json.dumps(found))
 def base_identities(tree: Path, results: str, sweeps: str) -> dict[str, str] | None:
     """``{folder: identity}`` as the base's own code computes them, or None for a base from
     before run identities (its products are matched by :func:`legacy_version`)."""
-    out = subprocess.run([sys.executable, "-c", BASE_IDENTITIES, results, sweeps], env=_env(tree),
-                         capture_output=True, text=True)  # fmt: skip
+    out = subprocess.run([sys.executable, "-c", BASE_IDENTITIES, results, sweeps, str(tree)],
+                         env=_env(tree), capture_output=True, text=True)  # fmt: skip
     return json.loads(out.stdout) if out.returncode == 0 else None
 
 
