@@ -67,8 +67,8 @@ def step_seconds(env: str, envs: int, steps: int, repeats: int) -> float:
     times = []
     for r in range(repeats):
         start = time.perf_counter()
-        evaluate(policy, vec, torch.device("cpu"), steps, seeds=list(range(r * envs, (r + 1) * envs)),
-                 generator=generator)  # fmt: skip
+        seeds = list(range(r * envs, (r + 1) * envs))
+        evaluate(policy, vec, torch.device("cpu"), steps, seeds=seeds, generator=generator)
         times.append((time.perf_counter() - start) / steps)
     vec.close()
     return statistics.median(times)

@@ -14,9 +14,11 @@ last about ``--seconds``), never evaluation. Rows:
   conserve, reference, gail; on a synthetic demonstration file of random play: content does not
   change the cost), ``ours/a2c-fp32`` and ``ours/a2c-bf16`` (each precision forced):
   :class:`mpac.trainer.Trainer`'s ``collect`` + ``update``;
-- named switches: ``ours/a2c-bf16-fp32-acting`` (Pong: a bf16 run acting in fp32, the update in
-  bf16; the default acts in the run's precision), ``ours/a2c-overlap`` (``env.env_groups=2``:
-  half of the envs step while the other half's actions are computed; off by default),
+- named switches: ``ours/a2c-fp32-nchw`` (Pong: fp32 with the CNN's weights in the NCHW layout;
+  the default is channels-last in either precision), ``ours/a2c-bf16-fp32-acting`` (Pong: a bf16
+  run acting in fp32, the update in bf16; the default acts in the run's precision),
+  ``ours/a2c-overlap`` (``env.env_groups=2``: half of the envs step while the other half's
+  actions are computed; off by default),
   ``ours/a2c-foreach-adam`` (torch's foreach Adam for the default fused one);
 - ``pong@AVX2`` (``--isa``): Pong's ours and SB3-as-a-user rows again in a process whose oneDNN
   is held to AVX2 (``ONEDNN_MAX_CPU_ISA``), as on a CPU without native bf16, on any machine;
@@ -254,6 +256,15 @@ def foreach_adam(trainer) -> None:
                                          foreach=True)  # fmt: skip
 
 
+def contiguous_cnn(trainer) -> None:
+    """The switch off channels-last in fp32: the Nature CNN's weights in the NCHW layout."""
+    for module in (trainer.policy, *trainer.preferences.values()):
+        module.to(memory_format=torch.contiguous_format)
+    group = trainer.optimizer.param_groups[0]  # Adam's state follows its parameters' layout
+    trainer.optimizer = torch.optim.Adam(trainer.params, lr=group["lr"], eps=group["eps"],
+                                         fused=True)  # fmt: skip
+
+
 def fp32_acting(trainer) -> None:
     """The switch off bf16 acting: in a bf16 run, act (and bootstrap truncations) in fp32, on
     a contiguous copy of the policy synchronised before each collect, the update staying bf16."""
@@ -414,6 +425,8 @@ def build_rows(
     rows.append(trainer_row("ours/a2c-bf16", mpac.trainer, [*a2c, "precision=bf16"],
                             floor="floor/sum-bf16", sb3=True, baseline=ours))  # fmt: skip
     if env == "pong":
+        rows.append(trainer_row("ours/a2c-fp32-nchw", mpac.trainer, [*a2c, "precision=fp32"],
+                                tweak=contiguous_cnn, sb3=True, baseline=ours))  # fmt: skip
         rows.append(trainer_row("ours/a2c-bf16-fp32-acting", mpac.trainer,
                                 [*a2c, "precision=bf16"], tweak=fp32_acting, sb3=True,
                                 baseline=ours))  # fmt: skip

@@ -71,8 +71,9 @@ class Trainer(Learner):
                                    shared=cfg.env.shared_trunk)  # fmt: skip
         self.policy.to(self.device)
         self.precision = pick_precision(cfg.precision, self.device, cfg.env.network)
-        if self.precision == "bf16" and cfg.env.network == "cnn":
-            # oneDNN's bf16 convolutions are fastest channels-last (before any copy of the policy)
+        if cfg.env.network == "cnn":
+            # oneDNN's convolutions are fastest channels-last, in bf16 and in fp32
+            # (bench/README.md); before any copy of the policy
             self.policy.to(memory_format=torch.channels_last)
         ctx = PreferenceContext(
             spec=self.spec, env_cfg=cfg.env, policy=self.policy, device=self.device,
@@ -286,10 +287,6 @@ class Trainer(Learner):
         precision = state["meta"].get("precision", self.precision)
         if precision != self.precision:
             self.precision, self.autocast = precision, self._autocast(precision)
-            if self.cfg.env.network == "cnn":
-                form = torch.channels_last if precision == "bf16" else torch.contiguous_format
-                for module in (self.policy, *self.preferences.values()):
-                    module.to(memory_format=form)
         self.policy.load_state_dict(state["policy"])
         for k, pref in self.preferences.items():
             pref.load_state_dict(state["preferences"][k])

@@ -16,7 +16,7 @@ OURS = ["ours/a2c", "ours/mpac-ec", "ours/mpac-all", "ours/a2c-bf16", "ours/a2c-
 WITH_FLOOR = ["ours/a2c", "ours/mpac-ec", "ours/mpac-all", "ours/a2c-bf16"]
 # Pong's rows under oneDNN held to AVX2, in a process of their own
 ISA_ROWS = {"ours/a2c", "ours/mpac-ec", "ours/a2c-fp32", "ours/a2c-bf16",
-            "ours/a2c-bf16-fp32-acting", "sb3/a2c-user"}  # fmt: skip
+            "ours/a2c-bf16-fp32-acting", "ours/a2c-fp32-nchw", "sb3/a2c-user"}  # fmt: skip
 FLOORS = ["floor/env", "floor/act", "floor/update", "floor/update-bf16", "floor/sum",
           "floor/sum-bf16", "floor/update-mpac-ec", "floor/sum-mpac-ec", "floor/update-mpac-all",
           "floor/sum-mpac-all", "raw/env", "sb3/a2c", "sb3/a2c-user"]  # fmt: skip
@@ -25,7 +25,8 @@ FLOORS = ["floor/env", "floor/act", "floor/update", "floor/update-bf16", "floor/
 def expected_rows(network: str) -> set[str]:
     rows = set(OURS) | set(FLOORS)
     if network == "cnn":
-        rows |= {"floor/update-bf16-cl", "ours/a2c-overlap", "ours/a2c-bf16-fp32-acting"}
+        rows |= {"floor/update-bf16-cl", "ours/a2c-overlap", "ours/a2c-bf16-fp32-acting",
+                 "ours/a2c-fp32-nchw"}
     return rows
 
 

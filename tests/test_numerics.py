@@ -62,7 +62,8 @@ def test_ale_defaults_to_auto_and_a_run_records_what_it_computed_in(monkeypatch)
     monkeypatch.setattr(mpac.learner, "native_bf16", lambda: False)
     trainer = Trainer(cfg)
     assert trainer.precision == "fp32" and trainer.autocast.__class__.__name__ == "nullcontext"
-    assert trainer.policy.trunk.net[0].weight.is_contiguous()  # channels-last is for bf16 only
+    # channels-last in fp32 too: oneDNN's fp32 convolutions are faster so
+    assert trainer.policy.trunk.net[0].weight.is_contiguous(memory_format=torch.channels_last)
 
 
 def test_precision_is_no_part_of_a_runs_identity():

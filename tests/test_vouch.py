@@ -3,8 +3,8 @@
 On a copy of the repository: two cached smoke runs of M-PAC (entropy + conserve), one on
 Pendulum (fp32) and one on Pong (bf16 autocast, forced, so on any machine), made by the workflow;
 then a change that takes conserve's forward pass of the previous policy out of autocast, a no-op
-for fp32 runs that moves the numbers of bf16 ones. The vouch keeps the Pendulum run current and leaves the Pong run stale
-for the workflow to rerun; its record can be checked again.
+for fp32 runs that moves the numbers of bf16 ones. The vouch keeps the Pendulum run current and
+leaves the Pong run stale for the workflow to rerun; its record can be checked again.
 """
 
 from __future__ import annotations
@@ -25,8 +25,8 @@ kind: curves
 reproduce_at: smoke
 envs: [{env}]
 variants:
-  - {{id: mpac-{precision_name}, label: "M-PAC (entropy + conserve)", algo: mpac, preferences: [entropy, conserve],
-     overrides: [precision={precision_name}]}}
+  - {{id: mpac-{precision_name}, label: "M-PAC (entropy + conserve)", algo: mpac,
+     preferences: [entropy, conserve], overrides: [precision={precision_name}]}}
 seeds: {{paper: 0, medium: 0, small: 0, smoke: 0}}
 """
 CONSERVE = "mpac/preferences/conserve.py"
@@ -53,7 +53,8 @@ def repo(tmp_path_factory) -> Path:
     repo = working_tree_copy(tmp_path_factory.mktemp("vouch") / "repo")
     (repo / "sweeps" / "user").mkdir(exist_ok=True)
     for env in ("pendulum", "pong"):
-        (repo / "sweeps" / "user" / f"vouch_{env}.yaml").write_text(SWEEP.format(env=env, precision_name=PRECISION[env]))
+        sweep = SWEEP.format(env=env, precision_name=PRECISION[env])
+        (repo / "sweeps" / "user" / f"vouch_{env}.yaml").write_text(sweep)
     subprocess.run([*GIT, "init", "-q"], cwd=repo, check=True)
     commit_all(repo, "base")
     snakemake("--cores", "2", "vouch_pendulum", "vouch_pong", cwd=repo)

@@ -39,6 +39,8 @@ from mpac.runio import write_text
 
 PREVIOUS = Path("paper/claims_previous_rules.json")  # the verdicts of the rules before these
 BEFORE_RERUN = Path("paper/claims_before_rerun.json")  # the runs before the rerun, same rules
+# the verdicts before the ALE M-PAC runs with conserve were remade (its KL in fp32)
+BEFORE_REMAKE = Path("paper/claims_before_remake.json")
 
 
 def execution(summary: dict, config: dict | None) -> str:
@@ -93,6 +95,25 @@ def provenance(ctx: Context) -> dict[str, Any]:
                          for (scale, env), how in sorted(executed.items())],
             "largest": {k: {"value": v, "where": w} for k, (v, w) in sorted(largest.items())},
             "experts": experts, "runs": len(runs)}  # fmt: skip
+
+
+def remade(after: list[dict[str, Any]]) -> list[dict[str, Any]] | None:
+    """Against the verdicts before the latest runs were remade (:data:`BEFORE_REMAKE`): each
+    claim's verdict then and now, and every check whose state or effect moved."""
+    if not BEFORE_REMAKE.exists():
+        return None
+    before = json.loads(BEFORE_REMAKE.read_text())
+    out = []
+    for old, new in zip(before, after, strict=True):
+        moved = []
+        for old_part, new_part in zip(old["parts"], new["parts"], strict=True):
+            for old_check, new_check in zip(old_part["checks"], new_part["checks"], strict=True):
+                for a, b in zip(old_check["rows"], new_check["rows"], strict=True):
+                    if (a["state"], a.get("effect")) != (b["state"], b.get("effect")):
+                        moved.append({"label": b["label"], "before": a, "after": b})
+        out.append({"number": new["number"], "before": old["verdict"], "after": new["verdict"],
+                    "moved": moved})  # fmt: skip
+    return out
 
 
 def history(after: list[dict[str, Any]]) -> dict[str, Any] | None:
@@ -156,7 +177,7 @@ def make_report(out: str | Path = "paper/REPRODUCTION.md", results: str | Path =
         "claims": claims, "study": to_json(found) if found else None,
         "peers": to_json(peer_checks(ctx)),
         "table1": to_markdown(table1, title=False), "provenance": provenance(ctx),
-        "history": history(claims), "precision": evidence, "scale": SCALE,
+        "history": history(claims), "remade": remade(claims), "precision": evidence, "scale": SCALE,
         "score_text": SCORE_TEXT, "figure_names": [p.stem for p in paths],
         "paired_error": {n: false_positive_rate("paired", n) for n in (MIN_SEEDS, 10)},
         "rules": {"tolerance": CONSTRAINT_TOLERANCE, "min_share": MIN_SHARE, "lambda_lr": LAMBDA_LR,
