@@ -194,6 +194,8 @@ def trainer_row(name: str, trainer_module: ModuleType, overrides: list[str],
                 tweak: Callable | None = None, **kw) -> Row:  # fmt: skip
     """Our collect + update; ``tweak(trainer)``, if given, switches a default off."""
     trainer = trainer_module.Trainer(compose_config(overrides))
+    if kw.get("floor") == "floor/sum" and getattr(trainer, "precision", "fp32") == "bf16":
+        kw["floor"] = "floor/sum-bf16"  # the floor of the precision it computes in
     if tweak is not None:
         tweak(trainer)
     stats = trainer_module.EpochStats()
