@@ -33,7 +33,7 @@ env:
   torque_bins: null
   shared_trunk: true
   env_groups: 1
-  precision: bf16
+  precision: auto
 algo:
   name: a2c
   n_steps: 5
@@ -59,7 +59,7 @@ budget:
 run_dir: results/small/experts/ms_pacman
 device: auto
 threads: 1
-precision: bf16
+precision: auto
 eval:
   greedy: false
 demos: null
