@@ -14,10 +14,11 @@ The identity is a manifest (:func:`manifest`) of
 - ``libraries``: the installed version of every third-party distribution that code imports
   (ale-py for ALE runs, Stable-Baselines3 for its peer's), except :data:`NOT_DECIDING`'s.
 - ``configs``: the Hydra files the run composes (``conf/config.yaml``, its env, algo and
-  preference files and the files their ``defaults`` name), each as parsed YAML.
+  preference files and the files their ``defaults`` name), each as parsed YAML less its
+  ``precision`` (picked by machine, :func:`mpac.learner.pick_precision`).
 - ``overrides``: the ``mpac.train`` overrides that pick and set them (never where a run writes,
-  its threads or its logger), with a demonstration file's path replaced by the identity of the
-  demonstrations (their expert's and recorder's).
+  its threads, its precision or its logger), with a demonstration file's path replaced by the
+  identity of the demonstrations (their expert's and recorder's).
 
 ``tests/test_identity.py`` runs every kind and fails where a module the run imported is missing
 from its identity. Which cached runs a change makes stale thus follows from the code.

@@ -33,7 +33,7 @@ env:
   torque_bins: null
   shared_trunk: true
   env_groups: 1
-  precision: bf16
+  precision: auto
 algo:
   name: mpac
   n_steps: 5
@@ -82,7 +82,7 @@ budget:
 run_dir: results/small/runs/ms_pacman/mpac-all/seed8
 device: auto
 threads: 1
-precision: bf16
+precision: auto
 eval:
   greedy: false
 demos: results/small/demos/ms_pacman/demos.npz
