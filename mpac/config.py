@@ -8,9 +8,10 @@ from __future__ import annotations
 
 import math
 import re
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from enum import StrEnum
-from typing import Any
+from typing import Any, ClassVar
 
 import torch
 from hydra import compose, initialize_config_module
@@ -22,6 +23,7 @@ from omegaconf.errors import OmegaConfBaseException
 from mpac.conf import group_names
 from mpac.envs import ENV_KINDS
 from mpac.errors import ConfigError
+from mpac.learners import PEERS
 from mpac.preferences import REGISTRY, preference_config
 from mpac.runio import folder_problem
 from mpac.seeding import MAX_SEED, STREAMS
@@ -83,6 +85,28 @@ class AlgoConfig:
     reward_scale: float = 1.0
     default_preferences: list[str] = field(default_factory=list)
     precision: str | None = None  # one the algo requires (SB3: fp32), else the env's
+    # an epoch holds whole rollouts of n_steps (checked below); not so for PPOConfig
+    epoch_holds_whole_rollouts: ClassVar[bool] = True
+
+
+@dataclass
+class PPOConfig(AlgoConfig):
+    """PPO's settings beyond A2C's, by Stable-Baselines3's names (mpac/peers/sb3_ppo.py)."""
+
+    n_epochs: int = MISSING  # passes over each rollout
+    batch_size: int = MISSING  # the minibatch of each gradient step
+    gae_lambda: float = MISSING
+    clip_range: float = MISSING
+    lr_schedule: str = MISSING  # one of SCHEDULES
+    clip_range_schedule: str = MISSING
+    normalize_advantage: bool = MISSING
+    # the peer carries an unfinished rollout over into the next epoch
+    epoch_holds_whole_rollouts: ClassVar[bool] = False
+
+
+# constant, or linear: from the value to 0 at the end of the budget (rl-baselines3-zoo's lin_)
+SCHEDULES = ("constant", "linear")
+ALGO_SCHEMAS: dict[str, type[AlgoConfig]] = {"sb3_ppo": PPOConfig}  # the others: AlgoConfig
 
 
 @dataclass
@@ -108,8 +132,8 @@ class TrainConfig:
     logger: list[str] = field(default_factory=lambda: ["csv"])
 
 
-ALGOS = group_names("algo")  # mpac/conf/algo/<name>.yaml; sb3_a2c: SB3's A2C (mpac.peers.sb3)
-NO_PREFERENCES = ("a2c", "sb3_a2c")
+ALGOS = group_names("algo")  # mpac/conf/algo/<name>.yaml; sb3_*: SB3's (mpac.learners.PEERS)
+NO_PREFERENCES = ("a2c", *PEERS)  # another library's algorithm knows nothing of our preferences
 CHOICES = {"device": ("auto", "cpu", "cuda"), "precision": ("auto", "fp32", "bf16"),
            "progress": ("auto", "bar", "log", "none")}  # fmt: skip
 
@@ -189,7 +213,10 @@ def validate(cfg: DictConfig) -> DictConfig:
         resolved = OmegaConf.create(OmegaConf.to_container(cfg, resolve=True))
         if isinstance(resolved.get("logger"), str):  # logger=tensorboard: a list of one
             resolved.logger = [resolved.logger]
-        checked = OmegaConf.merge(OmegaConf.structured(TrainConfig), resolved)
+        schema = OmegaConf.structured(TrainConfig)
+        algo_schema = ALGO_SCHEMAS.get(OmegaConf.select(resolved, "algo.name"), AlgoConfig)
+        schema.algo = OmegaConf.structured(algo_schema)
+        checked = OmegaConf.merge(schema, resolved)
     except ConfigError:
         raise
     except (OmegaConfBaseException, ValueError) as exc:
@@ -247,7 +274,8 @@ def validate(cfg: DictConfig) -> DictConfig:
         fail(f"budget.epochs x env.num_envs must be at most {resumable} on ALE (the seeds a "
              f"resume re-seeds its envs from), got {checked.budget.epochs} x "
              f"{checked.env.num_envs}")  # fmt: skip
-    if checked.budget.steps_per_epoch % checked.algo.n_steps:
+    whole = algo_schema.epoch_holds_whole_rollouts
+    if whole and checked.budget.steps_per_epoch % checked.algo.n_steps:
         fail(
             f"budget.steps_per_epoch ({checked.budget.steps_per_epoch}) must be a multiple of "
             f"algo.n_steps ({checked.algo.n_steps})"
@@ -266,9 +294,12 @@ def validate(cfg: DictConfig) -> DictConfig:
     if checked.algo.name in NO_PREFERENCES and len(checked.preferences):
         fail(f"algo={checked.algo.name} takes no preferences (got "
              f"{', '.join(checked.preferences)}); use algo=mpac")  # fmt: skip
-    if checked.algo.name == "sb3_a2c" and checked.precision == "bf16":
-        fail(f"algo=sb3_a2c trains in fp32 only (SB3 has no autocast), got precision="
-             f"{checked.precision}")  # fmt: skip
+    required = checked.algo.precision
+    if required and checked.precision not in (required, "auto"):
+        fail(f"algo={checked.algo.name} trains in {required} only (its library has no autocast), "
+             f"got precision={checked.precision}")  # fmt: skip
+    if issubclass(algo_schema, PPOConfig):
+        _check_ppo(checked.algo, fail)
     if checked.algo.name == "mpac" and not len(checked.preferences):
         fail("algo=mpac needs at least one preference, e.g. preferences=[entropy,conserve]")
     for name, pref_cfg in checked.preferences.items():
@@ -281,6 +312,21 @@ def validate(cfg: DictConfig) -> DictConfig:
         fail(f"run_dir {checked.run_dir} {problem}")
     OmegaConf.set_readonly(checked, True)
     return checked
+
+
+def _check_ppo(algo: DictConfig, fail: Callable[[str], None]) -> None:
+    """PPO's own settings, each where Stable-Baselines3 would fail or compute nonsense."""
+    if algo.n_epochs <= 0:
+        fail(f"algo.n_epochs must be > 0, got {algo.n_epochs}")
+    if algo.batch_size <= 1:  # SB3 normalises advantages over a minibatch
+        fail(f"algo.batch_size must be > 1, got {algo.batch_size}")
+    if not 0 <= algo.gae_lambda <= 1:
+        fail(f"algo.gae_lambda must be in [0, 1], got {algo.gae_lambda}")
+    if not algo.clip_range > 0:
+        fail(f"algo.clip_range must be > 0, got {algo.clip_range}")
+    for key in ("lr_schedule", "clip_range_schedule"):
+        if algo[key] not in SCHEDULES:
+            fail(f"algo.{key} must be one of {', '.join(SCHEDULES)}, got {algo[key]!r}")
 
 
 def config_hash(cfg: DictConfig, ignore_seed: bool = False) -> str:

@@ -12,6 +12,7 @@ import importlib
 OURS = ("mpac.trainer", "Trainer")  # A2C and M-PAC (mpac/conf/algo/a2c.yaml, mpac.yaml)
 PEERS = {  # another library's algorithm, and how to install it
     "sb3_a2c": (("mpac.peers.sb3", "SB3A2C"), "pip install -e '.[bench]'"),
+    "sb3_ppo": (("mpac.peers.sb3_ppo", "SB3PPO"), "pip install -e '.[bench]'"),
 }
 
 

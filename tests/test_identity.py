@@ -32,7 +32,10 @@ RUNS = {  # one of each kind of run the sweeps make: learner x env family x pref
     "pong-a2c": ["env=pong", "algo=a2c", "preferences=[]"],
     "pendulum-sb3": ["env=pendulum", "algo=sb3_a2c", "preferences=[]"],
     "pong-sb3": ["env=pong", "algo=sb3_a2c", "preferences=[]"],
+    "pendulum-sb3-ppo": ["env=pendulum", "algo=sb3_ppo", "preferences=[]"],
+    "pong-sb3-ppo": ["env=pong", "algo=sb3_ppo", "preferences=[]"],
 }
+ALE_RUNS = {n for n in RUNS if n.startswith("pong")}
 IMPORTED = """
 import json, sys
 from {entry} import main
@@ -92,7 +95,8 @@ def test_a_run_does_not_import_the_preferences_or_env_families_it_does_not_use(d
     imported = imported_by("mpac.train", smoke(RUNS["pendulum-a2c"], tmp_path, demos))
     preferences = {m for m in imported if m.startswith("mpac.preferences.")}
     assert preferences == {"mpac.preferences.base"}
-    assert not imported & {"mpac.envs.atari", "mpac.envs.classic", "mpac.peers.sb3", "mpac.demos"}
+    peers = {"mpac.peers.sb3", "mpac.peers.sb3_ppo"}
+    assert not imported & {"mpac.envs.atari", "mpac.envs.classic", *peers, "mpac.demos"}
 
 
 # ----------------------------------------------------------------------------- what changes it
@@ -148,7 +152,7 @@ def test_a_new_preference_module_and_config_change_no_identity(package):
 def test_a_change_to_the_ale_module_moves_only_ale_runs(package):
     before = identities(package)
     edit(package, "envs/atari.py", "import numpy as np", "import numpy as np\n\nUNUSED = 1")
-    assert changed(before, identities(package)) == {"pong-mpac", "pong-a2c", "pong-sb3"}
+    assert changed(before, identities(package)) == ALE_RUNS
 
 
 def test_a_change_to_gail_moves_only_runs_with_gail(package):
@@ -164,6 +168,15 @@ def test_a_change_to_our_learner_moves_every_run_of_ours_and_no_peer_run(package
     assert changed(before, identities(package)) == {n for n in RUNS if "sb3" not in n}
 
 
+def test_a_change_to_a_peer_moves_the_runs_of_that_peer_and_those_built_on_it(package):
+    """The PPO peer reuses the A2C peer's adapter: a change there moves both peers' runs."""
+    before = identities(package)
+    edit(package, "peers/sb3_ppo.py", "import torch\n", "import torch\n\nUNUSED = 1\n")
+    assert changed(before, identities(package)) == {"pendulum-sb3-ppo", "pong-sb3-ppo"}
+    edit(package, "peers/sb3.py", "import torch\n", "import torch\n\nUNUSED = 1\n")
+    assert changed(before, identities(package)) == {n for n in RUNS if "sb3" in n}
+
+
 def test_a_change_to_the_driver_moves_every_run(package):
     before = identities(package)
     edit(package, "run.py", "import sys\n", "import sys\n\nUNUSED = 1\n")
@@ -176,7 +189,7 @@ def test_a_config_changes_the_runs_that_compose_it_and_only_by_its_values(packag
     path.write_text("# reworded\n" + path.read_text())  # a comment: nothing
     assert identities(package) == before
     edit(package, "conf/env/_atari.yaml", "num_envs: 16", "num_envs: 8")
-    assert changed(before, identities(package)) == {"pong-mpac", "pong-a2c", "pong-sb3"}
+    assert changed(before, identities(package)) == ALE_RUNS
 
 
 def test_a_library_version_moves_only_the_runs_that_import_it(monkeypatch):
@@ -186,8 +199,8 @@ def test_a_library_version_moves_only_the_runs_that_import_it(monkeypatch):
     def bumped(name: str):
         return "99.0" if name.lower().replace("_", "-") == bump else real(name)
 
-    for bump, moved in (("ale-py", {"pong-mpac", "pong-a2c", "pong-sb3"}),
-                        ("stable-baselines3", {"pendulum-sb3", "pong-sb3"})):  # fmt: skip
+    for bump, moved in (("ale-py", ALE_RUNS),
+                        ("stable-baselines3", {n for n in RUNS if "sb3" in n})):  # fmt: skip
         monkeypatch.setattr(identity, "library_version", bumped)
         assert changed(before, identities()) == moved, bump
         monkeypatch.undo()
