@@ -78,11 +78,36 @@ class AlgoConfig:
     entropy_coef: float = MISSING
     value_coef: float = 0.5
     max_grad_norm: float = 0.5
-    lambda_lr: float = 1e-4
-    lambda_init: float = 0.0
+    lambda_lr: float = 1e-4  # the SGD update's rate; the PID update's integral gain
+    lambda_init: float = 0.0  # lambda's start; the PID update's integral's
     reward_scale: float = 1.0
     default_preferences: list[str] = field(default_factory=list)
     precision: str | None = None  # one the algo requires (SB3: fp32), else the env's
+
+
+@dataclass
+class PIDGains:
+    """The PID update's gains beside its integral's (``algo.lambda_lr``); paper/CHOICES.md,
+    "The PID multiplier update", says why these."""
+
+    kp: float = 0.25  # lambda per unit of smoothed violation
+    kd: float = 0.0  # lambda per unit of the smoothed violation's rise in one update
+    ema: float = 0.99  # the smoothed violation's weight on its past, per update
+
+
+@dataclass
+class MultiplierConfig:
+    """``algo.multiplier`` (sgd: the paper's update, :class:`mpac.objective.LagrangeMultipliers`;
+    pid: :class:`mpac.objective.PIDLagrangeMultipliers`) and ``algo.pid``, its gains."""
+
+    multiplier: str = "sgd"
+    pid: PIDGains = field(default_factory=PIDGains)
+
+
+@dataclass
+class PIDAlgoConfig(MultiplierConfig, AlgoConfig):
+    """The algo of a run that picks the PID update: only such a run's config holds the keys, so
+    that an SGD run's config, and its hash, stay those of the runs made before the option."""
 
 
 @dataclass
@@ -108,6 +133,7 @@ class TrainConfig:
     logger: list[str] = field(default_factory=lambda: ["csv"])
 
 
+MULTIPLIERS = ("sgd", "pid")  # algo.multiplier (MultiplierConfig)
 ALGOS = group_names("algo")  # mpac/conf/algo/<name>.yaml; sb3_a2c: SB3's A2C (mpac.peers.sb3)
 NO_PREFERENCES = ("a2c", "sb3_a2c")
 CHOICES = {"device": ("auto", "cpu", "cuda"), "precision": ("auto", "fp32", "bf16"),
@@ -152,7 +178,9 @@ def compose_config(overrides: list[str]) -> DictConfig:
     entropy + conserve, as in Table 1; A2C: none); without a ``precision=`` override, the algo's
     ``precision`` if it sets one (SB3: fp32, it has no autocast), else the env's.
     """
-    overrides = list(overrides)
+    # no algo file sets the multiplier update's keys (MultiplierConfig): Hydra adds them
+    overrides = [f"++{o}" if re.match(r"^algo\.(multiplier|pid\.\w+)=", o) else o
+                 for o in overrides]  # fmt: skip
     for override in overrides:
         chosen = re.match(r"^[+~]*preferences=\[?([^\]]*)\]?$", override)
         unknown = [p for p in (chosen.group(1).split(",") if chosen else []) if p.strip()]
@@ -189,7 +217,19 @@ def validate(cfg: DictConfig) -> DictConfig:
         resolved = OmegaConf.create(OmegaConf.to_container(cfg, resolve=True))
         if isinstance(resolved.get("logger"), str):  # logger=tensorboard: a list of one
             resolved.logger = [resolved.logger]
-        checked = OmegaConf.merge(OmegaConf.structured(TrainConfig), resolved)
+        # the multiplier update's keys, checked apart and kept in the run's config only where
+        # it picks the PID update (PIDAlgoConfig)
+        given = {k: resolved.algo.pop(k) for k in ("multiplier", "pid") if k in resolved.algo}
+        if isinstance(given.get("pid"), DictConfig) and "ki" in given["pid"]:
+            raise ConfigError("algo.pid.ki: the PID update's integral gain is algo.lambda_lr "
+                              "(its integral is the paper's SGD update)")  # fmt: skip
+        update = OmegaConf.merge({"algo": OmegaConf.structured(MultiplierConfig)},
+                                 {"algo": given}).algo  # fmt: skip
+        schema = OmegaConf.structured(TrainConfig)
+        if update.multiplier != "sgd":
+            schema.algo = OmegaConf.structured(PIDAlgoConfig)
+            resolved.algo.update(OmegaConf.to_container(update))
+        checked = OmegaConf.merge(schema, resolved)
     except ConfigError:
         raise
     except (OmegaConfBaseException, ValueError) as exc:
@@ -263,6 +303,22 @@ def validate(cfg: DictConfig) -> DictConfig:
             fail(f"algo.{key} must be >= 0, got {checked.algo[key]}")
     if not 0 < checked.algo.gamma <= 1:
         fail(f"algo.gamma must be in (0, 1], got {checked.algo.gamma}")
+    if update.multiplier not in MULTIPLIERS:
+        fail(f"algo.multiplier must be one of {', '.join(MULTIPLIERS)}, got "
+             f"{update.multiplier!r}")  # fmt: skip
+    for key, value in update.pid.items():
+        if not math.isfinite(value):
+            fail(f"algo.pid.{key} must be finite, got {value}")
+        if not value >= 0:
+            fail(f"algo.pid.{key} must be >= 0, got {value}")
+    if not update.pid.ema < 1:
+        fail(f"algo.pid.ema must be in [0, 1), got {update.pid.ema}")
+    if update.multiplier == "sgd" and update.pid != OmegaConf.structured(PIDGains):
+        fail("algo.pid sets the PID update's gains, which algo.multiplier=sgd does not read; "
+             "add algo.multiplier=pid")  # fmt: skip
+    if update.multiplier != "sgd" and checked.algo.name in NO_PREFERENCES:
+        fail(f"algo.multiplier={update.multiplier} updates M-PAC's multipliers; "
+             f"algo={checked.algo.name} has none")  # fmt: skip
     if checked.algo.name in NO_PREFERENCES and len(checked.preferences):
         fail(f"algo={checked.algo.name} takes no preferences (got "
              f"{', '.join(checked.preferences)}); use algo=mpac")  # fmt: skip

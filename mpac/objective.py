@@ -3,7 +3,9 @@
     min_theta max_lambda  E_pi[ -A(s, a) + sum_k lambda_k (d_k(pi, s, a) - l_k) ]
 
 theta descends the Lagrangian with every lambda_k held constant; each lambda_k ascends it by
-projected plain SGD, ``lambda_k <- max(0, lambda_k + lr * (mean d_k - l_k))``.
+projected plain SGD, ``lambda_k <- max(0, lambda_k + lr * (mean d_k - l_k))``
+(:class:`LagrangeMultipliers`). ``algo.multiplier=pid`` sets each lambda_k by a PID controller
+on the violation instead (:class:`PIDLagrangeMultipliers`): a reading of ours, not the paper's.
 """
 
 from __future__ import annotations
@@ -65,8 +67,69 @@ class LagrangeMultipliers:
         for k, d in mean_violations.items():
             self.values[k] = max(0.0, self.values[k] + self.lr * (d - self.thresholds[k]))
 
+    def columns(self, k: str) -> dict[str, float]:
+        """Metrics columns beside ``lambda/<k>``: none, lambda is the whole state."""
+        return {}
+
     def state_dict(self) -> dict[str, float]:
         return dict(self.values)
 
     def load_state_dict(self, state: dict[str, float]) -> None:
         self.values = {k: float(state[k]) for k in self.thresholds}
+
+
+class PIDLagrangeMultipliers:
+    """One lambda_k >= 0 per preference, set by a PID controller on the constraint's error
+    (Stooke, Achiam and Abbeel 2020, Algorithm 2), with the error smoothed for P and D:
+
+        e_k = mean d_k - l_k
+        I_k <- max(0, I_k + ki * e_k)                      the paper's SGD update, ki its lr
+        s_k <- ema * s_k + (1 - ema) * e_k                 the smoothed error (s_k = 0 at first)
+        lambda_k = max(0, kp * s_k + I_k + kd * max(0, s_k - s_k_before))
+
+    The integral is projected at 0 (it cannot store up slack while a constraint is met) and
+    the derivative counts only rises, so D raises lambda ahead of a growing violation but never
+    lowers it. With ``kp = kd = 0`` this is :class:`LagrangeMultipliers`, bit for bit; P and D
+    add a response to the violation now and to its rise, so lambda need not wait for the
+    integral to build up, nor to unwind an overshoot."""
+
+    def __init__(self, thresholds: dict[str, float], kp: float, ki: float, kd: float,
+                 ema: float, init: float = 0.0):  # fmt: skip
+        if min(kp, ki, kd, init) < 0:
+            raise ValueError(f"PID gains and lambda init must be >= 0, got kp={kp}, ki={ki}, "
+                             f"kd={kd}, init={init}")  # fmt: skip
+        if not 0 <= ema < 1:
+            raise ValueError(f"PID ema must be in [0, 1), got {ema}")
+        self.thresholds = dict(thresholds)
+        self.kp, self.ki, self.kd, self.ema = kp, ki, kd, ema
+        self.integral: dict[str, float] = {k: float(init) for k in thresholds}
+        self.smoothed_error: dict[str, float] = {k: 0.0 for k in thresholds}
+        self.rise: dict[str, float] = {k: 0.0 for k in thresholds}  # the last update's
+        self.values: dict[str, float] = {k: float(init) for k in thresholds}
+
+    def ascend(self, mean_violations: dict[str, float]) -> None:
+        for k, d in mean_violations.items():
+            error = d - self.thresholds[k]
+            self.integral[k] = max(0.0, self.integral[k] + self.ki * error)
+            smoothed = self.ema * self.smoothed_error[k] + (1 - self.ema) * error
+            self.rise[k] = max(0.0, smoothed - self.smoothed_error[k])
+            self.smoothed_error[k] = smoothed
+            pid = self.kp * smoothed + self.integral[k] + self.kd * self.rise[k]
+            self.values[k] = max(0.0, pid)
+
+    def columns(self, k: str) -> dict[str, float]:
+        """lambda_k's three terms after the last update (lambda_k = max(0, their sum))."""
+        return {f"pid_p/{k}": self.kp * self.smoothed_error[k], f"pid_i/{k}": self.integral[k],
+                f"pid_d/{k}": self.kd * self.rise[k]}  # fmt: skip
+
+    def state_dict(self) -> dict[str, dict[str, float]]:
+        return {"values": dict(self.values), "integral": dict(self.integral),
+                "smoothed_error": dict(self.smoothed_error), "rise": dict(self.rise)}  # fmt: skip
+
+    def load_state_dict(self, state: dict[str, dict[str, float]]) -> None:
+        for name in ("values", "integral", "smoothed_error", "rise"):
+            setattr(self, name, {k: float(state[name][k]) for k in self.thresholds})
+
+
+# what the trainer holds, as algo.multiplier picks
+Multipliers = LagrangeMultipliers | PIDLagrangeMultipliers

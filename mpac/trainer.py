@@ -28,7 +28,13 @@ from mpac.learner import (
     rng_states,
 )
 from mpac.networks import ActorCritic
-from mpac.objective import LagrangeMultipliers, a2c_loss, mpac_loss
+from mpac.objective import (
+    LagrangeMultipliers,
+    Multipliers,
+    PIDLagrangeMultipliers,
+    a2c_loss,
+    mpac_loss,
+)
 from mpac.preferences import Preference, PreferenceContext, build_preference
 from mpac.returns import nstep_returns
 from mpac.rollout import Rollout
@@ -83,10 +89,7 @@ class Trainer(Learner):
             name: build_preference(name, pref_cfg, ctx).to(self.device)
             for name, pref_cfg in cfg.preferences.items()
         }
-        self.multipliers = LagrangeMultipliers(
-            {k: p.threshold for k, p in self.preferences.items()},
-            lr=cfg.algo.lambda_lr, init=cfg.algo.lambda_init,
-        )  # fmt: skip
+        self.multipliers = self._multipliers({k: p.threshold for k, p in self.preferences.items()})
         # the policy's optimiser: the policy and the heads the preferences train with it
         params = list(self.policy.parameters())
         for pref in self.preferences.values():
@@ -105,6 +108,16 @@ class Trainer(Learner):
         # tracking (mpac.tracking): called with each update's scalars when a tracker wants them
         self.on_update: Callable[[dict[str, float], int], None] | None = None
         self.obs = self.env.reset(seeds=self.seeds.many("train_envs", cfg.env.num_envs))
+
+    def _multipliers(self, thresholds: dict[str, float]) -> Multipliers:
+        """The paper's projected SGD, or with ``algo.multiplier=pid`` a PID controller whose
+        integral is that SGD (a config holds ``algo.multiplier`` only where it picks pid)."""
+        algo = self.cfg.algo
+        if algo.get("multiplier", "sgd") == "pid":
+            return PIDLagrangeMultipliers(thresholds, kp=algo.pid.kp, ki=algo.lambda_lr,
+                                          kd=algo.pid.kd, ema=algo.pid.ema,
+                                          init=algo.lambda_init)  # fmt: skip
+        return LagrangeMultipliers(thresholds, lr=algo.lambda_lr, init=algo.lambda_init)
 
     def _autocast(self, precision: str) -> contextlib.AbstractContextManager:
         if precision == "bf16":
@@ -241,6 +254,7 @@ class Trainer(Learner):
             total = stats.violation_sum.get(k)
             row[f"violation/{k}"] = total / stats.updates if stats.updates else float("nan")
             row[f"threshold/{k}"] = self.multipliers.thresholds[k]
+            row.update(self.multipliers.columns(k))
         return row
 
     # -- state, for checkpoints ---------------------------------------------------------------

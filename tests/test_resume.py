@@ -79,6 +79,27 @@ def test_sigkill_then_rerun_gives_the_uninterrupted_curve(tmp_path):
     assert not (run_dir / "checkpoint.pt").exists() and (run_dir / "summary.json").exists()
 
 
+def test_a_killed_pid_run_resumes_exactly(tmp_path):
+    """The PID update's state (integral, smoothed error, last rise) is in the checkpoint: a
+    run whose conserve constraint binds (a tiny threshold) and whose P, I and D all move lambda
+    continues as if never stopped."""
+    args = [*ARGS, "algo.multiplier=pid", "algo.pid.kp=2", "algo.pid.kd=50", "algo.lambda_lr=0.1",
+            "preferences.conserve.threshold=1e-5"]  # fmt: skip
+    reference = run_training(tmp_path / "whole", *args).drop(columns=TIMING_COLUMNS)
+    assert (reference["lambda/conserve"].iloc[1:] > 0).all()
+    assert (reference["pid_d/conserve"].iloc[1:] > 0).any()
+    run_dir = tmp_path / "killed"
+    seen = kill_mid_epoch(start(run_dir, *args), run_dir, after_epoch=1)
+    checkpoint = torch.load(run_dir / "checkpoint.pt", weights_only=True)
+    assert 1 <= checkpoint["epoch"] < 4
+    state = checkpoint["trainer"]["multipliers"]
+    assert set(state) == {"values", "integral", "smoothed_error", "rise"}
+    resumed = run_training(run_dir, *args).drop(columns=TIMING_COLUMNS)
+    before = seen.drop(columns=TIMING_COLUMNS).iloc[: checkpoint["epoch"] + 1]
+    pd.testing.assert_frame_equal(resumed.iloc[: len(before)], before)
+    pd.testing.assert_frame_equal(resumed, reference)
+
+
 @pytest.mark.parametrize(
     ("sig", "status", "said"),
     [(signal.SIGINT, 130, "interrupted"), (signal.SIGTERM, 143, "terminated")],
