@@ -16,6 +16,10 @@ ROOT = Path(__file__).resolve().parents[1]
 BEFORE_CLAIMS = ROOT / "paper" / "claims_previous_rules.json"
 BEFORE_STUDY = ROOT / "tests" / "fixtures" / "robustness_previous_rules.json"
 NOW = ROOT / "paper" / "reproduction"
+BEFORE_REMAKE = ROOT / "paper" / "claims_before_remake.json"  # the claims before runs were remade
+# claims reading runs remade since (conserve's KL in fp32): Fig. 3's (with its expert and
+# demonstrations) and Table 1's M-PAC runs
+REMADE = {4, 5}
 
 
 def leaves(value: Any, path: tuple = ()) -> dict[tuple, Any]:
@@ -48,17 +52,30 @@ def facts_by_claim(claims: list[dict]) -> dict[int, dict]:
     return {c["number"]: c["facts"] for c in claims}
 
 
-def test_every_measure_the_claims_computed_before_is_unchanged():
-    before = facts_by_claim(json.loads(BEFORE_CLAIMS.read_text()))
-    now = facts_by_claim(json.loads((NOW / "claims.json").read_text()))
+def compared(before: dict[int, dict], now: dict[int, dict], skip=()) -> tuple[int, list[str]]:
     total, bad = 0, []
     for number, facts in before.items():
+        if number in skip:
+            continue
         for key in set(facts) & set(now.get(number, {})):
             n, diff = differences(facts[key], now[number][key])
             total += n
             bad += [f"claim {number} {key}/{d}" for d in diff]
+    return total, bad
+
+
+def test_every_measure_the_claims_computed_before_is_unchanged():
+    """On the runs the earlier rules judged (``paper/claims_before_remake.json``: today's code
+    on them), every claim; on today's runs, the claims that read no remade run."""
+    before = facts_by_claim(json.loads(BEFORE_CLAIMS.read_text()))
+    on_those_runs = facts_by_claim(json.loads(BEFORE_REMAKE.read_text()))
+    now = facts_by_claim(json.loads((NOW / "claims.json").read_text()))
+    total, bad = compared(before, on_those_runs)
     assert not bad, "\n".join(bad[:20])
     assert total > 1000  # the comparison covers the measures, not a handful of leaves
+    total, bad = compared(before, now, skip=REMADE)
+    assert not bad, "\n".join(bad[:20])
+    assert total > 500
 
 
 def study_facts(study: dict) -> dict[tuple, dict]:

@@ -99,18 +99,22 @@ def provenance(ctx: Context) -> dict[str, Any]:
 
 def remade(after: list[dict[str, Any]]) -> list[dict[str, Any]] | None:
     """Against the verdicts before the latest runs were remade (:data:`BEFORE_REMAKE`): each
-    claim's verdict then and now, and every check whose state or effect moved."""
+    claim's verdict then and now, and every check row (by part and label) whose state or effect
+    moved."""
     if not BEFORE_REMAKE.exists():
         return None
-    before = json.loads(BEFORE_REMAKE.read_text())
+    before = {c["number"]: c for c in json.loads(BEFORE_REMAKE.read_text())}
     out = []
-    for old, new in zip(before, after, strict=True):
-        moved = []
-        for old_part, new_part in zip(old["parts"], new["parts"], strict=True):
-            for old_check, new_check in zip(old_part["checks"], new_part["checks"], strict=True):
-                for a, b in zip(old_check["rows"], new_check["rows"], strict=True):
-                    if (a["state"], a.get("effect")) != (b["state"], b.get("effect")):
-                        moved.append({"label": b["label"], "before": a, "after": b})
+    for new in after:
+        old = before.get(new["number"])
+        if old is None:
+            continue
+        rows = {(i, r["label"]): r for i, part in enumerate(old["parts"])
+                for check in part["checks"] for r in check["rows"]}  # fmt: skip
+        moved = [{"label": b["label"], "before": a, "after": b}
+                 for i, part in enumerate(new["parts"]) for check in part["checks"]
+                 for b in check["rows"] if (a := rows.get((i, b["label"]))) is not None
+                 and (a["state"], a.get("effect")) != (b["state"], b.get("effect"))]  # fmt: skip
         out.append({"number": new["number"], "before": old["verdict"], "after": new["verdict"],
                     "moved": moved})  # fmt: skip
     return out
