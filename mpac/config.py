@@ -80,7 +80,7 @@ class AlgoConfig:
     entropy_coef: float = MISSING
     value_coef: float = 0.5
     max_grad_norm: float = 0.5
-    lambda_lr: float = 1e-4  # the SGD update's rate; the PID update's integral gain
+    lambda_lr: float = 1e-4  # the SGD update's rate (the PID update's is algo.pid.ki)
     lambda_init: float = 0.0  # lambda's start; the PID update's integral's
     reward_scale: float = 1.0
     default_preferences: list[str] = field(default_factory=list)
@@ -111,12 +111,14 @@ ALGO_SCHEMAS: dict[str, type[AlgoConfig]] = {"sb3_ppo": PPOConfig}  # the others
 
 @dataclass
 class PIDGains:
-    """The PID update's gains beside its integral's (``algo.lambda_lr``); paper/CHOICES.md,
-    "The PID multiplier update", says why these."""
+    """The PID update's gains and setpoint; paper/CHOICES.md, "The PID multiplier update",
+    says why these."""
 
-    kp: float = 0.25  # lambda per unit of smoothed violation
+    kp: float = 250.0  # lambda per unit of smoothed violation
+    ki: float = 1e-2  # the integral's rate (the paper's SGD update has 1e-4: algo.lambda_lr)
     kd: float = 0.0  # lambda per unit of the smoothed violation's rise in one update
     ema: float = 0.99  # the smoothed violation's weight on its past, per update
+    setpoint: float = 0.9  # where the controller holds the violation, as a share of its threshold
 
 
 @dataclass
@@ -244,9 +246,6 @@ def validate(cfg: DictConfig) -> DictConfig:
         # the multiplier update's keys, checked apart and kept in the run's config only where
         # it picks the PID update (PIDAlgoConfig)
         given = {k: resolved.algo.pop(k) for k in ("multiplier", "pid") if k in resolved.algo}
-        if isinstance(given.get("pid"), DictConfig) and "ki" in given["pid"]:
-            raise ConfigError("algo.pid.ki: the PID update's integral gain is algo.lambda_lr "
-                              "(its integral is the paper's SGD update)")  # fmt: skip
         update = OmegaConf.merge({"algo": OmegaConf.structured(MultiplierConfig)},
                                  {"algo": given}).algo  # fmt: skip
         schema = OmegaConf.structured(TrainConfig)
@@ -340,6 +339,8 @@ def validate(cfg: DictConfig) -> DictConfig:
             fail(f"algo.pid.{key} must be >= 0, got {value}")
     if not update.pid.ema < 1:
         fail(f"algo.pid.ema must be in [0, 1), got {update.pid.ema}")
+    if not 0 < update.pid.setpoint <= 1:
+        fail(f"algo.pid.setpoint must be in (0, 1], got {update.pid.setpoint}")
     if update.multiplier == "sgd" and update.pid != OmegaConf.structured(PIDGains):
         fail("algo.pid sets the PID update's gains, which algo.multiplier=sgd does not read; "
              "add algo.multiplier=pid")  # fmt: skip

@@ -82,26 +82,30 @@ class PIDLagrangeMultipliers:
     """One lambda_k >= 0 per preference, set by a PID controller on the constraint's error
     (Stooke, Achiam and Abbeel 2020, Algorithm 2), with the error smoothed for P and D:
 
-        e_k = mean d_k - l_k
+        e_k = mean d_k - setpoint * l_k
         I_k <- max(0, I_k + ki * e_k)                      the paper's SGD update, ki its lr
         s_k <- ema * s_k + (1 - ema) * e_k                 the smoothed error (s_k = 0 at first)
         lambda_k = max(0, kp * s_k + I_k + kd * max(0, s_k - s_k_before))
 
     The integral is projected at 0 (it cannot store up slack while a constraint is met) and
     the derivative counts only rises, so D raises lambda ahead of a growing violation but never
-    lowers it. With ``kp = kd = 0`` this is :class:`LagrangeMultipliers`, bit for bit; P and D
+    lowers it. ``setpoint`` aims the controller below the threshold (at ``setpoint * l_k``), so that
+a held constraint's noise stays under the threshold. With ``kp = kd = 0`` and ``setpoint = 1``
+this is :class:`LagrangeMultipliers`, bit for bit; P and D
     add a response to the violation now and to its rise, so lambda need not wait for the
     integral to build up, nor to unwind an overshoot."""
 
     def __init__(self, thresholds: dict[str, float], kp: float, ki: float, kd: float,
-                 ema: float, init: float = 0.0):  # fmt: skip
+                 ema: float, setpoint: float = 1.0, init: float = 0.0):  # fmt: skip
         if min(kp, ki, kd, init) < 0:
             raise ValueError(f"PID gains and lambda init must be >= 0, got kp={kp}, ki={ki}, "
                              f"kd={kd}, init={init}")  # fmt: skip
         if not 0 <= ema < 1:
             raise ValueError(f"PID ema must be in [0, 1), got {ema}")
+        if not 0 < setpoint <= 1:
+            raise ValueError(f"PID setpoint must be in (0, 1], got {setpoint}")
         self.thresholds = dict(thresholds)
-        self.kp, self.ki, self.kd, self.ema = kp, ki, kd, ema
+        self.kp, self.ki, self.kd, self.ema, self.setpoint = kp, ki, kd, ema, setpoint
         self.integral: dict[str, float] = {k: float(init) for k in thresholds}
         self.smoothed_error: dict[str, float] = {k: 0.0 for k in thresholds}
         self.rise: dict[str, float] = {k: 0.0 for k in thresholds}  # the last update's
@@ -109,7 +113,7 @@ class PIDLagrangeMultipliers:
 
     def ascend(self, mean_violations: dict[str, float]) -> None:
         for k, d in mean_violations.items():
-            error = d - self.thresholds[k]
+            error = d - self.setpoint * self.thresholds[k]
             self.integral[k] = max(0.0, self.integral[k] + self.ki * error)
             smoothed = self.ema * self.smoothed_error[k] + (1 - self.ema) * error
             self.rise[k] = max(0.0, smoothed - self.smoothed_error[k])

@@ -111,11 +111,13 @@ class Trainer(Learner):
 
     def _multipliers(self, thresholds: dict[str, float]) -> Multipliers:
         """The paper's projected SGD, or with ``algo.multiplier=pid`` a PID controller whose
-        integral is that SGD (a config holds ``algo.multiplier`` only where it picks pid)."""
+        integral is that SGD at its own rate (a config holds ``algo.multiplier`` only where it
+        picks pid)."""
         algo = self.cfg.algo
         if algo.get("multiplier", "sgd") == "pid":
-            return PIDLagrangeMultipliers(thresholds, kp=algo.pid.kp, ki=algo.lambda_lr,
-                                          kd=algo.pid.kd, ema=algo.pid.ema,
+            gains = algo.pid
+            return PIDLagrangeMultipliers(thresholds, kp=gains.kp, ki=gains.ki, kd=gains.kd,
+                                          ema=gains.ema, setpoint=gains.setpoint,
                                           init=algo.lambda_init)  # fmt: skip
         return LagrangeMultipliers(thresholds, lr=algo.lambda_lr, init=algo.lambda_init)
 

@@ -174,5 +174,47 @@ variants:
     algo: mpac
     preferences: [conserve]
     overrides: [env.torque_bins=21]
+  # (h) PID multipliers (Stooke, Achiam and Abbeel 2020) in place of the paper's SGD, every M-PAC
+  # arm of Figs. 1a, 1b and 2 (the gains: paper/CHOICES.md, "The PID multiplier update")
+  - id: mpac-all-pid
+    label: "M-PAC (all four), PID multipliers"
+    algo: mpac
+    preferences: [entropy, conserve, reference, gail]
+    overrides: &pid [algo.multiplier=pid]
+  - id: mpac-all-no-entropy-pid
+    label: "M-PAC without entropy, PID multipliers"
+    algo: mpac
+    preferences: [conserve, reference, gail]
+    overrides: *pid
+  - id: mpac-all-no-conserve-pid
+    label: "M-PAC without conserve, PID multipliers"
+    algo: mpac
+    preferences: [entropy, reference, gail]
+    overrides: *pid
+  - id: mpac-all-no-reference-pid
+    label: "M-PAC without reference, PID multipliers"
+    algo: mpac
+    preferences: [entropy, conserve, gail]
+    overrides: *pid
+  - id: mpac-all-no-gail-pid
+    label: "M-PAC without GAIL, PID multipliers"
+    algo: mpac
+    preferences: [entropy, conserve, reference]
+    overrides: *pid
+  - id: mpac-pid
+    label: "M-PAC (entropy + conserve), PID multipliers"
+    algo: mpac
+    preferences: [entropy, conserve]
+    overrides: *pid
+  - id: mpac-entropy-pid
+    label: "M-PAC (entropy), PID multipliers"
+    algo: mpac
+    preferences: [entropy]
+    overrides: *pid
+  - id: mpac-conserve-pid
+    label: "M-PAC (conserve), PID multipliers"
+    algo: mpac
+    preferences: [conserve]
+    overrides: *pid
 # smoke: one seed, enough to check the plumbing (every cell is pending below 5 seeds anyway)
 seeds: {paper: 0-4, medium: 0-4, small: 0-4, smoke: 0}

@@ -72,6 +72,22 @@ def test_pid_follows_a_sequence_worked_by_hand():
         assert lam.values["k"] == max(0.0, sum(terms.values()))
 
 
+def test_pid_setpoint_aims_below_the_threshold_worked_by_hand():
+    """Threshold 1, setpoint 0.8: the error is d - 0.8; kp 0.5, ki 0.1, no D, ema 0.5."""
+    lam = pid(kd=0.0, setpoint=0.8)
+    for d, integral, smoothed, value in [
+        (1.0, 0.02, 0.1, 0.05 + 0.02),  # at the threshold, yet 0.2 above the setpoint
+        (0.8, 0.02, 0.05, 0.025 + 0.02),  # at the setpoint: I holds
+        (0.6, 0.0, -0.075, 0.0),  # below it: I falls to its projection at 0
+    ]:
+        lam.ascend({"k": d})
+        assert lam.integral["k"] == pytest.approx(integral, abs=1e-12)
+        assert lam.smoothed_error["k"] == pytest.approx(smoothed, abs=1e-12)
+        assert lam.values["k"] == pytest.approx(value, abs=1e-12)
+    with pytest.raises(ValueError, match="setpoint"):
+        pid(setpoint=0.0)
+
+
 def test_pid_lambda_and_integral_never_negative_and_d_only_on_rises():
     rng = random.Random(0)
     lam = PIDLagrangeMultipliers({"a": 0.5, "b": 0.0}, kp=1.0, ki=0.05, kd=3.0, ema=0.9)
@@ -161,4 +177,4 @@ def test_default_multiplier_is_the_sgd_path_bit_for_bit(tmp_path):
     pid_run = run_training(tmp_path / "pid", *args, "algo.multiplier=pid")
     assert {"pid_p/conserve", "pid_i/conserve", "pid_d/conserve"} <= set(pid_run.columns)
     pid_cfg = compose_config([*args, "algo.multiplier=pid", f"run_dir={tmp_path}/y"])
-    assert pid_cfg.algo.multiplier == "pid" and pid_cfg.algo.pid.kp == 0.25
+    assert pid_cfg.algo.multiplier == "pid" and pid_cfg.algo.pid.kp == 250.0

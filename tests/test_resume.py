@@ -83,7 +83,7 @@ def test_a_killed_pid_run_resumes_exactly(tmp_path):
     """The PID update's state (integral, smoothed error, last rise) is in the checkpoint: a
     run whose conserve constraint binds (a tiny threshold) and whose P, I and D all move lambda
     continues as if never stopped."""
-    args = [*ARGS, "algo.multiplier=pid", "algo.pid.kp=2", "algo.pid.kd=50", "algo.lambda_lr=0.1",
+    args = [*ARGS, "algo.multiplier=pid", "algo.pid.kp=2", "algo.pid.kd=50", "algo.pid.ki=0.1",
             "preferences.conserve.threshold=1e-5"]  # fmt: skip
     reference = run_training(tmp_path / "whole", *args).drop(columns=TIMING_COLUMNS)
     assert (reference["lambda/conserve"].iloc[1:] > 0).all()

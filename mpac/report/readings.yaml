@@ -151,3 +151,23 @@
     mpac-all: 'Fig. 2 is Pendulum''s (no demonstrations on Acrobot): its half of "the entropy lambda
       stays 0" is read at the baseline'
   scope: claims 1, 2 and 6 read M-PAC with demonstrations, which the paper ran on Pendulum
+- id: pid
+  label: (h) PID multipliers
+  change: 'each lambda set by a PID controller on its violation (Stooke, Achiam and Abbeel 2020),
+    aimed at 0.9 of the threshold, in place of the paper''s projected SGD at lr 1e-4 (ours: the
+    paper''s)'
+  why: 'at lr 1e-4 the multipliers barely act: conserve is within its threshold in under half of
+    the epochs and its lambda * d stays far below the entropy term, so claims 1, 3 and 6 test a
+    mechanism that hardly steers the policy'
+  overrides: [algo.multiplier=pid]
+  alters: [mpac]
+  claims: [1, 2, 3, 6]
+  runs:
+    mpac-all: robustness/mpac-all-pid
+    mpac-all-no-entropy: robustness/mpac-all-no-entropy-pid
+    mpac-all-no-conserve: robustness/mpac-all-no-conserve-pid
+    mpac-all-no-reference: robustness/mpac-all-no-reference-pid
+    mpac-all-no-gail: robustness/mpac-all-no-gail-pid
+    mpac: robustness/mpac-pid
+    mpac-entropy: robustness/mpac-entropy-pid
+    mpac-conserve: robustness/mpac-conserve-pid
