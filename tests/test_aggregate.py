@@ -349,3 +349,54 @@ def test_a_run_of_another_learner_or_other_preferences_is_left_out_of_its_cell(
         json.dumps({**json.loads(path.read_text()), "preferences": mpac.preferences[::-1]})
     )
     assert collect(results, SCALE, "pong", mpac, seeds, budget).n == len(seeds)
+
+
+def test_a_table_beside_prints_its_rows_below_each_labelled_with_its_scale(tmp_path):
+    """Table 1 with ``beside``: the other table's rows follow, with a scale column, its peer's
+    column (``not run`` in the rows without it) and the published values only once."""
+    import shutil
+
+    sweeps = tmp_path / "sweeps"
+    shutil.copytree(SWEEPS, sweeps)
+    first = sweeps / "table1.yaml"
+    beside = "\nbeside: [more]\nreproduce_at:"
+    first.write_text(first.read_text().replace("\nreproduce_at:", beside))
+    (sweeps / "more.yaml").write_text(yaml.safe_dump({
+        "artefact": "more", "title": "more", "kind": "table", "reproduce_at": SCALE,
+        "envs": ["pong"], "seeds": "0-2",
+        "variants": [{"id": "a2c", "algo": "a2c"}, {"id": "sb3-ppo", "algo": "sb3_ppo"},
+                     {"id": "mpac", "algo": "mpac", "preferences": ["entropy", "conserve"]}]}))
+    plan = load_sweeps(sweeps)
+    results = tmp_path / "results"
+    for cell in plan.cells(SCALE, None, ["table1", "more"]):
+        write_run(results, plan, cell.env, cell.variant.id, cell.seed)
+    out = tmp_path / "out" / "table1"
+    make_artefact("table1", SCALE, out, results, sweeps, published=PUBLISHED, beside=True)
+    rows = pd.read_csv(out.with_suffix(".csv"), keep_default_na=False)
+    assert len(rows) == len(plan.sweeps["table1"].envs) + 1 and rows.iloc[-1].env == "pong"
+    assert float(rows.iloc[-1]["ours_sb3-ppo_mean"]) == pytest.approx(303.0)  # 300 + 3 s
+    assert rows.iloc[-1].seeds == "0-2" and rows.iloc[0].seeds == "0-2"
+    lines = [line for line in out.with_suffix(".md").read_text().splitlines() if "|" in line]
+    assert lines[0].startswith("| Game | Scale | A2C (ours) | M-PAC (ours) | PPO (ours) |")
+    cells = [c.strip() for c in lines[-1].strip("|").split("|")]
+    assert cells[:2] == ["Pong", SCALE] and cells[4].startswith("303.0") and cells[5:] == [""] * 4
+    assert [c.strip() for c in lines[2].strip("|").split("|")][4] == "not run"
+    assert "Below, pong at scale" in out.with_suffix(".md").read_text()
+    alone, _ = make_artefact("table1", SCALE, tmp_path / "alone" / "t", results, sweeps,
+                             published=PUBLISHED)  # fmt: skip
+    assert "Scale" not in (tmp_path / "alone" / "t.md").read_text()  # asked at a scale: alone
+
+
+def test_beside_names_a_table(tmp_path):
+    import shutil
+
+    from mpac.plan.sweeps import SweepError
+
+    sweeps = tmp_path / "sweeps"
+    shutil.copytree(SWEEPS, sweeps)
+    first = sweeps / "table1.yaml"
+    beside = "\nbeside: [fig4]\nreproduce_at:"
+    first.write_text(first.read_text().replace("\nreproduce_at:", beside))
+    with pytest.raises(SweepError, match="beside: 'fig4' must be a table sweep"):
+        load_sweeps(sweeps)
+    assert "table1" in load_sweeps(sweeps, keep_broken=True).broken

@@ -102,6 +102,7 @@ class Sweep:
     budgets: dict[str, dict[str, int]]  # per scale, its envs' (one budget: the artefact says it)
     reproduce_at: str = "small"  # the scale the committed reproduction (paper/) uses
     path: Path = field(default=Path(), compare=False)
+    beside: tuple[str, ...] = ()  # tables whose rows follow this table's, at their own scale
     paper: bool = True  # one of the paper's (sweeps/), not a user's (sweeps/user/)
 
     def cells(self, scale: str, seeds: Iterable[int] | None = None) -> list[Cell]:
@@ -285,6 +286,7 @@ def load_sweep(path: str | Path) -> Sweep:
         budgets=_sweep_budgets(envs, path),
         reproduce_at=data.get("reproduce_at", "small"),
         path=path,
+        beside=tuple(data.get("beside", ())),
         paper=path.parent.name != USER_DIR,
     )
 
@@ -447,7 +449,16 @@ def load_sweeps(
             broken[key] = str(error)
             continue
         sweeps[path.stem] = sweep
-    return Plan(sweeps, sources, broken)
+    for name, sweep in sweeps.items():  # beside: tables, each a sweep of its own
+        for other in sweep.beside:
+            kind = sweeps[other].kind if other in sweeps else None
+            if sweep.kind != "table" or kind != "table":
+                problem = (f"{sweep.path}: beside: {other!r} must be a table sweep beside a table"
+                           f" (this is {sweep.kind}, {other!r} is {kind or 'not a sweep'})")
+                if not keep_broken:
+                    raise SweepError(problem)
+                broken[name] = problem
+    return Plan({k: v for k, v in sweeps.items() if k not in broken}, sources, broken)
 
 
 def budget_overrides(budget: dict[str, int]) -> list[str]:

@@ -34,7 +34,7 @@ from mpac.report.aggregate import (
 )
 from mpac.report.figures import save_png, study_figure, sweep_figure, write_figure
 from mpac.report.runs import left_out_notes, load_groups
-from mpac.report.table import build_table1, load_published, write_table1
+from mpac.report.table import beside_sections, build_table1, load_published, write_table1
 from mpac.runio import write_text
 
 
@@ -63,9 +63,10 @@ def make_study(out: Path, results: str | Path, sweeps: str | Path, scale: str,
 def make_artefact(artefact: str, scale: str, out: str | Path, results: str | Path = "results",
                   sweeps: str | Path = "sweeps", seeds: tuple[int, ...] | None = None,
                   published: str | Path = "paper/published_table1.csv", require_all: bool = False,
-                  random_human: str | Path = RANDOM_HUMAN,
+                  random_human: str | Path = RANDOM_HUMAN, beside: bool | None = None,
                   ) -> tuple[list[Path], list[str]]:  # fmt: skip
-    """Write one artefact; returns the paths written and the notes on runs left out."""
+    """Write one artefact; returns the paths written and the notes on runs left out. A table
+    made at its own scale (or with ``beside``) adds the rows of its sweep's ``beside`` tables."""
     plan = load_sweeps(sweeps, user=True)  # a user sweep (sweeps/user/) is made here too
     name = SWEEP if artefact == ARTEFACT else artefact
     if name not in plan.sweeps:
@@ -86,7 +87,10 @@ def make_artefact(artefact: str, scale: str, out: str | Path, results: str | Pat
         return ale_aggregate_figures(agg, at, budget, out), agg.notes
     if sweep.kind == "table":
         table1 = load_published(published)
-        table = build_table1(runsets, table1, list(sweep.envs), at, budget, seeds)
+        # the rows of the tables beside it, where it is made at its own scale
+        more = (scale == REPRODUCTION) if beside is None else beside
+        sections = beside_sections(plan, sweep, None, results) if more else []
+        table = build_table1(runsets, table1, list(sweep.envs), at, budget, seeds, sections)
         return write_table1(table, out), notes
     return write_figure(sweep_figure(sweep, runsets, at, seeds), out), notes
 
@@ -103,6 +107,9 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--seeds", default=None, help="e.g. 0-9 or 0,2,4 (default: the sweep's)")
     parser.add_argument("--published", default="paper/published_table1.csv")
     parser.add_argument("--require-all", action="store_true")
+    parser.add_argument("--beside", action="store_true",
+                        help="a table: also the rows of its sweep's beside tables, each at its "
+                        "own reproduce_at (the default without --scale)")
     args = parser.parse_args(argv)
     try:
         if args.artefact == "reproduction":
@@ -113,7 +120,8 @@ def main(argv: list[str] | None = None) -> int:
             seeds = None if args.seeds is None else parse_seeds(args.seeds)
             paths, notes = make_artefact(args.artefact, args.scale, args.out, args.results,
                                          args.sweeps, seeds, args.published,
-                                         args.require_all)  # fmt: skip
+                                         args.require_all,
+                                         beside=True if args.beside else None)  # fmt: skip
     except SweepError as exc:
         print(f"mpac.report: error: {exc}", file=sys.stderr)
         return 2

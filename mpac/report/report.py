@@ -11,7 +11,7 @@ from pathlib import Path
 from typing import Any
 
 from mpac.plan.sweeps import FIGURE_KINDS, describe_budget
-from mpac.report import figures, precision, render
+from mpac.report import figures, holding, precision, render
 from mpac.report.claims import (
     CLAIMS,
     CONSTRAINT_TOLERANCE,
@@ -25,7 +25,7 @@ from mpac.report.runs import left_out_notes
 from mpac.report.scores import IDENTICAL_SHARE, MARGIN_SHARE, MIN_SEEDS, SCORE_TEXT
 from mpac.report.stats import false_positive_rate
 from mpac.report.study import study
-from mpac.report.table import build_table1, to_markdown
+from mpac.report.table import beside_sections, build_table1, to_markdown
 from mpac.report.verdicts import (
     Context,
     claims_json,
@@ -80,8 +80,8 @@ def provenance(ctx: Context) -> dict[str, Any]:
     largest: dict[str, tuple[float, str]] = {}
     for g in (rs for groups in ctx.runsets.values() for (env, _), rs in groups.items()
               if env == "pendulum"):  # fmt: skip
-        if any(o.startswith("algo.lambda_lr=") for o in g.variant.overrides):
-            continue  # a reading of the learning rate itself
+        if any(o.startswith(("algo.lambda_lr=", "algo.multiplier=")) for o in g.variant.overrides):
+            continue  # a reading of the learning rate or of the update itself
         for r in g.runs.values():
             for pref in g.variant.preferences:
                 value = float(r.metrics[f"lambda/{pref}"].max())
@@ -141,7 +141,8 @@ def history(after: list[dict[str, Any]]) -> dict[str, Any] | None:
     return {"rules": rules, "rerun": rerun, "commit": commit}
 
 
-def draw(ctx: Context, claims: list[dict], found: Any, evidence: Any, out: Path) -> list[Path]:
+def draw(ctx: Context, claims: list[dict], found: Any, held: Any, evidence: Any,
+         out: Path) -> list[Path]:  # fmt: skip
     """Every figure of the report into ``out``."""
     paths, save = [], figures.save_png
     for name, sweep in ctx.plan.sweeps.items():
@@ -154,6 +155,8 @@ def draw(ctx: Context, claims: list[dict], found: Any, evidence: Any, out: Path)
         paths.append(save(figures.weights_figure(group), out / f"weights_{artefact}.png"))
     if found is not None:
         paths.append(figures.save_png(figures.study_figure(found), out / "robustness.png"))
+    if held is not None:
+        paths.append(figures.save_png(holding.figure(held), out / "holding.png"))
     if evidence is not None:
         paths.append(figures.save_png(precision.figure(evidence), out / "precision_ale.png"))
     return paths
@@ -168,17 +171,20 @@ def make_report(out: str | Path = "paper/REPRODUCTION.md", results: str | Path =
     computed = compute_all(ctx)
     found = study(ctx, {r.number: r for r in computed})
     claims = claims_json(computed, ctx)
+    held = holding.holding(ctx)
     evidence = precision.load(ctx.results / "bench")
     figure_dir = out.parent / "reproduction"
     figure_dir.mkdir(parents=True, exist_ok=True)
-    paths = draw(ctx, claims, found, evidence, figure_dir)
+    paths = draw(ctx, claims, found, held, evidence, figure_dir)
     t1 = ctx.plan.sweeps["table1"]
     num_envs = next((g.num_envs() for g in ctx.runsets["table1"].values() if g.num_envs()), None)
     table1 = build_table1(ctx.runsets["table1"], ctx.published, list(t1.envs), t1.reproduce_at,
                           describe_budget(t1.budgets[t1.reproduce_at], num_envs),
-                          t1.seeds[t1.reproduce_at])  # fmt: skip
+                          t1.seeds[t1.reproduce_at],
+                          beside_sections(ctx.plan, t1, ctx.runsets, ctx.results))  # fmt: skip
     context = {
         "claims": claims, "study": to_json(found) if found else None,
+        "holding": {k: v for k, v in held.items() if k != "groups"} if held else None,
         "peers": to_json(peer_checks(ctx)),
         "table1": to_markdown(table1, title=False), "provenance": provenance(ctx),
         "history": history(claims), "remade": remade(claims), "precision": evidence, "scale": SCALE,

@@ -32,6 +32,7 @@ for _artefact in PLAN.sweeps:
             published=lambda wildcards, input: (
                 f"--published {input.published[0]}" if input.published else ""
             ),
+            beside="--beside" if beside_files(_artefact) else "",
         log:
             f"{RESULTS}/{artefact_scale(_artefact)}/logs/{'figures' if _artefact in FIGURES else 'tables'}/{_artefact}.log",
         localrule: True
@@ -40,7 +41,7 @@ for _artefact in PLAN.sweeps:
         shell:
             "python -m mpac.report {params.artefact} --scale {params.scale} "
             "--seeds {params.seeds} --results {params.results} --sweeps {params.sweeps} "
-            "{params.published} --out {params.prefix} > {log} 2>&1"
+            "{params.published} {params.beside} --out {params.prefix} > {log} 2>&1"
 
 
 # Table 1's runs aggregated over its seven games as rliable draws them (mpac/report/aggregate.py):

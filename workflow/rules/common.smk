@@ -209,6 +209,14 @@ def cell_files(artefact, scale=SCALE):
             f"{cell_state(scale, c).marker}" for c in PLAN.cells(scale, seeds, [artefact])]  # fmt: skip
 
 
+def beside_files(artefact):
+    """The run markers of the tables printed beside ``artefact``'s (sweeps: beside), each at its
+    own reproduce_at; none unless the artefact is made at its own (the default scale)."""
+    if SCALE != REPRODUCTION:
+        return []
+    return [f for other in PLAN.sweeps[artefact].beside for f in cell_files(other)]
+
+
 def _planned_states():
     """Every run of every sweep at the scale it is planned at, with its state."""
     states, family = {}, {}

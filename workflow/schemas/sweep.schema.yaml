@@ -24,6 +24,13 @@ properties:
       the workflow's default scale, `reproduction`, picks it
     enum: [smoke, small, medium, paper]
     default: small
+  beside:
+    description: >-
+      tables (kind table) whose rows are printed below this table's, each at its own
+      reproduce_at and labelled with its scale: Table 1 at medium on two games below Table 1 at
+      small on seven
+    type: array
+    items: {type: string, pattern: "^[a-z0-9_]+$"}
   envs:
     type: array
     minItems: 1

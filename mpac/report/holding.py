@@ -1,0 +1,179 @@
+"""Whether the multipliers hold their constraints: the paper's projected SGD against the PID
+reading of the robustness study (``readings.yaml``, ``pid``), arm by arm and constraint by
+constraint, on the study's seeds. A constraint a run violates is *held* where it settles within
+threshold + tolerance (the report's rule) by :data:`SETTLE_BY` of training and stays there; the
+PID reading holds it where that is so in :data:`HELD_SEEDS` of the seeds. GAIL's violation is
+also tabled against its own lambda, to show whether any weight meets it."""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+import pandas as pd
+
+from mpac.report.claims import CONSTRAINT_TOLERANCE, Group
+from mpac.report.study import READINGS, STUDY, on_seeds
+from mpac.report.verdicts import Context, constraint_over_training
+
+READING = "pid"
+BASELINES = ("fig1a", "fig1b", "fig2")  # where the SGD arms the reading stands in for are run
+SETTLE_BY = 0.2  # a held constraint has settled by this share of training
+HELD_SEEDS = 4  # of the study's five
+LAMBDA_BINS = (0.0, 0.1, 1.0, 10.0, 100.0, np.inf)  # GAIL's lambda, for its violation per bin
+ENTROPY_COEF = 0.1  # A2C's, the entropy term's weight (mpac/conf/algo/a2c.yaml)
+
+
+def baseline_group(ctx: Context, variant: str) -> Group | None:
+    return next((Group(a, variant) for a in BASELINES
+                 if ("pendulum", variant) in ctx.runsets.get(a, {})), None)  # fmt: skip
+
+
+def weight_ratios(runs: list, pref: str) -> dict[str, float]:
+    """The median over epochs of the seed mean of lambda * d, against the entropy term
+    (0.1 H) and the policy term |L_pi|."""
+    frames = [r.metrics[r.metrics["env_steps"] > 0] for r in runs]
+    term = np.nanmean([(m[f"lambda/{pref}"] * m[f"violation/{pref}"]).clip(lower=0).to_numpy()
+                       for m in frames], axis=0)  # fmt: skip
+    entropy = np.nanmean([ENTROPY_COEF * m["loss/entropy"].to_numpy() for m in frames], axis=0)
+    policy = np.nanmean([m["loss/policy"].abs().to_numpy() for m in frames], axis=0)
+    return {"entropy": float(np.nanmedian(term / entropy)),
+            "policy": float(np.nanmedian(term / policy))}  # fmt: skip
+
+
+def holds(runs: list, pref: str) -> dict[str, Any]:
+    """One group's constraint: the share of epochs within, the seeds that violate it, that
+    settle by SETTLE_BY of training, and the median settle epoch."""
+    over = [constraint_over_training(r, pref, CONSTRAINT_TOLERANCE) for r in runs]
+    epochs = max((o["epochs"] for o in over), default=0)
+    violated = [o for o in over if o["within"] < o["epochs"]]
+    settled = [o["settled"] for o in violated if o["settled"] is not None]
+    by = [s for s in settled if s <= SETTLE_BY * epochs]
+    return {"within_share": sum(o["within"] for o in over) / max(sum(o["epochs"] for o in over), 1),
+            "n": len(runs), "violated": len(violated), "settled_by": len(by),
+            "settled": float(np.median(settled)) if settled else None,
+            "never_settled": len(violated) - len(settled), **weight_ratios(runs, pref)}  # fmt: skip
+
+
+def gail_by_lambda(sides: dict[str, list]) -> list[dict[str, Any]]:
+    """GAIL's violation against its lambda in the same epoch, over every epoch of each side's
+    groups: per range of lambda, the epochs, the median violation over its threshold and the
+    share within threshold + tolerance."""
+    out = [{"label": f"{low:g} and above" if np.isinf(high) else f"{low:g} to {high:g}"}
+           for low, high in zip(LAMBDA_BINS[:-1], LAMBDA_BINS[1:], strict=True)]  # fmt: skip
+    for side, groups in sides.items():
+        points = pd.concat([r.metrics[r.metrics["env_steps"] > 0] for g in groups
+                            for r in g.runs.values()])  # fmt: skip
+        lam, ratio = points["lambda/gail"], points["violation/gail"] / points["threshold/gail"]
+        for row, low, high in zip(out, LAMBDA_BINS[:-1], LAMBDA_BINS[1:], strict=True):
+            inside = (lam >= low) & (lam < high)
+            row[side] = {"epochs": int(inside.sum()), "median": float(ratio[inside].median()),
+                         "within": float((ratio[inside] <= 1 + CONSTRAINT_TOLERANCE).mean())
+                         } if inside.any() else None  # fmt: skip
+    return [row for row in out if any(row.get(side) for side in sides)]
+
+
+def holding(ctx: Context) -> dict[str, Any] | None:
+    """Arm by arm, each constraint under the paper's update and under the PID reading (the
+    study's seeds); None while the reading's runs are not all there."""
+    reading = next((r for r in READINGS if r.id == READING), None)
+    if reading is None or STUDY not in ctx.plan.sweeps:
+        return None
+    seeds = ctx.plan.sweeps[STUDY].seeds[ctx.plan.scale_of(STUDY, ctx.at)]
+    narrow, rows, with_gail = on_seeds(ctx, tuple(seeds)), [], {"sgd": [], "pid": []}
+    groups: dict[str, dict[str, Any]] = {}  # variant -> {"sgd": RunSet, "pid": RunSet}
+    for variant, pid_group in reading.runs:
+        base = baseline_group(narrow, variant)
+        pid, sgd = narrow.of(pid_group), narrow.of(base) if base else None
+        if sgd is None or min(pid.n, sgd.n) < len(seeds):
+            return None
+        groups[variant] = {"sgd": sgd, "pid": pid}
+        for pref in pid.variant.preferences:
+            rows.append({"arm": sgd.variant.label, "preference": pref,
+                         "threshold": float(next(iter(pid.runs.values())).metrics[
+                             f"threshold/{pref}"].iloc[0]),
+                         "sgd": holds(list(sgd.runs.values()), pref),
+                         "pid": holds(list(pid.runs.values()), pref)})  # fmt: skip
+        if "gail" in pid.variant.preferences:
+            with_gail["sgd"].append(sgd)
+            with_gail["pid"].append(pid)
+    for r in rows:  # held: in HELD_SEEDS seeds, not violated or settled by SETTLE_BY
+        p = r["pid"]
+        r["held"] = None if not p["violated"] else \
+            p["n"] - p["violated"] + p["settled_by"] >= HELD_SEEDS
+    judged = [r for r in rows if r["held"] is not None]
+    return {"seeds": list(seeds), "groups": groups, "settle_by": SETTLE_BY,
+            "held_seeds": HELD_SEEDS, "tolerance": CONSTRAINT_TOLERANCE, "rows": rows,
+            "held": sum(r["held"] for r in judged), "judged": len(judged),
+            "not_held": sorted({r["preference"] for r in judged if not r["held"]}),
+            "gail": gail_by_lambda(with_gail) if with_gail["pid"] else []}  # fmt: skip
+
+
+# (arm, constraint) panels of the figure: conserve alone with entropy, the reference without and
+# with GAIL, and GAIL with all four
+PANELS = (("mpac", "conserve"), ("mpac-all-no-gail", "reference"), ("mpac-all", "reference"),
+          ("mpac-all", "gail"))  # fmt: skip
+SIDES = (("sgd", "paper's SGD", "tab:blue"), ("pid", "PID", "tab:red"))
+
+
+def figure(found: dict[str, Any]):
+    """Each constraint over its threshold under both updates; GAIL's violation against its
+    lambda; conserve's lambda * d against the entropy term."""
+    import matplotlib.pyplot as plt
+
+    from mpac.report.figures import _mean_band, _steps_label
+
+    fig, axes = plt.subplots(2, 3, figsize=(13, 7))
+    groups = found["groups"]
+    for ax, (variant, pref) in zip(axes.flat, PANELS, strict=False):
+        for side, label, color in SIDES:
+            g = groups[variant][side]
+            _mean_band(ax, list(g.runs.values()),
+                       lambda m, p=pref: m[f"violation/{p}"] / m[f"threshold/{p}"], label, color)
+        ax.axhline(1, color="black", ls="--", lw=1, label="threshold")
+        ax.axhline(1 + found["tolerance"], color="0.4", ls=":", lw=1,
+                   label=f"threshold + {found['tolerance']:.0%}")
+        ax.axvline(found["settle_by"] * ax.get_xlim()[1], color="0.6", lw=0.8)
+        ax.set_yscale("log")
+        ax.set_title(f"{groups[variant]['sgd'].variant.label}: {pref}", fontsize=9)
+        ax.set_ylabel("violation / threshold", fontsize=8)
+        ax.set_xlabel(_steps_label([groups[variant]["pid"]]), fontsize=8)
+        ax.tick_params(labelsize=7)
+        ax.grid(alpha=0.3)
+    axes.flat[0].legend(fontsize=7)
+    ax = axes.flat[4]
+    for side, label, color in SIDES:
+        for variant, pair in groups.items():
+            if "gail" in pair[side].variant.preferences:
+                for r in pair[side].runs.values():
+                    m = r.metrics[r.metrics["env_steps"] > 0]
+                    ax.scatter(m["lambda/gail"].clip(lower=1e-4), m["violation/gail"]
+                               / m["threshold/gail"], s=3, color=color, alpha=0.3,
+                               label=label if variant == "mpac-all" and r.seed == 0 else None)
+    ax.axhline(1, color="black", ls="--", lw=1)
+    ax.set_xscale("log")
+    ax.set_yscale("symlog", linthresh=1)
+    ax.set_xlabel("lambda_GAIL (epoch end; 0 drawn at 1e-4)", fontsize=8)
+    ax.set_ylabel("GAIL violation / threshold", fontsize=8)
+    ax.set_title("GAIL: violation against its lambda, every epoch of the arms with GAIL",
+                 fontsize=9)
+    ax.legend(fontsize=7, markerscale=4)
+    ax.tick_params(labelsize=7)
+    ax.grid(alpha=0.3)
+    ax = axes.flat[5]
+    for side, label, color in SIDES:
+        runs = list(groups["mpac"][side].runs.values())
+        _mean_band(ax, runs, lambda m: (m["lambda/conserve"] * m["violation/conserve"]).clip(
+            lower=0) / (ENTROPY_COEF * m["loss/entropy"]), f"{label}", color)
+    ax.set_yscale("symlog", linthresh=1e-6)
+    ax.set_title(f"{groups['mpac']['sgd'].variant.label}: conserve's λ·d / entropy term",
+                 fontsize=9)
+    ax.set_xlabel(_steps_label([groups["mpac"]["pid"]]), fontsize=8)
+    ax.tick_params(labelsize=7)
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=7)
+    fig.suptitle(f"Do the multipliers hold their constraints? The paper's SGD against PID "
+                 f"(Pendulum, seeds {found['seeds'][0]}-{found['seeds'][-1]}, mean and 95% band; "
+                 f"grey line: {found['settle_by']:.0%} of training)", fontsize=10)
+    fig.tight_layout(rect=(0, 0, 1, 0.95))
+    return fig

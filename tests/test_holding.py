@@ -1,0 +1,54 @@
+"""Whether the multipliers hold their constraints (mpac/report/holding.py), on synthetic runs
+whose settle epochs and ratios are known by construction."""
+
+from __future__ import annotations
+
+from types import SimpleNamespace
+
+import numpy as np
+import pandas as pd
+import pytest
+
+from mpac.report.holding import gail_by_lambda, holds
+
+EPOCHS = 10
+
+
+def run(seed: int, violation: list[float], lam: list[float] | None = None, pref: str = "conserve",
+        threshold: float = 0.1) -> SimpleNamespace:  # fmt: skip
+    """Epoch 0 (no update yet), then EPOCHS epochs of ``violation``; entropy term 1, |L_pi| 2."""
+    lam = lam or [1.0] * EPOCHS
+    m = pd.DataFrame({"env_steps": np.arange(EPOCHS + 1) * 100, "epoch": np.arange(EPOCHS + 1),
+                      f"violation/{pref}": [np.nan, *violation], f"lambda/{pref}": [0.0, *lam],
+                      f"threshold/{pref}": threshold, "loss/entropy": 10.0,
+                      "loss/policy": -2.0})  # fmt: skip
+    return SimpleNamespace(seed=seed, metrics=m)
+
+
+def test_a_constraint_settles_after_its_last_epoch_outside_threshold_plus_tolerance():
+    early = run(0, [0.5, 0.2, *[0.105] * 8])  # within 0.11 from epoch 3
+    late = run(1, [0.5] * 5 + [0.05] * 5)  # within from epoch 6: after 20% of 10 epochs
+    never = run(2, [0.05] * 9 + [0.2])  # outside at the end: not settled
+    met = run(3, [0.05] * EPOCHS)  # never violated
+    found = holds([early, late, never, met], "conserve")
+    assert found["violated"] == 3 and found["never_settled"] == 1
+    assert found["settled_by"] == 0  # epoch 3 > 20% of 10 epochs
+    assert found["settled"] == 4.5  # the median of 3 and 6
+    assert found["within_share"] == pytest.approx((8 + 5 + 9 + 10) / 40)
+    assert holds([run(0, [0.5, 0.1, *[0.05] * 8])], "conserve")["settled_by"] == 1  # epoch 2
+    # lambda * d against the entropy term (0.1 H = 1) and |L_pi| = 2: medians over epochs
+    assert found["entropy"] == pytest.approx(np.median(np.mean(
+        [r.metrics["violation/conserve"][1:] for r in (early, late, never, met)], axis=0)))
+    assert found["policy"] == pytest.approx(found["entropy"] / 2)
+
+
+def test_gails_violation_is_tabled_by_its_lambda():
+    lam = [0.05, 0.5, 5.0, 50.0, 500.0] * 2
+    violation = [0.1, 0.1, 0.3, 1.0, 2.0] * 2  # over threshold 0.1: 1, 1, 3, 10, 20
+    group = SimpleNamespace(runs={0: run(0, violation, lam, pref="gail")})
+    rows = gail_by_lambda({"pid": [group]})
+    assert [r["label"] for r in rows] == ["0 to 0.1", "0.1 to 1", "1 to 10", "10 to 100",
+                                          "100 and above"]  # fmt: skip
+    assert [r["pid"]["median"] for r in rows] == pytest.approx([1, 1, 3, 10, 20])
+    assert [r["pid"]["epochs"] for r in rows] == [2] * 5
+    assert [r["pid"]["within"] for r in rows] == [1, 1, 0, 0, 0]
