@@ -85,6 +85,9 @@ COMPOSED = {
     "lambda-lr1e-3": {"algo.lambda_lr": 0.001},
     "bins5": {"env.torque_bins": 5},
     "bins21": {"env.torque_bins": 21},
+    # only a PID run's config holds the update's keys (an SGD run's is as before the option)
+    "pid": {"algo.multiplier": "pid", "algo.pid.kp": 250.0, "algo.pid.ki": 0.01,
+            "algo.pid.kd": 0.0, "algo.pid.ema": 0.99, "algo.pid.setpoint": 0.9},
 }
 
 
@@ -110,7 +113,7 @@ def test_the_sweep_runs_exactly_the_readings_variants_with_their_overrides():
     study_runs = {g.variant: (r, base) for r in READINGS for base, g in r.runs
                   if g.artefact == STUDY}  # fmt: skip
     assert {x.id for x in sweep.variants} == set(study_runs)
-    assert len(sweep.cells("paper")) == 155
+    assert len(sweep.cells("paper")) == 195
     for variant in sweep.variants:
         reading, base_id = study_runs[variant.id]
         base = plan.variant(base_id)
