@@ -33,6 +33,8 @@ def weight_ratios(runs: list, pref: str) -> dict[str, float]:
     """The median over epochs of the seed mean of lambda * d, against the entropy term
     (0.1 H) and the policy term |L_pi|."""
     frames = [r.metrics[r.metrics["env_steps"] > 0] for r in runs]
+    if not all({"loss/entropy", "loss/policy"} <= set(m.columns) for m in frames):
+        return {"entropy": np.nan, "policy": np.nan}  # runs that log no loss terms
     term = np.nanmean([(m[f"lambda/{pref}"] * m[f"violation/{pref}"]).clip(lower=0).to_numpy()
                        for m in frames], axis=0)  # fmt: skip
     entropy = np.nanmean([ENTROPY_COEF * m["loss/entropy"].to_numpy() for m in frames], axis=0)
@@ -163,6 +165,8 @@ def figure(found: dict[str, Any]):
     ax = axes.flat[5]
     for side, label, color in SIDES:
         runs = list(groups["mpac"][side].runs.values())
+        if not all("loss/entropy" in r.metrics for r in runs):
+            continue
         _mean_band(ax, runs, lambda m: (m["lambda/conserve"] * m["violation/conserve"]).clip(
             lower=0) / (ENTROPY_COEF * m["loss/entropy"]), f"{label}", color)
     ax.set_yscale("symlog", linthresh=1e-6)
