@@ -20,12 +20,20 @@ from mpac.report.claims import (
     NOT_TESTED,
     PARTLY,
     REPRODUCED,
-    Compared,
     Constraints,
     Group,
 )  # fmt: skip
 from mpac.report.runs import Run, RunSet
-from mpac.report.scores import BETTER, IDENTICAL, NO_DIFFERENCE, WORSE, area, compare, paired
+from mpac.report.scores import (
+    BETTER,
+    IDENTICAL,
+    NO_DIFFERENCE,
+    WORSE,
+    Compared,
+    area,
+    compare,
+    paired,
+)  # fmt: skip
 from mpac.report.stats import Estimate, false_positive_rate, iqm, paired_ci, wilcoxon_p
 
 SEEDS = range(10)

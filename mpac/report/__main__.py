@@ -16,24 +16,10 @@ from pathlib import Path
 
 import pandas as pd
 
-from mpac.plan.sweeps import (
-    REPRODUCTION,
-    SCALES,
-    SweepError,
-    describe_budget,
-    load_sweeps,
-    parse_seeds,
-)
-from mpac.report.aggregate import (
-    ARTEFACT,
-    RANDOM_HUMAN,
-    SWEEP,
-    ale_aggregate_figures,
-    load_random_human,
-    normalised_matrix,
-)
+from mpac.plan.sweeps import REPRODUCTION, SCALES, SweepError, load_sweeps, parse_seeds
+from mpac.report import aggregate
 from mpac.report.figures import save_png, study_figure, sweep_figure, write_figure
-from mpac.report.runs import left_out_notes, load_groups
+from mpac.report.runs import budget_text, left_out_notes, load_groups
 from mpac.report.table import beside_sections, build_table1, load_published, write_table1
 from mpac.runio import write_text
 
@@ -63,12 +49,12 @@ def make_study(out: Path, results: str | Path, sweeps: str | Path, scale: str,
 def make_artefact(artefact: str, scale: str, out: str | Path, results: str | Path = "results",
                   sweeps: str | Path = "sweeps", seeds: tuple[int, ...] | None = None,
                   published: str | Path = "paper/published_table1.csv", require_all: bool = False,
-                  random_human: str | Path = RANDOM_HUMAN, beside: bool | None = None,
+                  random_human: str | Path = aggregate.RANDOM_HUMAN, beside: bool | None = None,
                   ) -> tuple[list[Path], list[str]]:  # fmt: skip
     """Write one artefact; returns the paths written and the notes on runs left out. A table
     made at its own scale (or with ``beside``) adds the rows of its sweep's ``beside`` tables."""
     plan = load_sweeps(sweeps, user=True)  # a user sweep (sweeps/user/) is made here too
-    name = SWEEP if artefact == ARTEFACT else artefact
+    name = aggregate.SWEEP if artefact == aggregate.ARTEFACT else artefact
     if name not in plan.sweeps:
         raise SweepError(f"unknown artefact {artefact!r}; known: {', '.join(plan.sweeps)}")
     sweep, out = plan.sweeps[name], Path(out)
@@ -80,11 +66,11 @@ def make_artefact(artefact: str, scale: str, out: str | Path, results: str | Pat
     notes = left_out_notes(list(runsets.values()))
     if require_all and notes:
         raise SweepError(f"{artefact}: runs left out: " + "; ".join(notes))
-    num_envs = next((rs.num_envs() for rs in runsets.values() if rs.num_envs()), None)
-    budget = describe_budget(sweep.budgets[at], num_envs)
-    if artefact == ARTEFACT:  # not a sweep of its own: Table 1's runs, aggregated
-        agg = normalised_matrix(runsets, list(sweep.envs), load_random_human(random_human))
-        return ale_aggregate_figures(agg, at, budget, out), agg.notes
+    budget = budget_text(sweep, at, runsets.values())
+    if artefact == aggregate.ARTEFACT:  # not a sweep of its own: Table 1's runs, aggregated
+        table = aggregate.load_random_human(random_human)
+        agg = aggregate.normalised_matrix(runsets, list(sweep.envs), table)
+        return aggregate.ale_aggregate_figures(agg, at, budget, out), agg.notes
     if sweep.kind == "table":
         table1 = load_published(published)
         # the rows of the tables beside it, where it is made at its own scale

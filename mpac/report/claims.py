@@ -44,8 +44,8 @@ class Group:
 
 @dataclass(frozen=True)
 class Compare:
-    """X against Y on one score (:data:`mpac.report.scores.SCORE_TEXT`); without Y, X's final
-    evaluations against the same runs' step-0 ones (did X learn at all)."""
+    """X against Y on one score (worded by ``score_text`` in ``templates/report.md.j2``); without
+    Y, X's final evaluations against the same runs' step-0 ones (did X learn at all)."""
 
     x: Group
     y: Group | None = None
@@ -267,20 +267,6 @@ class Claim:
 
 
 # --- results ------------------------------------------------------------------------------------
-
-
-@dataclass
-class Compared:
-    """A computed comparison with the seeds of each side, and its paired test where the groups
-    share seeds (then the primary one)."""
-
-    comparison: Any  # mpac.report.scores.Comparison
-    n: tuple[int, int]
-    paired: Any = None  # mpac.report.scores.Paired
-
-    @property
-    def relation(self) -> str:
-        return self.paired.relation if self.paired is not None else self.comparison.relation
 
 
 @dataclass

@@ -18,7 +18,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 from matplotlib.patches import Rectangle  # noqa: E402
 
-from mpac.plan.sweeps import Sweep, describe_budget  # noqa: E402
+from mpac.plan.sweeps import Sweep  # noqa: E402
 from mpac.report.claims import (  # noqa: E402
     CONTRADICTED,
     INCONCLUSIVE,
@@ -27,7 +27,7 @@ from mpac.report.claims import (  # noqa: E402
     PENDING,
     REPRODUCED,
 )  # fmt: skip
-from mpac.report.runs import RunSet, left_out_notes, seeds_text  # noqa: E402
+from mpac.report.runs import RunSet, budget_text, left_out_notes, num_envs, seeds_text  # noqa: E402
 from mpac.report.stats import bootstrap_curve  # noqa: E402
 
 ENV_TITLES = {
@@ -91,8 +91,8 @@ def _footer(fig, scale: str, budget: str, seeds: tuple[int, ...], runsets: list[
 
 
 def _steps_label(runsets: list[RunSet]) -> str:
-    num_envs = next((rs.num_envs() for rs in runsets if rs.num_envs()), None)
-    return f"env steps (all {num_envs} parallel envs)" if num_envs else "env steps"
+    n = num_envs(runsets)
+    return f"env steps (all {n} parallel envs)" if n else "env steps"
 
 
 def curves_figure(sweep: Sweep, runsets: dict[tuple[str, str], RunSet], scale: str, budget: str,
@@ -207,10 +207,9 @@ def sweep_figure(sweep: Sweep, runsets: dict[tuple[str, str], RunSet], scale: st
                  seeds: tuple[int, ...] | None = None):  # fmt: skip
     """A sweep's figure: its multipliers (kind ``lambdas``) or its learning curves."""
     scale = scale or sweep.reproduce_at
-    num_envs = next((g.num_envs() for g in runsets.values() if g.num_envs()), None)
-    budget = describe_budget(sweep.budgets[scale], num_envs)
     draw = lambdas_figure if sweep.kind == "lambdas" else curves_figure
-    return draw(sweep, runsets, scale, budget, seeds or sweep.seeds[scale])
+    return draw(sweep, runsets, scale, budget_text(sweep, scale, runsets.values()),
+                seeds or sweep.seeds[scale])
 
 
 def summary_figure(claims: list[dict]) -> plt.Figure:

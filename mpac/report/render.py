@@ -77,7 +77,7 @@ def environment() -> Environment:
         keep_trailing_newline=True,
     )
     env.filters.update(num=num, est=est, pct=pct, pval=pval, seeds=seeds, share=share, tex=tex,
-                       html=html_text,
+                       html=html_text, one=lambda x: "n/a" if math.isnan(x) else f"{x:.1f}",
                        steps=lambda n: f"{int(n):,}")  # fmt: skip
     env.tests["search"] = lambda value, text: text in str(value)
     return env

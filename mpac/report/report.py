@@ -7,34 +7,18 @@ from __future__ import annotations
 
 import json
 import math
+from collections import Counter
 from pathlib import Path
 from typing import Any
 
 from mpac.plan.sweeps import FIGURE_KINDS, describe_budget
-from mpac.report import figures, holding, precision, render
-from mpac.report.claims import (
-    CLAIMS,
-    CONSTRAINT_TOLERANCE,
-    EARLY,
-    LAMBDA_LR,
-    MIN_SHARE,
-    MIN_WEIGHT,
-    SCALE,
-)  # fmt: skip
-from mpac.report.runs import left_out_notes
-from mpac.report.scores import IDENTICAL_SHARE, MARGIN_SHARE, MIN_SEEDS, SCORE_TEXT
+from mpac.report import claims as cl
+from mpac.report import figures, holding, precision, render, verdicts
+from mpac.report.runs import budget_text, left_out_notes
+from mpac.report.scores import IDENTICAL_SHARE, MARGIN_SHARE, MIN_SEEDS
 from mpac.report.stats import false_positive_rate
 from mpac.report.study import study
 from mpac.report.table import beside_sections, build_table1, to_markdown
-from mpac.report.verdicts import (
-    Context,
-    claims_json,
-    compute_all,
-    expert_summary,
-    load_context,
-    peer_checks,
-    to_json,
-)  # fmt: skip
 from mpac.runio import write_text
 
 PREVIOUS = Path("paper/claims_previous_rules.json")  # the verdicts of the rules before these
@@ -53,27 +37,24 @@ def execution(summary: dict, config: dict | None) -> str:
     return f"{precision} (CPU not recorded)"
 
 
-def provenance(ctx: Context) -> dict[str, Any]:
-    """What the report was made from: runs per artefact, code versions, resumed runs, experts,
-    and the largest multiplier each preference reached on Pendulum at the paper's lambda lr."""
+def provenance(ctx: verdicts.Context) -> dict[str, Any]:
+    """What the report was made from: runs per artefact, code versions, resumed runs, how runs
+    were executed, experts, and the largest multiplier each preference reached on Pendulum at
+    the paper's lambda lr."""
     runs = {r.path: r for g in ctx.runsets.values() for rs in g.values() for r in rs.runs.values()}
-    inventory = []
-    for name, sweep in ctx.plan.sweeps.items():
-        groups = list(ctx.runsets[name].values())
-        inventory.append({"artefact": name, "scale": sweep.reproduce_at,
-                          "budget": describe_budget(sweep.budgets[sweep.reproduce_at]),
-                          "done": sum(g.n for g in groups),
-                          "wanted": sum(len(g.seeds) for g in groups),
-                          "left_out": left_out_notes(groups)})  # fmt: skip
-    versions: dict[str, int] = {}
+    inventory = [{"artefact": name, "scale": sweep.reproduce_at,
+                  "budget": describe_budget(sweep.budgets[sweep.reproduce_at]),
+                  "done": sum(g.n for g in ctx.runsets[name].values()),
+                  "wanted": sum(len(g.seeds) for g in ctx.runsets[name].values()),
+                  "left_out": left_out_notes(list(ctx.runsets[name].values()))}
+                 for name, sweep in ctx.plan.sweeps.items()]  # fmt: skip
+    versions: Counter[str] = Counter()
     resumed: dict[str, list[int]] = {}
-    executed: dict[tuple[str, str], dict[str, int]] = {}  # (scale, env) -> {how: runs}
+    executed: dict[tuple[str, str], Counter[str]] = {}  # (scale, env) -> {how: runs}
     for path, r in sorted(runs.items()):
-        version = str(r.summary.get("code_version", "unknown")).split("-")[0]  # the commit
-        versions[version] = versions.get(version, 0) + 1
-        how = executed.setdefault((path.parents[3].name, path.parents[1].name), {})
-        key = execution(r.summary, r.config)
-        how[key] = how.get(key, 0) + 1
+        versions[str(r.summary.get("code_version", "unknown")).split("-")[0]] += 1  # the commit
+        how = executed.setdefault((path.parents[3].name, path.parents[1].name), Counter())
+        how[execution(r.summary, r.config)] += 1
         if r.summary.get("resumed"):
             where = f"{path.parents[3].name}/{path.parents[1].name}/{path.parent.name}"
             resumed.setdefault(where, []).append(r.seed)
@@ -89,7 +70,8 @@ def provenance(ctx: Context) -> dict[str, Any]:
                     largest[pref] = (value, f"{g.variant.label}, seed {r.seed}")
     experts = [s | {"scale": p.parents[2].name}
                for p in sorted(ctx.results.glob("*/experts/*/summary.json"))
-               if (s := expert_summary(ctx.results, p.parent.name, p.parents[2].name))]  # fmt: skip
+               if (s := verdicts.expert_summary(ctx.results, p.parent.name,
+                                                p.parents[2].name))]  # fmt: skip
     return {"inventory": inventory, "versions": versions, "resumed": resumed,
             "executed": [{"scale": scale, "env": env, "how": how}
                          for (scale, env), how in sorted(executed.items())],
@@ -105,10 +87,8 @@ def remade(after: list[dict[str, Any]]) -> list[dict[str, Any]] | None:
         return None
     before = {c["number"]: c for c in json.loads(BEFORE_REMAKE.read_text())}
     out = []
-    for new in after:
-        old = before.get(new["number"])
-        if old is None:
-            continue
+    for new in (c for c in after if c["number"] in before):
+        old = before[new["number"]]
         rows = {(i, r["label"]): r for i, part in enumerate(old["parts"])
                 for check in part["checks"] for r in check["rows"]}  # fmt: skip
         moved = [{"label": b["label"], "before": a, "after": b}
@@ -141,25 +121,23 @@ def history(after: list[dict[str, Any]]) -> dict[str, Any] | None:
     return {"rules": rules, "rerun": rerun, "commit": commit}
 
 
-def draw(ctx: Context, claims: list[dict], found: Any, held: Any, evidence: Any,
+def draw(ctx: verdicts.Context, claims: list[dict], found: Any, held: Any, evidence: Any,
          out: Path) -> list[Path]:  # fmt: skip
     """Every figure of the report into ``out``."""
-    paths, save = [], figures.save_png
-    for name, sweep in ctx.plan.sweeps.items():
-        if sweep.kind in FIGURE_KINDS:
-            paths.append(save(figures.sweep_figure(sweep, ctx.runsets[name]), out / f"{name}.png"))
-    paths.append(figures.save_png(figures.summary_figure(claims), out / "summary.png"))
-    paths.append(figures.save_png(figures.constraints_figure(ctx), out / "constraints.png"))
+    made = [(figures.sweep_figure(sweep, ctx.runsets[name]), name)
+            for name, sweep in ctx.plan.sweeps.items() if sweep.kind in FIGURE_KINDS]  # fmt: skip
+    made += [(figures.summary_figure(claims), "summary"),
+             (figures.constraints_figure(ctx), "constraints")]  # fmt: skip
     for artefact, variant in (("fig1b", "mpac"), ("fig2", "mpac-all")):
         group = ctx.runsets[artefact][("pendulum", variant)]
-        paths.append(save(figures.weights_figure(group), out / f"weights_{artefact}.png"))
+        made.append((figures.weights_figure(group), f"weights_{artefact}"))
     if found is not None:
-        paths.append(figures.save_png(figures.study_figure(found), out / "robustness.png"))
+        made.append((figures.study_figure(found), "robustness"))
     if held is not None:
-        paths.append(figures.save_png(holding.figure(held), out / "holding.png"))
+        made.append((holding.figure(held), "holding"))
     if evidence is not None:
-        paths.append(figures.save_png(precision.figure(evidence), out / "precision_ale.png"))
-    return paths
+        made.append((precision.figure(evidence), "precision_ale"))
+    return [figures.save_png(fig, out / f"{name}.png") for fig, name in made]
 
 
 def make_report(out: str | Path = "paper/REPRODUCTION.md", results: str | Path = "results",
@@ -167,33 +145,32 @@ def make_report(out: str | Path = "paper/REPRODUCTION.md", results: str | Path =
                 published: str | Path = "paper/published_table1.csv") -> list[Path]:  # fmt: skip
     """Write the report and everything beside it; returns the paths written."""
     out = Path(out)
-    ctx = load_context(results, sweeps, published)
-    computed = compute_all(ctx)
+    ctx = verdicts.load_context(results, sweeps, published)
+    computed = verdicts.compute_all(ctx)
     found = study(ctx, {r.number: r for r in computed})
-    claims = claims_json(computed, ctx)
+    claims = verdicts.claims_json(computed, ctx)
     held = holding.holding(ctx)
     evidence = precision.load(ctx.results / "bench")
     figure_dir = out.parent / "reproduction"
     figure_dir.mkdir(parents=True, exist_ok=True)
     paths = draw(ctx, claims, found, held, evidence, figure_dir)
-    t1 = ctx.plan.sweeps["table1"]
-    num_envs = next((g.num_envs() for g in ctx.runsets["table1"].values() if g.num_envs()), None)
-    table1 = build_table1(ctx.runsets["table1"], ctx.published, list(t1.envs), t1.reproduce_at,
-                          describe_budget(t1.budgets[t1.reproduce_at], num_envs),
-                          t1.seeds[t1.reproduce_at],
+    t1, groups = ctx.plan.sweeps["table1"], ctx.runsets["table1"]
+    at = t1.reproduce_at
+    table1 = build_table1(groups, ctx.published, list(t1.envs), at,
+                          budget_text(t1, at, groups.values()), t1.seeds[at],
                           beside_sections(ctx.plan, t1, ctx.runsets, ctx.results))  # fmt: skip
     context = {
-        "claims": claims, "study": to_json(found) if found else None,
+        "claims": claims, "study": verdicts.to_json(found) if found else None,
         "holding": {k: v for k, v in held.items() if k != "groups"} if held else None,
-        "peers": to_json(peer_checks(ctx)),
+        "peers": verdicts.to_json(verdicts.peer_checks(ctx)),
         "table1": to_markdown(table1, title=False), "provenance": provenance(ctx),
-        "history": history(claims), "remade": remade(claims), "precision": evidence, "scale": SCALE,
-        "score_text": SCORE_TEXT, "figure_names": [p.stem for p in paths],
+        "history": history(claims), "remade": remade(claims), "precision": evidence,
+        "scale": cl.SCALE, "figure_names": [p.stem for p in paths],
         "paired_error": {n: false_positive_rate("paired", n) for n in (MIN_SEEDS, 10)},
-        "rules": {"tolerance": CONSTRAINT_TOLERANCE, "min_share": MIN_SHARE, "lambda_lr": LAMBDA_LR,
-                  "min_weight": MIN_WEIGHT, "margin": MARGIN_SHARE, "early": EARLY,
-                  "identical": IDENTICAL_SHARE, "min_seeds": MIN_SEEDS},
-        "claim_specs": {c.number: c for c in CLAIMS},
+        "rules": {"tolerance": cl.CONSTRAINT_TOLERANCE, "min_share": cl.MIN_SHARE,
+                  "lambda_lr": cl.LAMBDA_LR, "min_weight": cl.MIN_WEIGHT, "margin": MARGIN_SHARE,
+                  "early": cl.EARLY, "identical": IDENTICAL_SHARE, "min_seeds": MIN_SEEDS},
+        "claim_specs": {c.number: c for c in cl.CLAIMS},
     }  # fmt: skip
     context["captions"] = render.captions(**context)
     write_text(figure_dir / "captions.rst", render.snakemake_captions(context["captions"]))
@@ -201,7 +178,6 @@ def make_report(out: str | Path = "paper/REPRODUCTION.md", results: str | Path =
     write_text(figure_dir / "claims.json", json.dumps(claims, indent=1, allow_nan=False) + "\n")
     paths += [out, figure_dir / "claims.json", figure_dir / "captions.rst"]
     if found is not None:
-        study_json = figure_dir / "robustness.json"
-        write_text(study_json, json.dumps(context["study"], indent=1, allow_nan=False) + "\n")
-        paths.append(study_json)
+        paths.append(figure_dir / "robustness.json")
+        write_text(paths[-1], json.dumps(context["study"], indent=1, allow_nan=False) + "\n")
     return paths

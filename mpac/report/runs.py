@@ -10,7 +10,7 @@ from __future__ import annotations
 import json
 import sys
 from collections import Counter
-from collections.abc import Callable
+from collections.abc import Callable, Iterable
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -21,7 +21,7 @@ from omegaconf import OmegaConf
 from mpac.config import config_hash
 from mpac.identity import causes
 from mpac.plan.layout import run_dir
-from mpac.plan.sweeps import Cell, Plan, Variant
+from mpac.plan.sweeps import Cell, Plan, Sweep, Variant, describe_budget
 from mpac.runcheck import markers, read_marker, run_problem
 
 
@@ -83,12 +83,18 @@ class RunSet:
                 return value
         return None
 
-    def num_envs(self) -> int | None:
-        value = self.config_value("env", "num_envs")
-        return None if value is None else int(value)
-
 
 Groups = dict[tuple[str, str], RunSet]  # (env, variant id) -> its runs
+
+
+def num_envs(runsets: Iterable[RunSet]) -> int | None:
+    """The parallel envs of the first group whose runs record them (a sweep's groups share it)."""
+    return next((int(n) for rs in runsets if (n := rs.config_value("env", "num_envs"))), None)
+
+
+def budget_text(sweep: Sweep, scale: str, runsets: Iterable[RunSet]) -> str:
+    """The sweep's budget at ``scale``, in env steps where its runs record their envs."""
+    return describe_budget(sweep.budgets[scale], num_envs(runsets))
 
 
 def read_run(run_dir: str | Path, seed: int) -> tuple[Run | None, str | None]:
@@ -107,10 +113,6 @@ def read_run(run_dir: str | Path, seed: int) -> tuple[Run | None, str | None]:
     config = OmegaConf.to_container(OmegaConf.load(config_path)) if config_path.exists() else None
     summary = json.loads(summary_path.read_text())
     return Run(seed, run_dir, pd.read_csv(metrics_path), summary, config), None
-
-
-def load_run(run_dir: str | Path, seed: int) -> Run | None:
-    return read_run(run_dir, seed)[0]
 
 
 def stale_reason(run: Run, env: str, scale: str, budget: dict[str, int],
@@ -132,16 +134,6 @@ def stale_reason(run: Run, env: str, scale: str, budget: dict[str, int],
     return None
 
 
-def variant_hash(run: Run) -> str | None:
-    """The hash of the run's resolved config less its seed (None without a config.yaml)."""
-    if run.config is None:
-        return None
-    return config_hash(OmegaConf.create(run.config), ignore_seed=True)
-
-
-OTHER_CODE = "other code"  # the stale reason of a run whose identity is not the expected one
-
-
 def identity_problem(run: Run, expected: dict) -> str | None:
     """Why a run is not of its expected identity (its marker is another), or None."""
     found = markers(run.path)
@@ -149,7 +141,7 @@ def identity_problem(run: Run, expected: dict) -> str | None:
         return None  # a hand-made cache without markers is read as it is
     if found[-1].name.startswith(f"identity-{expected['identity']}"):
         return None
-    return f"{OTHER_CODE}: {'; '.join(causes(read_marker(found[-1]), expected))}"
+    return f"other code: {'; '.join(causes(read_marker(found[-1]), expected))}"
 
 
 def collect(results: str | Path, scale: str, env: str, variant: Variant, seeds: tuple[int, ...],
@@ -172,8 +164,7 @@ def collect(results: str | Path, scale: str, env: str, variant: Variant, seeds: 
             runset.runs[seed] = run
         else:
             runset.stale[seed] = reason
-    # The seeds of a cell must be runs of one config: keep the most common, list the rest.
-    _keep_one(runset, {seed: variant_hash(run) for seed, run in runset.runs.items()}, "config")
+    _keep_one_config(runset)
     return runset
 
 
@@ -197,8 +188,12 @@ def load_groups(plan: Plan, artefacts: list[str], results: str | Path, scale: st
     return groups
 
 
-def _keep_one(runset: RunSet, values: dict[int, str | None], what: str) -> None:
-    """Keep the runs of the most common value (ties to the one of the lowest seed)."""
+def _keep_one_config(runset: RunSet) -> None:
+    """The seeds of a cell must be runs of one config (hashed less the seed): keep the runs of
+    the most common (ties to the one of the lowest seed), list the rest."""
+    values = {seed: None if run.config is None else
+              config_hash(OmegaConf.create(run.config), ignore_seed=True)
+              for seed, run in runset.runs.items()}  # fmt: skip
     if len(set(values.values())) <= 1:
         return
     counts = Counter(values.values())
@@ -206,23 +201,18 @@ def _keep_one(runset: RunSet, values: dict[int, str | None], what: str) -> None:
     for seed, value in values.items():
         if value != keep:
             del runset.runs[seed]
-            runset.stale[seed] = f"{what} {value}, not the other seeds' {keep}"
+            runset.stale[seed] = f"config {value}, not the other seeds' {keep}"
 
 
-def seeds_text(seeds: tuple[int, ...] | list[int]) -> str:
+def seeds_text(seeds: Iterable[int]) -> str:
     """``0-9`` or ``0-2,5,7``: compact seed lists for captions."""
-    seeds = sorted(seeds)
-    if not seeds:
-        return "none"
-    parts, start, prev = [], seeds[0], seeds[0]
-    for s in [*seeds[1:], None]:
-        if s is not None and s == prev + 1:
-            prev = s
-            continue
-        parts.append(str(start) if start == prev else f"{start}-{prev}")
-        if s is not None:
-            start = prev = s
-    return ",".join(parts)
+    spans: list[list[int]] = []
+    for s in sorted(seeds):
+        if spans and s == spans[-1][-1] + 1:
+            spans[-1].append(s)
+        else:
+            spans.append([s])
+    return ",".join(str(s[0]) if len(s) == 1 else f"{s[0]}-{s[-1]}" for s in spans) or "none"
 
 
 def left_out_notes(runsets: list[RunSet]) -> list[str]:

@@ -76,15 +76,6 @@ def column_window(column: str, fraction: float = 0.1, last: bool = True) -> Scor
     return score
 
 
-SCORE_TEXT = {
-    "final_score": "final evaluation",
-    "area_all": "area under the curve (mean over all evaluations)",
-    "area_early": "area under the first third of the curve",
-    "area_late": "area under the last third of the curve",
-    "area_last10": "mean of the last 10% of evaluations",
-}
-
-
 def scores(runset: RunSet, score: Score) -> np.ndarray:
     return np.array([score(runset.runs[s]) for s in sorted(runset.runs)], dtype=np.float64)
 
@@ -154,12 +145,6 @@ def _curve(run: Run) -> np.ndarray:
     return run.metrics["eval_return_mean"].to_numpy(dtype=np.float64)
 
 
-def pairs_enough(x: RunSet, y: RunSet) -> bool:
-    """Whether X and Y share MIN_SEEDS seeds, so that the paired test decides (2 pairs call
-    "better" a quarter of the time under the null)."""
-    return len(set(x.runs) & set(y.runs)) >= MIN_SEEDS
-
-
 def paired(x: RunSet, y: RunSet, score: Score, comparison: Comparison | None = None) -> Paired:
     """X against Y on the seeds both have. The margin is MARGIN_SHARE of the distance from the
     step-0 IQM of both groups' runs to the better group's IQM on ``score`` (the observed range of
@@ -179,3 +164,25 @@ def paired_learned(runset: RunSet) -> Paired:
     """Final against step-0 evaluations of the same runs, paired by run."""
     d = scores(runset, final_score) - scores(runset, initial_score)
     return Paired(paired_ci(d), wilcoxon_p(d), 0, float("nan"))
+
+
+@dataclass
+class Compared:
+    """A comparison with the seeds of each side, and its paired test where the groups share
+    seeds (then the primary one)."""
+
+    comparison: Comparison
+    n: tuple[int, int]
+    paired: Paired | None = None
+
+    @property
+    def relation(self) -> str:
+        return self.paired.relation if self.paired is not None else self.comparison.relation
+
+
+def compared(x: RunSet, y: RunSet, score: Score, x_name: str = "", y_name: str = "") -> Compared:
+    """X against Y, paired where they share MIN_SEEDS seeds (2 pairs call "better" a quarter of
+    the time under the null), else by P(X > Y) alone."""
+    c = compare(x, y, score, x_name, y_name)
+    shared = len(set(x.runs) & set(y.runs)) >= MIN_SEEDS
+    return Compared(c, (x.n, y.n), paired(x, y, score, c) if shared else None)

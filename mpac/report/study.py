@@ -27,8 +27,8 @@ from mpac.report.claims import (
     swap_groups,
 )  # fmt: skip
 from mpac.report.runs import RunSet, seeds_text
-from mpac.report.scores import BETTER, paired_learned
-from mpac.report.verdicts import MIN_SEEDS, Context, combine, compute, finish, groups_read
+from mpac.report.scores import BETTER, MIN_SEEDS, paired_learned
+from mpac.report.verdicts import Context, combine, compute, finish, groups_read
 
 STUDY = "robustness"  # the sweep (sweeps/robustness.yaml) with the readings' runs
 BASE_ENV = "pendulum"  # the env of the claims a reading re-evaluates (Figs. 1a, 1b, 2)

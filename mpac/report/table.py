@@ -13,48 +13,22 @@ from typing import Any
 import pandas as pd
 
 from mpac.report.render import render
-from mpac.report.runs import RunSet, left_out_notes, seeds_text
-from mpac.report.scores import BETTER, WORSE, compare, final_score, paired, pairs_enough
-from mpac.report.stats import Estimate, bootstrap_ci, false_positive_rate
+from mpac.report.runs import RunSet, budget_text, left_out_notes, load_groups, seeds_text
+from mpac.report.scores import BETTER, WORSE, compared, final_score
+from mpac.report.stats import bootstrap_ci, false_positive_rate
+from mpac.runio import write_text
 
 ERROR_RATE_N = (5, 10)  # seeds per group at which the false-positive rate is shown
-
+RULES = ("paired", "poi")  # the rules whose false-positive rate it states (mpac.report.stats)
 OURS = (("a2c", "A2C"), ("mpac", "M-PAC"))
 PEERS = (("sb3-ppo", "PPO"),)  # ours too, where a table's sweep runs them (else "not run")
+# column, label and source (the ``sources`` of templates/table1.j2)
 PUBLISHED = (
     ("mpac_paper_a2c", "A2C", 1),
     ("mpac_paper_ppo", "PPO", 1),
     ("mpac_paper_mpac", "M-PAC", 1),
     ("ppo_paper_a2c", "A2C", 2),
 )
-SOURCE_NOTES = {
-    1: "Durugkar et al. 2018 (M-PAC paper), Table 1; 10M agent steps, 10 seeds",
-    2: "Schulman et al. 2017 (PPO paper), Table 6; mean of the last 100 training episodes, "
-    "40M frames",
-}
-
-
-@dataclass
-class Table1:
-    """The rows and everything a caption must say."""
-
-    rows: pd.DataFrame  # one row per game and budget: our estimates and the published values
-    scale: str
-    budget: str
-    seeds: tuple[int, ...]
-    notes: list[str]
-    beside: list[Section] = field(default_factory=list)  # rows at other budgets, after these
-    peers: tuple[tuple[str, str], ...] = ()  # the PEERS some row has runs of
-    # rule -> n -> share of null simulations (two groups of one distribution) called different
-    error_rates: dict[str, dict[int, float]] = field(default_factory=dict)
-
-    def caption(self) -> str:
-        text = (f"Final evaluation score (mean over seeds, 95% bootstrap CI, n seeds) at scale "
-                f"'{self.scale}': {self.budget}; seeds {seeds_text(self.seeds)}.")  # fmt: skip
-        for b in self.beside:
-            text += (f" Below, {', '.join(b.envs)} at scale '{b.scale}': {b.budget}; seeds "
-                     f"{seeds_text(b.seeds)}.")  # fmt: skip
-        return text
 
 
 @dataclass
@@ -68,6 +42,21 @@ class Section:
     seeds: tuple[int, ...]
 
 
+@dataclass
+class Table1:
+    """The rows and everything a caption must say."""
+
+    rows: pd.DataFrame  # one row per game and budget: our estimates and the published values
+    scale: str
+    budget: str
+    seeds: tuple[int, ...]
+    notes: list[str]
+    beside: list[Section] = field(default_factory=list)  # rows at other budgets, after these
+    ours: tuple[tuple[str, str], ...] = OURS  # and the PEERS some row has runs of
+    # rule -> n -> share of null simulations (two groups of one distribution) called different
+    error_rates: dict[str, dict[int, float]] = field(default_factory=dict)
+
+
 def load_published(path: str | Path) -> pd.DataFrame:
     """The published table as text, so that a value prints exactly as its source wrote it."""
     return pd.read_csv(path, dtype=str).set_index("env")
@@ -79,21 +68,23 @@ def build_table1(runsets: dict[tuple[str, str], RunSet], published: pd.DataFrame
     """Rows for ``envs`` from ``runsets[(env, variant_id)]`` and the published table, then the
     rows of each ``beside`` section (another scale's), each row labelled with its scale."""
     sections = [Section(runsets, envs, scale, budget, tuple(seeds)), *beside]
-    peers = tuple(p for p in PEERS if any(p[0] == v for s in sections for _, v in s.runsets))
+    ours = (*OURS, *(p for p in PEERS if any(p[0] == v for s in sections for _, v in s.runsets)))
     rows, notes = [], []
     for index, section in enumerate(sections):
         for env in section.envs:
             row: dict[str, object] = {"game": published.loc[env, "game"], "env": env,
                                       "scale": section.scale, "section": index}  # fmt: skip
-            for variant_id, _ in (*OURS, *peers):
+            for variant_id, _ in ours:
                 runset, p = section.runsets.get((env, variant_id)), f"ours_{variant_id}_"
                 est = bootstrap_ci(runset.final_scores() if runset else [])
                 left_out = seeds_text(runset.left_out) if runset and runset.left_out else ""
                 row |= {p + "mean": est.mean, p + "ci_low": est.low, p + "ci_high": est.high,
                         p + "n": est.n, p + "left_out": left_out,
                         p + "run": runset is not None}  # fmt: skip
-            row["ours_relation"] = ours_relation(section.runsets[(env, "mpac")],
-                                                 section.runsets[(env, "a2c")])  # fmt: skip
+            mpac, a2c = section.runsets[(env, "mpac")], section.runsets[(env, "a2c")]
+            # by the claim tables' primary test
+            row["ours_relation"] = compared(mpac, a2c, final_score).relation if mpac.n and a2c.n \
+                else ""  # fmt: skip
             for column, _, _ in PUBLISHED:
                 row[column] = float(published.loc[env, column])
                 row[f"{column}_text"] = published.loc[env, column]
@@ -101,130 +92,63 @@ def build_table1(runsets: dict[tuple[str, str], RunSet], published: pd.DataFrame
         notes += left_out_notes([rs for (e, _), rs in section.runsets.items() if e in section.envs])
     rates = {rule: {n: false_positive_rate(rule, n) for n in ERROR_RATE_N} for rule in RULES}
     return Table1(pd.DataFrame(rows), scale, budget, tuple(seeds), notes, beside=list(beside),
-                  peers=peers, error_rates=rates)  # fmt: skip
+                  ours=ours, error_rates=rates)  # fmt: skip
 
 
 def beside_sections(plan: Any, sweep: Any, runsets_of: dict[str, dict] | None,
                     results: str | Path) -> list[Section]:  # fmt: skip
     """The sections of ``sweep.beside``, each at its own reproduce_at and seeds; from
     ``runsets_of`` (loaded groups by artefact) where given, else from ``results``."""
-    from mpac.plan.sweeps import describe_budget
-    from mpac.report.runs import load_groups
-
     out = []
     for name in sweep.beside:
         other = plan.sweeps[name]
-        at, seeds = other.reproduce_at, other.seeds[other.reproduce_at]
+        at = other.reproduce_at
         groups = (runsets_of or {}).get(name) or load_groups(plan, [name], results, at)[name]
-        num_envs = next((g.num_envs() for g in groups.values() if g.num_envs()), None)
-        out.append(Section(groups, list(other.envs), at,
-                           describe_budget(other.budgets[at], num_envs), seeds))  # fmt: skip
+        out.append(Section(groups, list(other.envs), at, budget_text(other, at, groups.values()),
+                           other.seeds[at]))  # fmt: skip
     return out
 
 
-# the detection rules whose false-positive rate the table states (mpac.report.stats)
-RULES = {
-    "paired": "the interval of the median paired difference excludes 0",
-    "poi": "the interval of P(X > Y) excludes 0.5 (unpaired)",
-}
-
-
-def ours_relation(mpac: RunSet, a2c: RunSet) -> str:
-    """Our M-PAC against our A2C on the final evaluation, by the claim tables' primary test."""
-    if not mpac.n or not a2c.n:
-        return ""
-    c = compare(mpac, a2c, final_score)
-    if pairs_enough(mpac, a2c):
-        return paired(mpac, a2c, final_score, c).relation
-    return c.relation
-
-
-def _best(values: list[float]) -> set[int]:
-    finite = [v for v in values if not math.isnan(v)]
-    if not finite:
-        return set()
-    top = max(finite)
-    return {i for i, v in enumerate(values) if v == top}
-
-
-def _estimate(row: pd.Series, variant_id: str) -> Estimate:
+def _ours(row: pd.Series, variant_id: str, bold: bool) -> dict[str, Any]:
     p = f"ours_{variant_id}_"
-    return Estimate(row[p + "mean"], row[p + "ci_low"], row[p + "ci_high"], int(row[p + "n"]))
+    return {"mean": row[p + "mean"], "low": row[p + "ci_low"], "high": row[p + "ci_high"],
+            "n": int(row[p + "n"]), "bold": bold, "run": bool(row[p + "run"]),
+            "has_interval": row[p + "n"] >= 2 and not math.isnan(row[p + "ci_low"])}  # fmt: skip
 
 
-def _fmt(x: float) -> str:
-    return "n/a" if math.isnan(x) else f"{x:.1f}"
-
-
-def _bold(text: str, latex: bool) -> str:
-    return f"\\textbf{{{text}}}" if latex else f"**{text}**"
-
-
-def _ours_text(est: Estimate, latex: bool, bold: bool, run: bool = True) -> str:
-    """``mean [low, high] (n=..)``; only the mean is bold."""
-    if not run:
-        return "--" if latex else "not run"
-    if est.n == 0:
-        return "--" if latex else "no runs"
-    mean = _bold(_fmt(est.mean), latex) if bold else _fmt(est.mean)
-    ci = f"[{_fmt(est.low)}, {_fmt(est.high)}]" if est.has_interval else "[no CI]"
-    if latex:
-        return f"{mean} {{\\scriptsize {ci} ({est.n})}}"
-    return f"{mean} {ci} (n={est.n})"
-
-
-def _cells(row: pd.Series, latex: bool, peers: tuple[tuple[str, str], ...],
-           published: bool = True) -> list[str]:  # fmt: skip
-    ours = [_estimate(row, v) for v, _ in OURS]
-    # bold only a detectable difference: M-PAC better or worse than A2C (OURS is A2C, M-PAC)
-    ours_best = {BETTER: {1}, WORSE: {0}}.get(row.get("ours_relation", ""), set())
-    cells = [_ours_text(est, latex, i in ours_best) for i, est in enumerate(ours)]
-    cells += [_ours_text(_estimate(row, v), latex, False, bool(row[f"ours_{v}_run"]))
-              for v, _ in peers]  # fmt: skip
-    if not published:  # a row of a table beside: the published values are the row above's
-        return cells + ["" for _ in PUBLISHED]
-    paper_cols = [c for c, _, src in PUBLISHED if src == 1]
-    paper_best = {paper_cols[i] for i in _best([row[c] for c in paper_cols])}
-    for column, _, _ in PUBLISHED:
-        text = row[f"{column}_text"]
-        cells.append(_bold(text, latex) if column in paper_best else text)
-    return cells
-
-
-def _layout(table: Table1, latex: bool) -> dict[str, Any]:
-    """What the templates ``table1.*.j2`` lay out: the head, the rows' cells, the sources."""
-    ours, scales = (*OURS, *table.peers), ["Scale"] if table.beside else []  # rows of 2 scales
-    labels = [*scales, *[label for _, label in ours], *[label for _, label, _ in PUBLISHED]]
-    head = ["Game", *scales, *[f"{label} (ours)" for _, label in ours],
-            *[f"{label} [{src}]" for _, label, src in PUBLISHED]]  # fmt: skip
-    rows = [[row["game"], *([row["scale"]] if scales else []),
-             *_cells(row, latex, table.peers, row["section"] == 0)]
-            for _, row in table.rows.iterrows()]  # fmt: skip
-    return {"table": table, "head": head, "labels": labels, "rows": rows, "rules": RULES,
-            "sources": SOURCE_NOTES, "differ": a2c_sources_differ(table)}  # fmt: skip
+def _layout(table: Table1) -> dict[str, Any]:
+    """What the templates ``table1.*.j2`` lay out: each row's estimates and published values,
+    and which are bold (among ours, only a difference the primary test detects)."""
+    rows = []
+    for _, row in table.rows.iterrows():
+        better = {BETTER: "mpac", WORSE: "a2c"}.get(row["ours_relation"])
+        paper = [row[c] for c, _, src in PUBLISHED if src == 1 and not math.isnan(row[c])]
+        best = max(paper, default=math.nan)  # bold as the paper: the best of its three columns
+        published = [{"text": row[f"{c}_text"], "bold": src == 1 and row[c] == best}
+                     for c, _, src in PUBLISHED]  # fmt: skip
+        rows.append({"game": row["game"], "scale": row["scale"], "first": row["section"] == 0,
+                     "ours": [_ours(row, v, v == better) for v, _ in table.ours],
+                     "published": published})  # fmt: skip
+    differ = table.rows.loc[table.rows.mpac_paper_a2c != table.rows.ppo_paper_a2c, "game"]
+    return {"table": table, "rows": rows, "published": PUBLISHED, "differ": list(differ)}
 
 
 def to_markdown(table: Table1, title: bool = True) -> str:
     """Table 1 as markdown; ``title=False`` leaves out the heading, for embedding in a report."""
-    return render("table1.md.j2", title=title, **_layout(table, latex=False))
+    return render("table1.md.j2", title=title, **_layout(table))
 
 
 def to_html(table: Table1) -> str:
     """Table 1 as one HTML page, the Markdown's content: what Snakemake's HTML report shows."""
     lines = to_markdown(table, title=False).splitlines()
+    cells = [[c.strip() for c in line.split("|")[1:-1]] for line in lines if line.startswith("| ")]
     notes = [line.lstrip("- ") for line in lines[1:] if line and not line.startswith("|")]
-    return render("table1.html.j2", caption=lines[0], notes=notes, **_layout(table, latex=False))
+    return render("table1.html.j2", caption=lines[0], head=cells[0], rows=cells[1:], notes=notes)
 
 
 def to_latex(table: Table1) -> str:
     """A booktabs table like the paper's, with the scale and budget in the caption."""
-    return render("table1.tex.j2", **_layout(table, latex=True))
-
-
-def a2c_sources_differ(table: Table1) -> list[str]:
-    """Games where the M-PAC paper's A2C is not the PPO paper's: shown, not hidden."""
-    rows = table.rows
-    return list(rows.loc[rows.mpac_paper_a2c != rows.ppo_paper_a2c, "game"])
+    return render("table1.tex.j2", **_layout(table))
 
 
 def to_csv(table: Table1) -> str:
@@ -238,8 +162,6 @@ def to_csv(table: Table1) -> str:
 
 def write_table1(table: Table1, prefix: str | Path) -> list[Path]:
     """``prefix.md``, ``.tex``, ``.csv`` and ``.html``; returns the paths written."""
-    from mpac.runio import write_text
-
     paths = [Path(prefix).with_suffix(suffix) for suffix in (".md", ".tex", ".csv", ".html")]
     for path, make in zip(paths, (to_markdown, to_latex, to_csv, to_html), strict=True):
         write_text(path, make(table))

@@ -19,42 +19,10 @@ import numpy as np
 from mpac.plan.check import PLACEHOLDER_DEMOS, entropy_bound
 from mpac.plan.sweeps import REPRODUCTION, Cell, Plan, load_sweeps, train_overrides
 from mpac.report import claims as cl
-from mpac.report.claims import (
-    CLAIMS,
-    CONTRADICTED,
-    EARLY,
-    INCONCLUSIVE,
-    MIN_SHARE,
-    MIN_WEIGHT,
-    NOT_TESTED,
-    PARTLY,
-    PENDING,
-    REPRODUCED,
-    Claim,
-    ClaimResult,
-    Compare,
-    Compared,
-    Group,
-    groups_in,
-)  # fmt: skip
-from mpac.report.runs import RunSet, load_groups, load_run
-from mpac.report.scores import (
-    BETTER,
-    IDENTICAL,
-    MARGIN_SHARE,
-    MIN_SEEDS,
-    WORSE,
-    Comparison,
-    area,
-    column_window,
-    compare,
-    final_score,
-    learned,
-    paired,
-    paired_learned,
-    pairs_enough,
-    scores,
-)  # fmt: skip
+from mpac.report import scores as sc
+from mpac.report.claims import CONTRADICTED, INCONCLUSIVE, NOT_TESTED, PARTLY, PENDING, REPRODUCED
+from mpac.report.runs import RunSet, load_groups, num_envs, read_run
+from mpac.report.scores import BETTER, IDENTICAL, WORSE
 from mpac.report.stats import Estimate, bootstrap_ci, iqm_ci
 from mpac.report.table import load_published
 
@@ -71,7 +39,7 @@ class Context:
     published: Any = None
     at: str = REPRODUCTION
 
-    def of(self, g: Group) -> RunSet:
+    def of(self, g: cl.Group) -> RunSet:
         return self.runsets[g.artefact][(g.env, g.variant)]
 
     def scale(self, artefact: str) -> str:
@@ -88,26 +56,22 @@ def load_context(results: str | Path = "results", sweeps: str | Path = "sweeps",
     return Context(plan, Path(results), runsets, table, scale)
 
 
-def score_of(name: str) -> Callable:
-    return final_score if name == "final_score" else area(name.removeprefix("area_"))
-
-
 # --- measures -----------------------------------------------------------------------------------
 
 
-def measure_compare(m: Compare, ctx: Context) -> Compared:
+def measure_compare(m: cl.Compare, ctx: Context) -> sc.Compared:
     x = ctx.of(m.x)
     if m.y is None:  # final against step-0 evaluations of the same runs: paired by run
-        return Compared(learned(x, m.x_name), (x.n, x.n), paired_learned(x) if x.n else None)
-    y, score = ctx.of(m.y), score_of(m.score)
-    c = compare(x, y, score, m.x_name, m.y_name)
-    return Compared(c, (x.n, y.n), paired(x, y, score, c) if pairs_enough(x, y) else None)
+        paired = sc.paired_learned(x) if x.n else None
+        return sc.Compared(sc.learned(x, m.x_name), (x.n, x.n), paired)
+    score = sc.final_score if m.score == "final_score" else sc.area(m.score.removeprefix("area_"))
+    return sc.compared(x, ctx.of(m.y), score, m.x_name, m.y_name)
 
 
-def each_env(m: cl.EachEnv, env: str) -> Compare:
-    y = None if m.y is None else Group(m.artefact, m.y, env)
+def each_env(m: cl.EachEnv, env: str) -> cl.Compare:
+    y = None if m.y is None else cl.Group(m.artefact, m.y, env)
     x_name, y_name = m.x_name.format(env=env), m.y_name.format(env=env)
-    return Compare(Group(m.artefact, m.x, env), y, m.score, x_name, y_name)
+    return cl.Compare(cl.Group(m.artefact, m.x, env), y, m.score, x_name, y_name)
 
 
 def lambda_follows_violation(run, pref: str) -> tuple[int, int]:
@@ -131,8 +95,8 @@ def lambda_follows_violation(run, pref: str) -> tuple[int, int]:
 
 def constraint_over_training(run, pref: str, tolerance: float) -> dict[str, Any]:
     """One run's constraint: epochs within threshold * (1 + tolerance), the first epoch after
-    which it stays within, whether lambda engaged (rose above 0 in a violated epoch), and the
-    epochs with lambda above 0."""
+    which it stays within, whether lambda engaged (rose above 0 in a violated epoch), the epochs
+    with lambda above 0, and whether lambda returned to 0 after it first left it."""
     m = run.metrics[run.metrics["env_steps"] > 0]
     lam_all = run.metrics[f"lambda/{pref}"].to_numpy(dtype=np.float64)
     lam, value, threshold = (m[f"{k}/{pref}"].to_numpy(dtype=np.float64)
@@ -140,21 +104,14 @@ def constraint_over_training(run, pref: str, tolerance: float) -> dict[str, Any]
     epochs = m["epoch"].to_numpy()
     within = value <= threshold * (1 + tolerance)
     outside = np.flatnonzero(~within)
-    if not len(outside):
-        settled = int(epochs[0]) if len(epochs) else None
-    elif outside[-1] + 1 < len(epochs):
-        settled = int(epochs[outside[-1] + 1])
-    else:
-        settled = None  # still outside at the end
+    first = outside[-1] + 1 if len(outside) else 0  # within from here to the end
     rose = np.diff(lam_all)[-len(lam) :] > 0 if len(lam) else np.array([], dtype=bool)
-    return {"within": int(within.sum()), "epochs": len(within), "settled": settled,
+    left = np.flatnonzero(lam_all > 0)
+    return {"within": int(within.sum()), "epochs": len(within),
+            "settled": int(epochs[first]) if first < len(epochs) else None,
             "engaged": bool(np.any(rose & (lam > 0) & (value > threshold))),
-            "active": int((lam > 0).sum())}  # fmt: skip
-
-
-def iqm_or_nan(values: np.ndarray) -> Estimate:
-    values = values[~np.isnan(values)]
-    return iqm_ci(values) if len(values) else Estimate(math.nan, math.nan, math.nan, 0)
+            "active": int((lam > 0).sum()),
+            "returned": bool(len(left) and (lam_all[left[0] :] == 0).any())}  # fmt: skip
 
 
 def measure_constraints(m: cl.Constraints, ctx: Context) -> dict[str, Any]:
@@ -166,28 +123,25 @@ def measure_constraints(m: cl.Constraints, ctx: Context) -> dict[str, Any]:
             fingerprint = (pref, tuple((s, r.metrics[cols].to_numpy().tobytes())
                                        for s, r in sorted(g.runs.items())))  # fmt: skip
             same_as = seen.setdefault(fingerprint, g.variant.label)
-            final_value = scores(g, column_window(f"violation/{pref}"))
+            final_value = sc.scores(g, sc.column_window(f"violation/{pref}"))
             threshold = float(next(iter(g.runs.values())).metrics[f"threshold/{pref}"].iloc[0])
             counts = [lambda_follows_violation(r, pref) for r in g.runs.values()]
-            returned = 0
-            for r in g.runs.values():
-                lam = r.metrics[f"lambda/{pref}"].to_numpy()
-                first = np.flatnonzero(lam > 0)
-                returned += bool(len(first) and (lam[first[0] :] == 0).any())
             over = [constraint_over_training(r, pref, m.tolerance) for r in g.runs.values()]
+            total = {k: sum(o[k] for o in over)
+                     for k in ("within", "epochs", "engaged", "active", "returned")}  # fmt: skip
             settled = [o["settled"] for o in over if o["settled"] is not None]
-            epochs = sum(o["epochs"] for o in over)
+            epochs = total["epochs"]
             rows.append({
                 "group": g.variant.label, "preference": pref, "threshold": threshold,
-                "final_value": iqm_or_nan(final_value),
+                "final_value": iqm_ci(final_value),
                 "met": int((final_value <= threshold * (1 + m.tolerance)).sum()), "n": g.n,
-                "final_lambda": iqm_or_nan(scores(g, column_window(f"lambda/{pref}"))),
+                "final_lambda": iqm_ci(sc.scores(g, sc.column_window(f"lambda/{pref}"))),
                 "agree": sum(c[0] for c in counts), "total": sum(c[1] for c in counts),
-                "returned": returned, "within": sum(o["within"] for o in over), "epochs": epochs,
-                "within_share": sum(o["within"] for o in over) / max(epochs, 1),
+                "returned": total["returned"], "within": total["within"], "epochs": epochs,
+                "within_share": total["within"] / max(epochs, 1),
                 "settled": float(np.median(settled)) if settled else None,
-                "settled_runs": len(settled), "engaged": sum(o["engaged"] for o in over),
-                "active_share": sum(o["active"] for o in over) / max(epochs, 1),
+                "settled_runs": len(settled), "engaged": total["engaged"],
+                "active_share": total["active"] / max(epochs, 1),
                 "same_as": None if same_as == g.variant.label else same_as,
             })  # fmt: skip
     counted = [r for r in rows if r["same_as"] is None]
@@ -202,7 +156,7 @@ def measure_lambda_gaps(m: cl.LambdaGaps, ctx: Context) -> dict[str, Any]:
     group = ctx.of(m.group)
 
     def window(pref: str, last: bool) -> np.ndarray:
-        return scores(group, column_window(f"lambda/{pref}", last=last))
+        return sc.scores(group, sc.column_window(f"lambda/{pref}", last=last))
 
     found: dict[str, Any] = {
         "a": m.a, "b": m.b,
@@ -246,12 +200,11 @@ def measure_lambda_weight(m: cl.LambdaWeight, ctx: Context) -> dict[str, Any]:
 
 def measure_aside(m: cl.Aside, ctx: Context) -> dict[str, Any]:
     """Comparisons on another env, each side named with its env; pending on their own."""
-    groups = list(dict.fromkeys(g for row in m.rows for g in (row.x, row.y) if g is not None))
-    short = pending([ctx.of(g) for g in groups])
+    short = pending([ctx.of(g) for g in cl.groups_in(m.rows)])
     if short:
         return {"pending": short, "rows": []}
 
-    def named(row: Compare) -> Compare:
+    def named(row: cl.Compare) -> cl.Compare:
         y = f"{ctx.of(row.y).variant.label}, {row.y.env}" if row.y else ""
         x = f"{ctx.of(row.x).variant.label}, {row.x.env}"
         return dataclasses.replace(row, x_name=row.x_name or x, y_name=row.y_name or y)
@@ -274,8 +227,8 @@ def measure_entropy_bound(m: cl.EntropyBound, ctx: Context) -> dict[str, Any]:
     for env in sweep.envs:
         demos = PLACEHOLDER_DEMOS if variant.needs_demos else None
         cell = Cell(env, variant, sweep.seeds[scale][0])
-        overrides = train_overrides(cell, scale, ctx.plan.budget(env, scale), demos)
-        found = _entropy_bound(tuple(overrides))
+        found = _entropy_bound(tuple(train_overrides(cell, scale, ctx.plan.budget(env, scale),
+                                                     demos)))  # fmt: skip
         if found is not None:
             threshold, actions = found
             bound = math.log(actions)
@@ -292,7 +245,7 @@ def measure_largest_lambda(m: cl.LargestLambda, ctx: Context) -> dict[str, Any]:
 
 
 def expert_summary(results: Path, env: str, scale: str) -> dict | None:
-    run = load_run(results / scale / "experts" / env, seed=0)
+    run, _ = read_run(results / scale / "experts" / env, seed=0)
     return run.summary if run else None
 
 
@@ -324,15 +277,14 @@ def measure_published(m: cl.PublishedTally, ctx: Context) -> dict[str, Any]:
                      "best_by": best_by,
                      "rel": float(row["mpac_paper_mpac"]) / float(best) - 1})  # fmt: skip
     higher = sum(r["rel"] > 0 for r in rows)
-    lower = [r for r in rows if r["rel"] <= 0]
-    closest = max(lower, key=lambda r: r["rel"]) if lower else None
+    closest = max((r for r in rows if r["rel"] <= 0), key=lambda r: r["rel"], default=None)
     tie = (f"{closest['game']} ({closest['mpac']} against {closest['best_by']}'s "
            f"{closest['best']})" if closest else "none")  # fmt: skip
     return {"rows": rows, "higher": higher, "lower": len(rows) - higher, "tie": tie}
 
 
 MEASURES: dict[type, Callable[[Any, Context], Any]] = {
-    Compare: measure_compare,
+    cl.Compare: measure_compare,
     cl.Compares: lambda m, ctx: [measure_compare(row, ctx) for row in m.rows],
     cl.EachEnv: lambda m, ctx: [measure_compare(each_env(m, e), ctx)
                              for e in ctx.plan.sweeps[m.artefact].envs],  # fmt: skip
@@ -347,11 +299,11 @@ MEASURES: dict[type, Callable[[Any, Context], Any]] = {
 }
 
 
-def groups_read(m: Any, ctx: Context) -> list[Group]:
+def groups_read(m: Any, ctx: Context) -> list[cl.Group]:
     """The groups a measure reads that make its claim pending (an Aside waits on its own)."""
     if isinstance(m, cl.EachEnv):
-        return [g for env in ctx.plan.sweeps[m.artefact].envs for g in groups_in(each_env(m, env))]
-    return [] if isinstance(m, cl.Aside) else groups_in(m)
+        return cl.groups_in(tuple(each_env(m, env) for env in ctx.plan.sweeps[m.artefact].envs))
+    return [] if isinstance(m, cl.Aside) else cl.groups_in(m)
 
 
 # --- checks: rows in a state of the scale -------------------------------------------------------
@@ -377,19 +329,15 @@ def normalised(e: Estimate, unit: float, margin: float | None = None) -> dict[st
             "margin": None if margin is None else margin / unit}  # fmt: skip
 
 
-def acted(weight: dict[str, Any] | None) -> bool:
-    """Some preference's lambda * d reached MIN_WEIGHT of the entropy term in some epoch."""
-    return weight is None or any(w["ratio"] >= MIN_WEIGHT for w in weight["prefs"].values())
-
-
-def compared_row(c: Compared, weight: dict[str, Any] | None = None) -> dict[str, Any]:
-    """A superiority test as a row: paired where the groups share seeds."""
+def compared_row(c: sc.Compared, weight: dict[str, Any] | None = None) -> dict[str, Any]:
+    """A superiority test as a row: paired where the groups share seeds. ``weight``: the
+    LambdaWeight fact of the preferences compared (none of which acted: inconclusive)."""
     label, pr = f"{c.comparison.x} vs {c.comparison.y}", c.paired
     if pr is None:  # unpaired: rliable's P(X > Y) decides
         state = {BETTER: REPRODUCED, WORSE: CONTRADICTED}.get(c.relation, INCONCLUSIVE)
         return row(label, state, c.relation, c.comparison.poi, score=c.comparison.score,
                    test="P(X > Y)", relation=c.relation)  # fmt: skip
-    unit = pr.margin / MARGIN_SHARE if pr.margin else math.nan
+    unit = pr.margin / sc.MARGIN_SHARE if pr.margin else math.nan
     common = {"score": c.comparison.score, "test": "median paired difference", "p": pr.p,
               "relation": c.relation, "same": pr.same, "margin": pr.margin,
               "norm": normalised(pr.diff, unit, pr.margin),
@@ -397,7 +345,8 @@ def compared_row(c: Compared, weight: dict[str, Any] | None = None) -> dict[str,
     if c.relation == IDENTICAL:
         return row(label, INCONCLUSIVE, "identical curves: the preference never acted",
                    pr.diff, **common)  # fmt: skip
-    if not acted(weight):
+    acted = weight is None or any(w["ratio"] >= cl.MIN_WEIGHT for w in weight["prefs"].values())
+    if not acted:
         return row(label, INCONCLUSIVE, "the preference never acted", pr.diff, **common)
     if c.relation == BETTER:
         return row(label, REPRODUCED, "better", pr.diff, **common)
@@ -409,11 +358,10 @@ def compared_row(c: Compared, weight: dict[str, Any] | None = None) -> dict[str,
 
 
 def check_faster(c: cl.Faster, facts: dict, ctx: Context) -> list[dict]:
-    weights = c.acted or ("",) * len(c.facts)
     out = []
-    for key, weight in zip(c.facts, weights, strict=True):
+    for key, weight in zip(c.facts, c.acted or ("",) * len(c.facts), strict=True):
         found = facts[key]
-        rows = found["rows"] if isinstance(found, dict) else [found]  # an cl.Aside holds a list
+        rows = found["rows"] if isinstance(found, dict) else [found]  # an Aside holds a list
         out += [compared_row(r, facts[weight] if weight else None) for r in rows]
     return out
 
@@ -429,7 +377,7 @@ def check_not_worse(c: cl.NotWorse, facts: dict, ctx: Context) -> list[dict]:
         state, reason = (REPRODUCED, "within the margin") if pr.non_inferior else (
             (CONTRADICTED, "worse by more than the margin") if pr.diff.high < -pr.margin
             else (INCONCLUSIVE, "interval too wide"))  # fmt: skip
-        unit = pr.margin / MARGIN_SHARE
+        unit = pr.margin / sc.MARGIN_SHARE
         out.append(row(label, state, reason, pr.diff, p=pr.p, margin=pr.margin,
                        score=found.comparison.score, test="median paired difference",
                        norm=normalised(pr.diff, unit, -pr.margin)))  # fmt: skip
@@ -444,9 +392,8 @@ def under_control(r: dict[str, Any]) -> bool:
 def constraint_row(r: dict[str, Any], tolerance: float) -> dict[str, Any]:
     label, v = f"{r['group']}: {r['preference']}", r["final_value"]
     limit = r["threshold"] * (1 + tolerance)
-    transient = {"within_share": r["within_share"], "settled": r["settled"],
-                 "settled_runs": r["settled_runs"], "met": r["met"], "n": r["n"],
-                 "threshold": r["threshold"], "same_as": r["same_as"]}  # fmt: skip
+    transient = {k: r[k] for k in ("within_share", "settled", "settled_runs", "met", "n",
+                                   "threshold", "same_as")}  # fmt: skip
     norm = normalised(Estimate(limit - v.mean, limit - v.high, limit - v.low, v.n), r["threshold"])
     if under_control(r):
         return row(label, REPRODUCED, "settles and is met at the end", v, norm=norm, **transient)
@@ -469,16 +416,15 @@ def check_under_control(c: cl.UnderControl, facts: dict, ctx: Context) -> list[d
 def check_follows(c: cl.Follows, facts: dict, ctx: Context) -> list[dict]:
     distinct = [r for r in facts[c.fact]["rows"] if not r["same_as"]]
     rows = [r for r in distinct if r["engaged"]]
-    hits, total = sum(r["agree"] for r in rows), sum(r["total"] for r in rows)
     idle = [f"{r['group']}: {r['preference']}" for r in distinct if not r["engaged"]]
-    counted = [r for r in rows if r["total"]]
-    low = min(counted, key=lambda r: r["agree"] / r["total"], default=None)
-    lowest = None if low is None else {"cell": f"{low['group']}: {low['preference']}",
-                                       "agree": low["agree"], "total": low["total"]}  # fmt: skip
     if not rows:
         return [row("every multiplier", INCONCLUSIVE, "no multiplier engaged", idle=idle)]
+    hits, total = sum(r["agree"] for r in rows), sum(r["total"] for r in rows)
+    low = min((r for r in rows if r["total"]), key=lambda r: r["agree"] / r["total"], default=None)
+    lowest = None if low is None else {"cell": f"{low['group']}: {low['preference']}",
+                                       "agree": low["agree"], "total": low["total"]}  # fmt: skip
     share = hits / max(total, 1)
-    state = REPRODUCED if share >= MIN_SHARE else CONTRADICTED
+    state = REPRODUCED if share >= cl.MIN_SHARE else CONTRADICTED
     return [row("the multipliers that engaged", state, f"{share:.1%} of epochs in play",
                 hits=hits, total=total, share=share, idle=idle, lowest=lowest)]  # fmt: skip
 
@@ -500,28 +446,26 @@ def lambda_name(pref: str) -> str:
     return {"gail": "lambda_GAIL", "reference": "lambda_reference"}.get(pref, f"lambda_{pref}")
 
 
-def interval_row(label: str, e: Estimate, unit: float | None, why: tuple[str, str, str]) -> dict:
+def interval_row(label: str, e: Estimate, unit: float | None, why: tuple[str, str]) -> dict:
     """Above 0 reproduces, below 0 contradicts, an interval that holds 0 is inconclusive."""
     norm = normalised(e, unit) if unit else None
     if e.has_interval and e.low > 0:
         return row(label, REPRODUCED, why[0], e, norm=norm)
     if e.has_interval and e.high < 0:
         return row(label, CONTRADICTED, why[1], e, norm=norm)
-    return row(label, INCONCLUSIVE, why[2], e, norm=norm)
+    return row(label, INCONCLUSIVE, "interval holds 0", e, norm=norm)
 
 
 def check_ends_above(c: cl.EndsAbove, facts: dict, ctx: Context) -> list[dict]:
     g = facts[c.fact]
     label = f"{lambda_name(g['a'])} - {lambda_name(g['b'])}, last 10%"
-    unit = abs(g.get("b_end") or 0) or None
-    return [interval_row(label, g["late"], unit, ("ends above", "ends below", "interval holds 0"))]
+    return [interval_row(label, g["late"], abs(g.get("b_end") or 0), ("ends above", "ends below"))]
 
 
 def check_climbs(c: cl.Climbs, facts: dict, ctx: Context) -> list[dict]:
     g = facts[c.fact]
     label = f"{lambda_name(g['a'])}, last 10% - first 10%"
-    unit = abs(g.get("peak") or 0) or None
-    return [interval_row(label, g["a_rise"], unit, ("climbs", "falls", "interval holds 0"))]
+    return [interval_row(label, g["a_rise"], abs(g.get("peak") or 0), ("climbs", "falls"))]
 
 
 def check_used_early(c: cl.UsedEarly, facts: dict, ctx: Context) -> list[dict]:
@@ -529,9 +473,9 @@ def check_used_early(c: cl.UsedEarly, facts: dict, ctx: Context) -> list[dict]:
     label = f"{lambda_name(g['b'])} - {lambda_name(g['a'])}, first 10%"
     gap = g["early"]
     above = Estimate(-gap.mean, -gap.high, -gap.low, gap.n)  # b above a: -(a - b)
-    found = interval_row(label, above, None, ("above", "below", "interval holds 0"))
+    found = interval_row(label, above, None, ("above", "below"))
     found |= {"peak_epoch": w["epoch"], "peak_at": w.get("at"), "peak_ratio": w["ratio"]}
-    if found["state"] == REPRODUCED and not (w.get("at") or 1) <= EARLY:
+    if found["state"] == REPRODUCED and not (w.get("at") or 1) <= cl.EARLY:
         found.update(state=CONTRADICTED, reason="its weight peaks later")
     return [found]
 
@@ -540,21 +484,20 @@ def check_used_throughout(c: cl.UsedThroughout, facts: dict, ctx: Context) -> li
     rows = [r for r in facts[c.fact]["rows"] if r["preference"] == c.pref]
     share = rows[0]["active_share"] if rows else math.nan
     label = f"{lambda_name(c.pref)} above 0"
-    if share >= MIN_SHARE:
+    if share >= cl.MIN_SHARE:
         return [row(label, REPRODUCED, "throughout", share=share)]
-    if facts[c.weight]["prefs"][c.pref]["ratio"] < MIN_WEIGHT:
+    if facts[c.weight]["prefs"][c.pref]["ratio"] < cl.MIN_WEIGHT:
         return [row(label, INCONCLUSIVE, "the preference never acted", share=share)]
     return [row(label, CONTRADICTED, "not throughout", share=share)]
 
 
 def check_controls(c: cl.Controls, facts: dict, ctx: Context) -> list[dict]:
     w = facts[c.weight]["prefs"][c.pref]
-    found = facts[c.constraints]
-    rows = [r for r in found["rows"] if r["preference"] == c.pref]
+    rows = [r for r in facts[c.constraints]["rows"] if r["preference"] == c.pref]
     label = f"{lambda_name(c.pref)}: lambda * d / entropy term, and its constraint"
     more = {"ratio": w["ratio"], "epoch": w["epoch"], "term": w["term"], "entropy": w["entropy"],
             "settles": bool(rows) and all(map(under_control, rows))}  # fmt: skip
-    if not w["ratio"] >= MIN_WEIGHT:
+    if not w["ratio"] >= cl.MIN_WEIGHT:
         return [row(label, INCONCLUSIVE, "the preference never acted", **more)]
     state = REPRODUCED if more["settles"] else CONTRADICTED
     return [row(label, state, "controls" if more["settles"] else "does not settle", **more)]
@@ -574,7 +517,7 @@ def check_at_scale(c: cl.AtScale, facts: dict, ctx: Context) -> list[dict]:
     return [row(f"{c.artefact} at the paper's budget", state, f"{scale} scale", scale=scale)]
 
 
-def ale_outcome(against_a2c: Compared | Comparison, mpac_mean: Estimate, ppo: float) -> str:
+def ale_outcome(against_a2c: sc.Compared, mpac_mean: Estimate, ppo: float) -> str:
     """M-PAC on one game against our A2C (rerun, compared paired) and PPO (quoted, against the
     interval of M-PAC's mean): it beats them when better than both, loses when worse than
     either, and ties otherwise."""
@@ -588,7 +531,7 @@ def ale_outcome(against_a2c: Compared | Comparison, mpac_mean: Estimate, ppo: fl
 def check_ale_tally(c: cl.AleTally, facts: dict, ctx: Context) -> list[dict]:
     outcomes = []
     for env, found in zip(ctx.plan.sweeps[c.artefact].envs, facts[c.fact], strict=True):
-        mpac_mean = bootstrap_ci(ctx.of(Group(c.artefact, c.variant, env)).final_scores())
+        mpac_mean = bootstrap_ci(ctx.of(cl.Group(c.artefact, c.variant, env)).final_scores())
         ppo = float(ctx.published.loc[env, "mpac_paper_ppo"])
         outcomes.append(ale_outcome(found, mpac_mean, ppo))
     expected = dict(c.expected)
@@ -627,28 +570,26 @@ def combine(states: list[str]) -> str:
 def pending(groups: list[RunSet]) -> list[dict[str, Any]]:
     """The groups with fewer than MIN_SEEDS finished runs."""
     return [{"env": g.env, "variant": g.variant.id, "n": g.n, "seeds": len(g.seeds)}
-            for g in groups if g.n < MIN_SEEDS]  # fmt: skip
+            for g in groups if g.n < sc.MIN_SEEDS]  # fmt: skip
 
 
 def judge(check: Any, facts: dict, ctx: Context) -> dict[str, Any]:
     rows = CHECKS[type(check)](check, facts, ctx)
-    state = combine([r["state"] for r in rows])
-    return {"kind": type(check).__name__, "state": state, "rows": rows}
+    return {"kind": type(check).__name__, "state": combine([r["state"] for r in rows]),
+            "rows": rows}  # fmt: skip
 
 
-def confidence(share: float, seeds: int, lowered: int) -> str:
-    """High at the paper's budget on 10 seeds, medium on 5, low below the paper's budget; a
-    level lower for each reason given (``lowered``)."""
-    base = 2 if share >= 1 and seeds >= 10 else 1 if share >= 1 else 0
-    return LEVELS[max(0, base - lowered)]
+def claim_groups(claim: cl.Claim, ctx: Context) -> list[RunSet]:
+    """The groups a claim's facts read that make it pending, each once."""
+    read = dict.fromkeys(g for m in claim.facts.values() for g in groups_read(m, ctx))
+    return [ctx.of(g) for g in read]
 
 
-def compute(claim: Claim, ctx: Context) -> ClaimResult:
+def compute(claim: cl.Claim, ctx: Context) -> cl.ClaimResult:
     """Measure what the claim reads, then decide: pending, a failed gate, or its parts."""
     facts = {k: MEASURES[type(m)](m, ctx) for k, m in claim.facts.items()}
-    result = ClaimResult(claim.number, claim.title, PENDING, facts)
-    read = list(dict.fromkeys(g for m in claim.facts.values() for g in groups_read(m, ctx)))
-    result.pending = pending([ctx.of(g) for g in read])
+    result = cl.ClaimResult(claim.number, claim.title, PENDING, facts)
+    result.pending = pending(claim_groups(claim, ctx))
     if result.pending:
         return result
     for i, gate in enumerate(claim.gates):
@@ -666,39 +607,43 @@ def compute(claim: Claim, ctx: Context) -> ClaimResult:
     return result
 
 
-def mark_repeats(result: ClaimResult) -> None:
+def mark_repeats(result: cl.ClaimResult) -> None:
     """A comparison whose numbers are an earlier row's (arms identical seed for seed) names that
     row instead of repeating them."""
     seen: dict[tuple, str] = {}
     for r in (r for p in result.parts for c in p["checks"] for r in c["rows"] if "test" in r):
-        key = (r.get("score"), *r["effect"].values())
-        first = seen.setdefault(key, r["label"])
+        first = seen.setdefault((r.get("score"), *r["effect"].values()), r["label"])
         if first != r["label"]:
             r["repeats"] = first
 
 
-def deciding_rows(result: ClaimResult) -> list[dict[str, Any]]:
+def deciding_rows(result: cl.ClaimResult) -> list[dict[str, Any]]:
     return [r for p in result.parts if not p["ours"] for c in p["checks"] for r in c["rows"]]
 
 
-def finish(result: ClaimResult, claim: Claim, ctx: Context) -> ClaimResult:
-    """The confidence of a decided verdict, from the budget, the seeds and the caveats."""
+def finish(result: cl.ClaimResult, claim: cl.Claim, ctx: Context) -> cl.ClaimResult:
+    """The confidence of a decided verdict: high at the paper's budget on 10 seeds, medium on
+    5, low below the paper's budget; a level lower for each failing caveat and weak evidence."""
     if result.verdict in (PENDING, NOT_TESTED):
         return result
     share = budget_share(ctx.plan, claim.artefact)["share"]
-    seeds = min((g.n for m in claim.facts.values() for g in map(ctx.of, groups_read(m, ctx))),
-                default=0)  # fmt: skip
-    failing = sum(c["state"] != REPRODUCED for c in result.caveats)
-    weak = any(r.get("weak") for r in deciding_rows(result))
-    result.confidence = confidence(share, seeds, failing + weak)
+    seeds = min((g.n for g in claim_groups(claim, ctx)), default=0)
+    lowered = sum(c["state"] != REPRODUCED for c in result.caveats)
+    lowered += any(r.get("weak") for r in deciding_rows(result))
+    result.confidence = confidence(share, seeds, lowered)
     return result
 
 
-def compute_all(ctx: Context) -> list[ClaimResult]:
-    return [finish(compute(claim, ctx), claim, ctx) for claim in CLAIMS]
+def confidence(share: float, seeds: int, lowered: int) -> str:
+    base = 2 if share >= 1 and seeds >= 10 else 1 if share >= 1 else 0
+    return LEVELS[max(0, base - lowered)]
 
 
-def headline(result: ClaimResult) -> list[dict[str, Any]]:
+def compute_all(ctx: Context) -> list[cl.ClaimResult]:
+    return [finish(compute(claim, ctx), claim, ctx) for claim in cl.CLAIMS]
+
+
+def headline(result: cl.ClaimResult) -> list[dict[str, Any]]:
     """The rows the first screen shows: the first that holds and the first that does not."""
     rows = [r for r in deciding_rows(result) if "effect" in r]
     held = [r for r in rows if r["state"] == REPRODUCED and "test" in r][:1]  # a comparison
@@ -708,17 +653,15 @@ def headline(result: ClaimResult) -> list[dict[str, Any]]:
 
 def to_json(value: Any) -> Any:
     """A result as JSON: dataclasses as objects (a comparison with its relation), NaN as null."""
-    if isinstance(value, Compared):
+    if isinstance(value, sc.Compared):
         pr = value.paired
         paired_json = None if pr is None else to_json(pr) | {
             "relation": pr.relation, "identical": pr.identical, "non_inferior": pr.non_inferior}
         return {**to_json(value.comparison), "n": list(value.n), "paired": paired_json,
                 "primary_relation": value.relation}  # fmt: skip
-    if isinstance(value, Comparison):
-        fields = {f.name: to_json(getattr(value, f.name)) for f in dataclasses.fields(value)}
-        return fields | {"relation": value.relation}
     if dataclasses.is_dataclass(value) and not isinstance(value, type):
-        return {f.name: to_json(getattr(value, f.name)) for f in dataclasses.fields(value)}
+        fields = {f.name: to_json(getattr(value, f.name)) for f in dataclasses.fields(value)}
+        return fields | {"relation": value.relation} if isinstance(value, sc.Comparison) else fields
     if isinstance(value, dict):
         return {str(k): to_json(v) for k, v in value.items()}
     if isinstance(value, list | tuple):
@@ -730,18 +673,17 @@ def to_json(value: Any) -> Any:
     return value
 
 
-def claims_json(results: list[ClaimResult], ctx: Context) -> list[dict[str, Any]]:
+def claims_json(results: list[cl.ClaimResult], ctx: Context) -> list[dict[str, Any]]:
     """What ``claims.json`` holds: each result, with what the first screen states beside it."""
     out = []
-    for result, claim in zip(results, CLAIMS, strict=True):
-        groups = [ctx.of(g) for m in claim.facts.values() for g in groups_read(m, ctx)]
-        sweep = ctx.plan.sweeps[claim.artefact]
+    for result, claim in zip(results, cl.CLAIMS, strict=True):
+        envs = ctx.plan.sweeps[claim.artefact].envs
         out.append(to_json(result) | {
-            "tested": claim.tested, "figures": list(claim.figures), "env": ", ".join(sweep.envs)
-            if len(sweep.envs) < 3 else f"{len(sweep.envs)} Atari games",
+            "tested": claim.tested, "figures": list(claim.figures),
+            "env": ", ".join(envs) if len(envs) < 3 else f"{len(envs)} Atari games",
             "budget": budget_share(ctx.plan, claim.artefact),
-            "seeds": min((g.n for g in groups), default=0), "headline": to_json(headline(result)),
-            "rule_change": claim.rule_change})  # fmt: skip
+            "seeds": min((g.n for g in claim_groups(claim, ctx)), default=0),
+            "headline": to_json(headline(result)), "rule_change": claim.rule_change})  # fmt: skip
     return out
 
 
@@ -756,27 +698,28 @@ def peer_checks(ctx: Context) -> list[dict[str, Any]]:
     for artefact in (a for a in ("peer_pendulum", "peer_atari") if a in ctx.plan.sweeps):
         sweep, envs = ctx.plan.sweeps[artefact], []
         for env in sweep.envs:
-            ours, peer = (ctx.of(Group(artefact, v, env)) for v in ("a2c", "sb3-a2c"))
+            ours, peer = (ctx.of(cl.Group(artefact, v, env)) for v in ("a2c", "sb3-a2c"))
             short = pending([ours, peer])
             if short:  # as a claim does: no comparison on fewer than MIN_SEEDS seeds a side
                 envs.append({"env": env, "pending": short})
                 continue
-            against = [compared_row(Compared(compare(ours, peer, score, f"ours, {env}",
-                                                     f"SB3, {env}"), (ours.n, peer.n)))
-                       | {"x_iqm": est(compare(ours, peer, score).x_iqm),
-                          "y_iqm": est(compare(ours, peer, score).y_iqm)}
-                       for score in (final_score, area("last10"), area("all"))]  # fmt: skip
-            learned_rows = [compared_row(Compared(learned(g, who), (g.n, g.n), paired_learned(g)))
-                            | {"who": who, "floor": 2 / 2**g.n}
-                            for g, who in ((ours, "ours"), (peer, "SB3"))]  # fmt: skip
-            envs.append({"env": env, "pending": [], "against": against, "learned": learned_rows,
+            against = []
+            for score in (sc.final_score, sc.area("last10"), sc.area("all")):
+                c = sc.compare(ours, peer, score, f"ours, {env}", f"SB3, {env}")
+                against.append(compared_row(sc.Compared(c, (ours.n, peer.n)))
+                               | {"x_iqm": est(c.x_iqm), "y_iqm": est(c.y_iqm)})  # fmt: skip
+            learned = [compared_row(sc.Compared(sc.learned(g, who), (g.n, g.n),
+                                                sc.paired_learned(g)))
+                       | {"who": who, "floor": 2 / 2**g.n}
+                       for g, who in ((ours, "ours"), (peer, "SB3"))]  # fmt: skip
+            envs.append({"env": env, "pending": [], "against": against, "learned": learned,
                          "precision": [g.config_value("precision") for g in (ours, peer)],
                          "error_rate": false_positive_rate("poi", min(ours.n, peer.n)),
                          "n": min(ours.n, peer.n)})  # fmt: skip
         # the runs' own count, else the env config's (the budget is said before runs land)
-        counts = (ctx.of(Group(artefact, "a2c", e)).num_envs() for e in sweep.envs)
-        num_envs = next((n for n in counts if n), env_info(sweep.envs[0])[1])
+        a2c = num_envs(ctx.of(cl.Group(artefact, "a2c", e)) for e in sweep.envs)
         out.append({"artefact": artefact, "title": sweep.title, "scale": sweep.reproduce_at,
-                    "budget": describe_budget(sweep.budgets[sweep.reproduce_at], num_envs),
+                    "budget": describe_budget(sweep.budgets[sweep.reproduce_at],
+                                              a2c or env_info(sweep.envs[0])[1]),
                     "envs": envs})  # fmt: skip
     return out
