@@ -32,12 +32,21 @@ from mpac.report.study import (
     studied_artefacts,
     study,
     swap_groups,
-    uncovered,
 )  # fmt: skip
 from tests.test_reproduction import PUBLISHED, SWEEPS, write_run
 
 CLAIM = {c.number: c for c in CLAIMS}
 READING = {r.id: r for r in READINGS}
+
+
+def uncovered(claim, reading: Reading, plan) -> list[Group]:
+    """The groups the claim's verdict reads that the reading changes (an algo or a preference
+    it ``alters``) but neither runs nor keeps: a claim the reading re-evaluates must have none."""
+    runs, kept = dict(reading.runs), dict(reading.kept)
+    alters = set(reading.alters)
+    return [g for g in groups_in(decisive(claim).facts)
+            if g.env == "pendulum" and g.variant not in runs and g.variant not in kept
+            and {plan.variant(g.variant).algo, *plan.variant(g.variant).preferences} & alters]
 
 
 def test_a_reading_swaps_in_its_own_groups_and_keeps_the_ones_it_does_not_change():

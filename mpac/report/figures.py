@@ -19,16 +19,10 @@ import numpy as np  # noqa: E402
 from matplotlib.patches import Rectangle  # noqa: E402
 
 from mpac.plan.sweeps import Sweep  # noqa: E402
-from mpac.report.claims import (  # noqa: E402
-    CONTRADICTED,
-    INCONCLUSIVE,
-    NOT_TESTED,
-    PARTLY,
-    PENDING,
-    REPRODUCED,
-)  # fmt: skip
+from mpac.report import claims as cl  # noqa: E402
 from mpac.report.runs import RunSet, budget_text, left_out_notes, num_envs, seeds_text  # noqa: E402
 from mpac.report.stats import bootstrap_curve  # noqa: E402
+from mpac.runio import atomic_write  # noqa: E402
 
 ENV_TITLES = {
     "pendulum": "Pendulum", "acrobot": "Acrobot", "cartpole": "CartPole",
@@ -47,25 +41,32 @@ VARIANT_COLORS = {
 }  # fmt: skip
 # and one line style per curve of a panel, so that curves that coincide stay visible
 LINESTYLES = ("-", "--", "-.", ":", (0, (5, 1)), (0, (3, 1, 1, 1, 1, 1)), (0, (1, 2)))
+VERDICT_COLORS = {
+    cl.REPRODUCED: "#1a9850", cl.PARTLY: "#91cf60", cl.CONTRADICTED: "#d73027",
+    cl.INCONCLUSIVE: "#fdae61", cl.NOT_TESTED: "#bdbdbd", cl.PENDING: "white", "not run": "#f2f2f2",
+}  # fmt: skip
 
 
-def variant_color(variant_id: str, index: int):
-    return VARIANT_COLORS.get(variant_id, COLORS[(index + 6) % len(COLORS)])
-
-
-def band(ax, x: np.ndarray, matrix: np.ndarray, label: str, color, index: int,
-         alpha: float = 0.15) -> int:  # fmt: skip
-    """Plot the mean and CI band of a (seeds x points) matrix; returns the number of seeds."""
+def band(ax, x: np.ndarray, matrix: np.ndarray, label: str, color, index: int = 0,
+         alpha: float = 0.15, seeds: bool = True) -> None:  # fmt: skip
+    """The mean and CI band of a (seeds x points) matrix, its seeds in the label."""
     if matrix.size == 0:
-        return 0
+        return
     mean, low, high, n = bootstrap_curve(matrix)
-    style = LINESTYLES[index % len(LINESTYLES)]
-    label = f"{label} (n={int(n.max())})"
-    ax.plot(x, mean, color=color, linestyle=style, label=label, linewidth=1.6, zorder=3)
+    label = f"{label} (n={int(n.max())})" if seeds else label
+    ax.plot(x, mean, color=color, linestyle=LINESTYLES[index % len(LINESTYLES)], label=label,
+            linewidth=1.6, zorder=3)  # fmt: skip
     ok = ~np.isnan(low)
-    if ok.any():
-        ax.fill_between(x[ok], low[ok], high[ok], color=color, alpha=alpha, linewidth=0)
-    return int(n.max())
+    ax.fill_between(x[ok], low[ok], high[ok], color=color, alpha=alpha, linewidth=0)
+
+
+def _mean_band(ax, runs: list, column: Any, label: str, color, style: str = "-") -> None:
+    """The seed mean of a metrics column (or of a function of a run's metrics) over env steps."""
+    frames = [r.metrics[r.metrics["env_steps"] > 0] for r in runs]
+    values = np.vstack([(column(m) if callable(column) else m[column]).to_numpy(dtype=np.float64)
+                        for m in frames])  # fmt: skip
+    band(ax, frames[0]["env_steps"].to_numpy(), values, label, color,
+         LINESTYLES.index(style), seeds=False)  # fmt: skip
 
 
 def footer(fig, lines: list[str], y: float = 0.005) -> float:
@@ -78,138 +79,104 @@ def footer(fig, lines: list[str], y: float = 0.005) -> float:
     return 0.01 + (text.count("\n") + 1) * line_inches / fig.get_figheight()
 
 
-def _footer(fig, scale: str, budget: str, seeds: tuple[int, ...], runsets: list[RunSet],
-            extra: str = "") -> float:  # fmt: skip
-    """The scale, budget and seeds under the axes, and the runs left out."""
-    lines = [f"scale '{scale}': {budget}; seeds {seeds_text(seeds)}; "
-             f"mean over seeds, shaded 95% bootstrap CI{extra}"]  # fmt: skip
-    notes = left_out_notes(runsets)
-    if notes:
-        shown = "; ".join(notes[:6]) + (f"; and {len(notes) - 6} more" if len(notes) > 6 else "")
-        lines.append("left out: " + shown)
-    return footer(fig, lines)
-
-
 def _steps_label(runsets: list[RunSet]) -> str:
     n = num_envs(runsets)
     return f"env steps (all {n} parallel envs)" if n else "env steps"
 
 
-def curves_figure(sweep: Sweep, runsets: dict[tuple[str, str], RunSet], scale: str, budget: str,
-                  seeds: tuple[int, ...]):  # fmt: skip
-    """One panel per env of the sweep, one curve per variant: evaluation return against steps."""
-    envs = list(sweep.envs)
-    if len(envs) == 1:
-        fig, axes = plt.subplots(1, 1, figsize=(7.5, 5.0), squeeze=False)
-    else:
-        cols = 2
-        rows = math.ceil(len(envs) / cols)  # each panel carries its own legend
-        fig, axes = plt.subplots(rows, cols, figsize=(11, 3.0 * rows), squeeze=False)
-    flat = list(axes.flat)
-    used = []
-    for ax, env in zip(flat, envs, strict=False):
-        drawn: list[tuple[str, np.ndarray]] = []
-        for i, variant in enumerate(sweep.variants):
-            rs = runsets[(env, variant.id)]
-            x, matrix = rs.curve_matrix("eval_return_mean")
-            used.append(rs)
-            same = next((label for label, m in drawn if m.shape == matrix.shape and matrix.size
-                         and np.array_equal(m, matrix, equal_nan=True)), None)  # fmt: skip
-            color = variant_color(variant.id, i)
-            if same:  # equal seed for seed: markers on the arm it repeats, so both are seen
-                ax.plot(x, np.nanmean(matrix, axis=0), color=color, linestyle="none", marker="o",
-                        markersize=4, markevery=max(1, len(x) // 25), zorder=4,
-                        label=f"{variant.label} (n={rs.n}) = {same}, seed for seed")  # fmt: skip
-                continue
-            alpha = 0.15 if len(sweep.variants) <= 3 else 0.08  # many bands: keep lines legible
-            band(ax, x, matrix, variant.label, color, i, alpha)
-            drawn.append((variant.label, matrix))
-        ax.set_title(ENV_TITLES.get(env, env), fontsize=11)
-        ax.set_xlabel(_steps_label([runsets[(env, v.id)] for v in sweep.variants]), fontsize=8)
-        ax.set_ylabel("evaluation return", fontsize=8)
-        ax.ticklabel_format(axis="x", style="sci", scilimits=(0, 3))
-        ax.grid(alpha=0.3)
-        ax.tick_params(labelsize=8)
-        if not ax.lines:
-            ax.text(0.5, 0.5, "no runs yet", ha="center", va="center", transform=ax.transAxes,
-                    color="0.4")  # fmt: skip
-        elif len(envs) > 1:
-            ax.legend(fontsize=7, loc="best")
-    if len(envs) == 1 and flat[0].lines:
-        flat[0].legend(fontsize=9, loc="best")
-    for ax in flat[len(envs) :]:
-        ax.axis("off")
-    fig.suptitle(sweep.title, fontsize=12)
-    caption = _footer(fig, scale, budget, seeds, used)
-    fig.tight_layout(rect=(0, caption, 1, 0.97))
-    return fig
+def _panel(ax, title: str, runsets: list[RunSet], ylabel: str, title_size: int = 11) -> None:
+    """A panel's title and axes: env steps in scientific notation, a grid."""
+    ax.set_title(title, fontsize=title_size)
+    ax.set_xlabel(_steps_label(runsets), fontsize=8)
+    ax.set_ylabel(ylabel, fontsize=8)
+    ax.ticklabel_format(axis="x", style="sci", scilimits=(0, 3))
+    ax.tick_params(labelsize=8)
+    ax.grid(alpha=0.3)
+    if not ax.lines:
+        ax.text(0.5, 0.5, "no runs yet", ha="center", va="center", transform=ax.transAxes,
+                color="0.4")  # fmt: skip
 
 
-def lambdas_figure(sweep: Sweep, runsets: dict[tuple[str, str], RunSet], scale: str, budget: str,
-                   seeds: tuple[int, ...]):  # fmt: skip
-    """The multiplier of each preference against steps (one panel per env and variant)."""
+def sweep_figure(sweep: Sweep, runsets: dict[tuple[str, str], RunSet], scale: str | None = None,
+                 seeds: tuple[int, ...] | None = None):  # fmt: skip
+    """A sweep's figure: its multipliers (kind ``lambdas``: a panel per env and variant, a band
+    per preference) or its learning curves (a panel per env, a curve per variant), with its
+    scale, budget and seeds, and the runs left out, under the axes."""
+    scale = scale or sweep.reproduce_at
     pairs = [(e, v) for e in sweep.envs for v in sweep.variants]
-    fig, axes = plt.subplots(1, len(pairs), figsize=(7.5 * len(pairs), 5.0), squeeze=False)
-    for ax, (env, variant) in zip(axes.flat, pairs, strict=True):
-        rs = runsets[(env, variant.id)]
-        for i, pref in enumerate(variant.preferences):
-            x, matrix = rs.curve_matrix(f"lambda/{pref}")
-            band(ax, x, matrix, PREFERENCE_LABELS.get(pref, pref), COLORS[i % len(COLORS)], i)
-        ax.set_title(f"{ENV_TITLES.get(env, env)}: {variant.label}", fontsize=11)
-        ax.set_xlabel(_steps_label([rs]), fontsize=9)
-        ax.set_ylabel(r"$\lambda_k$ (linear below $10^{-4}$)", fontsize=10)
-        ax.set_yscale("symlog", linthresh=1e-4)  # entropy at 0, conserve near it: both seen
-        ax.ticklabel_format(axis="x", style="sci", scilimits=(0, 3))
-        ax.grid(alpha=0.3)
-        if ax.lines:
-            ax.legend(fontsize=9, loc="best")
-        else:
-            ax.text(0.5, 0.5, "no runs yet", ha="center", va="center", transform=ax.transAxes,
-                    color="0.4")  # fmt: skip
+    if sweep.kind == "lambdas":
+        fig, axes = plt.subplots(1, len(pairs), figsize=(7.5 * len(pairs), 5.0), squeeze=False)
+        for ax, (env, variant) in zip(axes.flat, pairs, strict=True):
+            rs = runsets[(env, variant.id)]
+            for i, pref in enumerate(variant.preferences):
+                x, matrix = rs.curve_matrix(f"lambda/{pref}")
+                band(ax, x, matrix, PREFERENCE_LABELS.get(pref, pref), COLORS[i % len(COLORS)], i)
+            ax.set_yscale("symlog", linthresh=1e-4)  # entropy at 0, conserve near it: both seen
+            _panel(ax, f"{ENV_TITLES.get(env, env)}: {variant.label}", [rs],
+                   r"$\lambda_k$ (linear below $10^{-4}$)")  # fmt: skip
+            if ax.lines:
+                ax.legend(fontsize=9, loc="best")
+        extra = "; lambda after each epoch"
+    else:
+        envs = list(sweep.envs)
+        rows = math.ceil(len(envs) / 2)  # each panel carries its own legend
+        fig, axes = plt.subplots(rows, 1 if len(envs) == 1 else 2, squeeze=False,
+                                 figsize=(7.5, 5.0) if len(envs) == 1 else (11, 3.0 * rows))
+        for ax, env in zip(axes.flat, envs, strict=False):
+            _curves(ax, sweep, [runsets[(env, v.id)] for v in sweep.variants])
+            _panel(ax, ENV_TITLES.get(env, env), [runsets[(env, v.id)] for v in sweep.variants],
+                   "evaluation return")  # fmt: skip
+            if ax.lines:
+                ax.legend(fontsize=7 if len(envs) > 1 else 9, loc="best")
+        for ax in list(axes.flat)[len(envs) :]:
+            ax.axis("off")
+        extra = ""
     fig.suptitle(sweep.title, fontsize=12)
-    used = [runsets[(e, v.id)] for e, v in pairs]
-    caption = _footer(fig, scale, budget, seeds, used, extra="; lambda after each epoch")
-    fig.tight_layout(rect=(0, caption, 1, 0.96))
+    lines = [f"scale '{scale}': {budget_text(sweep, scale, runsets.values())}; seeds "
+             f"{seeds_text(seeds or sweep.seeds[scale])}; mean over seeds, shaded 95% bootstrap "
+             f"CI{extra}"]  # fmt: skip
+    notes = left_out_notes([runsets[(e, v.id)] for e, v in pairs])
+    if notes:
+        more = f"; and {len(notes) - 6} more" if len(notes) > 6 else ""
+        lines.append("left out: " + "; ".join(notes[:6]) + more)
+    fig.tight_layout(rect=(0, footer(fig, lines), 1, 0.96 if sweep.kind == "lambdas" else 0.97))
     return fig
+
+
+def _curves(ax, sweep: Sweep, runsets: list[RunSet]) -> None:
+    """A curve per variant; one equal to an earlier one seed for seed as markers on it."""
+    drawn: list[tuple[str, np.ndarray]] = []
+    for i, (variant, rs) in enumerate(zip(sweep.variants, runsets, strict=True)):
+        x, matrix = rs.curve_matrix("eval_return_mean")
+        same = next((label for label, m in drawn if m.shape == matrix.shape and matrix.size
+                     and np.array_equal(m, matrix, equal_nan=True)), None)  # fmt: skip
+        color = VARIANT_COLORS.get(variant.id, COLORS[(i + 6) % len(COLORS)])
+        if same:
+            ax.plot(x, np.nanmean(matrix, axis=0), color=color, linestyle="none", marker="o",
+                    markersize=4, markevery=max(1, len(x) // 25), zorder=4,
+                    label=f"{variant.label} (n={rs.n}) = {same}, seed for seed")  # fmt: skip
+            continue
+        alpha = 0.15 if len(sweep.variants) <= 3 else 0.08  # many bands: keep lines legible
+        band(ax, x, matrix, variant.label, color, i, alpha)
+        drawn.append((variant.label, matrix))
 
 
 def save_png(fig, path: Path) -> Path:
-    """Write ``fig`` whole as a PNG, atomically, with no software stamp (a rebuild is byte for
-    byte the same), and close it."""
-    path.parent.mkdir(parents=True, exist_ok=True)
-    tmp = path.with_name(f".{path.name}.tmp.png")
-    fig.savefig(tmp, dpi=100, metadata={"Software": None})
+    """Write ``fig`` whole as a PNG with no software stamp (a rebuild is byte for byte the
+    same), and close it."""
+    atomic_write(path, lambda f: fig.savefig(f, format="png", dpi=100,
+                                             metadata={"Software": None}), "wb")  # fmt: skip
     plt.close(fig)
-    tmp.replace(path)
     return path
 
 
 def write_figure(fig, prefix: str | Path) -> list[Path]:
     """``prefix.pdf`` and ``prefix.png``; returns the paths written."""
-    prefix = Path(prefix)
-    prefix.parent.mkdir(parents=True, exist_ok=True)
-    paths = [prefix.with_suffix(".pdf"), prefix.with_suffix(".png")]
+    paths = [Path(prefix).with_suffix(".pdf"), Path(prefix).with_suffix(".png")]
     for path in paths:
-        tmp = path.with_name(f".{path.name}.tmp{path.suffix}")
-        fig.savefig(tmp, dpi=150)
-        tmp.replace(path)
+        atomic_write(path, lambda f, p=path: fig.savefig(f, format=p.suffix[1:], dpi=150), "wb")
     plt.close(fig)
     return paths
-
-
-VERDICT_COLORS = {
-    REPRODUCED: "#1a9850", PARTLY: "#91cf60", CONTRADICTED: "#d73027",
-    INCONCLUSIVE: "#fdae61", NOT_TESTED: "#bdbdbd", PENDING: "white", "not run": "#f2f2f2",
-}  # fmt: skip
-
-
-def sweep_figure(sweep: Sweep, runsets: dict[tuple[str, str], RunSet], scale: str | None = None,
-                 seeds: tuple[int, ...] | None = None):  # fmt: skip
-    """A sweep's figure: its multipliers (kind ``lambdas``) or its learning curves."""
-    scale = scale or sweep.reproduce_at
-    draw = lambdas_figure if sweep.kind == "lambdas" else curves_figure
-    return draw(sweep, runsets, scale, budget_text(sweep, scale, runsets.values()),
-                seeds or sweep.seeds[scale])
 
 
 def summary_figure(claims: list[dict]) -> plt.Figure:
@@ -246,24 +213,10 @@ def summary_figure(claims: list[dict]) -> plt.Figure:
     return fig
 
 
-def _mean_band(ax, runs: list, column: Any, label: str, color, style: str = "-") -> None:
-    """The seed mean of a metrics column (or of a function of a run's metrics) over env steps."""
-    frames = [r.metrics[r.metrics["env_steps"] > 0] for r in runs]
-    values = np.vstack([(column(m) if callable(column) else m[column]).to_numpy(dtype=np.float64)
-                        for m in frames])  # fmt: skip
-    mean, low, high, _ = bootstrap_curve(values)
-    x = frames[0]["env_steps"].to_numpy()
-    ax.plot(x, mean, color=color, linestyle=style, label=label, lw=1.5)
-    ok = ~np.isnan(low)
-    ax.fill_between(x[ok], low[ok], high[ok], color=color, alpha=0.15, lw=0)
-
-
 def constraints_figure(ctx) -> plt.Figure:
     """Each constraint of claim 1 (M-PAC (all four) and Fig. 1b's M-PAC) against its threshold
     over training: seed mean and 95% band, the threshold and its tolerance."""
-    from mpac.report.claims import CONSTRAINT_TOLERANCE, Group
-
-    groups = [ctx.of(Group("fig1a", "mpac-all")), ctx.of(Group("fig1b", "mpac"))]
+    groups = [ctx.of(cl.Group("fig1a", "mpac-all")), ctx.of(cl.Group("fig1b", "mpac"))]
     cells = [(g, p) for g in groups for p in g.variant.preferences]
     rows = math.ceil(len(cells) / 3)
     fig, axes = plt.subplots(rows, 3, figsize=(12, 3.2 * rows), squeeze=False)
@@ -272,15 +225,11 @@ def constraints_figure(ctx) -> plt.Figure:
         _mean_band(ax, runs, f"violation/{pref}", "constraint value", "tab:blue")
         threshold = float(runs[0].metrics[f"threshold/{pref}"].iloc[0])
         ax.axhline(threshold, color="black", ls="--", lw=1, label="threshold")
-        ax.axhline(threshold * (1 + CONSTRAINT_TOLERANCE), color="0.4", ls=":", lw=1,
-                   label=f"threshold + {CONSTRAINT_TOLERANCE:.0%}")  # fmt: skip
-        ax.set_title(f"{g.variant.label}: {PREFERENCE_LABELS.get(pref, pref)}", fontsize=9)
-        ax.set_xlabel(_steps_label([g]), fontsize=8)
-        ax.ticklabel_format(axis="x", style="sci", scilimits=(0, 3))
-        ax.tick_params(labelsize=7)
-        ax.grid(alpha=0.3)
+        ax.axhline(threshold * (1 + cl.CONSTRAINT_TOLERANCE), color="0.4", ls=":", lw=1,
+                   label=f"threshold + {cl.CONSTRAINT_TOLERANCE:.0%}")  # fmt: skip
+        _panel(ax, f"{g.variant.label}: {PREFERENCE_LABELS.get(pref, pref)}", [g], "", 9)
     axes.flat[0].legend(fontsize=7)
-    for ax in list(axes.flat)[len(cells):]:
+    for ax in list(axes.flat)[len(cells) :]:
         ax.axis("off")
     fig.suptitle("Each constraint against its threshold over training (Pendulum, mean over seeds, "
                  "95% band)", fontsize=11)  # fmt: skip
@@ -301,12 +250,9 @@ def weights_figure(group: RunSet, entropy_coef: float = 0.1) -> plt.Figure:
         term = lambda m, p=pref: (m[f"lambda/{p}"] * m[f"violation/{p}"]).clip(lower=0)  # noqa: E731
         _mean_band(ax, runs, term, f"λ·d, {PREFERENCE_LABELS.get(pref, pref)}", COLORS[i + 1])
     ax.set_yscale("symlog", linthresh=1e-6)  # a term at 0 stays on the axis
-    ax.set_xlabel(_steps_label([group]), fontsize=8)
-    ax.set_ylabel("term in the loss (linear below 1e-6)", fontsize=8)
-    ax.grid(alpha=0.3)
+    _panel(ax, f"Pendulum, {group.variant.label}: each preference's λ·d against the policy's "
+           f"terms (n={group.n})", [group], "term in the loss (linear below 1e-6)", 10)
     ax.legend(fontsize=8)
-    ax.set_title(f"Pendulum, {group.variant.label}: each preference's λ·d against the policy's "
-                 f"terms (n={group.n})", fontsize=10)  # fmt: skip
     fig.tight_layout()
     return fig
 

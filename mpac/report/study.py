@@ -13,7 +13,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-from mpac.plan.sweeps import Plan, SweepError, Variant
+from mpac.plan.sweeps import SweepError
 from mpac.report.claims import (
     CLAIMS,
     INCONCLUSIVE,
@@ -54,10 +54,6 @@ class Reading:
     kept: tuple[tuple[str, str], ...] = ()  # baseline variants it changes, read as they are: why
     scope: str = ""  # why the other claims are not re-evaluated under it
 
-    def changes(self, variant: Variant) -> bool:
-        """Whether this reading makes ``variant`` (a baseline variant) a different run."""
-        return variant.algo in self.alters or any(p in self.alters for p in variant.preferences)
-
     def substitute(self, group: Group) -> Group:
         """The group that stands in for ``group`` under this reading (itself if none does)."""
         if group.env != BASE_ENV:
@@ -73,12 +69,9 @@ READINGS: tuple[Reading, ...] = load_declared(Path(__file__).with_name("readings
 
 def check_facts(check: Any) -> list[str]:
     """The fact names a check reads (its str fields, and the strs of its tuple fields)."""
-    out = []
-    for f in dataclasses.fields(check):
-        value = getattr(check, f.name)
-        out += [value] if isinstance(value, str) else [v for v in value if isinstance(v, str)] \
-            if isinstance(value, tuple) else []
-    return out
+    values = [getattr(check, f.name) for f in dataclasses.fields(check)]
+    return [v for value in values for v in (value if isinstance(value, tuple) else (value,))
+            if isinstance(v, str)]  # fmt: skip
 
 
 def decisive(claim: Claim) -> Claim:
@@ -99,15 +92,6 @@ def studied_artefacts(readings: tuple[Reading, ...] = READINGS) -> list[str]:
              for g in groups_in(decisive(c).facts)}  # fmt: skip
     found |= {g.artefact for r in readings for _, g in r.runs}
     return sorted(found - {STUDY})
-
-
-def uncovered(claim: Claim, reading: Reading, plan: Plan) -> list[Group]:
-    """The groups the claim's verdict reads that the reading changes but neither runs nor keeps:
-    a claim the reading re-evaluates must have none."""
-    runs, kept = dict(reading.runs), dict(reading.kept)
-    return [g for g in groups_in(decisive(claim).facts)
-            if g.env == BASE_ENV and g.variant not in runs and g.variant not in kept
-            and reading.changes(plan.variant(g.variant))]  # fmt: skip
 
 
 # --- results -------------------------------------------------------------------------------------
@@ -203,10 +187,6 @@ def study_cell(claim: Claim, reading: Reading, ctx: Context, baseline: ClaimResu
     return StudyCell(reading.id, result.verdict, changes, result, list(idle.values()))
 
 
-def part_states(result: ClaimResult) -> list[str]:
-    return [p["state"] for p in result.parts]
-
-
 def robustness_of(on: ClaimResult, cells: list[StudyCell], suffice: bool | None) -> str:
     if suffice is False:  # a change against seeds that are not the baseline's says nothing
         return UNDECIDED
@@ -237,7 +217,7 @@ def study(ctx: Context, baselines: dict[int, ClaimResult] | None = None,
         cells = [study_cell(claim, r, narrow, on) for r in readings]
         decided = [p["state"] for p in baseline.parts if not p["ours"]]
         suffice = None if not (tested(baseline.verdict) and tested(on.verdict)) else (
-            on.verdict == baseline.verdict and part_states(on) == decided)  # fmt: skip
+            on.verdict == baseline.verdict and [p["state"] for p in on.parts] == decided)
         rows.append(StudyRow(claim.number, claim.title, baseline, on, cells,
                              robustness_of(on, cells, suffice), suffice,
                              sum(c.changes is not None for c in cells)))  # fmt: skip
