@@ -1,7 +1,7 @@
 """Per-run scores the claims compare (the area under the evaluation curve, or a third or the last
-tenth of it; the final evaluation), and two groups compared: by rliable's P(X > Y) with a stratified
-bootstrap interval, and, where they share seeds, paired (:func:`paired`: the median per-seed
-difference with a bootstrap interval and a Wilcoxon p), the primary test wherever it applies.
+tenth of it; the final evaluation), and two groups compared (:func:`compared`): by rliable's
+P(X > Y), and, where they share seeds, paired (the median per-seed difference and a Wilcoxon p),
+then the primary test.
 """
 
 from __future__ import annotations
@@ -18,11 +18,10 @@ Score = Callable[[Run], float]
 BETTER, WORSE, NO_DIFFERENCE = "better", "worse", "no detectable difference"
 TOO_FEW = "too few runs to tell"
 IDENTICAL = "identical"  # equal evaluation curves seed for seed: not compared
-
+MIN_SEEDS = 5  # a claim waits until every group it reads has this many finished seeds
 # arms whose evaluation curves are equal in at least this share of their shared seeds are named
 # identical (a multiplier that never leaves 0 makes M-PAC's loss A2C's; a seed or two may still
 # differ by run-to-run numerics)
-MIN_SEEDS = 5  # a claim waits until every group it reads has this many finished seeds
 IDENTICAL_SHARE = 0.8
 MARGIN_SHARE = 0.05  # non-inferiority margin: 5% of the observed step-0-to-best range
 
@@ -32,12 +31,6 @@ def relation(e: Estimate, null: float) -> str:
     if not e.has_interval:
         return TOO_FEW
     return BETTER if e.low > null else WORSE if e.high < null else NO_DIFFERENCE
-
-
-def _evaluations(run: Run) -> np.ndarray:
-    """Evaluation returns after step 0, in order."""
-    m = run.metrics
-    return m.loc[m["env_steps"] > 0, "eval_return_mean"].to_numpy(dtype=np.float64)
 
 
 def final_score(run: Run) -> float:
@@ -55,7 +48,7 @@ def area(part: str = "all") -> Score:
     ``last10`` percent (a final score less noisy than the last evaluation alone)."""
 
     def score(run: Run) -> float:
-        x = _evaluations(run)
+        x = run.metrics.loc[run.metrics["env_steps"] > 0, "eval_return_mean"].to_numpy(np.float64)
         third, tenth = max(1, len(x) // 3), max(1, round(len(x) / 10))
         window = {"all": x, "early": x[:third], "late": x[-third:], "last10": x[-tenth:]}[part]
         return float(window.mean()) if len(window) else float("nan")
@@ -101,14 +94,6 @@ def compare(x: RunSet, y: RunSet, score: Score, x_name: str = "", y_name: str = 
     sx, sy = scores(x, score), scores(y, score)
     return Comparison(x_name or x.variant.label, y_name or y.variant.label, score.__name__,
                       iqm_ci(sx), iqm_ci(sy), poi_ci(sx, sy))  # fmt: skip
-
-
-def learned(runset: RunSet, name: str = "") -> Comparison:
-    """Did the group learn at all: final evaluations against the same runs' step-0 evaluations."""
-    sx, sy = scores(runset, final_score), scores(runset, initial_score)
-    name = name or runset.variant.label
-    return Comparison(f"{name}, final", f"{name}, before training", "final_score", iqm_ci(sx),
-                      iqm_ci(sy), poi_ci(sx, sy))  # fmt: skip
 
 
 @dataclass(frozen=True)
@@ -160,12 +145,6 @@ def paired(x: RunSet, y: RunSet, score: Score, comparison: Comparison | None = N
     return Paired(paired_ci(diffs), wilcoxon_p(diffs), int(same), margin)
 
 
-def paired_learned(runset: RunSet) -> Paired:
-    """Final against step-0 evaluations of the same runs, paired by run."""
-    d = scores(runset, final_score) - scores(runset, initial_score)
-    return Paired(paired_ci(d), wilcoxon_p(d), 0, float("nan"))
-
-
 @dataclass
 class Compared:
     """A comparison with the seeds of each side, and its paired test where the groups share
@@ -186,3 +165,15 @@ def compared(x: RunSet, y: RunSet, score: Score, x_name: str = "", y_name: str =
     c = compare(x, y, score, x_name, y_name)
     shared = len(set(x.runs) & set(y.runs)) >= MIN_SEEDS
     return Compared(c, (x.n, y.n), paired(x, y, score, c) if shared else None)
+
+
+def learned(runset: RunSet, name: str = "") -> Compared:
+    """Did the group learn at all: its final evaluations against the same runs' step-0 ones,
+    paired by run."""
+    final, start = scores(runset, final_score), scores(runset, initial_score)
+    name = name or runset.variant.label
+    c = Comparison(f"{name}, final", f"{name}, before training", "final_score", iqm_ci(final),
+                   iqm_ci(start), poi_ci(final, start))  # fmt: skip
+    d = final - start
+    pr = Paired(paired_ci(d), wilcoxon_p(d), 0, float("nan")) if runset.n else None
+    return Compared(c, (runset.n, runset.n), pr)

@@ -1,15 +1,18 @@
-"""The one interval estimate the reports use: a percentile bootstrap of the mean over seeds.
+"""The interval estimates of the reports: percentile bootstraps that resample whole runs, since
+seeds are the unit of replication (the paper: "an average of 10 independent runs"). The RNG is
+fixed, so a table rebuilt from the same runs is byte-for-byte the same.
 
-Seeds are the unit of replication (the paper: "an average of 10 independent runs"), so every
-interval resamples whole runs. The resampling RNG is fixed, so a table rebuilt from the same runs is
-byte-for-byte the same.
+The IQM and P(X > Y) are rliable's (Agarwal et al. 2021) point estimates. Its interval code
+(``rliable.library``) is built on ``arch``, whose releases that rliable accepts (< 8) do not import
+under pandas 3, so the stratified bootstrap is done here: runs are resampled within each task, as
+rliable's ``StratifiedBootstrap`` does, vectorised so that a report stays cheap.
 """
 
 from __future__ import annotations
 
 import functools
 import math
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 
 import numpy as np
@@ -34,20 +37,31 @@ class Estimate:
         return self.n >= 2 and not math.isnan(self.low)
 
 
+def _bootstrap(point: Callable[[], float], n: int,
+               draw: Callable[[np.random.Generator], np.ndarray], confidence: float,
+               seed: int) -> Estimate:  # fmt: skip
+    """``point()`` and the percentile interval of the samples ``draw`` makes; NaN bounds below
+    two runs (a lone value shows n=1, not an interval of zero width)."""
+    if n < 2:
+        return Estimate(point() if n else math.nan, math.nan, math.nan, n)
+    alpha = (1.0 - confidence) / 2.0
+    low, high = np.quantile(draw(np.random.default_rng(seed)), [alpha, 1.0 - alpha])
+    return Estimate(point(), float(low), float(high), n)
+
+
+def _finite(values: Values) -> np.ndarray:
+    x = np.asarray(values, dtype=np.float64)
+    return x[~np.isnan(x)]
+
+
 def bootstrap_ci(values: Values, confidence: float = CONFIDENCE,
                  n_boot: int = N_BOOT, seed: int = 0) -> Estimate:  # fmt: skip
-    """Mean of ``values`` (NaNs dropped) and the percentile bootstrap interval of the mean; NaN
-    bounds below two values (a lone value shows n=1, not an interval of zero width)."""
-    x = np.asarray(values, dtype=np.float64)
-    x = x[~np.isnan(x)]
+    """Mean of ``values`` (NaNs dropped) and the percentile bootstrap interval of the mean."""
+    x = _finite(values)
     n = len(x)
-    if n == 0:
-        return Estimate(math.nan, math.nan, math.nan, 0)
-    mean = float(x.mean())
-    if n < 2:
-        return Estimate(mean, math.nan, math.nan, n)
-    rng = np.random.default_rng(seed)
-    return _interval(mean, x[rng.integers(0, n, size=(n_boot, n))].mean(axis=1), n, confidence)
+    return _bootstrap(lambda: float(x.mean()), n,
+                      lambda rng: x[rng.integers(0, n, size=(n_boot, n))].mean(axis=1),
+                      confidence, seed)  # fmt: skip
 
 
 def bootstrap_curve(matrix: np.ndarray, confidence: float = CONFIDENCE, n_boot: int = N_BOOT,
@@ -56,14 +70,6 @@ def bootstrap_curve(matrix: np.ndarray, confidence: float = CONFIDENCE, n_boot: 
     (NaN = no value)."""
     columns = [bootstrap_ci(matrix[:, j], confidence, n_boot, seed) for j in range(matrix.shape[1])]
     return tuple(np.array([getattr(c, k) for c in columns]) for k in ("mean", "low", "high", "n"))
-
-
-# --- rliable's aggregate metrics (Agarwal et al. 2021) with a stratified bootstrap over runs ----
-#
-# The point estimates are rliable's own (``rliable.metrics``). Its interval code
-# (``rliable.library``) is built on ``arch``, whose releases that rliable accepts (< 8) do not
-# import under pandas 3, so the stratified bootstrap is done here: runs are resampled within each
-# task, as rliable's ``StratifiedBootstrap`` does, vectorised so that a report stays cheap.
 
 
 def _as_matrix(scores: Values) -> np.ndarray:
@@ -81,12 +87,6 @@ def stratified_resample(x: np.ndarray, rng: np.random.Generator, n_boot: int) ->
     return np.take_along_axis(np.broadcast_to(x, (n_boot, n, tasks)), idx, axis=1)
 
 
-def _interval(point: float, samples: np.ndarray, n: int, confidence: float) -> Estimate:
-    alpha = (1.0 - confidence) / 2.0
-    low, high = np.quantile(samples, [alpha, 1.0 - alpha])
-    return Estimate(point, float(low), float(high), n)
-
-
 def iqm(scores: Values) -> float:
     """Interquartile mean over all runs and tasks (rliable.metrics.aggregate_iqm)."""
     from rliable import metrics
@@ -98,12 +98,12 @@ def iqm_ci(scores: Values, confidence: float = CONFIDENCE,
            n_boot: int = N_BOOT, seed: int = 0) -> Estimate:  # fmt: skip
     """IQM of ``scores`` (runs x tasks) with a stratified percentile bootstrap interval."""
     x = _as_matrix(scores)
-    n = x.shape[0]
-    if n < 2:
-        return Estimate(iqm(x) if n else math.nan, math.nan, math.nan, n)
-    boot = stratified_resample(x, np.random.default_rng(seed), n_boot).reshape(n_boot, -1)
-    samples = scipy_stats.trim_mean(boot, 0.25, axis=1)
-    return _interval(iqm(x), samples, n, confidence)
+
+    def draw(rng: np.random.Generator) -> np.ndarray:
+        return scipy_stats.trim_mean(stratified_resample(x, rng, n_boot).reshape(n_boot, -1), 0.25,
+                                     axis=1)  # fmt: skip
+
+    return _bootstrap(lambda: iqm(x), x.shape[0], draw, confidence, seed)
 
 
 def _poi(x: np.ndarray, y: np.ndarray) -> np.ndarray:
@@ -124,13 +124,12 @@ def poi_ci(x: Values, y: Values, confidence: float = CONFIDENCE,
            n_boot: int = N_BOOT, seed: int = 0) -> Estimate:  # fmt: skip
     """P(X > Y) with a stratified bootstrap interval; ``n`` is the smaller run count."""
     a, b = _as_matrix(x), _as_matrix(y)
-    n = min(a.shape[0], b.shape[0])
-    if n < 2:
-        point = probability_of_improvement(a, b) if n else math.nan
-        return Estimate(point, math.nan, math.nan, n)
-    rng = np.random.default_rng(seed)
-    samples = _poi(stratified_resample(a, rng, n_boot), stratified_resample(b, rng, n_boot))
-    return _interval(probability_of_improvement(a, b), samples, n, confidence)
+
+    def draw(rng: np.random.Generator) -> np.ndarray:
+        return _poi(stratified_resample(a, rng, n_boot), stratified_resample(b, rng, n_boot))
+
+    return _bootstrap(lambda: probability_of_improvement(a, b), min(a.shape[0], b.shape[0]), draw,
+                      confidence, seed)  # fmt: skip
 
 
 # --- paired comparisons: variants of one seed share initial weights and env seeds --------------
@@ -140,42 +139,34 @@ def paired_ci(diffs: Values, confidence: float = CONFIDENCE,
               n_boot: int = N_BOOT, seed: int = 0) -> Estimate:  # fmt: skip
     """Median of per-seed differences X - Y with a percentile bootstrap interval of the median
     (seeds resampled as pairs, so what the seeds share cancels out of the difference)."""
-    d = np.asarray(diffs, dtype=np.float64)
-    d = d[~np.isnan(d)]
+    d = _finite(diffs)
     n = len(d)
-    if n < 2:
-        return Estimate(float(d[0]) if n else math.nan, math.nan, math.nan, n)
-    rng = np.random.default_rng(seed)
-    medians = np.median(d[rng.integers(0, n, size=(n_boot, n))], axis=1)
-    return _interval(float(np.median(d)), medians, n, confidence)
+    return _bootstrap(lambda: float(np.median(d)), n,
+                      lambda rng: np.median(d[rng.integers(0, n, size=(n_boot, n))], axis=1),
+                      confidence, seed)  # fmt: skip
 
 
 def wilcoxon_p(diffs: Values) -> float:
     """Two-sided Wilcoxon signed-rank p of per-seed differences (exact for small n); 1 when every
     difference is 0 (nothing to rank), NaN with fewer than two pairs."""
-    d = np.asarray(diffs, dtype=np.float64)
-    d = d[~np.isnan(d)]
+    d = _finite(diffs)
     if len(d) < 2:
         return math.nan
-    if not np.any(d):
-        return 1.0
-    return float(scipy_stats.wilcoxon(d, zero_method="wilcox").pvalue)
+    return float(scipy_stats.wilcoxon(d, zero_method="wilcox").pvalue) if np.any(d) else 1.0
 
 
 @functools.cache  # fixed RNG: the same answer every call, and the report asks more than once
 def false_positive_rate(rule: str, n: int, trials: int = 400, n_boot: int = 2_000) -> float:
     """How often a rule calls two groups of ``n`` seeds different when they are not: both drawn
     from one normal distribution. ``rule`` is ``"poi"`` (the interval of P(X > Y) excludes 1/2,
-    unpaired) or ``"paired"`` (the interval of the median paired difference excludes 0). Fixed
-    RNG, so a report prints the same rate on every rebuild."""
+    unpaired) or ``"paired"`` (the interval of the median paired difference excludes 0)."""
     rng = np.random.default_rng(12345)
     hits = 0
     for t in range(trials):
         x, y = rng.normal(size=n), rng.normal(size=n)
         if rule == "poi":
-            e = poi_ci(x, y, n_boot=n_boot, seed=t)
-            hits += e.low > 0.5 or e.high < 0.5
+            e, null = poi_ci(x, y, n_boot=n_boot, seed=t), 0.5
         else:
-            e = paired_ci(x - y, n_boot=n_boot, seed=t)
-            hits += e.low > 0 or e.high < 0
+            e, null = paired_ci(x - y, n_boot=n_boot, seed=t), 0.0
+        hits += e.low > null or e.high < null
     return hits / trials

@@ -27,7 +27,7 @@ from mpac.report.claims import (
     swap_groups,
 )  # fmt: skip
 from mpac.report.runs import RunSet, seeds_text
-from mpac.report.scores import BETTER, MIN_SEEDS, paired_learned
+from mpac.report.scores import BETTER, MIN_SEEDS, learned
 from mpac.report.verdicts import Context, combine, compute, finish, groups_read
 
 STUDY = "robustness"  # the sweep (sweeps/robustness.yaml) with the readings' runs
@@ -152,7 +152,7 @@ def unlearned_a2c(claim: Claim, reading: Reading, ctx: Context) -> dict[Group, d
     for g in groups_in(claim.facts):
         rs = ctx.of(g)
         if g in rerun and rs.variant.algo == "a2c" and rs.n >= MIN_SEEDS:
-            gain = paired_learned(rs)
+            gain = learned(rs).paired
             if gain.relation != BETTER:
                 out[g] = {"group": rs.variant.label, "gain": gain.diff}
     return out

@@ -62,8 +62,7 @@ def load_context(results: str | Path = "results", sweeps: str | Path = "sweeps",
 def measure_compare(m: cl.Compare, ctx: Context) -> sc.Compared:
     x = ctx.of(m.x)
     if m.y is None:  # final against step-0 evaluations of the same runs: paired by run
-        paired = sc.paired_learned(x) if x.n else None
-        return sc.Compared(sc.learned(x, m.x_name), (x.n, x.n), paired)
+        return sc.learned(x, m.x_name)
     score = sc.final_score if m.score == "final_score" else sc.area(m.score.removeprefix("area_"))
     return sc.compared(x, ctx.of(m.y), score, m.x_name, m.y_name)
 
@@ -708,9 +707,7 @@ def peer_checks(ctx: Context) -> list[dict[str, Any]]:
                 c = sc.compare(ours, peer, score, f"ours, {env}", f"SB3, {env}")
                 against.append(compared_row(sc.Compared(c, (ours.n, peer.n)))
                                | {"x_iqm": est(c.x_iqm), "y_iqm": est(c.y_iqm)})  # fmt: skip
-            learned = [compared_row(sc.Compared(sc.learned(g, who), (g.n, g.n),
-                                                sc.paired_learned(g)))
-                       | {"who": who, "floor": 2 / 2**g.n}
+            learned = [compared_row(sc.learned(g, who)) | {"who": who, "floor": 2 / 2**g.n}
                        for g, who in ((ours, "ours"), (peer, "SB3"))]  # fmt: skip
             envs.append({"env": env, "pending": [], "against": against, "learned": learned,
                          "precision": [g.config_value("precision") for g in (ours, peer)],
