@@ -14,13 +14,13 @@ from mpac.report.__main__ import main, make_artefact
 from mpac.report.aggregate import (
     METRICS,
     RANDOM_HUMAN,
-    bootstrap_samples,
     interval_estimates,
     load_random_human,
     normalised_matrix,
     performance_profiles,
 )
 from mpac.report.runs import collect
+from mpac.report.stats import stratified_resample
 from tests.test_aggregate import PUBLISHED, ROOT, SCALE, SWEEPS, score, write_run
 
 TABLE = load_random_human(ROOT / RANDOM_HUMAN)
@@ -89,11 +89,11 @@ def test_point_estimates_are_median_iqm_mean_and_gap_by_hand(results):
 
 def test_bootstrap_keeps_each_games_runs_in_their_column():
     x = np.array([[0.0, 10.0], [1.0, 11.0], [2.0, 12.0]])
-    samples = bootstrap_samples(x, reps=50, seed=0)
+    samples = stratified_resample(x, np.random.default_rng(0), 50)
     assert samples.shape == (50, 3, 2)
     assert set(np.unique(samples[..., 0])) <= {0.0, 1.0, 2.0}
     assert set(np.unique(samples[..., 1])) <= {10.0, 11.0, 12.0}
-    again = bootstrap_samples(x, reps=50, seed=0)
+    again = stratified_resample(x, np.random.default_rng(0), 50)
     np.testing.assert_array_equal(samples, again)
 
 

@@ -3,6 +3,9 @@ interval estimates of the median, IQM, mean and optimality gap (``P.png``/``.pdf
 performance profile (``P-profile.png``/``.pdf``) of human-normalised final scores (random and human
 scores: ``paper/atari_random_human.csv``), with stratified bootstrap 95% CIs over the seeds each
 variant has on every game (the others are left out and listed).
+
+The workflow imports this module for :data:`ARTEFACT` and :data:`SWEEP` on every parse, so the
+runs, statistics and figure libraries (torch among them: seconds a call) are imported where used.
 """
 
 from __future__ import annotations
@@ -16,7 +19,7 @@ import pandas as pd
 
 from mpac.plan.sweeps import SweepError
 
-if TYPE_CHECKING:  # mpac.report.runs imports torch: see normalised_matrix
+if TYPE_CHECKING:
     from mpac.report.runs import RunSet
 
 ARTEFACT = "ale_aggregate"
@@ -31,13 +34,6 @@ def load_random_human(path: str | Path = RANDOM_HUMAN) -> pd.DataFrame:
     return pd.read_csv(path).set_index("env")
 
 
-def human_normalised(scores: np.ndarray, envs: list[str], table: pd.DataFrame) -> np.ndarray:
-    """``(score - random) / (human - random)`` per game: columns of ``scores`` follow ``envs``."""
-    random = table.loc[envs, "random"].to_numpy(dtype=np.float64)
-    human = table.loc[envs, "human"].to_numpy(dtype=np.float64)
-    return (scores - random) / (human - random)
-
-
 @dataclass
 class Aggregate:
     envs: list[str]
@@ -50,11 +46,11 @@ class Aggregate:
 def normalised_matrix(
     runsets: dict[tuple[str, str], RunSet], envs: list[str], table: pd.DataFrame
 ) -> Aggregate:
-    """Each variant's human-normalised final scores over the seeds it has on every game."""
-    # here, not at the top: the workflow reads ARTEFACT and SWEEP on every parse, and
-    # mpac.report.runs imports mpac.config, and so torch (seconds of each snakemake call)
+    """Each variant's final scores over the seeds it has on every game, human-normalised per
+    game: ``(score - random) / (human - random)``."""
     from mpac.report.runs import left_out_notes, seeds_text
 
+    random, human = (table.loc[envs, k].to_numpy(dtype=np.float64) for k in ("random", "human"))
     notes = left_out_notes(list(runsets.values()))
     labels, scores, used = {}, {}, {}
     for vid in dict.fromkeys(v for _, v in runsets):
@@ -67,7 +63,7 @@ def normalised_matrix(
             notes.append(f"{vid}: {which} {seeds_text(partial)} left out (not finished on all "
                          f"{len(envs)} games)")  # fmt: skip
         raw = np.array([[rs.runs[s].final_score for rs in groups] for s in common])
-        scores[vid] = human_normalised(raw.reshape(len(common), len(envs)), envs, table)
+        scores[vid] = (raw.reshape(len(common), len(envs)) - random) / (human - random)
         used[vid] = common
     return Aggregate(envs, labels, scores, used, notes)
 
@@ -80,30 +76,24 @@ def aggregate_func(x: np.ndarray) -> np.ndarray:
                      metrics.aggregate_mean(x), metrics.aggregate_optimality_gap(x)])  # fmt: skip
 
 
-def bootstrap_samples(x: np.ndarray, reps: int, seed: int) -> np.ndarray:
-    """``reps`` resamples of a runs x games matrix: the stratified bootstrap of :mod:`.stats`."""
-    from mpac.report.stats import stratified_resample  # here: the workflow imports this module
+def _resampled(x: np.ndarray, reps: int, seed: int) -> tuple[np.ndarray, list[float]]:
+    """``reps`` stratified resamples of a runs x games matrix, and the percentiles of the
+    reports' interval (95%: 2.5 and 97.5)."""
+    from mpac.report.stats import CONFIDENCE, stratified_resample
 
-    return stratified_resample(x, np.random.default_rng(seed), reps)
-
-
-def bounds() -> list[float]:
-    """The percentiles of the reports' interval (95%: 2.5 and 97.5)."""
-    from mpac.report.stats import CONFIDENCE
-
-    return [50 * (1 - CONFIDENCE), 50 * (1 + CONFIDENCE)]
+    samples = stratified_resample(x, np.random.default_rng(seed), reps)
+    return samples, [50 * (1 - CONFIDENCE), 50 * (1 + CONFIDENCE)]
 
 
 def interval_estimates(scores: dict[str, np.ndarray], reps: int = REPS,
                        seed: int = 0) -> tuple[dict[str, np.ndarray], ...]:  # fmt: skip
     """Point estimates of :data:`METRICS` and their stratified bootstrap 95% CIs, shaped as
-    ``rliable.library.get_interval_estimates`` returns them (its ``arch`` does not import under
-    pandas 3, so the bootstrap is :mod:`.stats`')."""
+    ``rliable.library.get_interval_estimates`` returns them."""
     points, intervals = {}, {}
     for name, x in scores.items():
-        stats = np.array([aggregate_func(s) for s in bootstrap_samples(x, reps, seed)])
+        samples, bounds = _resampled(x, reps, seed)
         points[name] = aggregate_func(x)
-        intervals[name] = np.percentile(stats, bounds(), axis=0)
+        intervals[name] = np.percentile([aggregate_func(s) for s in samples], bounds, axis=0)
     return points, intervals
 
 
@@ -113,16 +103,14 @@ def performance_profiles(scores: dict[str, np.ndarray], taus: np.ndarray, reps: 
     95% CIs: ``rliable.library.create_performance_profile``'s score distributions."""
     profiles, cis = {}, {}
     for name, x in scores.items():
+        samples, bounds = _resampled(x, reps, seed)
         profiles[name] = (x[..., None] > taus).mean(axis=(0, 1))
-        boot = (bootstrap_samples(x, reps, seed)[..., None] > taus).mean(axis=(1, 2))
-        cis[name] = np.percentile(boot, bounds(), axis=0)
+        cis[name] = np.percentile((samples[..., None] > taus).mean(axis=(1, 2)), bounds, axis=0)
     return profiles, cis
 
 
 def ale_aggregate_figures(agg: Aggregate, scale: str, budget: str, out: str | Path) -> list[Path]:
     """``out.png/.pdf`` (interval estimates) and ``out-profile.png/.pdf`` (performance profile)."""
-    # here, not at the top: the workflow imports this module for ARTEFACT and SWEEP on every
-    # parse, and the figure libraries cost seconds there
     import matplotlib.pyplot as plt
     from rliable import plot_utils
 
@@ -133,12 +121,12 @@ def ale_aggregate_figures(agg: Aggregate, scale: str, budget: str, out: str | Pa
         raise SweepError(f"{ARTEFACT}: no variant has a finished run on all {len(agg.envs)} games")
     colors = dict(zip(scores, ["black", plt.get_cmap("tab10").colors[0]], strict=False))
     n_runs = ", ".join(f"{agg.labels[v]} {len(s)}" for v, s in agg.seeds.items())
-    caption = (f"scale '{scale}': {budget}; {len(agg.envs)} games; runs (seeds on every game): "
-              f"{n_runs}; human-normalised final scores ({RANDOM_HUMAN}); stratified "
-              "bootstrap 95% CIs (rliable)")  # fmt: skip
+    caption = [f"scale '{scale}': {budget}; {len(agg.envs)} games; runs (seeds on every game): "
+               f"{n_runs}; human-normalised final scores ({RANDOM_HUMAN}); stratified "
+               "bootstrap 95% CIs (rliable)"]  # fmt: skip
     if agg.notes:
         more = "; ..." if len(agg.notes) > 4 else ""
-        caption += "\nleft out: " + "; ".join(agg.notes[:4]) + more
+        caption.append("left out: " + "; ".join(agg.notes[:4]) + more)
 
     points, intervals = interval_estimates(scores)
     fig, _ = plot_utils.plot_interval_estimates(
@@ -148,7 +136,7 @@ def ale_aggregate_figures(agg: Aggregate, scale: str, budget: str, out: str | Pa
     )  # fmt: skip
     fig.subplots_adjust(left=0.08, right=0.98, bottom=0.42, top=0.8, wspace=0.2)
     fig.suptitle("Table 1's seven games, aggregated: A2C vs M-PAC", fontsize="xx-large")
-    footer(fig, caption.splitlines(), 0.01)
+    footer(fig, caption, 0.01)
     paths = write_figure(fig, out)
 
     pooled = np.concatenate([s.ravel() for s in scores.values()])
@@ -162,6 +150,5 @@ def ale_aggregate_figures(agg: Aggregate, scale: str, budget: str, out: str | Pa
     ax.legend([plt.Line2D([], [], color=c) for c in colors.values()], list(colors), loc="best")
     ax.set_title("Performance profile over runs and games", fontsize="large")
     fig.subplots_adjust(left=0.14, right=0.97, bottom=0.3, top=0.92)
-    footer(fig, caption.splitlines(), 0.01)
-    prefix = Path(out)
-    return paths + write_figure(fig, prefix.with_name(prefix.name + "-profile"))
+    footer(fig, caption, 0.01)
+    return paths + write_figure(fig, Path(out).with_name(Path(out).name + "-profile"))
