@@ -11,6 +11,8 @@ from typing import Any
 
 from jinja2 import Environment, FileSystemLoader, StrictUndefined
 
+from mpac.report.runs import seeds_text
+
 TEMPLATES = Path(__file__).parent / "templates"
 
 
@@ -49,12 +51,6 @@ def pval(p: Any) -> str:
     return "n/a" if math.isnan(p) else f"{p:.2g}"
 
 
-def seeds(values: list[int]) -> str:
-    from mpac.report.runs import seeds_text
-
-    return seeds_text(values)
-
-
 def tex(text: str) -> str:
     """``text`` with LaTeX's special characters escaped."""
     for char, escaped in (("\\", "\\textbackslash{}"), ("_", "\\_"), ("%", "\\%"), ("&", "\\&"),
@@ -76,7 +72,7 @@ def environment() -> Environment:
         lstrip_blocks=True,
         keep_trailing_newline=True,
     )
-    env.filters.update(num=num, est=est, pct=pct, pval=pval, seeds=seeds, share=share, tex=tex,
+    env.filters.update(num=num, est=est, pct=pct, pval=pval, seeds=seeds_text, share=share, tex=tex,
                        html=html_text, one=lambda x: "n/a" if math.isnan(x) else f"{x:.1f}",
                        steps=lambda n: f"{int(n):,}")  # fmt: skip
     env.tests["search"] = lambda value, text: text in str(value)
@@ -91,11 +87,3 @@ def captions(**context: Any) -> dict[str, str]:
     """Each figure's caption (``templates/captions.j2``), for the report and Snakemake's."""
     module = environment().get_template("captions.j2").make_module(context)
     return {name: " ".join(module.caption(name).split()) for name in context["figure_names"]}
-
-
-def snakemake_captions(found: dict[str, str]) -> str:
-    """One caption file for the report's figures in Snakemake's HTML report, which renders it
-    (Jinja, then reStructuredText) once per figure with the file's name as a wildcard."""
-    lines = [f'{{% {"if" if i == 0 else "elif"} snakemake.wildcards.name == "{name}" %}}\n{text}'
-             for i, (name, text) in enumerate(found.items())]  # fmt: skip
-    return "\n".join(lines) + "\n{% endif %}\n"

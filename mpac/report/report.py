@@ -173,7 +173,7 @@ def make_report(out: str | Path = "paper/REPRODUCTION.md", results: str | Path =
         "claim_specs": {c.number: c for c in cl.CLAIMS},
     }  # fmt: skip
     context["captions"] = render.captions(**context)
-    write_text(figure_dir / "captions.rst", render.snakemake_captions(context["captions"]))
+    write_text(figure_dir / "captions.rst", render.render("captions.rst.j2", **context))
     write_text(out, render.render("report.md.j2", **context))
     write_text(figure_dir / "claims.json", json.dumps(claims, indent=1, allow_nan=False) + "\n")
     paths += [out, figure_dir / "claims.json", figure_dir / "captions.rst"]
