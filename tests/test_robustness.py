@@ -19,7 +19,7 @@ from omegaconf import OmegaConf
 from mpac.config import compose_config
 from mpac.plan.sweeps import Cell, SweepError, load_sweeps, train_overrides
 from mpac.report import verdicts as v
-from mpac.report.claims import CLAIMS, Group
+from mpac.report.claims import CLAIMS, Group, groups_in, swap_groups
 from mpac.report.study import (
     NOT_ROBUST,
     NOT_RUN,
@@ -28,10 +28,8 @@ from mpac.report.study import (
     STUDY,
     Reading,
     decisive,
-    groups_in,
     studied_artefacts,
     study,
-    swap_groups,
 )  # fmt: skip
 from tests.test_reproduction import PUBLISHED, SWEEPS, write_run
 

@@ -59,11 +59,8 @@ class Compares:
     rows: tuple[Compare, ...]
 
 
-@dataclass(frozen=True)
-class Aside:
+class Aside(Compares):
     """Comparisons on another env, pending on their own (never making the claim pending)."""
-
-    rows: tuple[Compare, ...]
 
 
 @dataclass(frozen=True)
@@ -307,38 +304,36 @@ def groups_in(value: Any) -> list[Group]:
 # --- the claims, declared in claims.yaml ------------------------------------------------------
 
 
-def group(text: str) -> Group:
-    """``artefact/variant`` (on Pendulum) or ``artefact/variant/env``."""
-    return Group(*text.split("/"))
+def declared(kind: type, found: dict[str, Any]) -> Any:
+    """A ``kind`` from a YAML mapping: lists as tuples, ``artefact/variant[/env]`` (Pendulum when
+    no env is named) as a Group, mappings of pairs (``expected``, a reading's ``runs`` and
+    ``kept``) as tuples of pairs, ``parts`` as Parts."""
 
+    def value(key: str, v: Any) -> Any:
+        if key == "parts":
+            return tuple(declared(Part, part) for part in v)
+        if key == "runs":
+            return tuple((variant, Group(*g.split("/"))) for variant, g in v.items())
+        if key in ("expected", "kept"):
+            return tuple(v.items())
+        if isinstance(v, list):
+            return tuple(value(key, item) for item in v)
+        if key in ("x", "y", "group", "groups") and isinstance(v, str) and "/" in v:
+            return Group(*v.split("/"))
+        return v
 
-def declared(key: str, value: Any) -> Any:
-    """A YAML value as a declaration holds it: lists as tuples, ``artefact/variant`` as a Group,
-    mappings of pairs (``expected``, a reading's ``runs`` and ``kept``) as tuples of pairs."""
-    if key == "parts":
-        return tuple(Part(**{k: declared(k, v) for k, v in part.items()}) for part in value)
-    if key == "runs":
-        return tuple((variant, group(g)) for variant, g in value.items())
-    if key in ("expected", "kept"):
-        return tuple(value.items())
-    if isinstance(value, list):
-        return tuple(declared(key, v) for v in value)
-    if key in ("x", "y", "group", "groups") and isinstance(value, str) and "/" in value:
-        return group(value)
-    return value
+    return kind(**{k: value(k, v) for k, v in found.items()})
 
 
 def load_declared(path: Path, kind: type) -> tuple[Any, ...]:
     """Each mapping of the YAML list at ``path`` as a ``kind``; ``!Name`` tags the measures and
     checks of this module."""
-    return tuple(kind(**{k: declared(k, v) for k, v in found.items()})
-                 for found in yaml.load(path.read_text(), Loader))  # fmt: skip
+    return tuple(declared(kind, found) for found in yaml.load(path.read_text(), Loader))
 
 
 class Loader(yaml.SafeLoader):
     def construct_declared(self, node: yaml.MappingNode) -> Any:
-        found = self.construct_mapping(node, deep=True)
-        return DECLARATIONS[node.tag[1:]](**{k: declared(k, v) for k, v in found.items()})
+        return declared(DECLARATIONS[node.tag[1:]], self.construct_mapping(node, deep=True))
 
 
 MEASURES = (Compare, Compares, EachEnv, Constraints, LambdaWeight, LambdaGaps, LargestLambda,

@@ -14,18 +14,8 @@ from pathlib import Path
 from typing import Any
 
 from mpac.plan.sweeps import SweepError
-from mpac.report.claims import (
-    CLAIMS,
-    INCONCLUSIVE,
-    NOT_TESTED,
-    PENDING,
-    Claim,
-    ClaimResult,
-    Group,
-    groups_in,
-    load_declared,
-    swap_groups,
-)  # fmt: skip
+from mpac.report import claims as cl
+from mpac.report.claims import CLAIMS, INCONCLUSIVE, NOT_TESTED, PENDING, Claim, ClaimResult, Group
 from mpac.report.runs import RunSet, seeds_text
 from mpac.report.scores import BETTER, MIN_SEEDS, learned
 from mpac.report.verdicts import Context, combine, compute, finish, groups_read
@@ -61,10 +51,8 @@ class Reading:
         return dict(self.runs).get(group.variant, group)
 
 
-READINGS: tuple[Reading, ...] = load_declared(Path(__file__).with_name("readings.yaml"), Reading)
+READINGS: tuple[Reading, ...] = cl.load_declared(Path(__file__).with_name("readings.yaml"), Reading)
 
-
-# --- what a claim reads --------------------------------------------------------------------------
 
 
 def check_facts(check: Any) -> list[str]:
@@ -89,12 +77,10 @@ def studied_artefacts(readings: tuple[Reading, ...] = READINGS) -> list[str]:
     re-evaluates, and the runs of a reading that come from another sweep (Acrobot's)."""
     numbers = {n for r in readings for n in r.claims}
     found = {g.artefact for c in CLAIMS if c.number in numbers
-             for g in groups_in(decisive(c).facts)}  # fmt: skip
+             for g in cl.groups_in(decisive(c).facts)}  # fmt: skip
     found |= {g.artefact for r in readings for _, g in r.runs}
     return sorted(found - {STUDY})
 
-
-# --- results -------------------------------------------------------------------------------------
 
 
 @dataclass
@@ -125,8 +111,6 @@ class Study:
     rows: list[StudyRow]
 
 
-# --- the study -----------------------------------------------------------------------------------
-
 
 def on_seeds(ctx: Context, seeds: tuple[int, ...]) -> Context:
     """The context with every group narrowed to ``seeds``."""
@@ -149,7 +133,7 @@ def unlearned_a2c(claim: Claim, reading: Reading, ctx: Context) -> dict[Group, d
     """The A2C groups that ``reading`` reruns and ``claim`` reads which did not learn (final
     against step-0 evaluations, paired by run)."""
     rerun, out = {g for _, g in reading.runs}, {}
-    for g in groups_in(claim.facts):
+    for g in cl.groups_in(claim.facts):
         rs = ctx.of(g)
         if g in rerun and rs.variant.algo == "a2c" and rs.n >= MIN_SEEDS:
             gain = learned(rs).paired
@@ -177,7 +161,7 @@ def study_cell(claim: Claim, reading: Reading, ctx: Context, baseline: ClaimResu
     artefacts = {g.artefact for _, g in reading.runs}
     if claim.number not in reading.claims or not artefacts <= set(ctx.plan.sweeps):
         return StudyCell(reading.id, NOT_RUN, None, None)
-    swapped = swap_groups(decisive(claim), reading.substitute)
+    swapped = cl.swap_groups(decisive(claim), reading.substitute)
     result = compute(swapped, ctx)
     idle = unlearned_a2c(swapped, reading, ctx) if result.parts else {}
     if idle:

@@ -308,17 +308,11 @@ def groups_read(m: Any, ctx: Context) -> list[cl.Group]:
 # --- checks: rows in a state of the scale -------------------------------------------------------
 
 
-def est(e: Estimate) -> dict[str, Any]:
-    return {"mean": e.mean, "low": e.low, "high": e.high, "n": e.n}
-
-
 def row(label: str, state: str, reason: str, effect: Estimate | None = None, **more: Any) -> dict:
     """One checked statement: what it is about, its state, why in a word, its effect and
     ``norm`` (the effect on a scale shared by every row of the summary figure)."""
-    out = {"label": label, "state": state, "reason": reason, **more}
-    if effect is not None:
-        out["effect"] = est(effect)
-    return out
+    effect = {} if effect is None else {"effect": dataclasses.asdict(effect)}
+    return {"label": label, "state": state, "reason": reason, **more, **effect}
 
 
 def normalised(e: Estimate, unit: float, margin: float | None = None) -> dict[str, Any] | None:
@@ -516,23 +510,16 @@ def check_at_scale(c: cl.AtScale, facts: dict, ctx: Context) -> list[dict]:
     return [row(f"{c.artefact} at the paper's budget", state, f"{scale} scale", scale=scale)]
 
 
-def ale_outcome(against_a2c: sc.Compared, mpac_mean: Estimate, ppo: float) -> str:
-    """M-PAC on one game against our A2C (rerun, compared paired) and PPO (quoted, against the
+def check_ale_tally(c: cl.AleTally, facts: dict, ctx: Context) -> list[dict]:
+    """M-PAC on each game against our A2C (rerun, compared paired) and PPO (quoted, against the
     interval of M-PAC's mean): it beats them when better than both, loses when worse than
     either, and ties otherwise."""
-    if against_a2c.relation == WORSE or mpac_mean.high < ppo:
-        return "loses"
-    if against_a2c.relation == BETTER and mpac_mean.low > ppo:
-        return "beats"
-    return "ties"
-
-
-def check_ale_tally(c: cl.AleTally, facts: dict, ctx: Context) -> list[dict]:
     outcomes = []
-    for env, found in zip(ctx.plan.sweeps[c.artefact].envs, facts[c.fact], strict=True):
-        mpac_mean = bootstrap_ci(ctx.of(cl.Group(c.artefact, c.variant, env)).final_scores())
+    for env, a2c in zip(ctx.plan.sweeps[c.artefact].envs, facts[c.fact], strict=True):
+        mpac = bootstrap_ci(ctx.of(cl.Group(c.artefact, c.variant, env)).final_scores())
         ppo = float(ctx.published.loc[env, "mpac_paper_ppo"])
-        outcomes.append(ale_outcome(found, mpac_mean, ppo))
+        outcomes.append("loses" if a2c.relation == WORSE or mpac.high < ppo else
+                        "beats" if a2c.relation == BETTER and mpac.low > ppo else "ties")
     expected = dict(c.expected)
     tally = {o: outcomes.count(o) for o in expected}
     state = REPRODUCED if tally == expected else CONTRADICTED
@@ -706,7 +693,8 @@ def peer_checks(ctx: Context) -> list[dict[str, Any]]:
             for score in (sc.final_score, sc.area("last10"), sc.area("all")):
                 c = sc.compare(ours, peer, score, f"ours, {env}", f"SB3, {env}")
                 against.append(compared_row(sc.Compared(c, (ours.n, peer.n)))
-                               | {"x_iqm": est(c.x_iqm), "y_iqm": est(c.y_iqm)})  # fmt: skip
+                               | {"x_iqm": dataclasses.asdict(c.x_iqm),
+                                  "y_iqm": dataclasses.asdict(c.y_iqm)})  # fmt: skip
             learned = [compared_row(sc.learned(g, who)) | {"who": who, "floor": 2 / 2**g.n}
                        for g, who in ((ours, "ours"), (peer, "SB3"))]  # fmt: skip
             envs.append({"env": env, "pending": [], "against": against, "learned": learned,
