@@ -152,18 +152,14 @@ def collect(results: str | Path, scale: str, env: str, variant: Variant, seeds: 
     another identity)."""
     runset = RunSet(env, variant, tuple(seeds))
     for seed in seeds:
-        run, damaged = read_run(run_dir(results, scale, env, variant.id, seed), seed)
-        if damaged:
-            runset.stale[seed] = damaged
-        if run is None:
-            continue
-        reason = stale_reason(run, env, scale, budget, variant)
-        if reason is None and expected is not None:
-            reason = identity_problem(run, expected(seed))
-        if reason is None:
-            runset.runs[seed] = run
-        else:
-            runset.stale[seed] = reason
+        run, why = read_run(run_dir(results, scale, env, variant.id, seed), seed)
+        if run is not None:
+            why = stale_reason(run, env, scale, budget, variant) or (
+                identity_problem(run, expected(seed)) if expected else None)  # fmt: skip
+            if why is None:
+                runset.runs[seed] = run
+        if why:
+            runset.stale[seed] = why
     _keep_one_config(runset)
     return runset
 

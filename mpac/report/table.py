@@ -82,9 +82,8 @@ def build_table1(runsets: dict[tuple[str, str], RunSet], published: pd.DataFrame
                         p + "n": est.n, p + "left_out": left_out,
                         p + "run": runset is not None}  # fmt: skip
             mpac, a2c = section.runsets[(env, "mpac")], section.runsets[(env, "a2c")]
-            # by the claim tables' primary test
-            row["ours_relation"] = compared(mpac, a2c, final_score).relation if mpac.n and a2c.n \
-                else ""  # fmt: skip
+            both = mpac.n and a2c.n  # compared by the claim tables' primary test
+            row["ours_relation"] = compared(mpac, a2c, final_score).relation if both else ""
             for column, _, _ in PUBLISHED:
                 row[column] = float(published.loc[env, column])
                 row[f"{column}_text"] = published.loc[env, column]

@@ -693,8 +693,7 @@ def peer_checks(ctx: Context) -> list[dict[str, Any]]:
             for score in (sc.final_score, sc.area("last10"), sc.area("all")):
                 c = sc.compare(ours, peer, score, f"ours, {env}", f"SB3, {env}")
                 against.append(compared_row(sc.Compared(c, (ours.n, peer.n)))
-                               | {"x_iqm": dataclasses.asdict(c.x_iqm),
-                                  "y_iqm": dataclasses.asdict(c.y_iqm)})  # fmt: skip
+                               | {"x_iqm": c.x_iqm, "y_iqm": c.y_iqm})  # fmt: skip
             learned = [compared_row(sc.learned(g, who)) | {"who": who, "floor": 2 / 2**g.n}
                        for g, who in ((ours, "ours"), (peer, "SB3"))]  # fmt: skip
             envs.append({"env": env, "pending": [], "against": against, "learned": learned,
