@@ -82,9 +82,8 @@ def make_artefact(artefact: str, scale: str, out: str | Path, results: str | Pat
 
 
 def main(argv: list[str] | None = None) -> int:
-    raw = argparse.RawDescriptionHelpFormatter
     parser = argparse.ArgumentParser("python -m mpac.report", description=__doc__,
-                                     formatter_class=raw)  # fmt: skip
+                                     formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("artefact")
     parser.add_argument("--scale", default=REPRODUCTION, choices=(REPRODUCTION, *SCALES))
     parser.add_argument("--out", required=True, help="output path without suffix")
@@ -105,9 +104,8 @@ def main(argv: list[str] | None = None) -> int:
         else:
             seeds = None if args.seeds is None else parse_seeds(args.seeds)
             paths, notes = make_artefact(args.artefact, args.scale, args.out, args.results,
-                                         args.sweeps, seeds, args.published,
-                                         args.require_all,
-                                         beside=True if args.beside else None)  # fmt: skip
+                                         args.sweeps, seeds, args.published, args.require_all,
+                                         beside=args.beside or None)  # fmt: skip
     except SweepError as exc:
         print(f"mpac.report: error: {exc}", file=sys.stderr)
         return 2

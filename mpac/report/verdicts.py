@@ -77,19 +77,15 @@ def lambda_follows_violation(run, pref: str) -> tuple[int, int]:
     """(agreeing epochs, epochs with a violation off its threshold): projected gradient ascent
     raises lambda while the epoch's constraint exceeds the threshold and lowers it (to no less
     than 0) while it is below."""
-    m = run.metrics
-    lam, value, threshold = (m[f"{k}/{pref}"].to_numpy(dtype=np.float64)
+    lam, value, threshold = (run.metrics[f"{k}/{pref}"].to_numpy(dtype=np.float64)
                              for k in ("lambda", "violation", "threshold"))  # fmt: skip
-    agree = total = 0
-    for t in range(1, len(m)):
-        if np.isnan(value[t]) or value[t] == threshold[t]:
-            continue
-        if value[t] < threshold[t] and lam[t] == 0.0 and lam[t - 1] == 0.0:
-            continue  # an idle multiplier: agreeing here says nothing about the rule
-        total += 1
-        delta = lam[t] - lam[t - 1]
-        agree += delta > 0 if value[t] > threshold[t] else (delta < 0 or lam[t] == 0.0)
-    return agree, total
+    now, before, value, threshold = lam[1:], lam[:-1], value[1:], threshold[1:]
+    # an idle multiplier (at 0 with its constraint met) agrees whatever the rule: not counted
+    idle = (value < threshold) & (now == 0.0) & (before == 0.0)
+    in_play = ~np.isnan(value) & (value != threshold) & ~idle
+    delta = now - before
+    agree = np.where(value > threshold, delta > 0, (delta < 0) | (now == 0.0))
+    return int((agree & in_play).sum()), int(in_play.sum())
 
 
 def constraint_over_training(run, pref: str, tolerance: float) -> dict[str, Any]:
