@@ -13,22 +13,12 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-from mpac.plan.sweeps import Plan, SweepError, Variant
-from mpac.report.claims import (
-    CLAIMS,
-    INCONCLUSIVE,
-    NOT_TESTED,
-    PENDING,
-    Claim,
-    ClaimResult,
-    Group,
-    groups_in,
-    load_declared,
-    swap_groups,
-)  # fmt: skip
+from mpac.plan.sweeps import SweepError
+from mpac.report import claims as cl
+from mpac.report.claims import CLAIMS, INCONCLUSIVE, NOT_TESTED, PENDING, Claim, ClaimResult, Group
 from mpac.report.runs import RunSet, seeds_text
-from mpac.report.scores import BETTER, paired_learned
-from mpac.report.verdicts import MIN_SEEDS, Context, combine, compute, finish, groups_read
+from mpac.report.scores import BETTER, MIN_SEEDS, learned
+from mpac.report.verdicts import Context, combine, compute, finish, groups_read
 
 STUDY = "robustness"  # the sweep (sweeps/robustness.yaml) with the readings' runs
 BASE_ENV = "pendulum"  # the env of the claims a reading re-evaluates (Figs. 1a, 1b, 2)
@@ -54,10 +44,6 @@ class Reading:
     kept: tuple[tuple[str, str], ...] = ()  # baseline variants it changes, read as they are: why
     scope: str = ""  # why the other claims are not re-evaluated under it
 
-    def changes(self, variant: Variant) -> bool:
-        """Whether this reading makes ``variant`` (a baseline variant) a different run."""
-        return variant.algo in self.alters or any(p in self.alters for p in variant.preferences)
-
     def substitute(self, group: Group) -> Group:
         """The group that stands in for ``group`` under this reading (itself if none does)."""
         if group.env != BASE_ENV:
@@ -65,20 +51,15 @@ class Reading:
         return dict(self.runs).get(group.variant, group)
 
 
-READINGS: tuple[Reading, ...] = load_declared(Path(__file__).with_name("readings.yaml"), Reading)
+READINGS: tuple[Reading, ...] = cl.load_declared(Path(__file__).with_name("readings.yaml"), Reading)
 
-
-# --- what a claim reads --------------------------------------------------------------------------
 
 
 def check_facts(check: Any) -> list[str]:
     """The fact names a check reads (its str fields, and the strs of its tuple fields)."""
-    out = []
-    for f in dataclasses.fields(check):
-        value = getattr(check, f.name)
-        out += [value] if isinstance(value, str) else [v for v in value if isinstance(v, str)] \
-            if isinstance(value, tuple) else []
-    return out
+    values = [getattr(check, f.name) for f in dataclasses.fields(check)]
+    return [v for value in values for v in (value if isinstance(value, tuple) else (value,))
+            if isinstance(v, str)]  # fmt: skip
 
 
 def decisive(claim: Claim) -> Claim:
@@ -96,21 +77,10 @@ def studied_artefacts(readings: tuple[Reading, ...] = READINGS) -> list[str]:
     re-evaluates, and the runs of a reading that come from another sweep (Acrobot's)."""
     numbers = {n for r in readings for n in r.claims}
     found = {g.artefact for c in CLAIMS if c.number in numbers
-             for g in groups_in(decisive(c).facts)}  # fmt: skip
+             for g in cl.groups_in(decisive(c).facts)}  # fmt: skip
     found |= {g.artefact for r in readings for _, g in r.runs}
     return sorted(found - {STUDY})
 
-
-def uncovered(claim: Claim, reading: Reading, plan: Plan) -> list[Group]:
-    """The groups the claim's verdict reads that the reading changes but neither runs nor keeps:
-    a claim the reading re-evaluates must have none."""
-    runs, kept = dict(reading.runs), dict(reading.kept)
-    return [g for g in groups_in(decisive(claim).facts)
-            if g.env == BASE_ENV and g.variant not in runs and g.variant not in kept
-            and reading.changes(plan.variant(g.variant))]  # fmt: skip
-
-
-# --- results -------------------------------------------------------------------------------------
 
 
 @dataclass
@@ -141,8 +111,6 @@ class Study:
     rows: list[StudyRow]
 
 
-# --- the study -----------------------------------------------------------------------------------
-
 
 def on_seeds(ctx: Context, seeds: tuple[int, ...]) -> Context:
     """The context with every group narrowed to ``seeds``."""
@@ -165,10 +133,10 @@ def unlearned_a2c(claim: Claim, reading: Reading, ctx: Context) -> dict[Group, d
     """The A2C groups that ``reading`` reruns and ``claim`` reads which did not learn (final
     against step-0 evaluations, paired by run)."""
     rerun, out = {g for _, g in reading.runs}, {}
-    for g in groups_in(claim.facts):
+    for g in cl.groups_in(claim.facts):
         rs = ctx.of(g)
         if g in rerun and rs.variant.algo == "a2c" and rs.n >= MIN_SEEDS:
-            gain = paired_learned(rs)
+            gain = learned(rs).paired
             if gain.relation != BETTER:
                 out[g] = {"group": rs.variant.label, "gain": gain.diff}
     return out
@@ -193,7 +161,7 @@ def study_cell(claim: Claim, reading: Reading, ctx: Context, baseline: ClaimResu
     artefacts = {g.artefact for _, g in reading.runs}
     if claim.number not in reading.claims or not artefacts <= set(ctx.plan.sweeps):
         return StudyCell(reading.id, NOT_RUN, None, None)
-    swapped = swap_groups(decisive(claim), reading.substitute)
+    swapped = cl.swap_groups(decisive(claim), reading.substitute)
     result = compute(swapped, ctx)
     idle = unlearned_a2c(swapped, reading, ctx) if result.parts else {}
     if idle:
@@ -201,10 +169,6 @@ def study_cell(claim: Claim, reading: Reading, ctx: Context, baseline: ClaimResu
     changes = result.verdict != baseline.verdict if tested(result.verdict) and tested(
         baseline.verdict) else None  # fmt: skip
     return StudyCell(reading.id, result.verdict, changes, result, list(idle.values()))
-
-
-def part_states(result: ClaimResult) -> list[str]:
-    return [p["state"] for p in result.parts]
 
 
 def robustness_of(on: ClaimResult, cells: list[StudyCell], suffice: bool | None) -> str:
@@ -237,7 +201,7 @@ def study(ctx: Context, baselines: dict[int, ClaimResult] | None = None,
         cells = [study_cell(claim, r, narrow, on) for r in readings]
         decided = [p["state"] for p in baseline.parts if not p["ours"]]
         suffice = None if not (tested(baseline.verdict) and tested(on.verdict)) else (
-            on.verdict == baseline.verdict and part_states(on) == decided)  # fmt: skip
+            on.verdict == baseline.verdict and [p["state"] for p in on.parts] == decided)
         rows.append(StudyRow(claim.number, claim.title, baseline, on, cells,
                              robustness_of(on, cells, suffice), suffice,
                              sum(c.changes is not None for c in cells)))  # fmt: skip
