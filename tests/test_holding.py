@@ -36,8 +36,8 @@ def test_a_constraint_settles_after_its_last_epoch_outside_threshold_plus_tolera
     assert found["settled"] == 4.5  # the median of 3 and 6
     assert found["within_share"] == pytest.approx((8 + 5 + 9 + 10) / 40)
     assert holds([run(0, [0.5, 0.1, *[0.05] * 8])], "conserve")["settled_by"] == 1  # epoch 2
-    # lambda * d against the entropy term (0.1 H = 1) and |L_pi| = 2: medians over epochs
-    assert found["entropy"] == pytest.approx(np.median(np.mean(
+    # lambda * d against the entropy term (0.1 H = 1) and |L_pi| = 2: means over epochs
+    assert found["entropy"] == pytest.approx(np.mean(np.mean(
         [r.metrics["violation/conserve"][1:] for r in (early, late, never, met)], axis=0)))
     assert found["policy"] == pytest.approx(found["entropy"] / 2)
 

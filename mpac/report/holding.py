@@ -30,8 +30,8 @@ def baseline_group(ctx: Context, variant: str) -> Group | None:
 
 
 def weight_ratios(runs: list, pref: str) -> dict[str, float]:
-    """The median over epochs of the seed mean of lambda * d, against the entropy term
-    (0.1 H) and the policy term |L_pi|."""
+    """The mean over epochs of the seed mean of lambda * d, against the entropy term (0.1 H)
+    and the policy term |L_pi| (a mean: a held constraint's lambda is 0 in most epochs)."""
     frames = [r.metrics[r.metrics["env_steps"] > 0] for r in runs]
     if not all({"loss/entropy", "loss/policy"} <= set(m.columns) for m in frames):
         return {"entropy": np.nan, "policy": np.nan}  # runs that log no loss terms
@@ -39,8 +39,8 @@ def weight_ratios(runs: list, pref: str) -> dict[str, float]:
                        for m in frames], axis=0)  # fmt: skip
     entropy = np.nanmean([ENTROPY_COEF * m["loss/entropy"].to_numpy() for m in frames], axis=0)
     policy = np.nanmean([m["loss/policy"].abs().to_numpy() for m in frames], axis=0)
-    return {"entropy": float(np.nanmedian(term / entropy)),
-            "policy": float(np.nanmedian(term / policy))}  # fmt: skip
+    return {"entropy": float(np.nanmean(term / entropy)),
+            "policy": float(np.nanmean(term / policy))}  # fmt: skip
 
 
 def holds(runs: list, pref: str) -> dict[str, Any]:
@@ -84,6 +84,7 @@ def holding(ctx: Context) -> dict[str, Any] | None:
     seeds = ctx.plan.sweeps[STUDY].seeds[ctx.plan.scale_of(STUDY, ctx.at)]
     narrow, rows, with_gail = on_seeds(ctx, tuple(seeds)), [], {"sgd": [], "pid": []}
     groups: dict[str, dict[str, Any]] = {}  # variant -> {"sgd": RunSet, "pid": RunSet}
+    seen: dict[tuple, str] = {}
     for variant, pid_group in reading.runs:
         base = baseline_group(narrow, variant)
         pid, sgd = narrow.of(pid_group), narrow.of(base) if base else None
@@ -91,7 +92,13 @@ def holding(ctx: Context) -> dict[str, Any] | None:
             return None
         groups[variant] = {"sgd": sgd, "pid": pid}
         for pref in pid.variant.preferences:
+            # two arms whose runs are one set on both sides, seed for seed, are counted once
+            # (an entropy lambda that stays 0 leaves M-PAC without entropy as M-PAC (all four))
+            print_ = tuple(r.metrics[f"violation/{pref}"].to_numpy().tobytes()
+                           for g in (sgd, pid) for _, r in sorted(g.runs.items()))  # fmt: skip
             rows.append({"arm": sgd.variant.label, "preference": pref,
+                         "same_as": seen.setdefault((pref, print_), sgd.variant.label),
+                         "gail_arm": "gail" in pid.variant.preferences,
                          "threshold": float(next(iter(pid.runs.values())).metrics[
                              f"threshold/{pref}"].iloc[0]),
                          "sgd": holds(list(sgd.runs.values()), pref),
@@ -101,13 +108,20 @@ def holding(ctx: Context) -> dict[str, Any] | None:
             with_gail["pid"].append(pid)
     for r in rows:  # held: in HELD_SEEDS seeds, not violated or settled by SETTLE_BY
         p = r["pid"]
+        r["same_as"] = None if r["same_as"] == r["arm"] else r["same_as"]
         r["held"] = None if not p["violated"] else \
             p["n"] - p["violated"] + p["settled_by"] >= HELD_SEEDS
-    judged = [r for r in rows if r["held"] is not None]
+    violated = {r["preference"] for r in rows if r["pid"]["violated"] or r["sgd"]["violated"]}
+    never = sorted({r["preference"] for r in rows} - violated)
+    rows = [r for r in rows if r["preference"] not in never]
+    judged = [r for r in rows if r["held"] is not None and r["same_as"] is None]
+    by_gail = {side: [r for r in judged if r["gail_arm"] == side] for side in (False, True)}
     return {"seeds": list(seeds), "groups": groups, "settle_by": SETTLE_BY,
             "held_seeds": HELD_SEEDS, "tolerance": CONSTRAINT_TOLERANCE, "rows": rows,
-            "held": sum(r["held"] for r in judged), "judged": len(judged),
+            "held": sum(r["held"] for r in judged), "judged": len(judged), "never": never,
             "not_held": sorted({r["preference"] for r in judged if not r["held"]}),
+            "without_gail": [sum(r["held"] for r in by_gail[False]), len(by_gail[False])],
+            "with_gail": [sum(r["held"] for r in by_gail[True]), len(by_gail[True])],
             "gail": gail_by_lambda(with_gail) if with_gail["pid"] else []}  # fmt: skip
 
 
@@ -135,8 +149,12 @@ def figure(found: dict[str, Any]):
         ax.axhline(1, color="black", ls="--", lw=1, label="threshold")
         ax.axhline(1 + found["tolerance"], color="0.4", ls=":", lw=1,
                    label=f"threshold + {found['tolerance']:.0%}")
-        ax.axvline(found["settle_by"] * ax.get_xlim()[1], color="0.6", lw=0.8)
-        ax.set_yscale("log")
+        last = max(r.metrics["env_steps"].max() for r in groups[variant]["pid"].runs.values())
+        ax.axvline(found["settle_by"] * last, color="0.6", lw=0.8)
+        if pref == "gail":  # its violation goes below 0: linear near it
+            ax.set_yscale("symlog", linthresh=1)
+        else:
+            ax.set_yscale("log")
         ax.set_title(f"{groups[variant]['sgd'].variant.label}: {pref}", fontsize=9)
         ax.set_ylabel("violation / threshold", fontsize=8)
         ax.set_xlabel(_steps_label([groups[variant]["pid"]]), fontsize=8)
@@ -157,8 +175,7 @@ def figure(found: dict[str, Any]):
     ax.set_yscale("symlog", linthresh=1)
     ax.set_xlabel("lambda_GAIL (epoch end; 0 drawn at 1e-4)", fontsize=8)
     ax.set_ylabel("GAIL violation / threshold", fontsize=8)
-    ax.set_title("GAIL: violation against its lambda, every epoch of the arms with GAIL",
-                 fontsize=9)
+    ax.set_title("GAIL's violation against its λ (every epoch, arms with GAIL)", fontsize=9)
     ax.legend(fontsize=7, markerscale=4)
     ax.tick_params(labelsize=7)
     ax.grid(alpha=0.3)
@@ -170,7 +187,7 @@ def figure(found: dict[str, Any]):
         _mean_band(ax, runs, lambda m: (m["lambda/conserve"] * m["violation/conserve"]).clip(
             lower=0) / (ENTROPY_COEF * m["loss/entropy"]), f"{label}", color)
     ax.set_yscale("symlog", linthresh=1e-6)
-    ax.set_title(f"{groups['mpac']['sgd'].variant.label}: conserve's λ·d / entropy term",
+    ax.set_title(f"{groups['mpac']['sgd'].variant.label}:\nconserve's λ·d / entropy term",
                  fontsize=9)
     ax.set_xlabel(_steps_label([groups["mpac"]["pid"]]), fontsize=8)
     ax.tick_params(labelsize=7)
