@@ -94,10 +94,10 @@ def holding(ctx: Context) -> dict[str, Any] | None:
         for pref in pid.variant.preferences:
             # two arms whose runs are one set on both sides, seed for seed, are counted once
             # (an entropy lambda that stays 0 leaves M-PAC without entropy as M-PAC (all four))
-            print_ = tuple(r.metrics[f"violation/{pref}"].to_numpy().tobytes()
+            fingerprint = tuple(r.metrics[f"violation/{pref}"].to_numpy().tobytes()
                            for g in (sgd, pid) for _, r in sorted(g.runs.items()))  # fmt: skip
             rows.append({"arm": sgd.variant.label, "preference": pref,
-                         "same_as": seen.setdefault((pref, print_), sgd.variant.label),
+                         "same_as": seen.setdefault((pref, fingerprint), sgd.variant.label),
                          "gail_arm": "gail" in pid.variant.preferences,
                          "threshold": float(next(iter(pid.runs.values())).metrics[
                              f"threshold/{pref}"].iloc[0]),
