@@ -52,3 +52,24 @@ def test_gails_violation_is_tabled_by_its_lambda():
     assert [r["pid"]["median"] for r in rows] == pytest.approx([1, 1, 3, 10, 20])
     assert [r["pid"]["epochs"] for r in rows] == [2] * 5
     assert [r["pid"]["within"] for r in rows] == [1, 1, 0, 0, 0]
+
+
+def test_gail_at_fixed_weights_is_tabled_weight_by_weight():
+    from mpac.report.holding import FIXED, fixed_weights
+
+    def group(lam: float, violation: list[float]) -> SimpleNamespace:
+        runs = {s: run(s, violation, [lam] * EPOCHS, pref="gail") for s in (0, 1)}
+        return SimpleNamespace(runs=runs, n=2, seeds=(0, 1),
+                               variant=SimpleNamespace(label=f"lambda {lam}"))  # fmt: skip
+
+    groups = {("pendulum", "heavy"): group(10.0, [0.5] * EPOCHS),  # never within
+              ("pendulum", "light"): group(0.1, [0.5] * 5 + [0.05] * 5)}  # within from epoch 6
+    ctx = SimpleNamespace(plan=SimpleNamespace(sweeps={FIXED: None}), runsets={FIXED: groups})
+    light, heavy = fixed_weights(ctx)  # by weight
+    assert (light["lambda"], heavy["lambda"]) == (0.1, 10.0)
+    assert light["within_share"] == 0.5 and light["violated"] == 2 and light["settled"] == 6
+    assert light["settled_by"] == 0 and light["never_settled"] == 0
+    assert heavy["within_share"] == 0 and heavy["never_settled"] == 2
+    assert heavy["median"] == pytest.approx(5.0) and light["median"] == pytest.approx(2.75)
+    groups[("pendulum", "light")].n = 1  # a run missing: no table yet
+    assert fixed_weights(ctx) is None

@@ -17,6 +17,7 @@ from mpac.report.study import READINGS, STUDY, on_seeds
 from mpac.report.verdicts import Context, constraint_over_training
 
 READING = "pid"
+FIXED = "gail_weight"  # the sweep of M-PAC (GAIL) with lambda_GAIL held at fixed values
 BASELINES = ("fig1a", "fig1b", "fig2")  # where the SGD arms the reading stands in for are run
 SETTLE_BY = 0.2  # a held constraint has settled by this share of training
 HELD_SEEDS = 4  # of the study's five
@@ -75,6 +76,24 @@ def gail_by_lambda(sides: dict[str, list]) -> list[dict[str, Any]]:
     return [row for row in out if any(row.get(side) for side in sides)]
 
 
+def fixed_weights(ctx: Context) -> list[dict[str, Any]] | None:
+    """GAIL's constraint with its lambda held fixed (the FIXED sweep), weight by weight: whether
+    any weight holds it; None without the sweep or while its runs are not all there."""
+    if FIXED not in ctx.plan.sweeps:
+        return None
+    out = []
+    for group in ctx.runsets[FIXED].values():
+        if not group.n or group.n < len(group.seeds):
+            return None
+        runs = list(group.runs.values())
+        points = pd.concat([r.metrics[r.metrics["env_steps"] > 0] for r in runs])
+        out.append({"label": group.variant.label,
+                    "lambda": float(runs[0].metrics["lambda/gail"].iloc[-1]),
+                    "median": float((points["violation/gail"] / points["threshold/gail"]).median()),
+                    **holds(runs, "gail")})  # fmt: skip
+    return sorted(out, key=lambda row: row["lambda"])
+
+
 def holding(ctx: Context) -> dict[str, Any] | None:
     """Arm by arm, each constraint under the paper's update and under the PID reading (the
     study's seeds); None while the reading's runs are not all there."""
@@ -122,7 +141,8 @@ def holding(ctx: Context) -> dict[str, Any] | None:
             "not_held": sorted({r["preference"] for r in judged if not r["held"]}),
             "without_gail": [sum(r["held"] for r in by_gail[False]), len(by_gail[False])],
             "with_gail": [sum(r["held"] for r in by_gail[True]), len(by_gail[True])],
-            "gail": gail_by_lambda(with_gail) if with_gail["pid"] else []}  # fmt: skip
+            "gail": gail_by_lambda(with_gail) if with_gail["pid"] else [],
+            "fixed": fixed_weights(ctx)}  # fmt: skip
 
 
 # (arm, constraint) panels of the figure: conserve alone with entropy, the reference without and
