@@ -3,6 +3,7 @@ whose settle epochs and ratios are known by construction."""
 
 from __future__ import annotations
 
+from pathlib import Path
 from types import SimpleNamespace
 
 import numpy as np
@@ -10,19 +11,20 @@ import pandas as pd
 import pytest
 
 from mpac.report.holding import gail_by_lambda, holds
+from mpac.report.runs import Run
 
 EPOCHS = 10
 
 
 def run(seed: int, violation: list[float], lam: list[float] | None = None, pref: str = "conserve",
-        threshold: float = 0.1) -> SimpleNamespace:  # fmt: skip
+        threshold: float = 0.1) -> Run:  # fmt: skip
     """Epoch 0 (no update yet), then EPOCHS epochs of ``violation``; entropy term 1, |L_pi| 2."""
     lam = lam or [1.0] * EPOCHS
     m = pd.DataFrame({"env_steps": np.arange(EPOCHS + 1) * 100, "epoch": np.arange(EPOCHS + 1),
                       f"violation/{pref}": [np.nan, *violation], f"lambda/{pref}": [0.0, *lam],
                       f"threshold/{pref}": threshold, "loss/entropy": 10.0,
                       "loss/policy": -2.0})  # fmt: skip
-    return SimpleNamespace(seed=seed, metrics=m)
+    return Run(seed, Path(f"/seed{seed}"), m, {})
 
 
 def test_a_constraint_settles_after_its_last_epoch_outside_threshold_plus_tolerance():

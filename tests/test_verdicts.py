@@ -13,6 +13,7 @@ import pytest
 from scipy import stats as scipy_stats
 
 from mpac.plan.sweeps import Variant
+from mpac.report import claims as cl
 from mpac.report import verdicts as v
 from mpac.report.claims import (
     CONTRADICTED,
@@ -113,7 +114,7 @@ def weight(ratio: float) -> dict:
 def test_a_speed_up_is_reproduced_contradicted_or_inconclusive(offset, wobble, acted, state):
     curves = {s: c + np.where(np.arange(len(c)) > 0, offset + (-1.0) ** s * wobble, 0)
               for s, c in base_curves().items()}  # fmt: skip
-    row = v.compared_row(compared(runset("M-PAC", curves), runset("A2C", base_curves())),
+    row = cl.compared_row(compared(runset("M-PAC", curves), runset("A2C", base_curves())),
                          weight(acted))  # fmt: skip
     assert row["state"] == state, row
 
@@ -121,7 +122,7 @@ def test_a_speed_up_is_reproduced_contradicted_or_inconclusive(offset, wobble, a
 def test_identical_arms_are_inconclusive_and_named():
     c = compared(runset("M-PAC (entropy)", base_curves()), runset("A2C", base_curves()))
     assert c.relation == IDENTICAL
-    row = v.compared_row(c)
+    row = cl.compared_row(c)
     assert row["state"] == INCONCLUSIVE and "identical" in row["reason"]
 
 
@@ -130,7 +131,7 @@ def test_weak_evidence_is_flagged_and_lowers_the_confidence():
     of 5 pairs cannot go below 0.0625."""
     x = runset("X", {s: base_curves(10.0)[s] for s in range(5)})
     y = runset("Y", {s: base_curves()[s] for s in range(5)})
-    row = v.compared_row(compared(x, y))
+    row = cl.compared_row(compared(x, y))
     assert row["state"] == REPRODUCED and row["weak"]
     assert v.confidence(1.0, 10, 0) == "high" and v.confidence(1.0, 10, 1) == "medium"
     assert v.confidence(1.0, 5, 0) == "medium" and v.confidence(0.004, 10, 0) == "low"
@@ -169,22 +170,22 @@ def constrained_run(values: np.ndarray, lam: np.ndarray, threshold: float = 0.1)
 def test_share_within_first_settled_epoch_and_engagement():
     values = np.array([0, 0.3, 0.3, 0.05, 0.3, 0.05, 0.05, 0.05, 0.105, 0.05])
     lam = np.array([0, 0.1, 0.2, 0.19, 0.25, 0.24, 0.23, 0.22, 0.221, 0.21])
-    over = v.constraint_over_training(constrained_run(values, lam), "k", 0.10)
+    over = cl.constraint_over_training(constrained_run(values, lam), "k", 0.10)
     # 0.105 is within 0.1 * 1.10: six of nine epochs; within from epoch 5 on
     assert (over["within"], over["epochs"], over["settled"]) == (6, 9, 5)
     assert over["engaged"] and over["active"] == 9
-    idle = v.constraint_over_training(constrained_run(values, np.zeros(10)), "k", 0.10)
+    idle = cl.constraint_over_training(constrained_run(values, np.zeros(10)), "k", 0.10)
     assert not idle["engaged"] and idle["active"] == 0
     late = values.copy()
     late[-1] = 0.3
-    assert v.constraint_over_training(constrained_run(late, lam), "k", 0.10)["settled"] is None
+    assert cl.constraint_over_training(constrained_run(late, lam), "k", 0.10)["settled"] is None
 
 
 def constraint_rows(values: np.ndarray, lam: np.ndarray) -> dict:
     group = RunSet("pendulum", Variant("m", "M", "mpac", ("k",)), tuple(range(5)))
     group.runs = {s: constrained_run(values, lam) for s in range(5)}
-    ctx = v.Context(None, Path("."), {"a": {("pendulum", "m"): group}})
-    return v.measure_constraints(Constraints((Group("a", "m"),)), ctx)["rows"][0]
+    ctx = cl.Context(None, Path("."), {"a": {("pendulum", "m"): group}})
+    return Constraints((Group("a", "m"),)).measure(ctx)["rows"][0]
 
 
 @pytest.mark.parametrize(
@@ -196,7 +197,7 @@ def test_a_constraint_is_judged_after_it_settles_and_at_the_end(tail, state):
     with the share of all epochs within beside it); violated at the end, contradicted."""
     values = np.array([0, 0.3, 0.3, 0.3, 0.3] + [tail] * 6)
     lam = np.cumsum(np.where(values > 0.1, 0.01, -0.001)).clip(0)
-    r = v.constraint_row(constraint_rows(values, lam), 0.1)
+    r = cl.constraint_row(constraint_rows(values, lam), 0.1)
     assert r["state"] == state
     assert r["within_share"] == pytest.approx(0.6 if state == REPRODUCED else 0.0)
 

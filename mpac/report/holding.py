@@ -12,9 +12,8 @@ from typing import Any
 import numpy as np
 import pandas as pd
 
-from mpac.report.claims import CONSTRAINT_TOLERANCE, Group
+from mpac.report.claims import CONSTRAINT_TOLERANCE, Context, Group, constraint_over_training
 from mpac.report.study import READINGS, STUDY, on_seeds
-from mpac.report.verdicts import Context, constraint_over_training
 
 READING = "pid"
 FIXED = "gail_weight"  # the sweep of M-PAC (GAIL) with lambda_GAIL held at fixed values

@@ -37,7 +37,7 @@ def execution(summary: dict, config: dict | None) -> str:
     return f"{precision} (CPU not recorded)"
 
 
-def provenance(ctx: verdicts.Context) -> dict[str, Any]:
+def provenance(ctx: cl.Context) -> dict[str, Any]:
     """What the report was made from: runs per artefact, code versions, resumed runs, how runs
     were executed, experts, and the largest multiplier each preference reached on Pendulum at
     the paper's lambda lr."""
@@ -70,7 +70,7 @@ def provenance(ctx: verdicts.Context) -> dict[str, Any]:
                     largest[pref] = (value, f"{g.variant.label}, seed {r.seed}")
     experts = [s | {"scale": p.parents[2].name}
                for p in sorted(ctx.results.glob("*/experts/*/summary.json"))
-               if (s := verdicts.expert_summary(ctx.results, p.parent.name,
+               if (s := cl.expert_summary(ctx.results, p.parent.name,
                                                 p.parents[2].name))]  # fmt: skip
     return {"inventory": inventory, "versions": versions, "resumed": resumed,
             "executed": [{"scale": scale, "env": env, "how": how}
@@ -121,7 +121,7 @@ def history(after: list[dict[str, Any]]) -> dict[str, Any] | None:
     return {"rules": rules, "rerun": rerun, "commit": commit}
 
 
-def draw(ctx: verdicts.Context, claims: list[dict], found: Any, held: Any, evidence: Any,
+def draw(ctx: cl.Context, claims: list[dict], found: Any, held: Any, evidence: Any,
          out: Path) -> list[Path]:  # fmt: skip
     """Every figure of the report into ``out``."""
     made = [(figures.sweep_figure(sweep, ctx.runsets[name]), name)

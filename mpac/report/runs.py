@@ -37,6 +37,11 @@ class Run:
     def final_score(self) -> float:
         return float(self.summary["final_score"])
 
+    @property
+    def trained(self) -> pd.DataFrame:
+        """The metrics of the epochs after step 0 (the evaluation before training left out)."""
+        return self.metrics[self.metrics["env_steps"] > 0]
+
 
 @dataclass
 class RunSet:
@@ -59,6 +64,15 @@ class RunSet:
     @property
     def n(self) -> int:
         return len(self.runs)
+
+    def threshold(self, pref: str) -> float:
+        """The constraint threshold of ``pref`` (one for every run and epoch)."""
+        return float(next(iter(self.runs.values())).metrics[f"threshold/{pref}"].iloc[0])
+
+    def fingerprint(self, *columns: str) -> tuple:
+        """The runs' ``columns``, seed by seed: equal for two groups whose runs are one set."""
+        return tuple((s, r.metrics[list(columns)].to_numpy().tobytes())
+                     for s, r in sorted(self.runs.items()))  # fmt: skip
 
     def final_scores(self) -> np.ndarray:
         return np.array([self.runs[s].final_score for s in sorted(self.runs)], dtype=np.float64)

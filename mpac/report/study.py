@@ -18,7 +18,7 @@ from mpac.report import claims as cl
 from mpac.report.claims import CLAIMS, INCONCLUSIVE, NOT_TESTED, PENDING, Claim, ClaimResult, Group
 from mpac.report.runs import RunSet, seeds_text
 from mpac.report.scores import BETTER, MIN_SEEDS, learned
-from mpac.report.verdicts import Context, combine, compute, finish, groups_read
+from mpac.report.verdicts import Context, combine, compute, finish
 
 STUDY = "robustness"  # the sweep (sweeps/robustness.yaml) with the readings' runs
 BASE_ENV = "pendulum"  # the env of the claims a reading re-evaluates (Figs. 1a, 1b, 2)
@@ -146,7 +146,7 @@ def against_unlearned(claim: Claim, result: ClaimResult, idle: dict, ctx: Contex
     """Each part that reads an A2C that learned nothing made inconclusive; the verdict again."""
     for spec, found in zip(claim.parts, result.parts, strict=True):
         read = {g for c in spec.checks for k in check_facts(c) if k in claim.facts
-                for g in groups_read(claim.facts[k], ctx)}  # fmt: skip
+                for g in claim.facts[k].groups_read(ctx)}  # fmt: skip
         if read & set(idle):
             for check in found["checks"]:
                 for r in check["rows"]:
