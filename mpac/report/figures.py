@@ -60,7 +60,7 @@ def band(ax, x: np.ndarray, matrix: np.ndarray, label: str, color, index: int = 
     ax.fill_between(x[ok], low[ok], high[ok], color=color, alpha=alpha, linewidth=0)
 
 
-def _mean_band(ax, runs: list, column: Any, label: str, color, style: str = "-") -> None:
+def mean_band(ax, runs: list, column: Any, label: str, color, style: str = "-") -> None:
     """The seed mean of a metrics column (or of a function of a run's metrics) over env steps."""
     frames = [r.metrics[r.metrics["env_steps"] > 0] for r in runs]
     values = np.vstack([(column(m) if callable(column) else m[column]).to_numpy(dtype=np.float64)
@@ -79,7 +79,7 @@ def footer(fig, lines: list[str], y: float = 0.005) -> float:
     return 0.01 + (text.count("\n") + 1) * line_inches / fig.get_figheight()
 
 
-def _steps_label(runsets: list[RunSet]) -> str:
+def steps_label(runsets: list[RunSet]) -> str:
     n = num_envs(runsets)
     return f"env steps (all {n} parallel envs)" if n else "env steps"
 
@@ -87,7 +87,7 @@ def _steps_label(runsets: list[RunSet]) -> str:
 def _panel(ax, title: str, runsets: list[RunSet], ylabel: str, title_size: int = 11) -> None:
     """A panel's title and axes: env steps in scientific notation, a grid."""
     ax.set_title(title, fontsize=title_size)
-    ax.set_xlabel(_steps_label(runsets), fontsize=8)
+    ax.set_xlabel(steps_label(runsets), fontsize=8)
     ax.set_ylabel(ylabel, fontsize=8)
     ax.ticklabel_format(axis="x", style="sci", scilimits=(0, 3))
     ax.tick_params(labelsize=8)
@@ -222,7 +222,7 @@ def constraints_figure(ctx) -> plt.Figure:
     fig, axes = plt.subplots(rows, 3, figsize=(12, 3.2 * rows), squeeze=False)
     for ax, (g, pref) in zip(axes.flat, cells, strict=False):
         runs = list(g.runs.values())
-        _mean_band(ax, runs, f"violation/{pref}", "constraint value", "tab:blue")
+        mean_band(ax, runs, f"violation/{pref}", "constraint value", "tab:blue")
         threshold = float(runs[0].metrics[f"threshold/{pref}"].iloc[0])
         ax.axhline(threshold, color="black", ls="--", lw=1, label="threshold")
         ax.axhline(threshold * (1 + cl.CONSTRAINT_TOLERANCE), color="0.4", ls=":", lw=1,
@@ -243,12 +243,12 @@ def weights_figure(group: RunSet, entropy_coef: float = 0.1) -> plt.Figure:
     runs = list(group.runs.values())
     fig, ax = plt.subplots(figsize=(8, 4.8))
     if all("loss/policy" in r.metrics for r in runs):
-        _mean_band(ax, runs, lambda m: m["loss/policy"].abs(), "|policy loss|", "black")
-    _mean_band(ax, runs, lambda m: entropy_coef * m["loss/entropy"],
+        mean_band(ax, runs, lambda m: m["loss/policy"].abs(), "|policy loss|", "black")
+    mean_band(ax, runs, lambda m: entropy_coef * m["loss/entropy"],
                f"entropy term ({entropy_coef} H)", "0.5", "--")  # fmt: skip
     for i, pref in enumerate(group.variant.preferences):
         term = lambda m, p=pref: (m[f"lambda/{p}"] * m[f"violation/{p}"]).clip(lower=0)  # noqa: E731
-        _mean_band(ax, runs, term, f"λ·d, {PREFERENCE_LABELS.get(pref, pref)}", COLORS[i + 1])
+        mean_band(ax, runs, term, f"λ·d, {PREFERENCE_LABELS.get(pref, pref)}", COLORS[i + 1])
     ax.set_yscale("symlog", linthresh=1e-6)  # a term at 0 stays on the axis
     _panel(ax, f"Pendulum, {group.variant.label}: each preference's λ·d against the policy's "
            f"terms (n={group.n})", [group], "term in the loss (linear below 1e-6)", 10)

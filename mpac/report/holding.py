@@ -13,6 +13,7 @@ import numpy as np
 import pandas as pd
 
 from mpac.report.claims import CONSTRAINT_TOLERANCE, Context, Group, constraint_over_training
+from mpac.report.runs import Run, RunSet
 from mpac.report.study import READINGS, STUDY, on_seeds
 
 READING = "pid"
@@ -29,10 +30,15 @@ def baseline_group(ctx: Context, variant: str) -> Group | None:
                  if ("pendulum", variant) in ctx.runsets.get(a, {})), None)  # fmt: skip
 
 
-def weight_ratios(runs: list, pref: str) -> dict[str, float]:
+def over_threshold(m: pd.DataFrame, pref: str) -> pd.Series:
+    """An epoch's violation of ``pref`` over its threshold."""
+    return m[f"violation/{pref}"] / m[f"threshold/{pref}"]
+
+
+def weight_ratios(runs: list[Run], pref: str) -> dict[str, float]:
     """The mean over epochs of the seed mean of lambda * d, against the entropy term (0.1 H)
     and the policy term |L_pi| (a mean: a held constraint's lambda is 0 in most epochs)."""
-    frames = [r.metrics[r.metrics["env_steps"] > 0] for r in runs]
+    frames = [r.trained for r in runs]
     if not all({"loss/entropy", "loss/policy"} <= set(m.columns) for m in frames):
         return {"entropy": np.nan, "policy": np.nan}  # runs that log no loss terms
     term = np.nanmean([(m[f"lambda/{pref}"] * m[f"violation/{pref}"]).clip(lower=0).to_numpy()
@@ -43,7 +49,7 @@ def weight_ratios(runs: list, pref: str) -> dict[str, float]:
             "policy": float(np.nanmean(term / policy))}  # fmt: skip
 
 
-def holds(runs: list, pref: str) -> dict[str, Any]:
+def holds(runs: list[Run], pref: str) -> dict[str, Any]:
     """One group's constraint: the share of epochs within, the seeds that violate it, that
     settle by SETTLE_BY of training, and the median settle epoch."""
     over = [constraint_over_training(r, pref, CONSTRAINT_TOLERANCE) for r in runs]
@@ -57,17 +63,17 @@ def holds(runs: list, pref: str) -> dict[str, Any]:
             "never_settled": len(violated) - len(settled), **weight_ratios(runs, pref)}  # fmt: skip
 
 
-def gail_by_lambda(sides: dict[str, list]) -> list[dict[str, Any]]:
+def gail_by_lambda(sides: dict[str, list[RunSet]]) -> list[dict[str, Any]]:
     """GAIL's violation against its lambda in the same epoch, over every epoch of each side's
     groups: per range of lambda, the epochs, the median violation over its threshold and the
     share within threshold + tolerance."""
+    bins = list(zip(LAMBDA_BINS[:-1], LAMBDA_BINS[1:], strict=True))
     out = [{"label": f"{low:g} and above" if np.isinf(high) else f"{low:g} to {high:g}"}
-           for low, high in zip(LAMBDA_BINS[:-1], LAMBDA_BINS[1:], strict=True)]  # fmt: skip
+           for low, high in bins]  # fmt: skip
     for side, groups in sides.items():
-        points = pd.concat([r.metrics[r.metrics["env_steps"] > 0] for g in groups
-                            for r in g.runs.values()])  # fmt: skip
-        lam, ratio = points["lambda/gail"], points["violation/gail"] / points["threshold/gail"]
-        for row, low, high in zip(out, LAMBDA_BINS[:-1], LAMBDA_BINS[1:], strict=True):
+        points = pd.concat([r.trained for g in groups for r in g.runs.values()])
+        lam, ratio = points["lambda/gail"], over_threshold(points, "gail")
+        for row, (low, high) in zip(out, bins, strict=True):
             inside = (lam >= low) & (lam < high)
             row[side] = {"epochs": int(inside.sum()), "median": float(ratio[inside].median()),
                          "within": float((ratio[inside] <= 1 + CONSTRAINT_TOLERANCE).mean())
@@ -85,10 +91,10 @@ def fixed_weights(ctx: Context) -> list[dict[str, Any]] | None:
         if not group.n or group.n < len(group.seeds):
             return None
         runs = list(group.runs.values())
-        points = pd.concat([r.metrics[r.metrics["env_steps"] > 0] for r in runs])
+        points = pd.concat([r.trained for r in runs])
         out.append({"label": group.variant.label,
                     "lambda": float(runs[0].metrics["lambda/gail"].iloc[-1]),
-                    "median": float((points["violation/gail"] / points["threshold/gail"]).median()),
+                    "median": float(over_threshold(points, "gail").median()),
                     **holds(runs, "gail")})  # fmt: skip
     return sorted(out, key=lambda row: row["lambda"])
 
@@ -101,7 +107,7 @@ def holding(ctx: Context) -> dict[str, Any] | None:
         return None
     seeds = ctx.plan.sweeps[STUDY].seeds[ctx.plan.scale_of(STUDY, ctx.at)]
     narrow, rows, with_gail = on_seeds(ctx, tuple(seeds)), [], {"sgd": [], "pid": []}
-    groups: dict[str, dict[str, Any]] = {}  # variant -> {"sgd": RunSet, "pid": RunSet}
+    groups: dict[str, dict[str, RunSet]] = {}  # variant -> {"sgd": RunSet, "pid": RunSet}
     seen: dict[tuple, str] = {}
     for variant, pid_group in reading.runs:
         base = baseline_group(narrow, variant)
@@ -109,37 +115,36 @@ def holding(ctx: Context) -> dict[str, Any] | None:
         if sgd is None or min(pid.n, sgd.n) < len(seeds):
             return None
         groups[variant] = {"sgd": sgd, "pid": pid}
+        arm, gail_arm = sgd.variant.label, "gail" in pid.variant.preferences
         for pref in pid.variant.preferences:
             # two arms whose runs are one set on both sides, seed for seed, are counted once
             # (an entropy lambda that stays 0 leaves M-PAC without entropy as M-PAC (all four))
-            fingerprint = tuple(r.metrics[f"violation/{pref}"].to_numpy().tobytes()
-                           for g in (sgd, pid) for _, r in sorted(g.runs.items()))  # fmt: skip
-            rows.append({"arm": sgd.variant.label, "preference": pref,
-                         "same_as": seen.setdefault((pref, fingerprint), sgd.variant.label),
-                         "gail_arm": "gail" in pid.variant.preferences,
-                         "threshold": float(next(iter(pid.runs.values())).metrics[
-                             f"threshold/{pref}"].iloc[0]),
-                         "sgd": holds(list(sgd.runs.values()), pref),
-                         "pid": holds(list(pid.runs.values()), pref)})  # fmt: skip
-        if "gail" in pid.variant.preferences:
+            column = f"violation/{pref}"
+            first = seen.setdefault((pref, sgd.fingerprint(column), pid.fingerprint(column)), arm)
+            p = holds(list(pid.runs.values()), pref)
+            rows.append({"arm": arm, "preference": pref, "gail_arm": gail_arm,
+                         "same_as": None if first == arm else first,
+                         "sgd": holds(list(sgd.runs.values()), pref), "pid": p,
+                         # held: in HELD_SEEDS seeds, not violated or settled by SETTLE_BY
+                         "held": p["n"] - p["violated"] + p["settled_by"] >= HELD_SEEDS
+                         if p["violated"] else None})  # fmt: skip
+        if gail_arm:
             with_gail["sgd"].append(sgd)
             with_gail["pid"].append(pid)
-    for r in rows:  # held: in HELD_SEEDS seeds, not violated or settled by SETTLE_BY
-        p = r["pid"]
-        r["same_as"] = None if r["same_as"] == r["arm"] else r["same_as"]
-        r["held"] = None if not p["violated"] else \
-            p["n"] - p["violated"] + p["settled_by"] >= HELD_SEEDS
     violated = {r["preference"] for r in rows if r["pid"]["violated"] or r["sgd"]["violated"]}
     never = sorted({r["preference"] for r in rows} - violated)
     rows = [r for r in rows if r["preference"] not in never]
     judged = [r for r in rows if r["held"] is not None and r["same_as"] is None]
-    by_gail = {side: [r for r in judged if r["gail_arm"] == side] for side in (False, True)}
+
+    def tally(with_gail: bool) -> list[int]:
+        arms = [r["held"] for r in judged if r["gail_arm"] == with_gail]
+        return [sum(arms), len(arms)]
+
     return {"seeds": list(seeds), "groups": groups, "settle_by": SETTLE_BY,
             "held_seeds": HELD_SEEDS, "tolerance": CONSTRAINT_TOLERANCE, "rows": rows,
             "held": sum(r["held"] for r in judged), "judged": len(judged), "never": never,
             "not_held": sorted({r["preference"] for r in judged if not r["held"]}),
-            "without_gail": [sum(r["held"] for r in by_gail[False]), len(by_gail[False])],
-            "with_gail": [sum(r["held"] for r in by_gail[True]), len(by_gail[True])],
+            "without_gail": tally(False), "with_gail": tally(True),
             "gail": gail_by_lambda(with_gail) if with_gail["pid"] else [],
             "fixed": fixed_weights(ctx)}  # fmt: skip
 
@@ -151,20 +156,30 @@ PANELS = (("mpac", "conserve"), ("mpac-all-no-gail", "reference"), ("mpac-all", 
 SIDES = (("sgd", "paper's SGD", "tab:blue"), ("pid", "PID", "tab:red"))
 
 
+def _axes(ax, title: str, xlabel: str, ylabel: str | None = None) -> None:
+    """A panel's labels in small type, and a grid."""
+    ax.set_title(title, fontsize=9)
+    if ylabel is not None:
+        ax.set_ylabel(ylabel, fontsize=8)
+    ax.set_xlabel(xlabel, fontsize=8)
+    ax.tick_params(labelsize=7)
+    ax.grid(alpha=0.3)
+
+
 def figure(found: dict[str, Any]):
     """Each constraint over its threshold under both updates; GAIL's violation against its
     lambda; conserve's lambda * d against the entropy term."""
     import matplotlib.pyplot as plt
 
-    from mpac.report.figures import _mean_band, _steps_label
+    from mpac.report.figures import mean_band, steps_label
 
     fig, axes = plt.subplots(2, 3, figsize=(13, 7))
     groups = found["groups"]
     for ax, (variant, pref) in zip(axes.flat, PANELS, strict=False):
         for side, label, color in SIDES:
             g = groups[variant][side]
-            _mean_band(ax, list(g.runs.values()),
-                       lambda m, p=pref: m[f"violation/{p}"] / m[f"threshold/{p}"], label, color)
+            mean_band(ax, list(g.runs.values()), lambda m, p=pref: over_threshold(m, p), label,
+                      color)  # fmt: skip
         ax.axhline(1, color="black", ls="--", lw=1, label="threshold")
         ax.axhline(1 + found["tolerance"], color="0.4", ls=":", lw=1,
                    label=f"threshold + {found['tolerance']:.0%}")
@@ -174,43 +189,34 @@ def figure(found: dict[str, Any]):
             ax.set_yscale("symlog", linthresh=1)
         else:
             ax.set_yscale("log")
-        ax.set_title(f"{groups[variant]['sgd'].variant.label}: {pref}", fontsize=9)
-        ax.set_ylabel("violation / threshold", fontsize=8)
-        ax.set_xlabel(_steps_label([groups[variant]["pid"]]), fontsize=8)
-        ax.tick_params(labelsize=7)
-        ax.grid(alpha=0.3)
+        _axes(ax, f"{groups[variant]['sgd'].variant.label}: {pref}",
+              steps_label([groups[variant]["pid"]]), "violation / threshold")  # fmt: skip
     axes.flat[0].legend(fontsize=7)
     ax = axes.flat[4]
     for side, label, color in SIDES:
         for variant, pair in groups.items():
             if "gail" in pair[side].variant.preferences:
                 for r in pair[side].runs.values():
-                    m = r.metrics[r.metrics["env_steps"] > 0]
-                    ax.scatter(m["lambda/gail"].clip(lower=1e-4), m["violation/gail"]
-                               / m["threshold/gail"], s=3, color=color, alpha=0.3,
+                    m = r.trained
+                    ax.scatter(m["lambda/gail"].clip(lower=1e-4), over_threshold(m, "gail"), s=3,
+                               color=color, alpha=0.3,
                                label=label if variant == "mpac-all" and r.seed == 0 else None)
     ax.axhline(1, color="black", ls="--", lw=1)
     ax.set_xscale("log")
     ax.set_yscale("symlog", linthresh=1)
-    ax.set_xlabel("lambda_GAIL (epoch end; 0 drawn at 1e-4)", fontsize=8)
-    ax.set_ylabel("GAIL violation / threshold", fontsize=8)
-    ax.set_title("GAIL's violation against its λ (every epoch, arms with GAIL)", fontsize=9)
+    _axes(ax, "GAIL's violation against its λ (every epoch, arms with GAIL)",
+          "lambda_GAIL (epoch end; 0 drawn at 1e-4)", "GAIL violation / threshold")
     ax.legend(fontsize=7, markerscale=4)
-    ax.tick_params(labelsize=7)
-    ax.grid(alpha=0.3)
     ax = axes.flat[5]
     for side, label, color in SIDES:
         runs = list(groups["mpac"][side].runs.values())
         if not all("loss/entropy" in r.metrics for r in runs):
             continue
-        _mean_band(ax, runs, lambda m: (m["lambda/conserve"] * m["violation/conserve"]).clip(
+        mean_band(ax, runs, lambda m: (m["lambda/conserve"] * m["violation/conserve"]).clip(
             lower=0) / (ENTROPY_COEF * m["loss/entropy"]), f"{label}", color)
     ax.set_yscale("symlog", linthresh=1e-6)
-    ax.set_title(f"{groups['mpac']['sgd'].variant.label}:\nconserve's λ·d / entropy term",
-                 fontsize=9)
-    ax.set_xlabel(_steps_label([groups["mpac"]["pid"]]), fontsize=8)
-    ax.tick_params(labelsize=7)
-    ax.grid(alpha=0.3)
+    _axes(ax, f"{groups['mpac']['sgd'].variant.label}:\nconserve's λ·d / entropy term",
+          steps_label([groups["mpac"]["pid"]]))
     ax.legend(fontsize=7)
     fig.suptitle(f"Do the multipliers hold their constraints? The paper's SGD against PID "
                  f"(Pendulum, seeds {found['seeds'][0]}-{found['seeds'][-1]}, mean and 95% band; "
