@@ -14,6 +14,7 @@ import functools
 import math
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 from scipy import stats as scipy_stats
@@ -38,13 +39,12 @@ class Estimate:
 
 
 def _bootstrap(point: Callable[[], float], n: int,
-               draw: Callable[[np.random.Generator], np.ndarray], confidence: float,
-               seed: int) -> Estimate:  # fmt: skip
+               draw: Callable[[np.random.Generator], np.ndarray], seed: int) -> Estimate:
     """``point()`` and the percentile interval of the samples ``draw`` makes; NaN bounds below
     two runs (a lone value shows n=1, not an interval of zero width)."""
     if n < 2:
         return Estimate(point() if n else math.nan, math.nan, math.nan, n)
-    alpha = (1.0 - confidence) / 2.0
+    alpha = (1.0 - CONFIDENCE) / 2.0
     low, high = np.quantile(draw(np.random.default_rng(seed)), [alpha, 1.0 - alpha])
     return Estimate(point(), float(low), float(high), n)
 
@@ -54,21 +54,25 @@ def _finite(values: Values) -> np.ndarray:
     return x[~np.isnan(x)]
 
 
-def bootstrap_ci(values: Values, confidence: float = CONFIDENCE,
-                 n_boot: int = N_BOOT, seed: int = 0) -> Estimate:  # fmt: skip
-    """Mean of ``values`` (NaNs dropped) and the percentile bootstrap interval of the mean."""
+def _of_runs(values: Values, statistic: Callable[..., Any], n_boot: int, seed: int) -> Estimate:
+    """``statistic`` of ``values`` (NaNs dropped) and the percentile interval of it over runs
+    resampled with replacement."""
     x = _finite(values)
     n = len(x)
-    return _bootstrap(lambda: float(x.mean()), n,
-                      lambda rng: x[rng.integers(0, n, size=(n_boot, n))].mean(axis=1),
-                      confidence, seed)  # fmt: skip
+    return _bootstrap(lambda: float(statistic(x)), n,
+                      lambda rng: statistic(x[rng.integers(0, n, size=(n_boot, n))], axis=1),
+                      seed)  # fmt: skip
 
 
-def bootstrap_curve(matrix: np.ndarray, confidence: float = CONFIDENCE, n_boot: int = N_BOOT,
-                    seed: int = 0) -> tuple[np.ndarray, ...]:  # fmt: skip
+def bootstrap_ci(values: Values, n_boot: int = N_BOOT, seed: int = 0) -> Estimate:
+    """Mean of ``values`` (NaNs dropped) and the percentile bootstrap interval of the mean."""
+    return _of_runs(values, np.mean, n_boot, seed)
+
+
+def bootstrap_curve(matrix: np.ndarray) -> tuple[np.ndarray, ...]:
     """``mean, low, high, n`` over the columns of a (seeds x points) matrix, as :func:`bootstrap_ci`
     (NaN = no value)."""
-    columns = [bootstrap_ci(matrix[:, j], confidence, n_boot, seed) for j in range(matrix.shape[1])]
+    columns = [bootstrap_ci(matrix[:, j]) for j in range(matrix.shape[1])]
     return tuple(np.array([getattr(c, k) for c in columns]) for k in ("mean", "low", "high", "n"))
 
 
@@ -94,8 +98,7 @@ def iqm(scores: Values) -> float:
     return float(metrics.aggregate_iqm(_as_matrix(scores)))
 
 
-def iqm_ci(scores: Values, confidence: float = CONFIDENCE,
-           n_boot: int = N_BOOT, seed: int = 0) -> Estimate:  # fmt: skip
+def iqm_ci(scores: Values, n_boot: int = N_BOOT, seed: int = 0) -> Estimate:
     """IQM of ``scores`` (runs x tasks) with a stratified percentile bootstrap interval."""
     x = _as_matrix(scores)
 
@@ -103,7 +106,7 @@ def iqm_ci(scores: Values, confidence: float = CONFIDENCE,
         return scipy_stats.trim_mean(stratified_resample(x, rng, n_boot).reshape(n_boot, -1), 0.25,
                                      axis=1)  # fmt: skip
 
-    return _bootstrap(lambda: iqm(x), x.shape[0], draw, confidence, seed)
+    return _bootstrap(lambda: iqm(x), x.shape[0], draw, seed)
 
 
 def _poi(x: np.ndarray, y: np.ndarray) -> np.ndarray:
@@ -120,8 +123,7 @@ def probability_of_improvement(x: Values, y: Values) -> float:
     return float(metrics.probability_of_improvement(_as_matrix(x), _as_matrix(y)))
 
 
-def poi_ci(x: Values, y: Values, confidence: float = CONFIDENCE,
-           n_boot: int = N_BOOT, seed: int = 0) -> Estimate:  # fmt: skip
+def poi_ci(x: Values, y: Values, n_boot: int = N_BOOT, seed: int = 0) -> Estimate:
     """P(X > Y) with a stratified bootstrap interval; ``n`` is the smaller run count."""
     a, b = _as_matrix(x), _as_matrix(y)
 
@@ -129,21 +131,16 @@ def poi_ci(x: Values, y: Values, confidence: float = CONFIDENCE,
         return _poi(stratified_resample(a, rng, n_boot), stratified_resample(b, rng, n_boot))
 
     return _bootstrap(lambda: probability_of_improvement(a, b), min(a.shape[0], b.shape[0]), draw,
-                      confidence, seed)  # fmt: skip
+                      seed)  # fmt: skip
 
 
 # --- paired comparisons: variants of one seed share initial weights and env seeds --------------
 
 
-def paired_ci(diffs: Values, confidence: float = CONFIDENCE,
-              n_boot: int = N_BOOT, seed: int = 0) -> Estimate:  # fmt: skip
+def paired_ci(diffs: Values, n_boot: int = N_BOOT, seed: int = 0) -> Estimate:
     """Median of per-seed differences X - Y with a percentile bootstrap interval of the median
     (seeds resampled as pairs, so what the seeds share cancels out of the difference)."""
-    d = _finite(diffs)
-    n = len(d)
-    return _bootstrap(lambda: float(np.median(d)), n,
-                      lambda rng: np.median(d[rng.integers(0, n, size=(n_boot, n))], axis=1),
-                      confidence, seed)  # fmt: skip
+    return _of_runs(diffs, np.median, n_boot, seed)
 
 
 def wilcoxon_p(diffs: Values) -> float:
