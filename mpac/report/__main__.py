@@ -20,7 +20,7 @@ from mpac.plan.sweeps import REPRODUCTION, SCALES, SweepError, load_sweeps, pars
 from mpac.report import aggregate
 from mpac.report.figures import save_png, study_figure, sweep_figure, write_figure
 from mpac.report.runs import budget_text, left_out_notes, load_groups
-from mpac.report.table import beside_sections, build_table1, load_published, write_table1
+from mpac.report.table import beside_sections, build_table1, load_published, section, write_table1
 from mpac.runio import write_text
 
 
@@ -66,17 +66,17 @@ def make_artefact(artefact: str, scale: str, out: str | Path, results: str | Pat
     notes = left_out_notes(list(runsets.values()))
     if require_all and notes:
         raise SweepError(f"{artefact}: runs left out: " + "; ".join(notes))
-    budget = budget_text(sweep, at, runsets.values())
     if artefact == aggregate.ARTEFACT:  # not a sweep of its own: Table 1's runs, aggregated
         table = aggregate.load_random_human(random_human)
         agg = aggregate.normalised_matrix(runsets, list(sweep.envs), table)
+        budget = budget_text(sweep, at, runsets.values())
         return aggregate.ale_aggregate_figures(agg, at, budget, out), agg.notes
     if sweep.kind == "table":
-        table1 = load_published(published)
         # the rows of the tables beside it, where it is made at its own scale
         more = (scale == REPRODUCTION) if beside is None else beside
         sections = beside_sections(plan, sweep, None, results) if more else []
-        table = build_table1(runsets, table1, list(sweep.envs), at, budget, seeds, sections)
+        table = build_table1(load_published(published), [section(sweep, runsets, at, seeds),
+                                                          *sections])  # fmt: skip
         return write_table1(table, out), notes
     return write_figure(sweep_figure(sweep, runsets, at, seeds), out), notes
 

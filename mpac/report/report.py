@@ -14,11 +14,11 @@ from typing import Any
 from mpac.plan.sweeps import FIGURE_KINDS, describe_budget
 from mpac.report import claims as cl
 from mpac.report import figures, holding, precision, render, verdicts
-from mpac.report.runs import budget_text, left_out_notes
+from mpac.report.runs import left_out_notes
 from mpac.report.scores import IDENTICAL_SHARE, MARGIN_SHARE, MIN_SEEDS
 from mpac.report.stats import false_positive_rate
 from mpac.report.study import study
-from mpac.report.table import beside_sections, build_table1, to_markdown
+from mpac.report.table import beside_sections, build_table1, section, to_markdown
 from mpac.runio import write_text
 
 PREVIOUS = Path("paper/claims_previous_rules.json")  # the verdicts of the rules before these
@@ -154,11 +154,10 @@ def make_report(out: str | Path = "paper/REPRODUCTION.md", results: str | Path =
     figure_dir = out.parent / "reproduction"
     figure_dir.mkdir(parents=True, exist_ok=True)
     paths = draw(ctx, claims, found, held, evidence, figure_dir)
-    t1, groups = ctx.plan.sweeps["table1"], ctx.runsets["table1"]
-    at = t1.reproduce_at
-    table1 = build_table1(groups, ctx.published, list(t1.envs), at,
-                          budget_text(t1, at, groups.values()), t1.seeds[at],
-                          beside_sections(ctx.plan, t1, ctx.runsets, ctx.results))  # fmt: skip
+    t1 = ctx.plan.sweeps["table1"]
+    table1 = build_table1(ctx.published, [
+        section(t1, ctx.runsets["table1"], t1.reproduce_at, t1.seeds[t1.reproduce_at]),
+        *beside_sections(ctx.plan, t1, ctx.runsets, ctx.results)])  # fmt: skip
     context = {
         "claims": claims, "study": verdicts.to_json(found) if found else None,
         "holding": {k: v for k, v in held.items() if k != "groups"} if held else None,

@@ -5,6 +5,7 @@ among ours marks the better of M-PAC and A2C only where the claims' primary test
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -12,6 +13,7 @@ from typing import Any
 
 import pandas as pd
 
+from mpac.plan.sweeps import Plan, Sweep
 from mpac.report.render import render
 from mpac.report.runs import RunSet, budget_text, left_out_notes, load_groups, seeds_text
 from mpac.report.scores import BETTER, WORSE, compared, final_score
@@ -42,11 +44,18 @@ class Section:
     seeds: tuple[int, ...]
 
 
+def section(sweep: Sweep, runsets: dict[tuple[str, str], RunSet], scale: str,
+            seeds: tuple[int, ...]) -> Section:  # fmt: skip
+    return Section(runsets, list(sweep.envs), scale, budget_text(sweep, scale, runsets.values()),
+                   tuple(seeds))  # fmt: skip
+
+
 @dataclass
 class Table1:
     """The rows and everything a caption must say."""
 
     rows: pd.DataFrame  # one row per game and budget: our estimates and the published values
+    cells: list[dict[str, Any]]  # the same rows as the templates table1.*.j2 lay them out
     scale: str
     budget: str
     seeds: tuple[int, ...]
@@ -62,18 +71,23 @@ def load_published(path: str | Path) -> pd.DataFrame:
     return pd.read_csv(path, dtype=str).set_index("env")
 
 
-def build_table1(runsets: dict[tuple[str, str], RunSet], published: pd.DataFrame, envs: list[str],
-                 scale: str, budget: str, seeds: tuple[int, ...],
-                 beside: list[Section] = ()) -> Table1:  # fmt: skip
-    """Rows for ``envs`` from ``runsets[(env, variant_id)]`` and the published table, then the
-    rows of each ``beside`` section (another scale's), each row labelled with its scale."""
-    sections = [Section(runsets, envs, scale, budget, tuple(seeds)), *beside]
+def build_table1(published: pd.DataFrame, sections: list[Section]) -> Table1:
+    """A row per env of each section (the first at the table's own scale, then the sections
+    beside it, each row labelled with its scale), from its runs and the published table. Bold
+    among ours marks the better of M-PAC and A2C only where the primary test detects it; among
+    the paper's columns, the best of a row, as the paper does."""
     ours = (*OURS, *(p for p in PEERS if any(p[0] == v for s in sections for _, v in s.runsets)))
-    rows, notes = [], []
+    rows, cells, notes = [], [], []
     for index, section in enumerate(sections):
         for env in section.envs:
+            mpac, a2c = section.runsets[(env, "mpac")], section.runsets[(env, "a2c")]
+            # compared by the claim tables' primary test
+            relation = compared(mpac, a2c, final_score).relation if mpac.n and a2c.n else ""
+            better = {BETTER: "mpac", WORSE: "a2c"}.get(relation)
             row: dict[str, object] = {"game": published.loc[env, "game"], "env": env,
                                       "scale": section.scale, "section": index}  # fmt: skip
+            cell: dict[str, Any] = {"game": row["game"], "scale": section.scale,
+                                    "first": index == 0, "ours": [], "published": []}
             for variant_id, _ in ours:
                 runset, p = section.runsets.get((env, variant_id)), f"ours_{variant_id}_"
                 est = bootstrap_ci(runset.final_scores() if runset else [])
@@ -81,20 +95,27 @@ def build_table1(runsets: dict[tuple[str, str], RunSet], published: pd.DataFrame
                 row |= {p + "mean": est.mean, p + "ci_low": est.low, p + "ci_high": est.high,
                         p + "n": est.n, p + "left_out": left_out,
                         p + "run": runset is not None}  # fmt: skip
-            mpac, a2c = section.runsets[(env, "mpac")], section.runsets[(env, "a2c")]
-            both = mpac.n and a2c.n  # compared by the claim tables' primary test
-            row["ours_relation"] = compared(mpac, a2c, final_score).relation if both else ""
-            for column, _, _ in PUBLISHED:
-                row[column] = float(published.loc[env, column])
-                row[f"{column}_text"] = published.loc[env, column]
+                cell["ours"].append(dataclasses.asdict(est) | {
+                    "bold": variant_id == better, "run": runset is not None,
+                    "has_interval": est.has_interval})  # fmt: skip
+            row["ours_relation"] = relation
+            values = {c: float(published.loc[env, c]) for c, _, _ in PUBLISHED}
+            best = max((values[c] for c, _, src in PUBLISHED if src == 1
+                        and not math.isnan(values[c])), default=math.nan)  # fmt: skip
+            for column, _, src in PUBLISHED:
+                row[column], row[f"{column}_text"] = values[column], published.loc[env, column]
+                cell["published"].append({"text": published.loc[env, column],
+                                          "bold": src == 1 and values[column] == best})
             rows.append(row)
+            cells.append(cell)
         notes += left_out_notes([rs for (e, _), rs in section.runsets.items() if e in section.envs])
     rates = {rule: {n: false_positive_rate(rule, n) for n in ERROR_RATE_N} for rule in RULES}
-    return Table1(pd.DataFrame(rows), scale, budget, tuple(seeds), notes, beside=list(beside),
-                  ours=ours, error_rates=rates)  # fmt: skip
+    main = sections[0]
+    return Table1(pd.DataFrame(rows), cells, main.scale, main.budget, main.seeds, notes,
+                  beside=sections[1:], ours=ours, error_rates=rates)  # fmt: skip
 
 
-def beside_sections(plan: Any, sweep: Any, runsets_of: dict[str, dict] | None,
+def beside_sections(plan: Plan, sweep: Sweep, runsets_of: dict[str, dict] | None,
                     results: str | Path) -> list[Section]:  # fmt: skip
     """The sections of ``sweep.beside``, each at its own reproduce_at and seeds; from
     ``runsets_of`` (loaded groups by artefact) where given, else from ``results``."""
@@ -103,33 +124,14 @@ def beside_sections(plan: Any, sweep: Any, runsets_of: dict[str, dict] | None,
         other = plan.sweeps[name]
         at = other.reproduce_at
         groups = (runsets_of or {}).get(name) or load_groups(plan, [name], results, at)[name]
-        out.append(Section(groups, list(other.envs), at, budget_text(other, at, groups.values()),
-                           other.seeds[at]))  # fmt: skip
+        out.append(section(other, groups, at, other.seeds[at]))
     return out
 
 
-def _ours(row: pd.Series, variant_id: str, bold: bool) -> dict[str, Any]:
-    p = f"ours_{variant_id}_"
-    return {"mean": row[p + "mean"], "low": row[p + "ci_low"], "high": row[p + "ci_high"],
-            "n": int(row[p + "n"]), "bold": bold, "run": bool(row[p + "run"]),
-            "has_interval": row[p + "n"] >= 2 and not math.isnan(row[p + "ci_low"])}  # fmt: skip
-
-
 def _layout(table: Table1) -> dict[str, Any]:
-    """What the templates ``table1.*.j2`` lay out: each row's estimates and published values,
-    and which are bold (among ours, only a difference the primary test detects)."""
-    rows = []
-    for _, row in table.rows.iterrows():
-        better = {BETTER: "mpac", WORSE: "a2c"}.get(row["ours_relation"])
-        paper = [row[c] for c, _, src in PUBLISHED if src == 1 and not math.isnan(row[c])]
-        best = max(paper, default=math.nan)  # bold as the paper: the best of its three columns
-        published = [{"text": row[f"{c}_text"], "bold": src == 1 and row[c] == best}
-                     for c, _, src in PUBLISHED]  # fmt: skip
-        rows.append({"game": row["game"], "scale": row["scale"], "first": row["section"] == 0,
-                     "ours": [_ours(row, v, v == better) for v, _ in table.ours],
-                     "published": published})  # fmt: skip
+    """What the templates ``table1.*.j2`` lay out."""
     differ = table.rows.loc[table.rows.mpac_paper_a2c != table.rows.ppo_paper_a2c, "game"]
-    return {"table": table, "rows": rows, "published": PUBLISHED, "differ": list(differ)}
+    return {"table": table, "rows": table.cells, "published": PUBLISHED, "differ": list(differ)}
 
 
 def to_markdown(table: Table1, title: bool = True) -> str:
