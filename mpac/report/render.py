@@ -20,11 +20,14 @@ def _nan(x: Any) -> float:
     return math.nan if x is None else float(x)
 
 
-def num(x: Any, digits: int = 3) -> str:
+def _or_na(x: Any, spec: str) -> str:
+    """``x`` in the format ``spec``; "n/a" where there is no number (None or NaN)."""
     x = _nan(x)
-    if math.isnan(x):
-        return "n/a"
-    return f"{x:.0f}" if abs(x) >= 100 else f"{x:.{digits}g}"
+    return "n/a" if math.isnan(x) else format(x, spec)
+
+
+def num(x: Any, digits: int = 3) -> str:
+    return _or_na(x, ".0f" if abs(_nan(x)) >= 100 else f".{digits}g")
 
 
 def est(e: dict[str, Any] | None, digits: int = 3) -> str:
@@ -37,18 +40,12 @@ def est(e: dict[str, Any] | None, digits: int = 3) -> str:
 
 
 def pct(x: Any, digits: int = 0) -> str:
-    x = _nan(x)
-    return "n/a" if math.isnan(x) else f"{x:.{digits}%}"
+    return _or_na(x, f".{digits}%")
 
 
 def share(x: Any) -> str:
     """A share of the paper's budget: ``100%``, ``0.38%``."""
     return "100%" if _nan(x) == 1 else pct(x, 2 if _nan(x) < 0.1 else 0)
-
-
-def pval(p: Any) -> str:
-    p = _nan(p)
-    return "n/a" if math.isnan(p) else f"{p:.2g}"
 
 
 def tex(text: str) -> str:
@@ -72,8 +69,8 @@ def environment() -> Environment:
         lstrip_blocks=True,
         keep_trailing_newline=True,
     )
-    env.filters.update(num=num, est=est, pct=pct, pval=pval, seeds=seeds_text, share=share, tex=tex,
-                       html=html_text, one=lambda x: "n/a" if math.isnan(x) else f"{x:.1f}",
+    env.filters.update(num=num, est=est, pct=pct, pval=lambda p: _or_na(p, ".2g"), share=share,
+                       seeds=seeds_text, tex=tex, html=html_text, one=lambda x: _or_na(x, ".1f"),
                        steps=lambda n: f"{int(n):,}")  # fmt: skip
     env.tests["search"] = lambda value, text: text in str(value)
     return env
