@@ -10,6 +10,7 @@ runs, statistics and figure libraries (torch among them: seconds a call) are imp
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
 from typing import TYPE_CHECKING
@@ -76,37 +77,33 @@ def aggregate_func(x: np.ndarray) -> np.ndarray:
                      metrics.aggregate_mean(x), metrics.aggregate_optimality_gap(x)])  # fmt: skip
 
 
-def _resampled(x: np.ndarray, reps: int, seed: int) -> tuple[np.ndarray, list[float]]:
-    """``reps`` stratified resamples of a runs x games matrix, and the percentiles of the
-    reports' interval (95%: 2.5 and 97.5)."""
+def _with_intervals(scores: dict[str, np.ndarray], statistic: Callable[[np.ndarray], np.ndarray],
+                    reps: int, seed: int) -> tuple[dict[str, np.ndarray], ...]:  # fmt: skip
+    """``statistic`` of each runs x games matrix, and its 95% interval over ``reps`` stratified
+    resamples (the percentiles 2.5 and 97.5)."""
     from mpac.report.stats import CONFIDENCE, stratified_resample
 
-    samples = stratified_resample(x, np.random.default_rng(seed), reps)
-    return samples, [50 * (1 - CONFIDENCE), 50 * (1 + CONFIDENCE)]
+    bounds = [50 * (1 - CONFIDENCE), 50 * (1 + CONFIDENCE)]
+    points, intervals = {}, {}
+    for name, x in scores.items():
+        samples = stratified_resample(x, np.random.default_rng(seed), reps)
+        points[name] = statistic(x)
+        intervals[name] = np.percentile([statistic(s) for s in samples], bounds, axis=0)
+    return points, intervals
 
 
 def interval_estimates(scores: dict[str, np.ndarray], reps: int = REPS,
                        seed: int = 0) -> tuple[dict[str, np.ndarray], ...]:  # fmt: skip
     """Point estimates of :data:`METRICS` and their stratified bootstrap 95% CIs, shaped as
     ``rliable.library.get_interval_estimates`` returns them."""
-    points, intervals = {}, {}
-    for name, x in scores.items():
-        samples, bounds = _resampled(x, reps, seed)
-        points[name] = aggregate_func(x)
-        intervals[name] = np.percentile([aggregate_func(s) for s in samples], bounds, axis=0)
-    return points, intervals
+    return _with_intervals(scores, aggregate_func, reps, seed)
 
 
 def performance_profiles(scores: dict[str, np.ndarray], taus: np.ndarray, reps: int = 2000,
                          seed: int = 0) -> tuple[dict[str, np.ndarray], ...]:  # fmt: skip
     """The fraction of runs (over all games) scoring above each tau, with stratified bootstrap
     95% CIs: ``rliable.library.create_performance_profile``'s score distributions."""
-    profiles, cis = {}, {}
-    for name, x in scores.items():
-        samples, bounds = _resampled(x, reps, seed)
-        profiles[name] = (x[..., None] > taus).mean(axis=(0, 1))
-        cis[name] = np.percentile((samples[..., None] > taus).mean(axis=(1, 2)), bounds, axis=0)
-    return profiles, cis
+    return _with_intervals(scores, lambda x: (x[..., None] > taus).mean(axis=(0, 1)), reps, seed)
 
 
 def ale_aggregate_figures(agg: Aggregate, scale: str, budget: str, out: str | Path) -> list[Path]:
