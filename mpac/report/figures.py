@@ -62,7 +62,7 @@ def band(ax, x: np.ndarray, matrix: np.ndarray, label: str, color, index: int = 
 
 def mean_band(ax, runs: list, column: Any, label: str, color, style: str = "-") -> None:
     """The seed mean of a metrics column (or of a function of a run's metrics) over env steps."""
-    frames = [r.metrics[r.metrics["env_steps"] > 0] for r in runs]
+    frames = [r.trained for r in runs]
     values = np.vstack([(column(m) if callable(column) else m[column]).to_numpy(dtype=np.float64)
                         for m in frames])  # fmt: skip
     band(ax, frames[0]["env_steps"].to_numpy(), values, label, color,
@@ -221,9 +221,8 @@ def constraints_figure(ctx) -> plt.Figure:
     rows = math.ceil(len(cells) / 3)
     fig, axes = plt.subplots(rows, 3, figsize=(12, 3.2 * rows), squeeze=False)
     for ax, (g, pref) in zip(axes.flat, cells, strict=False):
-        runs = list(g.runs.values())
-        mean_band(ax, runs, f"violation/{pref}", "constraint value", "tab:blue")
-        threshold = float(runs[0].metrics[f"threshold/{pref}"].iloc[0])
+        mean_band(ax, list(g.runs.values()), f"violation/{pref}", "constraint value", "tab:blue")
+        threshold = g.threshold(pref)
         ax.axhline(threshold, color="black", ls="--", lw=1, label="threshold")
         ax.axhline(threshold * (1 + cl.CONSTRAINT_TOLERANCE), color="0.4", ls=":", lw=1,
                    label=f"threshold + {cl.CONSTRAINT_TOLERANCE:.0%}")  # fmt: skip

@@ -89,13 +89,10 @@ class RunSet:
 
     def config_value(self, *keys: str) -> object | None:
         """A value of the runs' config (``num_envs`` is ``config_value("env", "num_envs")``)."""
-        for run in self.runs.values():
-            value: object = run.config
-            if value is not None:
-                for key in keys:
-                    value = value.get(key) if isinstance(value, dict) else None
-                return value
-        return None
+        value: object = next((r.config for r in self.runs.values() if r.config is not None), None)
+        for key in keys:
+            value = value.get(key) if isinstance(value, dict) else None
+        return value
 
 
 Groups = dict[tuple[str, str], RunSet]  # (env, variant id) -> its runs
