@@ -362,8 +362,8 @@ class EntropyBound(Measure):
     def measure(self, ctx: Context) -> dict[str, Any]:
         sweep = ctx.plan.sweeps[self.artefact]
         scale, variant, envs = sweep.reproduce_at, sweep.variant(self.variant), {}
+        demos = PLACEHOLDER_DEMOS if variant.needs_demos else None
         for env in sweep.envs:
-            demos = PLACEHOLDER_DEMOS if variant.needs_demos else None
             cell = Cell(env, variant, sweep.seeds[scale][0])
             found = _entropy_bound(tuple(train_overrides(cell, scale, ctx.plan.budget(env, scale),
                                                          demos)))  # fmt: skip

@@ -54,7 +54,6 @@ class Reading:
 READINGS: tuple[Reading, ...] = cl.load_declared(Path(__file__).with_name("readings.yaml"), Reading)
 
 
-
 def check_facts(check: Any) -> list[str]:
     """The fact names a check reads (its str fields, and the strs of its tuple fields)."""
     values = [getattr(check, f.name) for f in dataclasses.fields(check)]
@@ -80,7 +79,6 @@ def studied_artefacts(readings: tuple[Reading, ...] = READINGS) -> list[str]:
              for g in cl.groups_in(decisive(c).facts)}  # fmt: skip
     found |= {g.artefact for r in readings for _, g in r.runs}
     return sorted(found - {STUDY})
-
 
 
 @dataclass
@@ -109,7 +107,6 @@ class Study:
     seeds: tuple[int, ...]
     readings: list[dict[str, Any]]
     rows: list[StudyRow]
-
 
 
 def on_seeds(ctx: Context, seeds: tuple[int, ...]) -> Context:

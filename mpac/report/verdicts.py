@@ -13,7 +13,8 @@ from typing import Any
 
 import numpy as np
 
-from mpac.plan.sweeps import REPRODUCTION, Plan, load_sweeps
+from mpac.plan.cost import env_info
+from mpac.plan.sweeps import REPRODUCTION, Plan, describe_budget, load_sweeps
 from mpac.report import claims as cl
 from mpac.report import scores as sc
 from mpac.report.claims import (
@@ -28,6 +29,7 @@ from mpac.report.claims import (
     pending,
 )  # fmt: skip
 from mpac.report.runs import RunSet, load_groups, num_envs
+from mpac.report.stats import false_positive_rate
 from mpac.report.table import load_published
 
 LEVELS = ("low", "medium", "high")
@@ -182,10 +184,6 @@ def claims_json(results: list[cl.ClaimResult], ctx: Context) -> list[dict[str, A
 def peer_checks(ctx: Context) -> list[dict[str, Any]]:
     """Our A2C against SB3's per peer sweep: each score per env (two implementations: other
     initial weights, so unpaired), and whether each learned (final against step 0, paired)."""
-    from mpac.plan.cost import env_info
-    from mpac.plan.sweeps import describe_budget
-    from mpac.report.stats import false_positive_rate
-
     out = []
     for artefact in (a for a in ("peer_pendulum", "peer_atari") if a in ctx.plan.sweeps):
         sweep, envs = ctx.plan.sweeps[artefact], []
