@@ -14,11 +14,11 @@ from typing import Any
 from mpac.plan.sweeps import FIGURE_KINDS, describe_budget
 from mpac.report import claims as cl
 from mpac.report import figures, holding, precision, render, verdicts
-from mpac.report.runs import budget_text, left_out_notes
+from mpac.report.runs import left_out_notes
 from mpac.report.scores import IDENTICAL_SHARE, MARGIN_SHARE, MIN_SEEDS
 from mpac.report.stats import false_positive_rate
 from mpac.report.study import study
-from mpac.report.table import beside_sections, build_table1, to_markdown
+from mpac.report.table import beside_sections, build_table1, section, to_markdown
 from mpac.runio import write_text
 
 PREVIOUS = Path("paper/claims_previous_rules.json")  # the verdicts of the rules before these
@@ -37,7 +37,7 @@ def execution(summary: dict, config: dict | None) -> str:
     return f"{precision} (CPU not recorded)"
 
 
-def provenance(ctx: verdicts.Context) -> dict[str, Any]:
+def provenance(ctx: cl.Context) -> dict[str, Any]:
     """What the report was made from: runs per artefact, code versions, resumed runs, how runs
     were executed, experts, and the largest multiplier each preference reached on Pendulum at
     the paper's lambda lr."""
@@ -70,7 +70,7 @@ def provenance(ctx: verdicts.Context) -> dict[str, Any]:
                     largest[pref] = (value, f"{g.variant.label}, seed {r.seed}")
     experts = [s | {"scale": p.parents[2].name}
                for p in sorted(ctx.results.glob("*/experts/*/summary.json"))
-               if (s := verdicts.expert_summary(ctx.results, p.parent.name,
+               if (s := cl.expert_summary(ctx.results, p.parent.name,
                                                 p.parents[2].name))]  # fmt: skip
     return {"inventory": inventory, "versions": versions, "resumed": resumed,
             "executed": [{"scale": scale, "env": env, "how": how}
@@ -121,7 +121,7 @@ def history(after: list[dict[str, Any]]) -> dict[str, Any] | None:
     return {"rules": rules, "rerun": rerun, "commit": commit}
 
 
-def draw(ctx: verdicts.Context, claims: list[dict], found: Any, held: Any, evidence: Any,
+def draw(ctx: cl.Context, claims: list[dict], found: Any, held: Any, evidence: Any,
          out: Path) -> list[Path]:  # fmt: skip
     """Every figure of the report into ``out``."""
     made = [(figures.sweep_figure(sweep, ctx.runsets[name]), name)
@@ -154,11 +154,10 @@ def make_report(out: str | Path = "paper/REPRODUCTION.md", results: str | Path =
     figure_dir = out.parent / "reproduction"
     figure_dir.mkdir(parents=True, exist_ok=True)
     paths = draw(ctx, claims, found, held, evidence, figure_dir)
-    t1, groups = ctx.plan.sweeps["table1"], ctx.runsets["table1"]
-    at = t1.reproduce_at
-    table1 = build_table1(groups, ctx.published, list(t1.envs), at,
-                          budget_text(t1, at, groups.values()), t1.seeds[at],
-                          beside_sections(ctx.plan, t1, ctx.runsets, ctx.results))  # fmt: skip
+    t1 = ctx.plan.sweeps["table1"]
+    table1 = build_table1(ctx.published, [
+        section(t1, ctx.runsets["table1"], t1.reproduce_at, t1.seeds[t1.reproduce_at]),
+        *beside_sections(ctx.plan, t1, ctx.runsets, ctx.results)])  # fmt: skip
     context = {
         "claims": claims, "study": verdicts.to_json(found) if found else None,
         "holding": {k: v for k, v in held.items() if k != "groups"} if held else None,
