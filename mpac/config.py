@@ -137,6 +137,19 @@ class PIDAlgoConfig(MultiplierConfig, AlgoConfig):
 
 
 @dataclass
+class CappedPIDGains(PIDGains):
+    """The PID gains with a ceiling on lambda: only a run that sets ``algo.pid.lambda_max``
+    holds the key, so that an uncapped PID run's config, and its hash, stay as they were."""
+
+    lambda_max: float = math.inf  # the largest lambda (and integral) the controller gives
+
+
+@dataclass
+class CappedPIDAlgoConfig(PIDAlgoConfig):
+    pid: CappedPIDGains = field(default_factory=CappedPIDGains)
+
+
+@dataclass
 class EvalConfig:
     greedy: bool = False
 
@@ -246,13 +259,20 @@ def validate(cfg: DictConfig) -> DictConfig:
         # the multiplier update's keys, checked apart and kept in the run's config only where
         # it picks the PID update (PIDAlgoConfig)
         given = {k: resolved.algo.pop(k) for k in ("multiplier", "pid") if k in resolved.algo}
+        gains = given.get("pid")
+        cap = gains.pop("lambda_max", None) if isinstance(gains, DictConfig) else None
         update = OmegaConf.merge({"algo": OmegaConf.structured(MultiplierConfig)},
                                  {"algo": given}).algo  # fmt: skip
         schema = OmegaConf.structured(TrainConfig)
         algo_schema = ALGO_SCHEMAS.get(OmegaConf.select(resolved, "algo.name"), AlgoConfig)
+        if cap is not None and update.multiplier == "sgd":
+            raise ConfigError("algo.pid.lambda_max caps the PID update's lambda, which "
+                              "algo.multiplier=sgd does not have; add algo.multiplier=pid")
         if update.multiplier != "sgd":
-            algo_schema = PIDAlgoConfig
+            algo_schema = PIDAlgoConfig if cap is None else CappedPIDAlgoConfig
             resolved.algo.update(OmegaConf.to_container(update))
+            if cap is not None:
+                resolved.algo.pid.lambda_max = cap
         schema.algo = OmegaConf.structured(algo_schema)
         checked = OmegaConf.merge(schema, resolved)
     except ConfigError:
@@ -341,6 +361,9 @@ def validate(cfg: DictConfig) -> DictConfig:
         fail(f"algo.pid.ema must be in [0, 1), got {update.pid.ema}")
     if not 0 < update.pid.setpoint <= 1:
         fail(f"algo.pid.setpoint must be in (0, 1], got {update.pid.setpoint}")
+    cap = OmegaConf.select(checked, "algo.pid.lambda_max")
+    if cap is not None and not cap > 0:
+        fail(f"algo.pid.lambda_max must be > 0, got {cap}")
     if update.multiplier == "sgd" and update.pid != OmegaConf.structured(PIDGains):
         fail("algo.pid sets the PID update's gains, which algo.multiplier=sgd does not read; "
              "add algo.multiplier=pid")  # fmt: skip

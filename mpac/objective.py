@@ -10,6 +10,7 @@ on the violation instead (:class:`PIDLagrangeMultipliers`): a reading of ours, n
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import torch
@@ -89,14 +90,16 @@ class PIDLagrangeMultipliers:
 
     The integral is projected at 0 (it cannot store up slack while a constraint is met) and
     the derivative counts only rises, so D raises lambda ahead of a growing violation but never
-    lowers it. ``setpoint`` aims the controller below the threshold (at ``setpoint * l_k``), so that
-a held constraint's noise stays under the threshold. With ``kp = kd = 0`` and ``setpoint = 1``
-this is :class:`LagrangeMultipliers`, bit for bit; P and D
-    add a response to the violation now and to its rise, so lambda need not wait for the
-    integral to build up, nor to unwind an overshoot."""
+    lowers it. ``setpoint`` aims the controller below the threshold (at ``setpoint * l_k``), so
+    that a held constraint's noise stays under the threshold. ``lambda_max`` caps lambda and
+    the integral (clamping anti-windup); there is none by default, as the paper's lambda has
+    none. With ``kp = kd = 0`` and ``setpoint = 1`` this is :class:`LagrangeMultipliers`, bit
+    for bit; P and D add a response to the violation now and to its rise, so lambda need not
+    wait for the integral to build up, nor to unwind an overshoot."""
 
     def __init__(self, thresholds: dict[str, float], kp: float, ki: float, kd: float,
-                 ema: float, setpoint: float = 1.0, init: float = 0.0):  # fmt: skip
+                 ema: float, setpoint: float = 1.0, init: float = 0.0,
+                 lambda_max: float = math.inf):  # fmt: skip
         if min(kp, ki, kd, init) < 0:
             raise ValueError(f"PID gains and lambda init must be >= 0, got kp={kp}, ki={ki}, "
                              f"kd={kd}, init={init}")  # fmt: skip
@@ -104,8 +107,11 @@ this is :class:`LagrangeMultipliers`, bit for bit; P and D
             raise ValueError(f"PID ema must be in [0, 1), got {ema}")
         if not 0 < setpoint <= 1:
             raise ValueError(f"PID setpoint must be in (0, 1], got {setpoint}")
+        if not lambda_max > 0:
+            raise ValueError(f"PID lambda_max must be > 0, got {lambda_max}")
         self.thresholds = dict(thresholds)
         self.kp, self.ki, self.kd, self.ema, self.setpoint = kp, ki, kd, ema, setpoint
+        self.lambda_max = lambda_max
         self.integral: dict[str, float] = {k: float(init) for k in thresholds}
         self.smoothed_error: dict[str, float] = {k: 0.0 for k in thresholds}
         self.rise: dict[str, float] = {k: 0.0 for k in thresholds}  # the last update's
@@ -114,12 +120,13 @@ this is :class:`LagrangeMultipliers`, bit for bit; P and D
     def ascend(self, mean_violations: dict[str, float]) -> None:
         for k, d in mean_violations.items():
             error = d - self.setpoint * self.thresholds[k]
-            self.integral[k] = max(0.0, self.integral[k] + self.ki * error)
+            # clamped at the cap too, so the integral does not wind up beyond what lambda can be
+            self.integral[k] = min(max(0.0, self.integral[k] + self.ki * error), self.lambda_max)
             smoothed = self.ema * self.smoothed_error[k] + (1 - self.ema) * error
             self.rise[k] = max(0.0, smoothed - self.smoothed_error[k])
             self.smoothed_error[k] = smoothed
             pid = self.kp * smoothed + self.integral[k] + self.kd * self.rise[k]
-            self.values[k] = max(0.0, pid)
+            self.values[k] = min(max(0.0, pid), self.lambda_max)
 
     def columns(self, k: str) -> dict[str, float]:
         """lambda_k's three terms after the last update (lambda_k = max(0, their sum))."""

@@ -118,7 +118,8 @@ class Trainer(Learner):
             gains = algo.pid
             return PIDLagrangeMultipliers(thresholds, kp=gains.kp, ki=gains.ki, kd=gains.kd,
                                           ema=gains.ema, setpoint=gains.setpoint,
-                                          init=algo.lambda_init)  # fmt: skip
+                                          init=algo.lambda_init,
+                                          lambda_max=gains.get("lambda_max", math.inf))  # fmt: skip
         return LagrangeMultipliers(thresholds, lr=algo.lambda_lr, init=algo.lambda_init)
 
     def _autocast(self, precision: str) -> contextlib.AbstractContextManager:

@@ -42,6 +42,8 @@ CASES = [
     (["algo.multiplier=pid", "algo.pid.setpoint=0"], "setpoint must be in (0, 1], got 0.0"),
     (["algo.multiplier=pid", "algo.pid.setpoint=1.5"], "algo.pid.setpoint must be in (0, 1]"),
     (["algo.multiplier=pid", "algo.pid.kq=1"], "Key 'kq' not in 'PIDGains'"),
+    (["algo.multiplier=pid", "+algo.pid.lambda_max=0"], "algo.pid.lambda_max must be > 0, got 0.0"),
+    (["+algo.pid.lambda_max=10"], "algo.multiplier=sgd does not have; add algo.multiplier=pid"),
     (["algo.pid.kp=0.5"], "which algo.multiplier=sgd does not read"),
     (["algo=a2c", "algo.multiplier=pid"], "algo.multiplier=pid updates M-PAC's multipliers"),
     (["env.num_envs=0"], "env.num_envs must be > 0"),
