@@ -141,7 +141,8 @@ class CappedPIDGains(PIDGains):
     """The PID gains with a ceiling on lambda: only a run that sets ``algo.pid.lambda_max``
     holds the key, so that an uncapped PID run's config, and its hash, stay as they were."""
 
-    lambda_max: float = math.inf  # the largest lambda (and integral) the controller gives
+    # the largest lambda (and integral) the controller gives a preference: {gail: 1.0}, say
+    lambda_max: dict[str, float] = field(default_factory=dict)
 
 
 @dataclass
@@ -218,7 +219,7 @@ def compose_config(overrides: list[str]) -> DictConfig:
     ``precision`` if it sets one (SB3: fp32, it has no autocast), else the env's.
     """
     # no algo file sets the multiplier update's keys (MultiplierConfig): Hydra adds them
-    overrides = [f"++{o}" if re.match(r"^algo\.(multiplier|pid\.\w+)=", o) else o
+    overrides = [f"++{o}" if re.match(r"^algo\.(multiplier|pid\.[\w.]+)=", o) else o
                  for o in overrides]  # fmt: skip
     for override in overrides:
         chosen = re.match(r"^[+~]*preferences=\[?([^\]]*)\]?$", override)
@@ -361,9 +362,12 @@ def validate(cfg: DictConfig) -> DictConfig:
         fail(f"algo.pid.ema must be in [0, 1), got {update.pid.ema}")
     if not 0 < update.pid.setpoint <= 1:
         fail(f"algo.pid.setpoint must be in (0, 1], got {update.pid.setpoint}")
-    cap = OmegaConf.select(checked, "algo.pid.lambda_max")
-    if cap is not None and not cap > 0:
-        fail(f"algo.pid.lambda_max must be > 0, got {cap}")
+    for name, cap in OmegaConf.select(checked, "algo.pid.lambda_max", default={}).items():
+        if name not in checked.preferences:
+            fail(f"algo.pid.lambda_max.{name} caps a preference this run does not have "
+                 f"(preferences: {', '.join(checked.preferences)})")  # fmt: skip
+        if not cap > 0:
+            fail(f"algo.pid.lambda_max.{name} must be > 0, got {cap}")
     if update.multiplier == "sgd" and update.pid != OmegaConf.structured(PIDGains):
         fail("algo.pid sets the PID update's gains, which algo.multiplier=sgd does not read; "
              "add algo.multiplier=pid")  # fmt: skip

@@ -91,15 +91,16 @@ class PIDLagrangeMultipliers:
     The integral is projected at 0 (it cannot store up slack while a constraint is met) and
     the derivative counts only rises, so D raises lambda ahead of a growing violation but never
     lowers it. ``setpoint`` aims the controller below the threshold (at ``setpoint * l_k``), so
-    that a held constraint's noise stays under the threshold. ``lambda_max`` caps lambda and
-    the integral (clamping anti-windup); there is none by default, as the paper's lambda has
-    none. With ``kp = kd = 0`` and ``setpoint = 1`` this is :class:`LagrangeMultipliers`, bit
-    for bit; P and D add a response to the violation now and to its rise, so lambda need not
-    wait for the integral to build up, nor to unwind an overshoot."""
+    that a held constraint's noise stays under the threshold. ``lambda_max`` caps a named
+    preference's lambda and integral (clamping anti-windup, for a constraint no weight meets);
+    there is none by default, as the paper's lambda has none. With ``kp = kd = 0`` and
+    ``setpoint = 1`` this is :class:`LagrangeMultipliers`, bit for bit; P and D add a response
+    to the violation now and to its rise, so lambda need not wait for the integral to build
+    up, nor to unwind an overshoot."""
 
     def __init__(self, thresholds: dict[str, float], kp: float, ki: float, kd: float,
                  ema: float, setpoint: float = 1.0, init: float = 0.0,
-                 lambda_max: float = math.inf):  # fmt: skip
+                 lambda_max: dict[str, float] | None = None):  # fmt: skip
         if min(kp, ki, kd, init) < 0:
             raise ValueError(f"PID gains and lambda init must be >= 0, got kp={kp}, ki={ki}, "
                              f"kd={kd}, init={init}")  # fmt: skip
@@ -107,11 +108,15 @@ class PIDLagrangeMultipliers:
             raise ValueError(f"PID ema must be in [0, 1), got {ema}")
         if not 0 < setpoint <= 1:
             raise ValueError(f"PID setpoint must be in (0, 1], got {setpoint}")
-        if not lambda_max > 0:
-            raise ValueError(f"PID lambda_max must be > 0, got {lambda_max}")
+        caps = dict(lambda_max or {})
+        if unknown := sorted(set(caps) - set(thresholds)):
+            raise ValueError(f"PID lambda_max names {', '.join(unknown)}, not among the "
+                             f"preferences {', '.join(thresholds)}")  # fmt: skip
+        if not all(cap > 0 for cap in caps.values()):
+            raise ValueError(f"PID lambda_max must be > 0, got {caps}")
         self.thresholds = dict(thresholds)
         self.kp, self.ki, self.kd, self.ema, self.setpoint = kp, ki, kd, ema, setpoint
-        self.lambda_max = lambda_max
+        self.lambda_max = {k: float(caps.get(k, math.inf)) for k in thresholds}
         self.integral: dict[str, float] = {k: float(init) for k in thresholds}
         self.smoothed_error: dict[str, float] = {k: 0.0 for k in thresholds}
         self.rise: dict[str, float] = {k: 0.0 for k in thresholds}  # the last update's
@@ -121,12 +126,13 @@ class PIDLagrangeMultipliers:
         for k, d in mean_violations.items():
             error = d - self.setpoint * self.thresholds[k]
             # clamped at the cap too, so the integral does not wind up beyond what lambda can be
-            self.integral[k] = min(max(0.0, self.integral[k] + self.ki * error), self.lambda_max)
+            self.integral[k] = min(max(0.0, self.integral[k] + self.ki * error),
+                                   self.lambda_max[k])
             smoothed = self.ema * self.smoothed_error[k] + (1 - self.ema) * error
             self.rise[k] = max(0.0, smoothed - self.smoothed_error[k])
             self.smoothed_error[k] = smoothed
             pid = self.kp * smoothed + self.integral[k] + self.kd * self.rise[k]
-            self.values[k] = min(max(0.0, pid), self.lambda_max)
+            self.values[k] = min(max(0.0, pid), self.lambda_max[k])
 
     def columns(self, k: str) -> dict[str, float]:
         """lambda_k's three terms after the last update (lambda_k = max(0, their sum))."""

@@ -119,7 +119,7 @@ class Trainer(Learner):
             return PIDLagrangeMultipliers(thresholds, kp=gains.kp, ki=gains.ki, kd=gains.kd,
                                           ema=gains.ema, setpoint=gains.setpoint,
                                           init=algo.lambda_init,
-                                          lambda_max=gains.get("lambda_max", math.inf))  # fmt: skip
+                                          lambda_max=gains.get("lambda_max"))  # fmt: skip
         return LagrangeMultipliers(thresholds, lr=algo.lambda_lr, init=algo.lambda_init)
 
     def _autocast(self, precision: str) -> contextlib.AbstractContextManager:

@@ -91,7 +91,7 @@ def test_pid_setpoint_aims_below_the_threshold_worked_by_hand():
 
 def test_pid_cap_clamps_lambda_and_its_integral_worked_by_hand():
     """Threshold 1, kp 0.5, ki 0.1, no D, ema 0.5, setpoint 1, lambda_max 0.2."""
-    lam = pid(kd=0.0, lambda_max=0.2)
+    lam = pid(kd=0.0, lambda_max={"k": 0.2})
     for d, integral, value in [
         (3.0, 0.2, 0.2),  # I 0.2, P 0.5: 0.7 capped at 0.2
         (3.0, 0.2, 0.2),  # I 0.4 clamped at 0.2 (no wind-up past the cap)
@@ -101,13 +101,23 @@ def test_pid_cap_clamps_lambda_and_its_integral_worked_by_hand():
         lam.ascend({"k": d})
         assert lam.integral["k"] == pytest.approx(integral, abs=1e-12)
         assert lam.values["k"] == pytest.approx(value, abs=1e-12)
-    uncapped, capped = pid(), pid(lambda_max=math.inf)
+    uncapped, capped = pid(), pid(lambda_max={"k": math.inf})
     for d in (2.0, 3.0, 0.5, 0.0, 4.0):
         uncapped.ascend({"k": d})
         capped.ascend({"k": d})
         assert capped.values == uncapped.values  # no cap: the same numbers, bit for bit
-    with pytest.raises(ValueError, match="lambda_max"):
-        pid(lambda_max=0.0)
+    with pytest.raises(ValueError, match="lambda_max must be > 0"):
+        pid(lambda_max={"k": 0.0})
+    with pytest.raises(ValueError, match="lambda_max names j, not among the preferences k"):
+        pid(lambda_max={"j": 1.0})
+
+
+def test_pid_cap_holds_only_the_preference_it_names():
+    two = PIDLagrangeMultipliers({"a": 0.0, "b": 0.0}, kp=0.0, ki=1.0, kd=0.0, ema=0.0,
+                                 lambda_max={"a": 0.5})  # fmt: skip
+    for _ in range(3):
+        two.ascend({"a": 1.0, "b": 1.0})
+    assert two.values == {"a": 0.5, "b": 3.0}
 
 
 def test_pid_lambda_and_integral_never_negative_and_d_only_on_rises():
@@ -201,6 +211,7 @@ def test_default_multiplier_is_the_sgd_path_bit_for_bit(tmp_path):
     pid_cfg = compose_config([*args, "algo.multiplier=pid", f"run_dir={tmp_path}/y"])
     assert pid_cfg.algo.multiplier == "pid" and pid_cfg.algo.pid.kp == 250.0
     assert "lambda_max" not in pid_cfg.algo.pid  # only a capped run's config holds its cap
-    capped = compose_config([*args, "algo.multiplier=pid", "+algo.pid.lambda_max=10",
+    capped = compose_config([*args, "algo.multiplier=pid", "algo.pid.lambda_max.conserve=10",
                              f"run_dir={tmp_path}/y"])  # fmt: skip
-    assert capped.algo.pid.lambda_max == 10.0 and config_hash(capped) != config_hash(pid_cfg)
+    assert capped.algo.pid.lambda_max == {"conserve": 10.0}
+    assert config_hash(capped) != config_hash(pid_cfg)
