@@ -1,6 +1,6 @@
 # The paper's artefacts, end to end: `snakemake --cores 2 table1` (or fig1a, fig1b, fig2, fig3,
-# fig4, fig1b_acrobot, peer_pendulum, peer_atari, robustness, gail_weight, figures, all), and
-# `snakemake --cores 2 report`, which writes paper/REPRODUCTION.md from the runs.
+# fig4, fig1b_acrobot, peer_pendulum, peer_atari, robustness, gail_weight, gail_capped, figures,
+# all), and `snakemake --cores 2 report`, which writes paper/REPRODUCTION.md from the runs.
 # `--config scale=smoke|small|medium|paper seeds=0-4`.
 # See docs/WORKFLOW.md.
 #

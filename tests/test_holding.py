@@ -73,3 +73,32 @@ def test_gail_at_fixed_weights_is_tabled_weight_by_weight():
     assert heavy["median"] == pytest.approx(5.0) and light["median"] == pytest.approx(2.75)
     groups[("pendulum", "light")].n = 1  # a run missing: no table yet
     assert fixed_weights(ctx) is None
+
+
+def test_the_capped_arms_are_held_constraint_by_constraint():
+    from mpac.report.holding import CAPPED, capped
+
+    def both(seed: int, conserve: list[float]) -> SimpleNamespace:
+        gail = run(seed, [0.5] * EPOCHS, [1.0] * EPOCHS, pref="gail").metrics  # never within
+        m = run(seed, conserve).metrics.join(gail.filter(like="/gail"))
+        return SimpleNamespace(seed=seed, metrics=m)
+
+    settles = [0.5, *[0.05] * (EPOCHS - 1)]  # within from epoch 2: by 20% of 10 epochs
+    group = SimpleNamespace(runs={s: both(s, settles if s < 4 else [0.5] * EPOCHS)
+                                  for s in range(5)}, n=5, seeds=tuple(range(5)),
+                            variant=SimpleNamespace(label="arm", preferences=["conserve", "gail"],
+                                                    ))  # fmt: skip
+    ctx = SimpleNamespace(plan=SimpleNamespace(sweeps={CAPPED: None}),
+                          runsets={CAPPED: {("pendulum", "arm"): group}})  # fmt: skip
+    found = capped(ctx)
+    conserve, gail = found["rows"]
+    assert (conserve["preference"], conserve["settled_by"], conserve["held"]) == \
+        ("conserve", 4, True)
+    assert (gail["preference"], gail["never_settled"], gail["held"]) == ("gail", 5, False)
+    assert found["others_held"] == [1, 1] and found["lambda_gail_max"] == 1.0
+    group.runs[4] = both(4, [0.5] * (EPOCHS - 1) + [0.05])  # settles at epoch 10: still 4 by 20%
+    assert capped(ctx)["others_held"] == [1, 1]
+    group.runs[3] = both(3, [0.5] * EPOCHS)  # 3 of 5: not held
+    assert capped(ctx)["others_held"] == [0, 1]
+    group.n = 4  # a run missing: no table yet
+    assert capped(ctx) is None

@@ -111,11 +111,11 @@ def test_all_runs_a_cell_shared_by_two_artefacts_once(tmp_path):
     # ALE: 7 x 2 (Table 1 = Fig. 4) + 1 (Fig. 3's demonstration variant on Ms. Pac-Man)
     # The peer checks add SB3 A2C only (their A2C is the runs above): 10 pendulum, 2 games x 5.
     # Acrobot: Fig. 1b's 4 variants. The robustness study: 39 variants x seeds 0-4 on pendulum;
-    # GAIL at fixed weights: 5 variants x seeds 0-4.
-    assert training(counts) == {"train": 520, "expert": 2, "demos": 2}
-    assert len(cells) == 520
+    # GAIL at fixed weights: 5 variants x seeds 0-4; GAIL capped: 3 variants x seeds 0-4.
+    assert training(counts) == {"train": 535, "expert": 2, "demos": 2}
+    assert len(cells) == 535
     by_env = Counter(env for _, env, *_ in cells)
-    assert by_env["pendulum"] == 9 * 10 + 10 + 39 * 5 + 5 * 5 and by_env["acrobot"] == 4 * 10
+    assert by_env["pendulum"] == 9 * 10 + 10 + 39 * 5 + 5 * 5 + 3 * 5 and by_env["acrobot"] == 4 * 10
     assert sum(by_env.values()) - by_env["pendulum"] - by_env["acrobot"] == 160
 
 
@@ -149,11 +149,11 @@ def test_default_scale_makes_each_artefact_at_its_reproduce_at(tmp_path):
     }
     assert medium == peer
     # 100 Pendulum + 40 Acrobot at paper; 150 ALE at small (Table 1 = Fig. 4, Fig. 3's); 20 peer;
-    # the robustness study's 195 Pendulum runs at paper, and GAIL at fixed weights' 25
-    assert training(counts) == {"train": 310 + 195 + 25, "expert": 2, "demos": 2}
+    # the robustness study's 195 Pendulum runs at paper, GAIL at fixed weights' 25, capped's 15
+    assert training(counts) == {"train": 310 + 195 + 25 + 15, "expert": 2, "demos": 2}
     out = snakemake("-n", *config_args(tmp_path), "--", "report", check=False)
     assert out.returncode == 1 and "rule train" not in out.stdout + out.stderr  # it only reads
-    assert "report: 530 runs are missing" in error_line(out)
+    assert "report: 545 runs are missing" in error_line(out)
 
 
 def test_the_ale_peer_check_is_planned_at_medium_on_table_1s_a2c_runs(tmp_path):
@@ -704,7 +704,7 @@ MISTAKES = [
     ([], "", "acrobot_eta", 2, "sweeps/user/acrobot_eta.yaml: is empty"),
     (["results=README.md"], None, "table1", 2, "--config results=README.md: README.md is a file"),
     ([], None, "tabel1", 2, "target tabel1: no such target (targets: "),
-    ([], None, "report", 1, "report: 530 runs are missing"),
+    ([], None, "report", 1, "report: 545 runs are missing"),
     # three that once passed Snakemake's parse as a traceback, a schema dump or a planned job
     (["logger=mlflow"], None, "table1", 2, "--config logger=mlflow: expected one of csv,"),
     (["sweeps=nowhere"], None, "table1", 2, "--config sweeps=nowhere: no sweep files"),

@@ -18,6 +18,7 @@ from mpac.report.verdicts import Context, constraint_over_training
 
 READING = "pid"
 FIXED = "gail_weight"  # the sweep of M-PAC (GAIL) with lambda_GAIL held at fixed values
+CAPPED = "gail_capped"  # the arms with GAIL under PID, lambda_GAIL capped (anti-windup)
 BASELINES = ("fig1a", "fig1b", "fig2")  # where the SGD arms the reading stands in for are run
 SETTLE_BY = 0.2  # a held constraint has settled by this share of training
 HELD_SEEDS = 4  # of the study's five
@@ -58,6 +59,11 @@ def holds(runs: list, pref: str) -> dict[str, Any]:
             "never_settled": len(violated) - len(settled), **weight_ratios(runs, pref)}  # fmt: skip
 
 
+def is_held(h: dict[str, Any]) -> bool | None:
+    """Held: in HELD_SEEDS seeds, not violated or settled by SETTLE_BY; None if never violated."""
+    return None if not h["violated"] else h["n"] - h["violated"] + h["settled_by"] >= HELD_SEEDS
+
+
 def gail_by_lambda(sides: dict[str, list]) -> list[dict[str, Any]]:
     """GAIL's violation against its lambda in the same epoch, over every epoch of each side's
     groups: per range of lambda, the epochs, the median violation over its threshold and the
@@ -94,6 +100,27 @@ def fixed_weights(ctx: Context) -> list[dict[str, Any]] | None:
     return sorted(out, key=lambda row: row["lambda"])
 
 
+def capped(ctx: Context) -> dict[str, Any] | None:
+    """The arms with GAIL under PID with lambda_GAIL capped (the CAPPED sweep), constraint by
+    constraint, and the largest lambda_GAIL they reached; None without the sweep or while its
+    runs are not all there."""
+    if CAPPED not in ctx.plan.sweeps:
+        return None
+    rows, top = [], 0.0
+    for group in ctx.runsets[CAPPED].values():
+        if not group.n or group.n < len(group.seeds):
+            return None
+        runs = list(group.runs.values())
+        top = max(top, *(float(r.metrics["lambda/gail"].max()) for r in runs))
+        for pref in group.variant.preferences:
+            h = holds(runs, pref)
+            rows.append({"arm": group.variant.label, "preference": pref, **h, "held": is_held(h)})
+    rows = [r for r in rows if r["held"] is not None]
+    others = [r for r in rows if r["preference"] != "gail"]
+    return {"rows": rows, "lambda_gail_max": top,
+            "others_held": [sum(r["held"] for r in others), len(others)]}  # fmt: skip
+
+
 def holding(ctx: Context) -> dict[str, Any] | None:
     """Arm by arm, each constraint under the paper's update and under the PID reading (the
     study's seeds); None while the reading's runs are not all there."""
@@ -125,11 +152,9 @@ def holding(ctx: Context) -> dict[str, Any] | None:
         if "gail" in pid.variant.preferences:
             with_gail["sgd"].append(sgd)
             with_gail["pid"].append(pid)
-    for r in rows:  # held: in HELD_SEEDS seeds, not violated or settled by SETTLE_BY
-        p = r["pid"]
+    for r in rows:
         r["same_as"] = None if r["same_as"] == r["arm"] else r["same_as"]
-        r["held"] = None if not p["violated"] else \
-            p["n"] - p["violated"] + p["settled_by"] >= HELD_SEEDS
+        r["held"] = is_held(r["pid"])
     violated = {r["preference"] for r in rows if r["pid"]["violated"] or r["sgd"]["violated"]}
     never = sorted({r["preference"] for r in rows} - violated)
     rows = [r for r in rows if r["preference"] not in never]
@@ -142,7 +167,7 @@ def holding(ctx: Context) -> dict[str, Any] | None:
             "without_gail": [sum(r["held"] for r in by_gail[False]), len(by_gail[False])],
             "with_gail": [sum(r["held"] for r in by_gail[True]), len(by_gail[True])],
             "gail": gail_by_lambda(with_gail) if with_gail["pid"] else [],
-            "fixed": fixed_weights(ctx)}  # fmt: skip
+            "fixed": fixed_weights(ctx), "capped": capped(ctx)}  # fmt: skip
 
 
 # (arm, constraint) panels of the figure: conserve alone with entropy, the reference without and
