@@ -137,6 +137,20 @@ class PIDAlgoConfig(MultiplierConfig, AlgoConfig):
 
 
 @dataclass
+class CappedPIDGains(PIDGains):
+    """The PID gains with a ceiling on lambda: only a run that sets ``algo.pid.lambda_max``
+    holds the key, so that an uncapped PID run's config, and its hash, stay as they were."""
+
+    # the largest lambda (and integral) the controller gives a preference: {gail: 1.0}, say
+    lambda_max: dict[str, float] = field(default_factory=dict)
+
+
+@dataclass
+class CappedPIDAlgoConfig(PIDAlgoConfig):
+    pid: CappedPIDGains = field(default_factory=CappedPIDGains)
+
+
+@dataclass
 class EvalConfig:
     greedy: bool = False
 
@@ -205,7 +219,7 @@ def compose_config(overrides: list[str]) -> DictConfig:
     ``precision`` if it sets one (SB3: fp32, it has no autocast), else the env's.
     """
     # no algo file sets the multiplier update's keys (MultiplierConfig): Hydra adds them
-    overrides = [f"++{o}" if re.match(r"^algo\.(multiplier|pid\.\w+)=", o) else o
+    overrides = [f"++{o}" if re.match(r"^algo\.(multiplier|pid\.[\w.]+)=", o) else o
                  for o in overrides]  # fmt: skip
     for override in overrides:
         chosen = re.match(r"^[+~]*preferences=\[?([^\]]*)\]?$", override)
@@ -246,13 +260,20 @@ def validate(cfg: DictConfig) -> DictConfig:
         # the multiplier update's keys, checked apart and kept in the run's config only where
         # it picks the PID update (PIDAlgoConfig)
         given = {k: resolved.algo.pop(k) for k in ("multiplier", "pid") if k in resolved.algo}
+        gains = given.get("pid")
+        cap = gains.pop("lambda_max", None) if isinstance(gains, DictConfig) else None
         update = OmegaConf.merge({"algo": OmegaConf.structured(MultiplierConfig)},
                                  {"algo": given}).algo  # fmt: skip
         schema = OmegaConf.structured(TrainConfig)
         algo_schema = ALGO_SCHEMAS.get(OmegaConf.select(resolved, "algo.name"), AlgoConfig)
+        if cap is not None and update.multiplier == "sgd":
+            raise ConfigError("algo.pid.lambda_max caps the PID update's lambda, which "
+                              "algo.multiplier=sgd does not have; add algo.multiplier=pid")
         if update.multiplier != "sgd":
-            algo_schema = PIDAlgoConfig
+            algo_schema = PIDAlgoConfig if cap is None else CappedPIDAlgoConfig
             resolved.algo.update(OmegaConf.to_container(update))
+            if cap is not None:
+                resolved.algo.pid.lambda_max = cap
         schema.algo = OmegaConf.structured(algo_schema)
         checked = OmegaConf.merge(schema, resolved)
     except ConfigError:
@@ -341,6 +362,12 @@ def validate(cfg: DictConfig) -> DictConfig:
         fail(f"algo.pid.ema must be in [0, 1), got {update.pid.ema}")
     if not 0 < update.pid.setpoint <= 1:
         fail(f"algo.pid.setpoint must be in (0, 1], got {update.pid.setpoint}")
+    for name, cap in OmegaConf.select(checked, "algo.pid.lambda_max", default={}).items():
+        if name not in checked.preferences:
+            fail(f"algo.pid.lambda_max.{name} caps a preference this run does not have "
+                 f"(preferences: {', '.join(checked.preferences)})")  # fmt: skip
+        if not cap > 0:
+            fail(f"algo.pid.lambda_max.{name} must be > 0, got {cap}")
     if update.multiplier == "sgd" and update.pid != OmegaConf.structured(PIDGains):
         fail("algo.pid sets the PID update's gains, which algo.multiplier=sgd does not read; "
              "add algo.multiplier=pid")  # fmt: skip
