@@ -351,7 +351,7 @@ def test_the_project_speaks_of_itself_only():
     assert not bad, bad[:10]
 
 
-@pytest.mark.xfail(strict=True, reason="mpac/report/ is at about 3,100 lines, not yet 2,500")
+@pytest.mark.xfail(strict=True, reason="mpac/report/ is at about 3,200 lines, not yet 2,500")
 def test_the_report_package_is_a_third_of_its_former_size():
     lines = sum(len(p.read_text().splitlines()) for p in (ROOT / "mpac" / "report").glob("*.py"))
     assert lines <= 2500, lines
