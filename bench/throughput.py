@@ -78,7 +78,7 @@ from mpac.objective import a2c_loss
 from mpac.runio import folder_problem, native_bf16
 
 ROOT = Path(__file__).resolve().parent.parent
-BASELINE_TAG = "pre-round"  # the commit before the issue-14 speed-ups
+BASELINE_TAG = "pre-round"  # the commit before the throughput speed-ups
 # Tags do not travel with a plain clone (CI's), so the default tag's commit stands in for it.
 KNOWN_REFS = {BASELINE_TAG: "689363c8a2e950ee43eda1586e924b72286f963c"}
 ENVS = ("pong", "pendulum")
