@@ -135,7 +135,8 @@ class PIDLagrangeMultipliers:
             self.values[k] = min(max(0.0, pid), self.lambda_max[k])
 
     def columns(self, k: str) -> dict[str, float]:
-        """lambda_k's three terms after the last update (lambda_k = max(0, their sum))."""
+        """lambda_k's three terms after the last update (lambda_k = max(0, their sum), at most
+        its ``lambda_max``)."""
         return {f"pid_p/{k}": self.kp * self.smoothed_error[k], f"pid_i/{k}": self.integral[k],
                 f"pid_d/{k}": self.kd * self.rise[k]}  # fmt: skip
 

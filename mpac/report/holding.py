@@ -87,15 +87,22 @@ def gail_by_lambda(sides: dict[str, list[RunSet]]) -> list[dict[str, Any]]:
     return [row for row in out if any(row.get(side) for side in sides)]
 
 
+def complete_groups(ctx: Context, artefact: str) -> list[RunSet] | None:
+    """The artefact's groups, or None without its sweep or while any of its runs is missing."""
+    if artefact not in ctx.plan.sweeps:
+        return None
+    groups = list(ctx.runsets[artefact].values())
+    return groups if all(g.n and g.n >= len(g.seeds) for g in groups) else None
+
+
 def fixed_weights(ctx: Context) -> list[dict[str, Any]] | None:
     """GAIL's constraint with its lambda held fixed (the FIXED sweep), weight by weight: whether
     any weight holds it; None without the sweep or while its runs are not all there."""
-    if FIXED not in ctx.plan.sweeps:
+    groups = complete_groups(ctx, FIXED)
+    if groups is None:
         return None
     out = []
-    for group in ctx.runsets[FIXED].values():
-        if not group.n or group.n < len(group.seeds):
-            return None
+    for group in groups:
         runs = list(group.runs.values())
         points = pd.concat([r.trained for r in runs])
         out.append({"label": group.variant.label,
@@ -109,12 +116,11 @@ def capped(ctx: Context) -> dict[str, Any] | None:
     """The arms with GAIL under PID with lambda_GAIL capped (the CAPPED sweep), constraint by
     constraint, and the largest lambda_GAIL they reached; None without the sweep or while its
     runs are not all there."""
-    if CAPPED not in ctx.plan.sweeps:
+    groups = complete_groups(ctx, CAPPED)
+    if groups is None:
         return None
     rows, top = [], 0.0
-    for group in ctx.runsets[CAPPED].values():
-        if not group.n or group.n < len(group.seeds):
-            return None
+    for group in groups:
         runs = list(group.runs.values())
         top = max(top, *(float(r.metrics["lambda/gail"].max()) for r in runs))
         for pref in group.variant.preferences:
