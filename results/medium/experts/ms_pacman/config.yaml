@@ -56,7 +56,7 @@ budget:
   steps_per_epoch: 2500
   eval_episodes: 10
   eval_max_steps: 4500
-run_dir: /work/main/results/medium/experts/ms_pacman
+run_dir: results/medium/experts/ms_pacman
 device: auto
 threads: 1
 precision: auto

@@ -63,7 +63,7 @@ budget:
   steps_per_epoch: 625
   eval_episodes: 5
   eval_max_steps: 4500
-run_dir: /work/main/results/medium/runs/ms_pacman/mpac/seed3
+run_dir: results/medium/runs/ms_pacman/mpac/seed3
 device: auto
 threads: 1
 precision: auto
