@@ -13,6 +13,7 @@ RUN_FILES = ("metrics.csv", "summary.json", "config.yaml")  # what a finished ru
 # the marker of the scheme before identities, which mpac.plan.vouch carries over
 LEGACY_PREFIX = "numerics-"
 STAGING_SUFFIX = ".staging"
+PRODUCTS = ("runs", "experts", "demos")  # a scale's folders, as the functions below spell them
 
 
 def staging_dir(run_dir: str | Path) -> str:
@@ -34,3 +35,15 @@ def expert_dir(results: str | Path, scale: str, env: str) -> str:
 def demos_file(results: str | Path, scale: str, env: str) -> str:
     """An env's demonstration file (not committed)."""
     return f"{results}/{scale}/demos/{env}/demos.npz"
+
+
+def portable(path: str | Path) -> str:
+    """An absolute path into a results folder, from that folder's own name on
+    (``/home/me/mpac/results/paper/runs/...`` -> ``results/paper/runs/...``), so a committed
+    config names no machine's folders; any other path as given."""
+    path = Path(path)
+    if path.is_absolute():
+        for folder in path.parents:
+            if folder.name in PRODUCTS and len(folder.parents) >= 3:
+                return path.relative_to(folder.parents[2]).as_posix()
+    return str(path)

@@ -10,6 +10,11 @@ then the identity marker (:mod:`mpac.plan.current`) replaces the old one.
 ``python -m mpac.plan.stage --mark <folder> <marker> demos [--reads k=id] -- <overrides>``
 marks a demonstration file (``<folder>/demos.npz``) the same way.
 
+A published config names where its run lives and the demonstrations it read from the results
+folder's own name on (:func:`mpac.plan.layout.portable`), whatever path the workflow was given.
+``python -m mpac.plan.stage --portable <folder>...`` writes a finished product's config so, and
+its digests after it.
+
 The identity is computed here, in the job's environment, from the job's own overrides, and must
 be the one the plan asked for (the marker's name): a job run in another environment (a conda env
 of other library versions, say) is refused, with its staging folder kept, rather than committed
@@ -26,12 +31,14 @@ from pathlib import Path
 from typing import Any
 
 from mpac.identity import MARKER_RE, manifest
-from mpac.plan.layout import LEGACY_PREFIX
+from mpac.plan.layout import LEGACY_PREFIX, portable
+from mpac.runcheck import markers, read_marker
 from mpac.runio import file_digests, file_sha256, write_json
 
 LAST = "summary.json"  # its presence marks a complete run (mpac.runfiles)
 DIGESTED = ("metrics.csv", "config.yaml")  # mpac.runfiles.DIGESTED (which imports torch)
 DEMOS = "demos.npz"  # layout.demos_file's name
+LOCATIONS = ("run_dir", "demos")  # config keys that say where files lie, not what decides numbers
 
 
 class StageError(RuntimeError):
@@ -69,7 +76,7 @@ def publish_staged(staging: Path, run_dir: Path, marker: str, data: dict[str, An
     config = staging / "config.yaml"
     if config.exists():  # the config says where the run lives, not where it was staged
         text = re.sub(r"(?m)^run_dir: .*$", f"run_dir: {run_dir}", config.read_text(), count=1)
-        config.write_text(text)
+        config.write_text(portable_locations(text))
     summary = json.loads(summary_path.read_text())
     write_json(summary_path, {**summary, "files": file_digests(staging, DIGESTED)})
     run_dir.mkdir(parents=True, exist_ok=True)
@@ -80,6 +87,33 @@ def publish_staged(staging: Path, run_dir: Path, marker: str, data: dict[str, An
         entry.replace(target)
     write_marker(run_dir, marker, data, {LAST: file_sha256(run_dir / LAST)})
     staging.rmdir()
+
+
+def portable_locations(config: str) -> str:
+    """A config's text with each location (:data:`LOCATIONS`) as :func:`portable` spells it."""
+    keys = "|".join(LOCATIONS)
+    return re.sub(rf"(?m)^({keys}): (/.*)$", lambda m: f"{m[1]}: {portable(m[2])}", config)
+
+
+def make_portable(folder: Path) -> bool:
+    """Write a published product's config with portable locations, then its summary's digests
+    and its markers' record of the summary; False where it was so already."""
+    config, summary_path = folder / "config.yaml", folder / LAST
+    if not summary_path.exists():
+        raise StageError(f"{folder}: no {LAST}; not a finished product")
+    text = config.read_text()
+    if portable_locations(text) == text:
+        return False
+    config.write_text(portable_locations(text))
+    summary = json.loads(summary_path.read_text())
+    if "files" in summary:
+        write_json(summary_path, {**summary, "files": file_digests(folder, DIGESTED)})
+    for marker in markers(folder):
+        data = read_marker(marker) or {}
+        files = data.get("files", {})
+        if LAST in files:
+            write_json(marker, {**data, "files": {**files, LAST: file_sha256(summary_path)}})
+    return True
 
 
 def _parse(args: list[str]) -> tuple[list[str], dict[str, str], list[str]]:
@@ -102,13 +136,19 @@ def _parse(args: list[str]) -> tuple[list[str], dict[str, str], list[str]]:
 USAGE = (
     "usage: python -m mpac.plan.stage <staging> <run_dir> <marker> <run|expert> "
     "[--reads key=identity] -- <overrides>\n"
-    "       python -m mpac.plan.stage --mark <folder> <marker> demos [--reads ...] -- <overrides>"
+    "       python -m mpac.plan.stage --mark <folder> <marker> demos [--reads ...] -- <overrides>\n"
+    "       python -m mpac.plan.stage --portable <folder> [<folder> ...]"
 )
 
 
 def main(argv: list[str] | None = None) -> int:
     args = list(sys.argv[1:] if argv is None else argv)
     try:
+        if args[:1] == ["--portable"] and len(args) > 1:
+            changed = [folder for folder in args[1:] if make_portable(Path(folder))]
+            print(f"mpac.plan.stage: {len(changed)} of {len(args) - 1} configs made portable",
+                  file=sys.stderr)  # fmt: skip
+            return 0
         positional, reads, overrides = _parse(args)
         if positional[:1] == ["--mark"] and len(positional) == 4:
             folder, marker, entry = Path(positional[1]), positional[2], positional[3]

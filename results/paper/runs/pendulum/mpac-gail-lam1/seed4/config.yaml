@@ -73,13 +73,13 @@ budget:
   steps_per_epoch: 1000
   eval_episodes: 10
   eval_max_steps: 1000
-run_dir: /work/main/results/paper/runs/pendulum/mpac-gail-lam1/seed4
+run_dir: results/paper/runs/pendulum/mpac-gail-lam1/seed4
 device: auto
 threads: 1
 precision: fp32
 eval:
   greedy: false
-demos: /work/main/results/paper/demos/pendulum/demos.npz
+demos: results/paper/demos/pendulum/demos.npz
 progress: log
 logger:
 - csv
