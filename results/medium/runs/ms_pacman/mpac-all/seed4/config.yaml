@@ -79,13 +79,13 @@ budget:
   steps_per_epoch: 625
   eval_episodes: 5
   eval_max_steps: 4500
-run_dir: /work/main/results/medium/runs/ms_pacman/mpac-all/seed4
+run_dir: results/medium/runs/ms_pacman/mpac-all/seed4
 device: auto
 threads: 1
 precision: auto
 eval:
   greedy: false
-demos: /work/main/results/medium/demos/ms_pacman/demos.npz
+demos: results/medium/demos/ms_pacman/demos.npz
 progress: log
 logger:
 - csv
