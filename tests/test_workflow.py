@@ -1030,8 +1030,11 @@ def test_a_sweep_with_a_new_preference_is_planned_with_no_other_edit(tmp_path):
             (repo / name).parent.mkdir(parents=True, exist_ok=True)
             shutil.copy2(ROOT / name, repo / name)
     assert (repo / "mpac" / "preferences" / "torque.py").exists()  # committed with the code
-    for run in (repo / "results").glob("*/runs/*/*/seed*"):  # the committed runs, current
-        if (run / "summary.json").exists():
+    # the committed runs, current; one committed ahead of the sweep that names it is planned by
+    # nothing, so it needs no marker
+    named = {v.id for sweep in load_sweeps(ROOT / "sweeps").sweeps.values() for v in sweep.variants}
+    for run in (repo / "results").glob("*/runs/*/*/seed*"):
+        if (run / "summary.json").exists() and run.parent.name in named:
             mark_current(run)
     subprocess.run([*GIT, "init", "-q"], cwd=repo, check=True)
     commit_all(repo, "the repository as committed")
