@@ -340,8 +340,10 @@ def test_the_report_and_its_code_speak_of_the_project_only(folder):
 
 
 def test_the_project_speaks_of_itself_only():
-    """No file the repository ships names the tickets or the notes it was built from."""
-    history = re.compile(r"\bissues? \d+|[(]issue|PAPER[_]NOTES", re.IGNORECASE)
+    """No file the repository ships names the tickets, the notes or the work sessions it was
+    built from."""
+    history = re.compile(
+        r"\bissues? \d+|[(]issue|PAPER[_]NOTES|\bstop \d+|\bthis (round|session)\b", re.IGNORECASE)
     shipped = [ROOT / "README.md", ROOT / "Snakefile"]
     for folder in ("mpac", "docs", "paper", "sweeps", "bench", "workflow", "profiles", "cluster"):
         shipped += [p for p in (ROOT / folder).rglob("*") if p.is_file() and p.suffix in
